@@ -1,0 +1,101 @@
+// talus command line: run, check. The only place that catches errors and turns them into exit
+// codes (2: bad input, 3: unstable run, 1: any other failure).
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "io/builtin_configs.hpp"
+#include "io/config.hpp"
+#include "scenario/build.hpp"
+#include "scenario/runner.hpp"
+
+namespace {
+
+talus::config::RunConfig load(const std::string& path, const std::vector<std::string>& sets) {
+  if (path.empty())
+    return talus::config::load_config_string(talus::config::builtin_pile_config(), "<built-in pile demo>", ".", sets);
+  return talus::config::load_config_file(path, sets);
+}
+
+void print_check(const talus::config::RunConfig& cfg, const talus::DerivedQuantities& d) {
+  fmt::print("config: {}\n", cfg.source);
+  fmt::print("particles: {} ({} fixed)\n", d.particles, d.fixed_particles);
+  fmt::print("total mass: {:.6g} kg\n", d.total_mass);
+  fmt::print("radius: {:.6g} .. {:.6g} m\n", d.min_radius, d.max_radius);
+  for (const auto& c : d.contact_times)
+    fmt::print("contact time {}: {:.6g} s (max overlap {:.4g} m, restitution {:.4f} at {} m/s)\n", c.pair,
+               c.duration, c.max_overlap, c.restitution, cfg.simulation.characteristic_velocity);
+  fmt::print("shortest contact time: {:.6g} s\n", d.shortest_contact_time);
+  fmt::print("time step: {:.6g} s (contact time / time step = {:.2f}; safe bound {:.6g} s)\n", d.time_step,
+             d.contact_time_over_dt, cfg.simulation.max_time_step_fraction * d.shortest_contact_time);
+  fmt::print("steps: {} (simulated time {:.6g} s)\n", d.steps, static_cast<double>(d.steps) * d.time_step);
+  fmt::print("skin: {:.6g} m\n", d.skin);
+  fmt::print("walls: {}\n", cfg.walls.size());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"talus: discrete element simulation of dry granular flows and the barriers that stop them"};
+  app.set_version_flag("--version", std::string("talus ") + TALUS_VERSION);
+  app.require_subcommand(1);
+  bool quiet = false;
+  app.add_flag("-q,--quiet", quiet, "print only errors");
+
+  std::string run_config, run_out = "out";
+  std::vector<std::string> run_sets;
+  int run_threads = 0;
+  auto* run = app.add_subcommand("run", "run a simulation (no CONFIG: the built-in demo)");
+  run->add_option("config", run_config, "configuration file (TOML)");
+  run->add_option("--out", run_out, "output folder")->capture_default_str();
+  run->add_option("--threads", run_threads, "OpenMP threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_option("--set", run_sets, "override a config key: --set simulation.duration=0.5");
+
+  std::string check_config;
+  std::vector<std::string> check_sets;
+  auto* check = app.add_subcommand("check", "validate a configuration and print derived quantities");
+  check->add_option("config", check_config, "configuration file (TOML)")->required();
+  check->add_option("--set", check_sets, "override a config key");
+
+  CLI11_PARSE(app, argc, argv);
+  if (quiet) talus::log::set_level(talus::log::Level::warn);
+
+  try {
+    if (*run) {
+      const auto cfg = load(run_config, run_sets);
+      talus::RunOptions opt;
+      opt.out_dir = run_out;
+      opt.threads = run_threads;
+      opt.progress = !quiet;
+      const auto summary = talus::run_simulation(cfg, opt);
+      if (!quiet) {
+        fmt::print("{} particles, {} steps, {:.4g} s simulated in {:.3g} s ({:.3g} particle-steps/s, {} threads)\n",
+                   summary["particles"].get<std::size_t>(), summary["steps"].get<long long>(),
+                   summary["simulated_time_s"].get<double>(), summary["wall_time_s"].get<double>(),
+                   summary["particle_steps_per_s"].get<double>(), summary["threads"].get<int>());
+        fmt::print("results in {}/ (summary.json, timeseries.csv{})\n", run_out,
+                   cfg.output.vtk_interval ? ", particles.pvd for ParaView" : "");
+      }
+    } else if (*check) {
+      const auto cfg = load(check_config, check_sets);
+      const auto built = talus::build_system(cfg);
+      built.system->setup();  // catches problems that appear only with the lists (periodic size)
+      print_check(cfg, built.derived);
+    }
+  } catch (const talus::ConfigError& e) {
+    fmt::print(stderr, "{}\n", e.what());
+    return 2;
+  } catch (const talus::InstabilityError& e) {
+    fmt::print(stderr, "run stopped: {}\n", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,87 @@
+#include "contact/pair_forces.hpp"
+
+#include <cmath>
+
+#include "contact/contact_kernel.hpp"
+#include "core/parallel.hpp"
+
+namespace talus {
+
+namespace {
+
+template <class Normal, class Rolling>
+std::size_t pair_loop(ParticleStore& ps, PairList& pl, const ContactTable& table, Real dt) {
+  const std::size_t n = pl.n_rows();
+  const std::size_t nmat = table.n_materials();
+  const ContactParams* params = table.data();
+  std::size_t contacts = 0;
+#pragma omp parallel for schedule(static) reduction(+ : contacts) if(threaded(n))
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 xi = ps.x[i], vi = ps.v[i], wi = ps.omega[i];
+    const Real ri = ps.radius[i], mi = ps.mass[i];
+    const std::size_t row = ps.material[i] * nmat;
+    Vec3 fi{}, ti{};
+    for (std::uint32_t p = pl.offset[i]; p < pl.offset[i + 1]; ++p) {
+      const std::uint32_t k = pl.j[p];
+      const Vec3 r = xi - ps.x[k];
+      const Real rk = ps.radius[k];
+      const Real rsum = ri + rk;
+      const Real d2 = norm2(r);
+      if (d2 >= rsum * rsum || d2 == 0) {
+        pl.state[p] = ContactState{};
+        pl.force_j[p] = Vec3{};
+        pl.torque_j[p] = Vec3{};
+        continue;
+      }
+      const Real d = std::sqrt(d2);
+      const Real delta = rsum - d;
+      const Real mk = ps.mass[k];
+      ContactInput in;
+      in.n = r * (1.0 / d);
+      in.delta = delta;
+      in.rstar = ri * rk / rsum;
+      in.mstar = mi * mk / (mi + mk);
+      in.cri = ri - 0.5 * delta;
+      in.crj = rk - 0.5 * delta;
+      in.vrel = vi - ps.v[k];
+      in.wi = wi;
+      in.wj = ps.omega[k];
+      // EPSD: I_r = (1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2))^-1 with I = 2/5 m r^2
+      in.inertia_r = 1.0 / (1.0 / (1.4 * mi * ri * ri) + 1.0 / (1.4 * mk * rk * rk));
+      const ContactOutput out =
+          contact_kernel<Normal, Rolling>(params[row + ps.material[k]], in, dt, pl.state[p]);
+      fi += out.force_i;
+      ti += out.torque_i;
+      pl.force_j[p] = -out.force_i;
+      pl.torque_j[p] = out.torque_j;
+      ++contacts;
+    }
+    ps.f[i] += fi;
+    ps.torque[i] += ti;
+  }
+  // Gather the j sides in pair order: the sum for every particle has one fixed order.
+  const std::size_t total = ps.size();
+#pragma omp parallel for schedule(static) if(threaded(total))
+  for (std::size_t k = 0; k < total; ++k) {
+    Vec3 fk{}, tk{};
+    for (std::uint32_t q = pl.in_offset[k]; q < pl.in_offset[k + 1]; ++q) {
+      const std::uint32_t p = pl.in_pair[q];
+      fk += pl.force_j[p];
+      tk += pl.torque_j[p];
+    }
+    ps.f[k] += fk;
+    ps.torque[k] += tk;
+  }
+  return contacts;
+}
+
+}  // namespace
+
+std::size_t compute_pair_forces(ParticleStore& ps, PairList& pairs, const ContactTable& table,
+                                NormalKind normal, RollingKind rolling, Real dt) {
+  return dispatch_contact_model(normal, rolling, [&]<class N, class R>() {
+    return pair_loop<N, R>(ps, pairs, table, dt);
+  });
+}
+
+}  // namespace talus

@@ -1,0 +1,94 @@
+#include "core/particle_store.hpp"
+
+#include <numbers>
+
+#include "core/error.hpp"
+
+namespace talus {
+
+template <typename Fn>
+void ParticleStore::for_each_array(Fn&& fn) {
+  fn(id); fn(x); fn(v); fn(omega); fn(f); fn(torque);
+  fn(radius); fn(mass); fn(inv_mass); fn(inv_inertia); fn(material); fn(fixed);
+}
+
+void ParticleStore::add(const ParticleInit& p) {
+  if (n_ghost() != 0) throw Error("ParticleStore::add called while ghosts are present");
+  const Real m = p.density * (4.0 / 3.0) * std::numbers::pi * p.radius * p.radius * p.radius;
+  id.push_back(p.id);
+  x.push_back(p.position);
+  v.push_back(p.fixed ? Vec3{} : p.velocity);
+  omega.push_back(p.fixed ? Vec3{} : p.angular_velocity);
+  f.push_back({});
+  torque.push_back({});
+  radius.push_back(p.radius);
+  mass.push_back(m);
+  inv_mass.push_back(p.fixed ? 0.0 : 1.0 / m);
+  // solid sphere: I = 2/5 m R^2
+  inv_inertia.push_back(p.fixed ? 0.0 : 1.0 / (0.4 * m * p.radius * p.radius));
+  material.push_back(p.material);
+  fixed.push_back(p.fixed ? 1 : 0);
+  ++n_owned_;
+}
+
+void ParticleStore::clear_ghosts() {
+  for_each_array([this](auto& a) { a.resize(n_owned_); });
+  ghost_owner.clear();
+  ghost_shift.clear();
+}
+
+void ParticleStore::add_ghost(std::uint32_t owner, const Vec3& shift) {
+  for_each_array([owner](auto& a) { a.push_back(a[owner]); });
+  x.back() += shift;
+  ghost_owner.push_back(owner);
+  ghost_shift.push_back(shift);
+}
+
+void ParticleStore::update_ghosts() {
+  const std::size_t n = n_owned_;
+  for (std::size_t g = 0; g < ghost_owner.size(); ++g) {
+    const std::uint32_t o = ghost_owner[g];
+    x[n + g] = x[o] + ghost_shift[g];
+    v[n + g] = v[o];
+    omega[n + g] = omega[o];
+  }
+}
+
+void ParticleStore::reverse_forces() {
+  const std::size_t n = n_owned_;
+  for (std::size_t g = 0; g < ghost_owner.size(); ++g) {
+    const std::uint32_t o = ghost_owner[g];
+    f[o] += f[n + g];
+    torque[o] += torque[n + g];
+  }
+}
+
+void ParticleStore::permute_owned(std::span<const std::uint32_t> perm) {
+  if (n_ghost() != 0) throw Error("ParticleStore::permute_owned called while ghosts are present");
+  for_each_array([&perm](auto& a) {
+    auto old = a;
+    for (std::size_t k = 0; k < perm.size(); ++k) a[k] = old[perm[k]];
+  });
+}
+
+std::size_t ParticleStore::remove_owned(std::span<const std::uint8_t> remove) {
+  if (n_ghost() != 0) throw Error("ParticleStore::remove_owned called while ghosts are present");
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < n_owned_; ++i) {
+    if (remove[i]) continue;
+    if (kept != i) for_each_array([i, kept](auto& a) { a[kept] = a[i]; });
+    ++kept;
+  }
+  const std::size_t removed = n_owned_ - kept;
+  n_owned_ = kept;
+  for_each_array([kept](auto& a) { a.resize(kept); });
+  return removed;
+}
+
+Real ParticleStore::owned_mass() const {
+  Real m = 0;
+  for (std::size_t i = 0; i < n_owned_; ++i) m += mass[i];
+  return m;
+}
+
+}  // namespace talus

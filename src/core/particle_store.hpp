@@ -1,0 +1,76 @@
+#pragma once
+/// Particle data as a structure of arrays: owned particles occupy [0, n_owned), ghosts (periodic
+/// images now, other ranks' particles once MPI arrives) occupy [n_owned, size()). Every per-particle
+/// attribute is one array, so the force loop reads only what it needs and a domain-decomposed
+/// exchange packs and unpacks arrays without touching the physics.
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/types.hpp"
+#include "core/vec3.hpp"
+
+namespace talus {
+
+/// What a caller supplies to create one owned particle.
+struct ParticleInit {
+  ParticleId id;
+  Vec3 position;         // m
+  Vec3 velocity;         // m/s
+  Vec3 angular_velocity; // rad/s
+  Real radius = 0;       // m
+  Real density = 0;      // kg/m^3
+  MaterialIndex material = 0;
+  bool fixed = false;    // takes part in contacts, never moves
+};
+
+class ParticleStore {
+ public:
+  // Per-particle arrays (owned then ghosts).
+  std::vector<ParticleId> id;
+  std::vector<Vec3> x;       // position, m
+  std::vector<Vec3> v;       // velocity, m/s
+  std::vector<Vec3> omega;   // angular velocity, rad/s
+  std::vector<Vec3> f;       // force, N
+  std::vector<Vec3> torque;  // torque, N m
+  std::vector<Real> radius;  // m
+  std::vector<Real> mass;    // kg (true mass, also for fixed particles: it enters m*)
+  std::vector<Real> inv_mass;     // 1/kg, 0 for fixed particles
+  std::vector<Real> inv_inertia;  // 1/(kg m^2), 0 for fixed particles; I = 2/5 m R^2
+  std::vector<MaterialIndex> material;
+  std::vector<std::uint8_t> fixed;
+
+  // Ghost bookkeeping, indexed by ghost number g = index - n_owned.
+  std::vector<std::uint32_t> ghost_owner;  // index of the owned particle it images
+  std::vector<Vec3> ghost_shift;           // x_ghost = x_owner + shift
+
+  std::size_t n_owned() const { return n_owned_; }
+  std::size_t n_ghost() const { return id.size() - n_owned_; }
+  std::size_t size() const { return id.size(); }
+
+  /// Appends an owned particle. Ghosts must have been cleared first.
+  void add(const ParticleInit& p);
+  /// Drops every ghost.
+  void clear_ghosts();
+  /// Appends a ghost image of owned particle `owner`, displaced by `shift`.
+  void add_ghost(std::uint32_t owner, const Vec3& shift);
+  /// Copies state (x, v, omega) from owners into their ghosts, keeping the shifts.
+  void update_ghosts();
+  /// Adds ghost forces and torques back onto their owners (in ghost order: deterministic).
+  void reverse_forces();
+  /// Reorders owned particles: new index k holds old index perm[k]. Ghosts must be cleared.
+  void permute_owned(std::span<const std::uint32_t> perm);
+  /// Removes owned particles whose flag is set, keeping the order of the rest. Ghosts must be
+  /// cleared. Returns how many were removed.
+  std::size_t remove_owned(std::span<const std::uint8_t> remove);
+  /// Total mass of owned particles that are free to move and of all owned particles.
+  Real owned_mass() const;
+
+ private:
+  std::size_t n_owned_ = 0;
+  template <typename Fn>
+  void for_each_array(Fn&& fn);
+};
+
+}  // namespace talus

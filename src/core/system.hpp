@@ -1,0 +1,116 @@
+#pragma once
+/// The simulated system and its step. System owns the parts (particles, box, communication,
+/// contact laws, walls, gravity, neighbour lists) and advances them with velocity Verlet:
+///
+///   integrate first half (v += F/m dt/2; x += v dt; same for rotation)
+///   walls appear or vanish at their times
+///   if a particle moved more than skin/2 (or the walls changed): exchange, sort, ghosts, lists
+///   else: update ghosts
+///   zero forces; gravity; pair forces; ghost forces back to owners; wall forces
+///   integrate second half; check for NaN / runaway velocity
+#include <memory>
+#include <vector>
+
+#include "contact/contact_table.hpp"
+#include "core/gravity.hpp"
+#include "core/particle_store.hpp"
+#include "core/timers.hpp"
+#include "domain/box.hpp"
+#include "domain/comm.hpp"
+#include "geometry/wall.hpp"
+#include "geometry/wall_contacts.hpp"
+#include "neighbor/cell_grid.hpp"
+#include "neighbor/pair_list.hpp"
+
+namespace talus {
+
+struct SystemSettings {
+  Real dt = 1e-6;            // s
+  Real skin = 1e-3;          // m
+  int sort_every = 1;        // neighbour builds between cell-order sorts (0: never)
+  Real max_velocity = 100;   // m/s
+};
+
+struct Energy {
+  Real translational = 0;  // J, owned particles
+  Real rotational = 0;     // J
+};
+
+class System {
+ public:
+  System(Box box, ContactTable contacts, std::vector<Wall> walls, GravitySchedule gravity,
+         SystemSettings settings, std::unique_ptr<Comm> comm = std::make_unique<SerialComm>());
+
+  /// Builds lists and computes the forces at the current state; call once before step().
+  void setup();
+  /// Advances one time step. Throws InstabilityError (step, particle id, state) on NaN/runaway.
+  void step();
+
+  Energy kinetic_energy() const;
+  /// Number of closed contacts at the last force evaluation.
+  std::size_t pair_contacts() const { return pair_contacts_; }
+  std::size_t wall_contacts() const { return wall_contacts_count_; }
+  std::size_t n_builds() const { return n_builds_; }
+  /// Force taken by each wall at the last evaluation, N.
+  const std::vector<Vec3>& wall_force() const { return wall_force_; }
+
+  ParticleStore& particles() { return ps_; }
+  const ParticleStore& particles() const { return ps_; }
+  const Box& box() const { return box_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  const ContactTable& contacts() const { return table_; }
+  const GravitySchedule& gravity() const { return gravity_; }
+  const SystemSettings& settings() const { return settings_; }
+  const PairList& pair_list() const { return pairs_; }
+  const WallContactList& wall_contact_list() const { return wall_list_; }
+  Real time() const { return time_; }
+  std::int64_t step_count() const { return step_; }
+  Real dt() const { return settings_.dt; }
+  Timers& timers() { return timers_; }
+  const Timers& timers() const { return timers_; }
+
+  /// Particles removed at open boundaries so far, and their mass (kg).
+  std::size_t removed_count() const { return removed_count_; }
+  Real removed_mass() const { return removed_mass_; }
+  /// Restores clock and counters (checkpoints; tests).
+  void set_clock(Real time, std::int64_t step) { time_ = time; step_ = step; }
+  void set_removed(std::size_t count, Real mass) { removed_count_ = count; removed_mass_ = mass; }
+  /// Forces a neighbour rebuild before the next force evaluation.
+  void request_rebuild() { rebuild_requested_ = true; }
+  /// Largest particle radius, m (sets the cell size and ghost cutoff).
+  Real max_radius() const;
+
+ private:
+  void rebuild();
+  void compute_forces();
+  void check_state() const;
+  bool walls_changed(Real t_old, Real t_new) const;
+  bool moved_past_half_skin() const;
+
+  ParticleStore ps_;
+  Box box_;
+  ContactTable table_;
+  std::vector<Wall> walls_;
+  GravitySchedule gravity_;
+  SystemSettings settings_;
+  std::unique_ptr<Comm> comm_;
+  NormalKind pp_normal_ = NormalKind::hooke, pw_normal_ = NormalKind::hooke;
+  RollingKind pp_rolling_ = RollingKind::none, pw_rolling_ = RollingKind::none;
+
+  CellGrid grid_;
+  PairList pairs_;
+  WallContactList wall_list_;
+  std::vector<Vec3> x_at_build_;
+  std::vector<Vec3> wall_force_;
+  Real cutoff_ = 0;
+  Real time_ = 0;
+  std::int64_t step_ = 0;
+  std::size_t n_builds_ = 0;
+  std::size_t pair_contacts_ = 0, wall_contacts_count_ = 0;
+  std::size_t removed_count_ = 0;
+  Real removed_mass_ = 0;
+  bool rebuild_requested_ = true;
+  Timers timers_;
+};
+
+}  // namespace talus

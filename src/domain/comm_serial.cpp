@@ -1,0 +1,61 @@
+#include <cmath>
+#include <vector>
+
+#include "domain/comm.hpp"
+
+namespace talus {
+
+ExchangeResult SerialComm::exchange(ParticleStore& ps, const Box& box) {
+  ExchangeResult res;
+  const std::size_t n = ps.n_owned();
+  std::vector<std::uint8_t> remove(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3& x = ps.x[i];
+    for (int a = 0; a < 3; ++a) {
+      if (box.periodic[a]) {
+        const Real len = box.length(a);
+        // floor keeps the result in [lo, hi) for any displacement, not only one box length
+        if (x[a] < box.lo[a] || x[a] >= box.hi[a]) {
+          x[a] -= len * std::floor((x[a] - box.lo[a]) / len);
+          if (x[a] >= box.hi[a]) x[a] = box.lo[a];  // round-off at the upper face
+        }
+      } else if (!box.contains(x, a)) {
+        remove[i] = 1;
+      }
+    }
+    if (remove[i]) {
+      ++res.removed;
+      res.removed_mass += ps.mass[i];
+    }
+  }
+  if (res.removed) ps.remove_owned(remove);
+  return res;
+}
+
+void SerialComm::build_ghosts(ParticleStore& ps, const Box& box, Real cutoff) {
+  ps.clear_ghosts();
+  // Axis by axis, over owned particles and the ghosts made so far, so edge and corner images
+  // appear too (an image of an image carries the summed shift and the original owner).
+  for (int a = 0; a < 3; ++a) {
+    if (!box.periodic[a]) continue;
+    const Real len = box.length(a);
+    const std::size_t upto = ps.size();
+    for (std::size_t k = 0; k < upto; ++k) {
+      const bool is_ghost = k >= ps.n_owned();
+      const std::uint32_t owner =
+          is_ghost ? ps.ghost_owner[k - ps.n_owned()] : static_cast<std::uint32_t>(k);
+      const Vec3 base_shift = is_ghost ? ps.ghost_shift[k - ps.n_owned()] : Vec3{};
+      const Real xa = ps.x[k][a];
+      for (const Real s : {len, -len}) {
+        const Real image = xa + s;
+        if (image >= box.lo[a] - cutoff && image <= box.hi[a] + cutoff) {
+          Vec3 shift = base_shift;
+          shift[a] += s;
+          ps.add_ghost(owner, shift);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace talus

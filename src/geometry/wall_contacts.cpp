@@ -1,0 +1,140 @@
+#include "geometry/wall_contacts.hpp"
+
+#include <algorithm>
+#include <tuple>
+#include "core/parallel.hpp"
+
+namespace talus {
+
+void WallContactList::build(const ParticleStore& ps, const std::vector<Wall>& walls, Real time,
+                            Real skin) {
+  const std::size_t n = ps.n_owned();
+  std::vector<std::vector<std::pair<std::uint16_t, std::uint32_t>>> per(n);
+#pragma omp parallel if(threaded(n))
+  {
+    std::vector<std::uint32_t> cand;
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      if (ps.fixed[i]) continue;
+      for (std::size_t w = 0; w < walls.size(); ++w) {
+        if (!walls[w].active_at(time)) continue;
+        walls[w].candidates(ps.x[i], ps.radius[i] + skin, cand);
+        for (const std::uint32_t k : cand) per[i].emplace_back(static_cast<std::uint16_t>(w), k);
+      }
+    }
+  }
+  offset.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) offset[i + 1] = offset[i] + static_cast<std::uint32_t>(per[i].size());
+  const std::size_t ne = offset[n];
+  wall.resize(ne);
+  prim.resize(ne);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t e = 0; e < per[i].size(); ++e) {
+      wall[offset[i] + e] = per[i][e].first;
+      prim[offset[i] + e] = per[i][e].second;
+    }
+  state.assign(ne, ContactState{});
+  force.assign(ne, Vec3{});
+}
+
+std::vector<SavedWallContact> WallContactList::save_history(const ParticleStore& ps) const {
+  std::vector<SavedWallContact> saved;
+  for (std::size_t i = 0; i + 1 < offset.size(); ++i)
+    for (std::uint32_t e = offset[i]; e < offset[i + 1]; ++e)
+      if (state[e].active()) saved.push_back({ps.id[i], wall[e], prim[e], state[e]});
+  std::sort(saved.begin(), saved.end(), [](const SavedWallContact& a, const SavedWallContact& b) {
+    return std::tie(a.id, a.wall, a.prim) < std::tie(b.id, b.wall, b.prim);
+  });
+  return saved;
+}
+
+void WallContactList::restore_history(const ParticleStore& ps,
+                                      const std::vector<SavedWallContact>& saved) {
+  if (saved.empty()) return;
+  const std::size_t n = offset.size() - 1;
+#pragma omp parallel for schedule(static) if(threaded(n))
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::uint32_t e = offset[i]; e < offset[i + 1]; ++e) {
+      const SavedWallContact key{ps.id[i], wall[e], prim[e], {}};
+      auto it = std::lower_bound(saved.begin(), saved.end(), key,
+                                 [](const SavedWallContact& a, const SavedWallContact& b) {
+                                   return std::tie(a.id, a.wall, a.prim) < std::tie(b.id, b.wall, b.prim);
+                                 });
+      if (it != saved.end() && it->id == key.id && it->wall == key.wall && it->prim == key.prim)
+        state[e] = it->state;
+    }
+  }
+}
+
+namespace {
+
+template <class Normal, class Rolling>
+std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<Wall>& walls,
+                      const ContactTable& table, Real dt) {
+  const std::size_t n = wc.offset.size() - 1;
+  std::size_t contacts = 0;
+#pragma omp parallel for schedule(static) reduction(+ : contacts) if(threaded(n))
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t e0 = wc.offset[i], e1 = wc.offset[i + 1];
+    if (e0 == e1) continue;
+    const Vec3 xi = ps.x[i];
+    const Real ri = ps.radius[i], mi = ps.mass[i];
+    Vec3 fi{}, ti{};
+    for (std::uint32_t e = e0; e < e1; ++e) {
+      const Wall& w = walls[wc.wall[e]];
+      WallTouch t;
+      bool closed = w.touch(xi, ri, wc.prim[e], t);
+      // A sphere on a mesh edge or vertex touches every triangle that shares it at the same
+      // point: keep the first such contact only.
+      if (closed && w.shape() == WallShape::mesh) {
+        for (std::uint32_t q = e0; q < e && closed; ++q) {
+          if (wc.wall[q] != wc.wall[e] || wc.force[q] == Vec3{}) continue;
+          WallTouch tq;
+          if (w.touch(xi, ri, wc.prim[q], tq) && norm2(tq.point - t.point) <= 1e-18 * ri * ri)
+            closed = false;
+        }
+      }
+      if (!closed) {
+        wc.state[e] = ContactState{};
+        wc.force[e] = Vec3{};
+        continue;
+      }
+      ContactInput in;
+      in.n = t.n;
+      in.delta = t.delta;
+      in.rstar = ri;
+      in.mstar = mi;
+      in.cri = ri - 0.5 * t.delta;
+      in.crj = 0;
+      in.vrel = ps.v[i];
+      in.wi = ps.omega[i];
+      in.wj = Vec3{};
+      in.inertia_r = 1.4 * mi * ri * ri;
+      const ContactOutput out =
+          contact_kernel<Normal, Rolling>(table(ps.material[i], w.material()), in, dt, wc.state[e]);
+      fi += out.force_i;
+      ti += out.torque_i;
+      wc.force[e] = out.force_i;
+      ++contacts;
+    }
+    ps.f[i] += fi;
+    ps.torque[i] += ti;
+  }
+  return contacts;
+}
+
+}  // namespace
+
+std::size_t compute_wall_forces(ParticleStore& ps, WallContactList& wc, const std::vector<Wall>& walls,
+                                const ContactTable& table, NormalKind normal, RollingKind rolling,
+                                Real dt, std::vector<Vec3>& wall_force) {
+  wall_force.assign(walls.size(), Vec3{});
+  if (wc.size() == 0) return 0;
+  const std::size_t c = dispatch_contact_model(normal, rolling, [&]<class N, class R>() {
+    return wall_loop<N, R>(ps, wc, walls, table, dt);
+  });
+  for (std::size_t e = 0; e < wc.size(); ++e) wall_force[wc.wall[e]] -= wc.force[e];
+  return c;
+}
+
+}  // namespace talus

@@ -1,0 +1,22 @@
+#pragma once
+/// Whole-file reads and crash-safe whole-file writes: a result file is either its old content or
+/// its new content, never half of one.
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+namespace talus::io {
+
+/// Writes `content` to "<path>.tmp.<pid>", fsyncs it, renames it over `path` and fsyncs the
+/// directory, so readers of `path` see the old file or the new one, whole. The directory must
+/// exist. Throws talus::Error naming the path and the errno text; the temporary is removed then.
+/// Not for two threads of one process writing the same path at once (they share the temp name).
+void write_file_atomic(const std::filesystem::path& path, std::string_view content);
+
+/// The temporary name write_file_atomic uses for `path`: "<path>.tmp.<pid>".
+std::filesystem::path atomic_temp_path(const std::filesystem::path& path);
+
+/// Reads the whole file. Throws talus::Error naming the path and the errno text.
+std::string read_file(const std::filesystem::path& path);
+
+}  // namespace talus::io

@@ -1,0 +1,81 @@
+#include "io/csv_writer.hpp"
+
+#include <fmt/format.h>
+
+#include <cerrno>
+#include <cstring>
+#include <iterator>
+
+#include "core/error.hpp"
+
+namespace talus::io {
+
+std::string csv_escape(const std::string& cell) {
+  if (cell.find_first_of(",\"\r\n") == std::string::npos) return cell;
+  std::string out = "\"";
+  for (char c : cell) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  out += '"';
+  return out;
+}
+
+CsvWriter::CsvWriter(const std::filesystem::path& path, std::vector<std::string> columns)
+    : path_(path), columns_(std::move(columns)) {
+  if (columns_.empty()) throw Error("CSV '" + path_.string() + "': no columns given");
+  file_.reset(std::fopen(path_.c_str(), "w"));
+  if (!file_) {
+    throw Error("cannot create CSV '" + path_.string() + "': " + std::strerror(errno));
+  }
+  std::string line;
+  for (std::size_t c = 0; c < columns_.size(); ++c) {
+    if (c) line += ',';
+    line += csv_escape(columns_[c]);
+  }
+  write_line(line);
+}
+
+void CsvWriter::check_count(std::size_t n) const {
+  if (n != columns_.size()) {
+    throw Error(fmt::format("CSV '{}': row has {} values, expected {} (one per column)",
+                            path_.string(), n, columns_.size()));
+  }
+}
+
+void CsvWriter::row(std::span<const double> values) {
+  check_count(values.size());
+  std::string line;
+  line.reserve(values.size() * 24);
+  for (std::size_t c = 0; c < values.size(); ++c) {
+    if (c) line += ',';
+    fmt::format_to(std::back_inserter(line), "{:.17g}", values[c]);
+  }
+  write_line(line);
+}
+
+void CsvWriter::row_mixed(std::span<const std::string> cells) {
+  check_count(cells.size());
+  std::string line;
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    if (c) line += ',';
+    line += csv_escape(cells[c]);
+  }
+  write_line(line);
+}
+
+void CsvWriter::write_line(const std::string& line) {
+  if (std::fwrite(line.data(), 1, line.size(), file_.get()) != line.size() ||
+      std::fputc('\n', file_.get()) == EOF) {
+    throw Error("cannot write CSV '" + path_.string() + "': " + std::strerror(errno));
+  }
+  flush();
+}
+
+void CsvWriter::flush() {
+  if (std::fflush(file_.get()) != 0) {
+    throw Error("cannot flush CSV '" + path_.string() + "': " + std::strerror(errno));
+  }
+}
+
+}  // namespace talus::io

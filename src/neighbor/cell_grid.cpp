@@ -1,0 +1,61 @@
+#include "neighbor/cell_grid.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/error.hpp"
+
+namespace talus {
+
+void CellGrid::build(std::span<const Vec3> points, Real cell_size) {
+  Vec3 lo{std::numeric_limits<Real>::max(), std::numeric_limits<Real>::max(),
+          std::numeric_limits<Real>::max()};
+  Vec3 hi{-lo.x, -lo.y, -lo.z};
+  for (const Vec3& p : points)
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], p[a]);
+      hi[a] = std::max(hi[a], p[a]);
+    }
+  if (points.empty()) lo = hi = Vec3{};
+  // Bound the number of cells (a far-flung particle must not allocate a huge grid): grow the cell
+  // edge until the dense grid stays under the limit.
+  constexpr double max_cells = 3.2e7;
+  Real size = cell_size;
+  for (;;) {
+    double total = 1;
+    for (int a = 0; a < 3; ++a) total *= std::floor((hi[a] - lo[a]) / size) + 1;
+    if (total <= max_cells) break;
+    size *= 1.26;
+  }
+  origin_ = lo;
+  inv_size_ = 1.0 / size;
+  for (int a = 0; a < 3; ++a) dims_[a] = static_cast<int>(std::floor((hi[a] - lo[a]) * inv_size_)) + 1;
+  const std::int64_t ncell = static_cast<std::int64_t>(dims_[0]) * dims_[1] * dims_[2];
+  start_.assign(static_cast<std::size_t>(ncell) + 1, 0);
+  point_cell_.resize(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const std::int64_t c = cell_of(points[i]);
+    point_cell_[i] = c;
+    ++start_[static_cast<std::size_t>(c) + 1];
+  }
+  for (std::int64_t c = 0; c < ncell; ++c) start_[c + 1] += start_[c];
+  sorted_.resize(points.size());
+  std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
+  for (std::size_t i = 0; i < points.size(); ++i)
+    sorted_[fill[point_cell_[i]]++] = static_cast<std::uint32_t>(i);
+}
+
+std::array<int, 3> CellGrid::coords_of(const Vec3& p) const {
+  std::array<int, 3> c{};
+  for (int a = 0; a < 3; ++a)
+    c[a] = std::clamp(static_cast<int>(std::floor((p[a] - origin_[a]) * inv_size_)), 0, dims_[a] - 1);
+  return c;
+}
+
+std::int64_t CellGrid::cell_of(const Vec3& p) const {
+  const auto c = coords_of(p);
+  return linear(c[0], c[1], c[2]);
+}
+
+}  // namespace talus

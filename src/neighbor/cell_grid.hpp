@@ -1,0 +1,41 @@
+#pragma once
+/// Linked cells (as a counting sort): particles binned into cubic cells at least one cutoff wide,
+/// over the bounding box of the particles, so only the 27 surrounding cells hold candidates.
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/vec3.hpp"
+
+namespace talus {
+
+class CellGrid {
+ public:
+  /// Bins points[0, n) into cells of edge >= cell_size covering their bounding box. Within a cell,
+  /// particles stay in index order (the build is a stable counting sort): deterministic.
+  void build(std::span<const Vec3> points, Real cell_size);
+
+  std::int64_t cell_of(const Vec3& p) const;
+  std::array<int, 3> coords_of(const Vec3& p) const;
+  std::int64_t linear(int cx, int cy, int cz) const {
+    return (static_cast<std::int64_t>(cz) * dims_[1] + cy) * dims_[0] + cx;
+  }
+  const std::array<int, 3>& dims() const { return dims_; }
+  /// Particles in cell c: sorted_[start_[c] .. start_[c+1]).
+  std::span<const std::uint32_t> cell(std::int64_t c) const {
+    return {sorted_.data() + start_[c], sorted_.data() + start_[c + 1]};
+  }
+  /// Cell index of each binned point (valid until the next build).
+  std::span<const std::int64_t> point_cells() const { return point_cell_; }
+
+ private:
+  Vec3 origin_;
+  Real inv_size_ = 1;
+  std::array<int, 3> dims_{1, 1, 1};
+  std::vector<std::uint32_t> start_;
+  std::vector<std::uint32_t> sorted_;
+  std::vector<std::int64_t> point_cell_;
+};
+
+}  // namespace talus

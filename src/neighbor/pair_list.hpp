@@ -1,0 +1,43 @@
+#pragma once
+/// Half neighbour list with the contact history stored beside each entry. A pair (i, j) appears
+/// once, with i owned and id_i < id_j (j owned or a ghost), so the order of a pair never depends
+/// on indices that a re-sort changes. Force accumulation is deterministic: i's side is summed in
+/// its row order; j's side is gathered through the transposed index in pair order.
+#include <cstdint>
+#include <vector>
+
+#include "contact/contact_kernel.hpp"
+#include "core/particle_store.hpp"
+#include "neighbor/cell_grid.hpp"
+
+namespace talus {
+
+/// History of one closed contact, keyed by the ids of its particles (id_a < id_b).
+struct SavedContact {
+  ParticleId a, b;
+  ContactState state;
+};
+
+class PairList {
+ public:
+  /// Rebuilds from a grid over all particles (owned and ghosts) with cell edge >= 2 r_max + skin.
+  void build(const ParticleStore& ps, const CellGrid& grid, Real skin);
+  /// The active histories, keyed by particle ids, sorted (before particles move between indices).
+  std::vector<SavedContact> save_history(const ParticleStore& ps) const;
+  /// Puts saved histories back onto the matching pairs of the new list.
+  void restore_history(const ParticleStore& ps, const std::vector<SavedContact>& saved);
+
+  std::size_t n_pairs() const { return j.size(); }
+  std::size_t n_rows() const { return offset.empty() ? 0 : offset.size() - 1; }
+
+  std::vector<std::uint32_t> offset;   // row i: pairs [offset[i], offset[i+1])
+  std::vector<std::uint32_t> j;        // partner index of each pair
+  std::vector<ContactState> state;     // contact history of each pair
+  std::vector<std::uint32_t> in_offset;  // particle k is the j of pairs in_pair[in_offset[k]..]
+  std::vector<std::uint32_t> in_pair;
+  // j-side results of the last force evaluation, per pair
+  std::vector<Vec3> force_j;
+  std::vector<Vec3> torque_j;
+};
+
+}  // namespace talus

@@ -1,0 +1,143 @@
+#include "scenario/build.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "geometry/stl.hpp"
+#include "scenario/insertion.hpp"
+
+namespace talus {
+
+std::vector<Wall> build_walls(const config::RunConfig& cfg, const ContactTable& table) {
+  std::vector<Wall> walls;
+  for (const auto& w : cfg.walls) {
+    const MaterialIndex m = table.index_of(w.material);
+    Wall wall;
+    switch (w.kind) {
+      case config::WallKind::plane: wall = Wall::plane(w.name, m, w.point, w.normal); break;
+      case config::WallKind::rectangle: wall = Wall::rectangle(w.name, m, w.corner, w.edge_a, w.edge_b); break;
+      case config::WallKind::polygon: wall = Wall::polygon(w.name, m, w.vertices); break;
+      case config::WallKind::stl: {
+        auto tris = geometry::read_stl(w.path);
+        for (auto& t : tris)
+          for (Vec3* v : {&t.a, &t.b, &t.c}) *v = *v * w.scale + w.translate;
+        wall = Wall::mesh(w.name, m, std::move(tris));
+        break;
+      }
+    }
+    wall.set_lifetime(w.add_time.value_or(-std::numeric_limits<Real>::infinity()),
+                      w.remove_time.value_or(std::numeric_limits<Real>::infinity()));
+    walls.push_back(std::move(wall));
+  }
+  return walls;
+}
+
+BuiltSystem build_system(const config::RunConfig& cfg) {
+  ContactTable table(cfg.materials, cfg.contacts, cfg.simulation.characteristic_velocity);
+  std::vector<Wall> walls = build_walls(cfg, table);
+
+  std::vector<ParticleInit> particles;
+  for (const auto& ins : cfg.inserts) {
+    const MaterialIndex m = table.index_of(ins.material);
+    const Real density = cfg.materials[m].density;
+    auto made = insert_particles(ins, m, density, particles, walls, cfg.simulation.seed);
+    particles.insert(particles.end(), made.begin(), made.end());
+  }
+  if (particles.empty()) throw ConfigError("[insert] the configuration creates no particles (expected at least one [[insert]])");
+  {
+    std::vector<std::uint32_t> ids;
+    for (const auto& p : particles) ids.push_back(p.id.value);
+    std::sort(ids.begin(), ids.end());
+    auto dup = std::adjacent_find(ids.begin(), ids.end());
+    if (dup != ids.end()) throw ConfigError(fmt::format("[insert] particle id {} is used twice (ids must be unique)", *dup));
+  }
+  for (const auto& p : particles)
+    for (int a = 0; a < 3; ++a)
+      if (p.position[a] < cfg.domain.lo[a] || p.position[a] > cfg.domain.hi[a])
+        throw ConfigError(fmt::format(
+            "[domain] particle id {} at ({}, {}, {}) m lies outside the domain [{}, {}] along {} "
+            "(expected every inserted particle inside lo..hi)",
+            p.id.value, p.position.x, p.position.y, p.position.z, cfg.domain.lo[a], cfg.domain.hi[a], "xyz"[a]));
+
+  DerivedQuantities d;
+  d.particles = particles.size();
+  d.min_radius = std::numeric_limits<Real>::max();
+  for (const auto& p : particles) {
+    d.total_mass += p.density * 4.0 / 3.0 * std::numbers::pi * p.radius * p.radius * p.radius;
+    d.min_radius = std::min(d.min_radius, p.radius);
+    d.max_radius = std::max(d.max_radius, p.radius);
+    d.fixed_particles += p.fixed ? 1 : 0;
+  }
+
+  // Contact times: a head-on impact of two of the smallest particles (and of one on each wall
+  // material) at the characteristic velocity; the shortest sets the time step.
+  std::vector<std::uint8_t> used(table.n_materials(), 0), used_wall(table.n_materials(), 0);
+  for (const auto& p : particles) used[p.material] = 1;
+  for (const auto& w : walls) used_wall[w.material()] = 1;
+  const Real v = cfg.simulation.characteristic_velocity;
+  d.shortest_contact_time = std::numeric_limits<Real>::infinity();
+  std::string shortest_pair;
+  for (std::size_t a = 0; a < used.size(); ++a) {
+    if (!used[a]) continue;
+    const auto ma = static_cast<MaterialIndex>(a);
+    const Real r = d.min_radius;
+    const Real m = cfg.materials[a].density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    auto add = [&](MaterialIndex mb, Real mstar_other, bool wall) {
+      if (!table.has(ma, mb))
+        throw ConfigError(fmt::format("no [[contact]] for materials '{}' and '{}'{}", table.name_of(ma),
+                                      table.name_of(mb), wall ? " (particle-wall)" : ""));
+      const Real rstar = wall ? r : r / 2;
+      const Real mstar = wall ? m : m * mstar_other / (m + mstar_other);
+      const ContactEstimate e = estimate_normal_impact(table(ma, mb), rstar, mstar, v);
+      std::string name = fmt::format("{}-{}{}", table.name_of(ma), table.name_of(mb), wall ? " (wall)" : "");
+      if (e.duration < d.shortest_contact_time) {
+        d.shortest_contact_time = e.duration;
+        shortest_pair = name;
+      }
+      d.contact_times.push_back({name, e.duration, e.max_overlap, e.restitution});
+    };
+    for (std::size_t b = a; b < used.size(); ++b)
+      if (used[b]) {
+        const Real mb = cfg.materials[b].density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+        add(static_cast<MaterialIndex>(b), mb, false);
+      }
+    for (std::size_t b = 0; b < used_wall.size(); ++b)
+      if (used_wall[b]) add(static_cast<MaterialIndex>(b), 0, true);
+  }
+  const Real bound = cfg.simulation.max_time_step_fraction * d.shortest_contact_time;
+  if (cfg.simulation.time_step) {
+    d.time_step = *cfg.simulation.time_step;
+    if (d.time_step > bound)
+      throw ConfigError(fmt::format(
+          "[simulation] time_step = {} (expected time_step <= max_time_step_fraction * t_c = {} * {:.6g} "
+          "= {:.6g} s, the shortest contact time being that of {} at {} m/s)",
+          d.time_step, cfg.simulation.max_time_step_fraction, d.shortest_contact_time, bound,
+          shortest_pair, v));
+  } else {
+    d.time_step = cfg.simulation.time_step_fraction * d.shortest_contact_time;
+  }
+  d.contact_time_over_dt = d.shortest_contact_time / d.time_step;
+  d.skin = cfg.neighbor.skin.value_or(0.3 * d.max_radius);
+  d.steps = cfg.simulation.steps ? *cfg.simulation.steps
+                                 : static_cast<std::int64_t>(std::llround(*cfg.simulation.duration / d.time_step));
+
+  std::vector<GravityChange> changes;
+  for (const auto& c : cfg.gravity.changes) changes.push_back({c.time, c.vector, c.ramp_duration});
+  Box box{cfg.domain.lo, cfg.domain.hi, cfg.domain.periodic};
+  SystemSettings s;
+  s.dt = d.time_step;
+  s.skin = d.skin;
+  s.sort_every = cfg.neighbor.sort_every;
+  s.max_velocity = cfg.simulation.max_velocity;
+  auto sys = std::make_unique<System>(box, std::move(table), std::move(walls),
+                                      GravitySchedule(cfg.gravity.vector, std::move(changes)), s);
+  for (const auto& p : particles) sys->particles().add(p);
+  return {std::move(sys), d};
+}
+
+}  // namespace talus

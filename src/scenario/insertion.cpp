@@ -1,0 +1,195 @@
+#include "scenario/insertion.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <unordered_map>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "io/particle_csv.hpp"
+
+namespace talus {
+
+namespace {
+
+/// Hashed cells of edge 2 r_max for overlap tests during insertion.
+class OverlapGrid {
+ public:
+  explicit OverlapGrid(Real cell) : inv_(1.0 / cell) {}
+  void add(const Vec3& x, Real r) {
+    pts_.push_back({x, r});
+    cells_[key(x)].push_back(pts_.size() - 1);
+  }
+  bool overlaps(const Vec3& x, Real r) const {
+    const auto c = coords(x);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          auto it = cells_.find(pack(c[0] + dx, c[1] + dy, c[2] + dz));
+          if (it == cells_.end()) continue;
+          for (const std::size_t k : it->second) {
+            const Real s = r + pts_[k].r;
+            if (norm2(pts_[k].x - x) < s * s) return true;
+          }
+        }
+    return false;
+  }
+
+ private:
+  struct P {
+    Vec3 x;
+    Real r;
+  };
+  std::array<std::int64_t, 3> coords(const Vec3& x) const {
+    return {static_cast<std::int64_t>(std::floor(x.x * inv_)),
+            static_cast<std::int64_t>(std::floor(x.y * inv_)),
+            static_cast<std::int64_t>(std::floor(x.z * inv_))};
+  }
+  static std::int64_t pack(std::int64_t a, std::int64_t b, std::int64_t c) {
+    return (a & 0x1FFFFF) | ((b & 0x1FFFFF) << 21) | ((c & 0x1FFFFF) << 42);
+  }
+  std::int64_t key(const Vec3& x) const {
+    const auto c = coords(x);
+    return pack(c[0], c[1], c[2]);
+  }
+  Real inv_;
+  std::vector<P> pts_;
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> cells_;
+};
+
+Real sphere_volume(Real r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; }
+
+bool clear_of_walls(const Vec3& x, Real r, const std::vector<Wall>& walls) {
+  for (const Wall& w : walls)
+    if (w.active_at(0) && w.distance(x) < r) return false;
+  return true;
+}
+
+std::uint32_t next_id(const std::vector<ParticleInit>& existing) {
+  std::uint32_t m = 0;
+  for (const auto& p : existing) m = std::max(m, p.id.value);
+  return existing.empty() ? 1 : m + 1;
+}
+
+}  // namespace
+
+std::vector<ParticleInit> insert_particles(const config::Insert& ins, MaterialIndex material,
+                                           Real density, const std::vector<ParticleInit>& existing,
+                                           const std::vector<Wall>& walls, std::uint64_t default_seed) {
+  const std::string where = fmt::format("[insert.{}]", ins.name);
+  std::vector<ParticleInit> out;
+  auto make = [&](ParticleId id, const Vec3& x, Real r, const Vec3& v, const Vec3& w) {
+    ParticleInit p;
+    p.id = id;
+    p.position = x;
+    p.velocity = v;
+    p.angular_velocity = w;
+    p.radius = r;
+    p.density = density;
+    p.material = material;
+    p.fixed = ins.fixed;
+    return p;
+  };
+
+  if (ins.kind == config::InsertKind::file) {
+    for (const auto& c : io::read_particles_csv(ins.path)) {
+      for (const Wall& w : walls)
+        if (w.active_at(0) && w.distance(c.position) < c.radius)
+          throw ConfigError(fmt::format(
+              "{} particle id {} at ({}, {}, {}) m with radius {} m overlaps wall '{}' (distance {} m): "
+              "particles may not be inserted through a wall",
+              where, c.id.value, c.position.x, c.position.y, c.position.z, c.radius, w.name(),
+              w.distance(c.position)));
+      out.push_back(make(c.id, c.position, c.radius, c.velocity, c.angular_velocity));
+    }
+    return out;
+  }
+
+  const Real rmin = ins.radius_min.value_or(ins.radius);
+  const Real rmax = ins.radius_max.value_or(ins.radius);
+  Rng rng(ins.seed.value_or(default_seed) ^ 0x7A15ull);
+  auto draw_radius = [&]() { return rmin == rmax ? rmin : rng.uniform(rmin, rmax); };
+  Real existing_rmax = rmax;
+  for (const auto& p : existing) existing_rmax = std::max(existing_rmax, p.radius);
+  OverlapGrid grid(2 * existing_rmax);
+  for (const auto& p : existing) grid.add(p.position, p.radius);
+  std::uint32_t id = next_id(existing);
+  const Vec3 ext = ins.hi - ins.lo;
+  const Real volume = ext.x * ext.y * ext.z;
+  const Real mean_vol = rmin == rmax ? sphere_volume(rmin)
+                                     : std::numbers::pi / 3.0 * (std::pow(rmax, 4) - std::pow(rmin, 4)) / (rmax - rmin);
+
+  if (ins.kind == config::InsertKind::random) {
+    const std::int64_t target =
+        ins.count ? *ins.count : static_cast<std::int64_t>(std::llround(*ins.solid_fraction * volume / mean_vol));
+    const std::int64_t max_attempts = std::max<std::int64_t>(1000, 2000 * target);
+    std::int64_t attempts = 0;
+    while (static_cast<std::int64_t>(out.size()) < target && attempts < max_attempts) {
+      ++attempts;
+      const Real r = draw_radius();
+      if (2 * r > ext.x || 2 * r > ext.y || 2 * r > ext.z) break;
+      const Vec3 x{rng.uniform(ins.lo.x + r, ins.hi.x - r), rng.uniform(ins.lo.y + r, ins.hi.y - r),
+                   rng.uniform(ins.lo.z + r, ins.hi.z - r)};
+      if (grid.overlaps(x, r) || !clear_of_walls(x, r, walls)) continue;
+      grid.add(x, r);
+      out.push_back(make(ParticleId{id++}, x, r, ins.velocity, {}));
+    }
+    if (static_cast<std::int64_t>(out.size()) < target)
+      throw ConfigError(fmt::format(
+          "{} placed only {} of {} particles in {} attempts (region too small or too full: random "
+          "insertion reaches a solid fraction near 0.3; use kind = \"lattice\" for denser fills)",
+          where, out.size(), target, attempts));
+    return out;
+  }
+
+  // Lattice: face-centred cubic, cell edge a; nearest neighbours at a/sqrt(2) >= 2 r_max.
+  Real a;
+  if (ins.solid_fraction) {
+    // phi = 4 V_mean / a^3
+    a = std::cbrt(4.0 * mean_vol / *ins.solid_fraction);
+  } else {
+    a = 2.0 * std::numbers::sqrt2 * rmax * 1.02;
+  }
+  const Real gap = a / std::numbers::sqrt2 - 2 * rmax;  // clearance between touching neighbours
+  const Vec3 lo = ins.lo + Vec3{rmax, rmax, rmax};
+  const Vec3 hi = ins.hi - Vec3{rmax, rmax, rmax};
+  const std::array<Vec3, 4> basis{Vec3{0, 0, 0}, Vec3{0.5, 0.5, 0}, Vec3{0.5, 0, 0.5}, Vec3{0, 0.5, 0.5}};
+  std::vector<Vec3> sites;
+  const auto nx = static_cast<std::int64_t>(std::floor((hi.x - lo.x) / a)) + 1;
+  const auto ny = static_cast<std::int64_t>(std::floor((hi.y - lo.y) / a)) + 1;
+  const auto nz = static_cast<std::int64_t>(std::floor((hi.z - lo.z) / a)) + 1;
+  if (nx * ny * nz > 50'000'000)
+    throw ConfigError(fmt::format("{} lattice would have {} cells (expected at most 5e7)", where, nx * ny * nz));
+  // Bottom layer first, so a count fills the region from its floor.
+  for (std::int64_t k = 0; k < 2 * nz; ++k)
+    for (std::int64_t jj = 0; jj < ny; ++jj)
+      for (std::int64_t ii = 0; ii < nx; ++ii)
+        for (const Vec3& b : basis) {
+          if (std::llround(2 * b.z) != k % 2) continue;
+          const Vec3 x = lo + Vec3{(static_cast<Real>(ii) + b.x) * a, (static_cast<Real>(jj) + b.y) * a,
+                                   (static_cast<Real>(k / 2) + b.z) * a};
+          if (x.x <= hi.x + 1e-12 && x.y <= hi.y + 1e-12 && x.z <= hi.z + 1e-12) sites.push_back(x);
+        }
+  const std::int64_t target = ins.count ? *ins.count : static_cast<std::int64_t>(sites.size());
+  for (const Vec3& s : sites) {
+    if (static_cast<std::int64_t>(out.size()) >= target) break;
+    const Real r = draw_radius();
+    // jitter within the clearance breaks the lattice's symmetry without creating overlaps
+    const Real j = 0.45 * std::max(gap, Real(0)) / std::sqrt(3.0);
+    Vec3 x = s + Vec3{rng.uniform(-j, j), rng.uniform(-j, j), rng.uniform(-j, j)};
+    for (int ax = 0; ax < 3; ++ax) x[ax] = std::clamp(x[ax], ins.lo[ax] + r, ins.hi[ax] - r);
+    if (grid.overlaps(x, r) || !clear_of_walls(x, r, walls)) continue;
+    grid.add(x, r);
+    out.push_back(make(ParticleId{id++}, x, r, ins.velocity, {}));
+  }
+  if (static_cast<std::int64_t>(out.size()) < target)
+    throw ConfigError(fmt::format(
+        "{} lattice holds only {} of the {} particles requested (region {} x {} x {} m, lattice "
+        "spacing {} m; enlarge the region or lower count / solid_fraction)",
+        where, out.size(), target, ext.x, ext.y, ext.z, a));
+  return out;
+}
+
+}  // namespace talus

@@ -1,0 +1,199 @@
+#include "scenario/runner.hpp"
+
+#include <omp.h>
+
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "io/atomic_file.hpp"
+#include "io/csv_writer.hpp"
+#include "io/particle_csv.hpp"
+#include "io/vtk.hpp"
+#include "scenario/build.hpp"
+
+namespace talus {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+int apply_threads(int threads) {
+  if (threads > 0) omp_set_num_threads(threads);
+  return omp_get_max_threads();
+}
+
+namespace {
+
+std::vector<io::WallPolygon> wall_polygons(const System& sys) {
+  std::vector<io::WallPolygon> polys;
+  const Vec3 ext = sys.box().hi - sys.box().lo;
+  const Real extent = std::max({ext.x, ext.y, ext.z});
+  for (const Wall& w : sys.walls()) {
+    if (!w.active_at(sys.time())) continue;
+    for (auto& p : w.outline(extent)) polys.push_back({w.name(), std::move(p)});
+  }
+  return polys;
+}
+
+json derived_json(const DerivedQuantities& d) {
+  json ct = json::array();
+  for (const auto& c : d.contact_times)
+    ct.push_back({{"pair", c.pair}, {"duration_s", c.duration}, {"max_overlap_m", c.max_overlap},
+                  {"restitution", c.restitution}});
+  return {{"particles", d.particles},
+          {"fixed_particles", d.fixed_particles},
+          {"total_mass_kg", d.total_mass},
+          {"min_radius_m", d.min_radius},
+          {"max_radius_m", d.max_radius},
+          {"contact_times", ct},
+          {"shortest_contact_time_s", d.shortest_contact_time},
+          {"time_step_s", d.time_step},
+          {"contact_time_over_time_step", d.contact_time_over_dt},
+          {"skin_m", d.skin},
+          {"steps", d.steps}};
+}
+
+std::string eta(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const auto s = static_cast<long>(seconds);
+  return fmt::format("{}:{:02d}:{:02d}", s / 3600, (s / 60) % 60, s % 60);
+}
+
+}  // namespace
+
+json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
+  const int threads = apply_threads(opt.threads);
+  BuiltSystem built = build_system(cfg);
+  System& sys = *built.system;
+  const DerivedQuantities& d = built.derived;
+
+  fs::create_directories(opt.out_dir);
+  io::write_file_atomic(opt.out_dir / "config.resolved.toml", config::to_toml(cfg));
+  const auto wall_start = std::chrono::steady_clock::now();
+  sys.setup();
+  const Real mass_in = sys.particles().owned_mass();
+
+  const Real dt = sys.dt();
+  const auto every = [dt](Real interval) {
+    return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(interval / dt)));
+  };
+  const std::int64_t sample_every = every(cfg.output.interval);
+  const std::int64_t vtk_every = cfg.output.vtk_interval ? every(*cfg.output.vtk_interval) : 0;
+
+  io::CsvWriter ts(opt.out_dir / "timeseries.csv",
+                   {"time_s", "step", "ke_translational_J", "ke_rotational_J", "contacts", "wall_contacts",
+                    "particles", "removed", "removed_mass_kg", "mass_present_kg"});
+  std::unique_ptr<io::PvdSeries> pvd_particles, pvd_walls;
+  if (vtk_every) {
+    fs::create_directories(opt.out_dir / "vtk");
+    pvd_particles = std::make_unique<io::PvdSeries>(opt.out_dir / "particles.pvd");
+    pvd_walls = std::make_unique<io::PvdSeries>(opt.out_dir / "walls.pvd");
+  }
+  ParticleStore last_good = sys.particles();
+  Real last_good_time = 0;
+  std::int64_t snapshot = 0;
+
+  auto sample = [&]() {
+    ScopedTimer timer(sys.timers(), Phase::output);
+    const Energy e = sys.kinetic_energy();
+    const ParticleStore& ps = sys.particles();
+    const double row[] = {sys.time(),
+                          static_cast<double>(sys.step_count()),
+                          e.translational,
+                          e.rotational,
+                          static_cast<double>(sys.pair_contacts()),
+                          static_cast<double>(sys.wall_contacts()),
+                          static_cast<double>(ps.n_owned()),
+                          static_cast<double>(sys.removed_count()),
+                          sys.removed_mass(),
+                          ps.owned_mass()};
+    ts.row(row);
+    last_good = ps;
+    last_good_time = sys.time();
+  };
+  auto write_vtk = [&]() {
+    ScopedTimer timer(sys.timers(), Phase::output);
+    const std::string pname = fmt::format("vtk/particles_{:06d}.vtp", snapshot);
+    const std::string wname = fmt::format("vtk/walls_{:06d}.vtp", snapshot);
+    io::write_particles_vtp(opt.out_dir / pname, sys.particles());
+    io::write_walls_vtp(opt.out_dir / wname, wall_polygons(sys));
+    pvd_particles->add(sys.time(), pname);
+    pvd_walls->add(sys.time(), wname);
+    ++snapshot;
+  };
+
+  sample();
+  if (vtk_every) write_vtk();
+  const auto loop_start = std::chrono::steady_clock::now();
+  auto last_progress = loop_start;
+  std::string status = "completed";
+  std::string error;
+  try {
+    for (std::int64_t s = 1; s <= d.steps; ++s) {
+      sys.step();
+      if (s % sample_every == 0 || s == d.steps) sample();
+      if (vtk_every && (s % vtk_every == 0 || s == d.steps)) write_vtk();
+      if (opt.progress && (s & 255) == 0) {
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_progress > std::chrono::seconds(2)) {
+          last_progress = now;
+          const double el = std::chrono::duration<double>(now - loop_start).count();
+          const double rate = static_cast<double>(s) / el;
+          fmt::print(stderr, "\r  t = {:.4f} s  step {}/{}  {:.0f} steps/s  ETA {}   ", sys.time(), s,
+                     d.steps, rate, eta(static_cast<double>(d.steps - s) / rate));
+        }
+      }
+    }
+  } catch (const InstabilityError& ex) {
+    status = "failed";
+    error = ex.what();
+    io::write_particles_csv(opt.out_dir / "last_good_state.csv", last_good);
+    io::write_file_atomic(opt.out_dir / "failure.json",
+                          json{{"error", error}, {"step", sys.step_count()}, {"time_s", sys.time()},
+                               {"last_good_time_s", last_good_time}, {"last_good_state", "last_good_state.csv"}}
+                              .dump(2));
+  }
+  if (opt.progress) fmt::print(stderr, "\n");
+  const auto end = std::chrono::steady_clock::now();
+  const double loop_s = std::chrono::duration<double>(end - loop_start).count();
+  const double wall_s = std::chrono::duration<double>(end - wall_start).count();
+  if (cfg.output.write_final_state && status == "completed")
+    io::write_particles_csv(opt.out_dir / "final_state.csv", sys.particles());
+
+  const Energy e = sys.kinetic_energy();
+  const ParticleStore& ps = sys.particles();
+  Real vx = 0;
+  for (std::size_t i = 0; i < ps.n_owned(); ++i) vx += ps.v[i].x;
+  json timers = json::object();
+  for (int p = 0; p < static_cast<int>(Phase::count); ++p)
+    timers[std::string(kPhaseNames[p])] = sys.timers().get(static_cast<Phase>(p));
+  const double psteps = static_cast<double>(d.particles) * static_cast<double>(sys.step_count());
+  json summary = {{"status", status},
+                  {"talus_version", TALUS_VERSION},
+                  {"particles", ps.n_owned()},
+                  {"steps", sys.step_count()},
+                  {"simulated_time_s", sys.time()},
+                  {"wall_time_s", wall_s},
+                  {"loop_time_s", loop_s},
+                  {"particle_steps_per_s", loop_s > 0 ? psteps / loop_s : 0.0},
+                  {"threads", threads},
+                  {"neighbor_builds", sys.n_builds()},
+                  {"ke_translational_J", e.translational},
+                  {"ke_rotational_J", e.rotational},
+                  {"mean_vx_m_s", ps.n_owned() ? vx / static_cast<Real>(ps.n_owned()) : 0.0},
+                  {"mass_in_kg", mass_in},
+                  {"mass_present_kg", ps.owned_mass()},
+                  {"removed", sys.removed_count()},
+                  {"removed_mass_kg", sys.removed_mass()},
+                  {"timers_s", timers},
+                  {"derived", derived_json(d)}};
+  if (!error.empty()) summary["error"] = error;
+  io::write_file_atomic(opt.out_dir / "summary.json", summary.dump(2) + "\n");
+  if (status != "completed") throw InstabilityError(error);
+  return summary;
+}
+
+}  // namespace talus

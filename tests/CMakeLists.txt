@@ -1,0 +1,33 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test executable per folder (tests/core -> talus_tests_core, ...), mirroring src/.
+file(GLOB TALUS_TEST_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${TALUS_TEST_DIRS})
+  if(NOT IS_DIRECTORY ${dir})
+    continue()
+  endif()
+  get_filename_component(name ${dir} NAME)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${dir}/*.cpp)
+  if(NOT sources)
+    continue()
+  endif()
+  set(target talus_tests_${name})
+  add_executable(${target} ${sources})
+  target_compile_options(${target} PRIVATE ${TALUS_WARNINGS})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${target} PRIVATE talus_lib GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${target} PRIVATE
+    TALUS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    TALUS_BINARY="$<TARGET_FILE:talus>")
+  add_dependencies(${target} talus)
+  gtest_discover_tests(${target} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+endforeach()
+
+# Script-level tests (CLI end to end, VTK read back through VTK's own reader).
+file(GLOB TALUS_SCRIPT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_*.sh)
+foreach(script ${TALUS_SCRIPT_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME script.${name} COMMAND bash ${script} $<TARGET_FILE:talus> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(script.${name} PROPERTIES TIMEOUT 900)
+endforeach()
