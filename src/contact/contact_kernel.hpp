@@ -30,6 +30,7 @@ struct ContactInput {
   Vec3 vrel;       // v_i - v_j, m/s
   Vec3 wi, wj;     // angular velocities, rad/s
   Real inertia_r;  // EPSD rolling inertia, kg m^2
+  Real rolling_lever;  // m: lever_factor * R* between particles, cr_i at a wall (LIGGGHTS)
 };
 
 struct ContactOutput {
@@ -50,10 +51,7 @@ inline ContactOutput contact_kernel(const ContactParams& p, const ContactInput& 
   const Vec3 nxf = cross(c.n, ft);
   ContactOutput out{c.n * nr.fn + ft, nxf * (-c.cri), nxf * (-c.crj)};
   if constexpr (!std::is_same_v<Rolling, NoRolling>) {
-    Vec3 wr = c.wi - c.wj;
-    wr -= c.n * dot(wr, c.n);  // no twisting resistance
-    if constexpr (std::is_same_v<Rolling, EpsdRolling>) s.rolling -= c.n * dot(s.rolling, c.n);
-    const Vec3 m = Rolling::eval(p, wr, nr.fn_elastic, p.lever_factor * c.rstar,
+    const Vec3 m = Rolling::eval(p, c.wi - c.wj, c.n, nr.fn_elastic, c.rolling_lever,
                                  nr.fn_elastic / c.delta, c.inertia_r, dt, s.rolling);
     out.torque_i += m;
     out.torque_j -= m;

@@ -48,8 +48,9 @@ std::size_t pair_loop(ParticleStore& ps, PairList& pl, const ContactTable& table
       in.wj = ps.omega[k];
       // EPSD: I_r = (1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2))^-1 with I = 2/5 m r^2
       in.inertia_r = 1.0 / (1.0 / (1.4 * mi * ri * ri) + 1.0 / (1.4 * mk * rk * rk));
-      const ContactOutput out =
-          contact_kernel<Normal, Rolling>(params[row + ps.material[k]], in, dt, pl.state[p]);
+      const ContactParams& cp = params[row + ps.material[k]];
+      in.rolling_lever = cp.lever_factor * in.rstar;
+      const ContactOutput out = contact_kernel<Normal, Rolling>(cp, in, dt, pl.state[p]);
       fi += out.force_i;
       ti += out.torque_i;
       pl.force_j[p] = -out.force_i;

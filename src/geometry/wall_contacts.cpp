@@ -110,6 +110,7 @@ std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<
       in.wi = ps.omega[i];
       in.wj = Vec3{};
       in.inertia_r = 1.4 * mi * ri * ri;
+      in.rolling_lever = in.cri;
       const ContactOutput out =
           contact_kernel<Normal, Rolling>(table(ps.material[i], w.material()), in, dt, wc.state[e]);
       fi += out.force_i;

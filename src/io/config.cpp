@@ -110,7 +110,7 @@ const Keys kTopKeys{"simulation", "domain", "gravity",  "material", "contact",
                     "insert",     "wall",   "neighbor", "output"};
 const Keys kSimulationKeys{
     "time_step", "time_step_fraction", "max_time_step_fraction", "duration", "steps",
-    "seed",      "max_velocity",       "characteristic_velocity"};
+    "seed",      "max_velocity",       "characteristic_velocity", "warmup_steps"};
 const Keys kMaterialKeys{"name", "density", "youngs_modulus", "poisson_ratio"};
 const Keys kContactKeys{
     "materials",        "normal",   "normal_stiffness",   "tangential_stiffness",
@@ -195,7 +195,7 @@ void check_kind_keys(const Reader& r, const toml::table& t, std::string_view kin
   }
 }
 
-/// "[<table>.<name>]" when the element's `name_key` holds a usable string, else "[<table>.<k>]".
+/// "[<table>.<name>]" when the element has a non-empty string `name`, else "[<table>.<k>]".
 std::string element_location(std::string_view table, const toml::table& t, std::size_t k) {
   if (const auto name = t["name"].value<std::string_view>(); name && !name->empty()) {
     return fmt::format("[{}.{}]", table, *name);
@@ -230,7 +230,7 @@ const Material* find_material(const std::vector<Material>& ms, std::string_view 
   return nullptr;
 }
 
-/// Checks that `key` names a declared material and returns it.
+/// The `material` key: required, and the name of a declared material.
 std::string declared_material(const Reader& r, const std::vector<Material>& ms) {
   const std::string name =
       required<std::string>(r, "material", "the name of a declared [[material]]", &Reader::string);
@@ -278,6 +278,10 @@ Simulation parse_simulation(const Reader& top) {
   }
   if (s.duration) expect(r, "duration", *s.duration > 0, "duration > 0 (s)");
   if (s.steps) expect(r, "steps", *s.steps > 0, "steps > 0");
+  if (const auto w = r.integer("warmup_steps")) {
+    expect(r, "warmup_steps", *w >= 0 && (!s.steps || *w < *s.steps), "0 <= warmup_steps < steps");
+    s.warmup_steps = *w;
+  }
   if (const auto seed = optional_seed(r)) s.seed = *seed;
   set_positive(r, "max_velocity", " (m/s)", s.max_velocity);
   set_positive(r, "characteristic_velocity", " (m/s)", s.characteristic_velocity);
@@ -804,6 +808,7 @@ std::string to_toml(const RunConfig& cfg) {
   sim.insert_or_assign("seed", seed_value(s.seed));
   sim.insert_or_assign("max_velocity", s.max_velocity);
   sim.insert_or_assign("characteristic_velocity", s.characteristic_velocity);
+  sim.insert_or_assign("warmup_steps", s.warmup_steps);
   root.insert_or_assign("simulation", std::move(sim));
 
   toml::table dom;
@@ -922,7 +927,7 @@ std::string to_toml(const RunConfig& cfg) {
 
   std::ostringstream os;
   os << root << '\n';
-  return os.str();
+  return detail::shortest_floats(os.str());
 }
 
 }  // namespace talus::config

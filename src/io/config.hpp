@@ -24,6 +24,7 @@ struct Simulation {
   Real max_velocity = 100.0;             // m/s; any particle faster stops the run (runaway)
   Real characteristic_velocity = 1.0;    // m/s; impact speed for Hertz contact-time estimates and
                                          // for Hooke stiffness derived from elastic moduli
+  std::int64_t warmup_steps = 0;         // steps excluded from particle_steps_per_s (benchmarks)
 
   bool operator==(const Simulation&) const = default;
 };

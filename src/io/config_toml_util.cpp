@@ -312,6 +312,50 @@ const toml::array* Reader::table_array(std::string_view key) const {
                         a ? "an array of values" : type_name(*n)));
 }
 
+std::string shortest_floats(std::string_view text) {
+  const auto digit = [](char c) { return c >= '0' && c <= '9'; };
+  const auto word = [&](char c) {
+    return digit(c) || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_' || c == '-' ||
+           c == '+' || c == '.';
+  };
+  std::string out;
+  out.reserve(text.size());
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const char c = text[i];
+    if (c == '\'' || c == '"') {  // copy a string verbatim (basic strings may hold \" escapes)
+      std::size_t j = i + 1;
+      while (j < text.size() && text[j] != c) j += (c == '"' && text[j] == '\\') ? 2 : 1;
+      j = std::min(j + 1, text.size());
+      out.append(text.substr(i, j - i));
+      i = j;
+      continue;
+    }
+    const bool starts_number =
+        digit(c) || ((c == '-' || c == '+') && i + 1 < text.size() && digit(text[i + 1]));
+    if (!starts_number || (i > 0 && word(text[i - 1]))) {
+      out += c;
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j < text.size() && word(text[j])) ++j;
+    const std::string_view token = text.substr(i, j - i);
+    Real x = 0;
+    const char* first = token.data() + (token[0] == '+' ? 1 : 0);
+    const auto [ptr, ec] = std::from_chars(first, token.data() + token.size(), x);
+    const bool is_float = token.find_first_of(".eE") != std::string_view::npos &&
+                          token.find('_') == std::string_view::npos;
+    if (is_float && ec == std::errc() && ptr == token.data() + token.size()) {
+      out += show_real(x);
+    } else {
+      out.append(token);
+    }
+    i = j;
+  }
+  return out;
+}
+
 // ---- overrides ----------------------------------------------------------------------------------
 
 namespace {

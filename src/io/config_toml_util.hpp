@@ -93,6 +93,11 @@ std::optional<E> Reader::choice(std::string_view key,
   fail_choice(key, names);
 }
 
+/// TOML text from toml++'s writer with every float token rewritten in its shortest exact form
+/// (toml++ as built here writes 17 significant digits: 0.1 becomes 0.10000000000000001). Strings
+/// are left alone; each float reads back as the same double.
+std::string shortest_floats(std::string_view toml_text);
+
 /// Applies one `--set` override ("a.b.c=value") to the parsed document. The value is read as a
 /// TOML value, else taken as a string. Path segments through an array of tables select an element
 /// by index ("material.0") or by its `name` ("material.sand"); contacts also match "a-b" and

@@ -95,11 +95,13 @@ std::vector<ParticleInit> insert_particles(const config::Insert& ins, MaterialIn
 
   if (ins.kind == config::InsertKind::file) {
     for (const auto& c : io::read_particles_csv(ins.path)) {
+      // A particle read from a file may rest on a wall (a settled bed overlaps it by the static
+      // deflection); one that overlaps by more than a tenth of its radius went through it.
       for (const Wall& w : walls)
-        if (w.active_at(0) && w.distance(c.position) < c.radius)
+        if (w.active_at(0) && w.distance(c.position) < 0.9 * c.radius)
           throw ConfigError(fmt::format(
               "{} particle id {} at ({}, {}, {}) m with radius {} m overlaps wall '{}' (distance {} m): "
-              "particles may not be inserted through a wall",
+              "particles may not be inserted through a wall (expected distance >= 0.9 radius)",
               where, c.id.value, c.position.x, c.position.y, c.position.z, c.radius, w.name(),
               w.distance(c.position)));
       out.push_back(make(c.id, c.position, c.radius, c.velocity, c.angular_velocity));

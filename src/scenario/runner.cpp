@@ -127,13 +127,18 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
 
   sample();
   if (vtk_every) write_vtk();
-  const auto loop_start = std::chrono::steady_clock::now();
+  auto loop_start = std::chrono::steady_clock::now();
   auto last_progress = loop_start;
+  const std::int64_t warmup = cfg.simulation.warmup_steps;
   std::string status = "completed";
   std::string error;
   try {
     for (std::int64_t s = 1; s <= d.steps; ++s) {
       sys.step();
+      if (s == warmup) {  // the timed phase starts here (timers too)
+        loop_start = std::chrono::steady_clock::now();
+        sys.timers().reset();
+      }
       if (s % sample_every == 0 || s == d.steps) sample();
       if (vtk_every && (s % vtk_every == 0 || s == d.steps)) write_vtk();
       if (opt.progress && (s & 255) == 0) {
@@ -170,14 +175,16 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
   json timers = json::object();
   for (int p = 0; p < static_cast<int>(Phase::count); ++p)
     timers[std::string(kPhaseNames[p])] = sys.timers().get(static_cast<Phase>(p));
-  const double psteps = static_cast<double>(d.particles) * static_cast<double>(sys.step_count());
+  const std::int64_t timed_steps = sys.step_count() - std::min(warmup, sys.step_count());
+  const double psteps = static_cast<double>(d.particles) * static_cast<double>(timed_steps);
   json summary = {{"status", status},
                   {"talus_version", TALUS_VERSION},
                   {"particles", ps.n_owned()},
                   {"steps", sys.step_count()},
+                  {"timed_steps", timed_steps},
                   {"simulated_time_s", sys.time()},
                   {"wall_time_s", wall_s},
-                  {"loop_time_s", loop_s},
+                  {"timed_phase_s", loop_s},
                   {"particle_steps_per_s", loop_s > 0 ? psteps / loop_s : 0.0},
                   {"threads", threads},
                   {"neighbor_builds", sys.n_builds()},

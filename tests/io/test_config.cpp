@@ -1014,3 +1014,34 @@ TEST(ConfigUtil, ShowWritesValuesAsTomlDoes) {
   EXPECT_EQ(show_real(0.1 + 0.2), "0.30000000000000004");
   EXPECT_EQ(talus::config::detail::quote("a\"b"), "\"a\\\"b\"");
 }
+
+TEST(ConfigUtil, ShortestFloatsRewritesNumbersNotStrings) {
+  using talus::config::detail::shortest_floats;
+  const std::string in =
+      "a = 0.10000000000000001\n"
+      "b = [ 9.8100000000000005, 1, -0.050000000000000003 ]\n"
+      "name = '0.10000000000000001'\n"
+      "c = \"x \\\" 0.10000000000000001\"\n"
+      "d = 12345\n"
+      "e = 1.0000000000000001e-05\n"
+      "[[gravity.change]]\n"
+      "edge_a = 200000000000.0\n";
+  const std::string out =
+      "a = 0.1\n"
+      "b = [ 9.81, 1, -0.05 ]\n"
+      "name = '0.10000000000000001'\n"
+      "c = \"x \\\" 0.10000000000000001\"\n"
+      "d = 12345\n"
+      "e = 1e-05\n"
+      "[[gravity.change]]\n"
+      "edge_a = 200000000000.0\n";
+  EXPECT_EQ(shortest_floats(in), out);
+}
+
+TEST(ConfigRoundTrip, WritesShortFloats) {
+  const std::string text = to_toml(load_config_file(source_dir() + "/examples/pile.toml"));
+  EXPECT_NE(text.find("rolling_friction = 0.1\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("vector = [ 0.0, 0.0, -9.81 ]"), std::string::npos) << text;
+  EXPECT_NE(text.find("normal_stiffness = 10000.0\n"), std::string::npos) << text;
+  EXPECT_EQ(text.find("00000000"), std::string::npos) << text;
+}
