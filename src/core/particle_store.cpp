@@ -40,6 +40,8 @@ void ParticleStore::clear_ghosts() {
 void ParticleStore::add_ghost(std::uint32_t owner, const Vec3& shift) {
   for_each_array([owner](auto& a) { a.push_back(a[owner]); });
   x.back() += shift;
+  f.back() = Vec3{};  // a ghost gathers only the forces its pairs give it
+  torque.back() = Vec3{};
   ghost_owner.push_back(owner);
   ghost_shift.push_back(shift);
 }
@@ -51,6 +53,8 @@ void ParticleStore::update_ghosts() {
     x[n + g] = x[o] + ghost_shift[g];
     v[n + g] = v[o];
     omega[n + g] = omega[o];
+    f[n + g] = Vec3{};
+    torque[n + g] = Vec3{};
   }
 }
 

@@ -16,11 +16,31 @@ namespace {
 
 // The force loops are compiled once per (normal, rolling) choice, so every particle material
 // pair must share one choice, and every particle-wall pair another.
+struct ModelChoice {
+  const char* what;  // "particle-particle" or "particle-wall"
+  bool chosen = false;
+  NormalKind normal = NormalKind::hooke;
+  RollingKind rolling = RollingKind::none;
+
+  void take(const ContactTable& table, MaterialIndex a, MaterialIndex b) {
+    const ContactParams& p = table(a, b);
+    if (!chosen) {
+      normal = p.normal;
+      rolling = p.rolling;
+      chosen = true;
+    } else if (p.normal != normal || p.rolling != rolling) {
+      throw ConfigError(fmt::format(
+          "[contact.{}-{}] normal/rolling model differs from another {} pair (expected one normal "
+          "and one rolling model for all {} contacts)",
+          table.name_of(a), table.name_of(b), what, what));
+    }
+  }
+};
+
 void uniform_models(const ContactTable& table, const ParticleStore& ps, const std::vector<Wall>& walls,
-                    NormalKind& pp_n, RollingKind& pp_r, NormalKind& pw_n, RollingKind& pw_r) {
+                    ModelChoice& pp, ModelChoice& pw) {
   std::vector<std::uint8_t> used(table.n_materials(), 0);
   for (std::size_t i = 0; i < ps.n_owned(); ++i) used[ps.material[i]] = 1;
-  bool first_pp = true, first_pw = true;
   for (std::size_t a = 0; a < used.size(); ++a) {
     if (!used[a]) continue;
     const auto ma = static_cast<MaterialIndex>(a);
@@ -30,33 +50,13 @@ void uniform_models(const ContactTable& table, const ParticleStore& ps, const st
       if (!table.has(ma, mb))
         throw ConfigError(fmt::format("no [[contact]] for materials '{}' and '{}' (both are used by particles)",
                                       table.name_of(ma), table.name_of(mb)));
-      const ContactParams& p = table(ma, mb);
-      if (first_pp) {
-        pp_n = p.normal;
-        pp_r = p.rolling;
-        first_pp = false;
-      } else if (p.normal != pp_n || p.rolling != pp_r) {
-        throw ConfigError(fmt::format(
-            "[contact.{}-{}] normal/rolling model differs from another particle-particle pair "
-            "(expected one normal and one rolling model for all particle-particle contacts)",
-            table.name_of(ma), table.name_of(mb)));
-      }
+      pp.take(table, ma, mb);
     }
     for (const Wall& w : walls) {
       if (!table.has(ma, w.material()))
         throw ConfigError(fmt::format("no [[contact]] for particle material '{}' and wall '{}' material '{}'",
                                       table.name_of(ma), w.name(), table.name_of(w.material())));
-      const ContactParams& p = table(ma, w.material());
-      if (first_pw) {
-        pw_n = p.normal;
-        pw_r = p.rolling;
-        first_pw = false;
-      } else if (p.normal != pw_n || p.rolling != pw_r) {
-        throw ConfigError(fmt::format(
-            "[contact.{}-{}] normal/rolling model differs from another particle-wall pair "
-            "(expected one normal and one rolling model for all particle-wall contacts)",
-            table.name_of(ma), table.name_of(w.material())));
-      }
+      pw.take(table, ma, w.material());
     }
   }
 }
@@ -79,7 +79,12 @@ Real System::max_radius() const {
 }
 
 void System::setup() {
-  uniform_models(table_, ps_, walls_, pp_normal_, pp_rolling_, pw_normal_, pw_rolling_);
+  ModelChoice pp{"particle-particle"}, pw{"particle-wall"};
+  uniform_models(table_, ps_, walls_, pp, pw);
+  pp_normal_ = pp.normal;
+  pp_rolling_ = pp.rolling;
+  pw_normal_ = pw.normal;
+  pw_rolling_ = pw.rolling;
   cutoff_ = 2 * max_radius() + settings_.skin;
   for (int a = 0; a < 3; ++a)
     if (box_.periodic[a] && box_.length(a) < 2 * cutoff_)
@@ -88,6 +93,7 @@ void System::setup() {
           "xyz"[a], box_.length(a), 2 * cutoff_));
   rebuild_requested_ = true;
   rebuild();
+  init_forces(gravity_.at(time_));
   compute_forces();
 }
 
@@ -102,10 +108,8 @@ void System::rebuild() {
   if (settings_.sort_every > 0 && n_builds_ % static_cast<std::size_t>(settings_.sort_every) == 0) {
     // Cell order: particles near in space are near in memory.
     grid_.build(std::span<const Vec3>(ps_.x.data(), ps_.n_owned()), cutoff_);
-    std::vector<std::uint32_t> perm(ps_.n_owned());
-    std::vector<std::uint32_t> fill(perm.size());
     const auto cells = grid_.point_cells();
-    std::vector<std::uint32_t> order(perm.size());
+    std::vector<std::uint32_t> order(ps_.n_owned());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::uint32_t>(i);
     std::stable_sort(order.begin(), order.end(),
                      [&](std::uint32_t a, std::uint32_t b) { return cells[a] < cells[b]; });
@@ -122,33 +126,24 @@ void System::rebuild() {
   rebuild_requested_ = false;
 }
 
-bool System::moved_past_half_skin() const {
-  const Real limit2 = 0.25 * settings_.skin * settings_.skin;
-  const std::size_t n = ps_.n_owned();
-  bool moved = false;
-#pragma omp parallel for schedule(static) reduction(|| : moved) if(threaded(n))
-  for (std::size_t i = 0; i < n; ++i)
-    if (norm2(ps_.x[i] - x_at_build_[i]) > limit2) moved = true;
-  return moved;
-}
-
 bool System::walls_changed(Real t_old, Real t_new) const {
   for (const Wall& w : walls_)
     if (w.active_at(t_old) != w.active_at(t_new)) return true;
   return false;
 }
 
-void System::compute_forces() {
-  const std::size_t n = ps_.n_owned(), total = ps_.size();
-  const Vec3 g = gravity_.at(time_);
-  {
-    ScopedTimer timer(timers_, Phase::integrate);
-#pragma omp parallel for schedule(static) if(threaded(total))
-    for (std::size_t i = 0; i < total; ++i) {
-      ps_.f[i] = (i < n && !ps_.fixed[i]) ? g * ps_.mass[i] : Vec3{};
-      ps_.torque[i] = Vec3{};
-    }
+void System::init_forces(const Vec3& g) {
+  const std::size_t n = ps_.n_owned();
+#pragma omp parallel for schedule(static) if(threaded(n))
+  for (std::size_t i = 0; i < n; ++i) {
+    ps_.f[i] = ps_.fixed[i] ? Vec3{} : g * ps_.mass[i];
+    ps_.torque[i] = Vec3{};
   }
+}
+
+void System::compute_forces() {
+  // Owned forces start at the weight (set in the first half-kick or init_forces); ghosts at zero
+  // (ParticleStore::add_ghost / update_ghosts).
   {
     ScopedTimer timer(timers_, Phase::pair_forces);
     pair_contacts_ = compute_pair_forces(ps_, pairs_, table_, pp_normal_, pp_rolling_, settings_.dt);
@@ -164,27 +159,31 @@ void System::compute_forces() {
 void System::step() {
   const Real dt = settings_.dt;
   const std::size_t n = ps_.n_owned();
+  const Real t_old = time_;
+  const Real t_new = static_cast<Real>(step_ + 1) * dt;  // no drift from repeated addition
+  const Vec3 g = gravity_.at(t_new);
+  const Real limit2 = 0.25 * settings_.skin * settings_.skin;
+  bool moved = false;
   {
+    // First half-kick and drift, fused with the skin test and the start of the next force sum
+    // (the weight): one pass over the particles, one barrier.
     ScopedTimer timer(timers_, Phase::integrate);
-#pragma omp parallel for schedule(static) if(threaded(n))
+#pragma omp parallel for schedule(static) reduction(|| : moved) if(threaded(n))
     for (std::size_t i = 0; i < n; ++i) {
       const Real hm = 0.5 * dt * ps_.inv_mass[i];
       const Real hi = 0.5 * dt * ps_.inv_inertia[i];
       ps_.v[i] += ps_.f[i] * hm;
       ps_.x[i] += ps_.v[i] * dt;
       ps_.omega[i] += ps_.torque[i] * hi;
+      if (norm2(ps_.x[i] - x_at_build_[i]) > limit2) moved = true;
+      ps_.f[i] = ps_.fixed[i] ? Vec3{} : g * ps_.mass[i];
+      ps_.torque[i] = Vec3{};
     }
   }
-  const Real t_old = time_;
   ++step_;
-  time_ = static_cast<Real>(step_) * dt;  // no drift from repeated addition
+  time_ = t_new;
   if (walls_changed(t_old, time_)) rebuild_requested_ = true;
-  bool rebuild_now = rebuild_requested_;
-  if (!rebuild_now) {
-    ScopedTimer timer(timers_, Phase::neighbor);
-    rebuild_now = moved_past_half_skin();
-  }
-  if (rebuild_now) {
+  if (rebuild_requested_ || moved) {
     rebuild();
   } else {
     ScopedTimer timer(timers_, Phase::neighbor);
@@ -194,23 +193,22 @@ void System::step() {
   {
     ScopedTimer timer(timers_, Phase::integrate);
     const std::size_t m = ps_.n_owned();
-#pragma omp parallel for schedule(static) if(threaded(m))
+    const Real vmax2 = settings_.max_velocity * settings_.max_velocity;
+    bool bad = false;
+#pragma omp parallel for schedule(static) reduction(|| : bad) if(threaded(m))
     for (std::size_t i = 0; i < m; ++i) {
       ps_.v[i] += ps_.f[i] * (0.5 * dt * ps_.inv_mass[i]);
       ps_.omega[i] += ps_.torque[i] * (0.5 * dt * ps_.inv_inertia[i]);
+      // NaN fails every comparison: !(|v|^2 <= max) catches it with the runaway
+      if (!(norm2(ps_.v[i]) <= vmax2) || !is_finite(ps_.x[i]) || !is_finite(ps_.omega[i])) bad = true;
     }
-    check_state();
+    if (bad) report_instability();
   }
 }
 
-void System::check_state() const {
+void System::report_instability() const {
   const std::size_t n = ps_.n_owned();
   const Real vmax2 = settings_.max_velocity * settings_.max_velocity;
-  bool bad = false;
-#pragma omp parallel for schedule(static) reduction(|| : bad) if(threaded(n))
-  for (std::size_t i = 0; i < n; ++i)
-    if (!(norm2(ps_.v[i]) <= vmax2) || !is_finite(ps_.x[i]) || !is_finite(ps_.omega[i])) bad = true;
-  if (!bad) return;
   for (std::size_t i = 0; i < n; ++i) {
     const bool nan = !is_finite(ps_.x[i]) || !is_finite(ps_.v[i]) || !is_finite(ps_.omega[i]);
     if (nan || !(norm2(ps_.v[i]) <= vmax2)) {
@@ -224,6 +222,7 @@ void System::check_state() const {
           v.x, v.y, v.z, w.x, w.y, w.z, f.x, f.y, f.z, ps_.radius[i], settings_.max_velocity));
     }
   }
+  throw InstabilityError(fmt::format("unstable state at step {} (no particle found on rescan)", step_));
 }
 
 Energy System::kinetic_energy() const {

@@ -82,10 +82,10 @@ class System {
 
  private:
   void rebuild();
+  void init_forces(const Vec3& g);
   void compute_forces();
-  void check_state() const;
+  [[noreturn]] void report_instability() const;
   bool walls_changed(Real t_old, Real t_new) const;
-  bool moved_past_half_skin() const;
 
   ParticleStore ps_;
   Box box_;

@@ -1,7 +1,11 @@
 #include "physics/collision.hpp"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -15,6 +19,29 @@ namespace talus::physics_test {
 
 Real sphere_mass(Real radius, Real density) {
   return density * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
+}
+
+Real rel_error(Real got, Real expected) { return std::abs(got - expected) / std::abs(expected); }
+
+namespace {
+bool reporting() {
+  static const bool on = std::getenv("TALUS_PHYSICS_REPORT") != nullptr;
+  return on;
+}
+}  // namespace
+
+void expect_rel(const std::string& what, Real got, Real expected, Real tol) {
+  const Real err = rel_error(got, expected);
+  if (reporting())
+    std::printf("| %s | %.6g | %.6g | %.2e | %.0e rel |\n", what.c_str(), expected, got, err, tol);
+  EXPECT_LE(err, tol) << what << ": got " << got << ", expected " << expected;
+}
+
+void expect_abs(const std::string& what, Real got, Real expected, Real tol) {
+  const Real err = std::abs(got - expected);
+  if (reporting())
+    std::printf("| %s | %.6g | %.6g | %.2e | %.0e abs |\n", what.c_str(), expected, got, err, tol);
+  EXPECT_LE(err, tol) << what << ": got " << got << ", expected " << expected;
 }
 
 ContactModel contact_model_from_toml(std::string_view materials_and_contact) {
@@ -182,7 +209,14 @@ CollisionResult run(CollisionRig& rig, bool two, const ContactModel& model, cons
       deltas.push_back(d);
       forces.push_back(std::abs(fn));
       ++r.contact_steps;
-      if (mu > 0 && std::abs(ft - mu * std::abs(fn)) <= 1e-9 * mu * std::abs(fn)) ++r.sliding_steps;
+      const Real limit = mu * std::abs(fn);
+      if (std::abs(ft - limit) <= 1e-9 * limit) {
+        ++r.sliding_steps;
+      } else if (ft > limit) {
+        ++r.above_limit_steps;
+      } else if (fn > 0) {
+        ++r.below_limit_steps;
+      }
     } else if (in_contact) {
       r.duration = t_prev + dt * prev / (prev - d) - t_in;
       r.normal = normal();

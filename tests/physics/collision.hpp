@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -64,8 +65,11 @@ struct CollisionResult {
   Vec3 v_a, v_b, omega_a, omega_b;      // after the contact opened
   Real mass_a = 0, mass_b = 0;          // kg
   Real radius_a = 0, radius_b = 0;      // m
-  std::int64_t contact_steps = 0;       // steps that ended with the contact closed
-  std::int64_t sliding_steps = 0;       // of those, steps with |F_t| = mu |F_n| (Coulomb limit)
+  std::int64_t contact_steps = 0;       // steps that ended with the contact closed; of those:
+  std::int64_t sliding_steps = 0;       //   |F_t| = mu |F_n| (at the Coulomb limit, to 1e-9)
+  std::int64_t below_limit_steps = 0;   //   |F_t| < mu |F_n| and F_n > 0 (the spring sticks)
+  std::int64_t above_limit_steps = 0;   //   |F_t| > mu |F_n| (only the tangential dashpot, added
+                                        //   while the spring sticks, can do this: VALIDATION 5.10)
   std::int64_t steps = 0;               // steps run in total
 };
 
@@ -109,5 +113,13 @@ CollisionResult collide_wall(const ContactModel& model, Real r, const Impact& im
 
 /// Mass of a sphere, kg.
 Real sphere_mass(Real radius, Real density);
+
+/// |got - expected| / |expected|.
+Real rel_error(Real got, Real expected);
+/// Expects rel_error(got, expected) <= tol, naming `what`. With TALUS_PHYSICS_REPORT set in the
+/// environment it also prints "what | expected | got | rel. error | tol" (for validation tables).
+void expect_rel(const std::string& what, Real got, Real expected, Real tol);
+/// Same for an absolute error |got - expected| <= tol (quantities whose expected value is ~0).
+void expect_abs(const std::string& what, Real got, Real expected, Real tol);
 
 }  // namespace talus::physics_test

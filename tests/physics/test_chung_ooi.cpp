@@ -1,0 +1,301 @@
+// Chung & Ooi (2011) benchmark tests at the particle-impact level (Granular Matter 13:643-656),
+// with the closed forms and published numbers collected in VALIDATION.md section 1: Test 1
+// (two identical spheres, elastic Hertz), Test 2 (sphere on a rigid plane), Test 3 (restitution
+// sweep) and Test 4 (oblique impact against incidence angle).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+
+#include "physics/collision.hpp"
+
+namespace talus::physics_test {
+namespace {
+
+constexpr Real pi = std::numbers::pi;
+constexpr Real kStiffWall = 1000;  // wall Young's modulus / sphere's (YADE's "rigid" plane)
+
+config::Material material(const char* name, Real e_mod, Real nu, Real rho) {
+  config::Material m;
+  m.name = name;
+  m.density = rho;
+  m.youngs_modulus = e_mod;
+  m.poisson_ratio = nu;
+  return m;
+}
+
+// 1/Y* = (1-nu1^2)/Y1 + (1-nu2^2)/Y2 (VALIDATION.md 1.1)
+Real effective_modulus(const config::Material& a, const config::Material& b) {
+  return 1.0 / ((1 - *a.poisson_ratio * *a.poisson_ratio) / *a.youngs_modulus +
+                (1 - *b.poisson_ratio * *b.poisson_ratio) / *b.youngs_modulus);
+}
+
+// Elastic Hertz impact at relative normal speed v (VALIDATION.md 1.1):
+// delta_max = (15 m* v^2 / (16 Y* sqrt R*))^{2/5}, F_max = 4/3 Y* sqrt(R*) delta_max^{3/2},
+// t_c = 2.94328 delta_max / v (2.943275 = 2 sqrt(pi) Gamma(7/5) / Gamma(9/10)).
+struct HertzElastic {
+  Real delta_max, f_max, t_c;
+};
+HertzElastic hertz_elastic(Real ystar, Real rstar, Real mstar, Real v) {
+  const Real d = std::pow(15 * mstar * v * v / (16 * ystar * std::sqrt(rstar)), 0.4);
+  return {d, 4.0 / 3.0 * ystar * std::sqrt(rstar) * std::pow(d, 1.5), 2.943275 * d / v};
+}
+
+config::ContactPair hertz_pair(Real e, Real mu) {
+  config::ContactPair p;
+  p.normal = config::NormalModel::hertz;
+  p.restitution = e;
+  p.friction = mu;
+  return p;
+}
+
+ContactModel on_stiff_wall(const config::Material& m, Real e, Real mu) {
+  config::Material wall = m;
+  wall.name = "wall";
+  wall.youngs_modulus = *m.youngs_modulus * kStiffWall;
+  return {m, wall, hertz_pair(e, mu), 1.0};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Test 1: elastic normal impact of two identical spheres, R = 10 mm, +-10 m/s (20 m/s relative).
+// Published (VALIDATION.md 1.1): glass F_max 10.70 kN (Chung & Ooi figure, digitised by Kratos),
+// delta_max 274.1 um, t_c 40.34 us (closed form; the digitised F(t) returns to 0 at 40.48 us);
+// limestone F_max 7.108 kN (Kratos: "7108"), delta_max 368.30 um, t_c 54.20 us.
+// Tolerances: F_max and delta_max 0.5 %, t_c 1 % (VALIDATION.md 1.1, at dt <= t_c/100; here
+// t_c/1000, so the closed forms are met to ~1e-6 and the tolerance covers the published
+// numbers' 3-4 digits and the digitisation).
+
+struct Test1Case {
+  const char* name;
+  const char* toml;  // the model as a run config states it (parsed by load_config_string)
+  Real f_max, delta_max, t_c;  // published, N, m, s
+  Real t_end_digitised;        // s, F -> 0 in the digitised figure (0: none)
+};
+
+constexpr const char* kGlassToml = R"(
+[[material]]
+name = "glass"
+density = 2800.0
+youngs_modulus = 4.8e10
+poisson_ratio = 0.20
+[[material]]
+name = "glass2"
+density = 2800.0
+youngs_modulus = 4.8e10
+poisson_ratio = 0.20
+[[contact]]
+materials = ["glass", "glass2"]
+normal = "hertz"
+restitution = 1.0
+friction = 0.35
+)";
+
+constexpr const char* kLimestoneToml = R"(
+[[material]]
+name = "limestone"
+density = 2500.0
+youngs_modulus = 2.0e10
+poisson_ratio = 0.25
+[[material]]
+name = "limestone2"
+density = 2500.0
+youngs_modulus = 2.0e10
+poisson_ratio = 0.25
+[[contact]]
+materials = ["limestone", "limestone2"]
+normal = "hertz"
+restitution = 1.0
+friction = 0.35
+)";
+
+TEST(ChungOoi, Test1TwoIdenticalSpheresElastic) {
+  const Test1Case cases[] = {{"glass", kGlassToml, 10.697e3, 274.11e-6, 40.34e-6, 40.48e-6},
+                             {"limestone", kLimestoneToml, 7.108e3, 368.30e-6, 54.20e-6, 0}};
+  constexpr Real r = 0.010, v = 20.0;
+  for (const auto& c : cases) {
+    const std::string what = std::string("C&O T1 ") + c.name;
+    const ContactModel m = contact_model_from_toml(c.toml);
+    const Real mass = sphere_mass(r, m.sphere.density);
+    const HertzElastic h = hertz_elastic(effective_modulus(m.sphere, *m.other), r / 2, mass / 2, v);
+    RunOptions opt;
+    opt.dt = c.t_c / 1000;
+    const CollisionResult res = collide_two(m, r, r, Impact{v, 0, {}, {}, {}}, opt);
+    expect_rel(what + " F_max (N) closed form", res.max_normal_force, h.f_max, 5e-3);
+    expect_rel(what + " delta_max (m) closed form", res.max_overlap, h.delta_max, 5e-3);
+    expect_rel(what + " t_c (s) closed form", res.duration, h.t_c, 1e-2);
+    expect_rel(what + " F_max (N) published", res.max_normal_force, c.f_max, 5e-3);
+    expect_rel(what + " delta_max (m) published", res.max_overlap, c.delta_max, 5e-3);
+    expect_rel(what + " t_c (s) published", res.duration, c.t_c, 1e-2);
+    if (c.t_end_digitised > 0)
+      expect_rel(what + " t_c (s) digitised figure", res.duration, c.t_end_digitised, 1e-2);
+    expect_rel(what + " e_out", res.restitution, 1.0, 1e-5);
+  }
+  // Chung & Ooi's peak force for glass as read off their figure: 10.70 kN.
+  const ContactModel g = contact_model_from_toml(kGlassToml);
+  RunOptions opt;
+  opt.dt = 40.34e-6 / 1000;
+  expect_rel("C&O T1 glass F_max (N) digitised figure",
+             collide_two(g, r, r, Impact{v, 0, {}, {}, {}}, opt).max_normal_force, 10.70e3, 5e-3);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Test 2: elastic normal impact of a sphere (R = 0.1 m, v = 0.2 m/s) on a rigid plane. The plane
+// is given a Young's modulus 1000x the sphere's (as YADE does), which lowers Y* by 0.1 %: the
+// closed form is evaluated with the actual Y* (tolerances as in Test 1), the published numbers
+// (rigid plane) within 1 % (0.1 % of that is the finite wall stiffness).
+// Published: Al alloy F_max 11.37 kN (figure: 11.36 kN), delta_max 49.72 um, t_c 731.7 us
+// (figure: F -> 0 at ~727.5 us); Mg alloy 7.233 kN, 52.12 um, 767.1 us.
+
+TEST(ChungOoi, Test2SphereOnRigidPlaneElastic) {
+  struct Case {
+    const char* name;
+    config::Material m;
+    Real f_max, delta_max, t_c;       // published (rigid plane)
+    Real f_digitised, t_digitised;    // Chung & Ooi's figure (0: none)
+  };
+  const Case cases[] = {
+      {"Al alloy", material("al_alloy", 7.0e10, 0.30, 2699), 11.370e3, 49.72e-6, 731.7e-6, 11.36e3, 727.5e-6},
+      {"Mg alloy", material("mg_alloy", 4.0e10, 0.35, 1800), 7.233e3, 52.12e-6, 767.1e-6, 0, 0}};
+  constexpr Real r = 0.10, v = 0.2;
+  for (const auto& c : cases) {
+    const std::string what = std::string("C&O T2 ") + c.name;
+    const ContactModel m = on_stiff_wall(c.m, 1.0, 0.0);
+    const HertzElastic h =
+        hertz_elastic(effective_modulus(m.sphere, *m.other), r, sphere_mass(r, *&c.m.density), v);
+    // The rigid-plane Y* = Y/(1-nu^2) is 1.001x the one used here (VALIDATION.md 1.1).
+    EXPECT_NEAR(*c.m.youngs_modulus / (1 - *c.m.poisson_ratio * *c.m.poisson_ratio) /
+                    effective_modulus(m.sphere, *m.other),
+                1.001, 1e-9);
+    RunOptions opt;
+    opt.dt = c.t_c / 1000;
+    const CollisionResult res = collide_wall(m, r, Impact{v, 0, {}, {}, {}}, opt);
+    expect_rel(what + " F_max (N) closed form", res.max_normal_force, h.f_max, 5e-3);
+    expect_rel(what + " delta_max (m) closed form", res.max_overlap, h.delta_max, 5e-3);
+    expect_rel(what + " t_c (s) closed form", res.duration, h.t_c, 1e-2);
+    expect_rel(what + " F_max (N) published", res.max_normal_force, c.f_max, 1e-2);
+    expect_rel(what + " delta_max (m) published", res.max_overlap, c.delta_max, 1e-2);
+    expect_rel(what + " t_c (s) published", res.duration, c.t_c, 1e-2);
+    if (c.f_digitised > 0) {
+      expect_rel(what + " F_max (N) digitised figure", res.max_normal_force, c.f_digitised, 1e-2);
+      expect_rel(what + " t_c (s) digitised figure", res.duration, c.t_digitised, 1e-2);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Test 3: normal impact on the rigid plane with restitution 0.2 ... 1.0, Al oxide and cast iron
+// (R = 2.5 mm, v = 3.9 m/s). With the LIGGGHTS Hertz damping and tensile damping allowed, e_out
+// lies on the identity line (VALIDATION.md 1.2) within 1 % (first-order dt error at t_c/dt =
+// 1000, VALIDATION.md 5.4). The elastic case also checks the closed forms (rigid plane, printed to
+// 3 digits: Al oxide 8.09 um / 0.615 kN / 6.10 us, cast iron 17.19 um / 0.507 kN / 12.97 us), 1 %.
+
+TEST(ChungOoi, Test3RestitutionSweep) {
+  struct Case {
+    const char* name;
+    config::Material m;
+    Real delta_max, f_max, t_c;  // elastic, published (rigid plane)
+  };
+  const Case cases[] = {{"Al oxide", material("al_oxide", 3.8e11, 0.23, 4000), 8.09e-6, 0.615e3, 6.10e-6},
+                        {"cast iron", material("cast_iron", 1.0e11, 0.25, 7000), 17.19e-6, 0.507e3, 12.97e-6}};
+  constexpr Real r = 0.0025, v = 3.9;
+  for (const auto& c : cases) {
+    for (const Real e : {0.2, 0.4, 0.6, 0.8, 1.0}) {
+      char what[64];
+      std::snprintf(what, sizeof what, "C&O T3 %s e=%.1f", c.name, e);
+      RunOptions opt;
+      opt.dt = c.t_c / 1000;
+      const CollisionResult res = collide_wall(on_stiff_wall(c.m, e, 0.0), r, Impact{v, 0, {}, {}, {}}, opt);
+      expect_rel(std::string(what) + " e_out", res.restitution, e, 1e-2);
+      if (e == 1.0) {
+        expect_rel(std::string(what) + " delta_max (m) published", res.max_overlap, c.delta_max, 1e-2);
+        expect_rel(std::string(what) + " F_max (N) published", res.max_normal_force, c.f_max, 1e-2);
+        expect_rel(std::string(what) + " t_c (s) published", res.duration, c.t_c, 1e-2);
+      }
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Test 4: oblique impact of an Al oxide sphere (R = 2.5 mm, |v| = 3.9 m/s, no initial spin) on the
+// rigid plane, mu = 0.092, e = 0.98, against the incidence angle theta (from the normal).
+//
+// Gross sliding (rigid-body impulse theory, VALIDATION.md 1.4): the whole contact slides when
+// tan(theta) > 3.5 mu (1 + e), i.e. theta > 32.52 deg; then Delta v_t = mu (1 + e) v_n,
+// e_t = v_t'/v_t = 1 - mu (1 + e)/tan(theta), |omega'| = 5 mu (1 + e) v_n / (2 R), and the rebound
+// angle at the contact patch is atan(v_c'/v_n') with v_c' = v_t - 3.5 Delta v_t. Tolerance 1 %.
+
+struct Oblique {
+  Real e_t;      // v_t' / v_t of the centre
+  Real omega;    // |omega'|, rad/s
+  Real rebound;  // deg, atan(v_c' / v_n') at the contact point
+  Real sliding;  // fraction of contact steps at the Coulomb limit
+};
+
+constexpr Real kT4Radius = 0.0025, kT4Speed = 3.9, kT4Mu = 0.092, kT4E = 0.98;
+
+Oblique oblique_impact(Real theta_deg, bool tangential_damping = true) {
+  ContactModel m = on_stiff_wall(material("al_oxide", 3.8e11, 0.23, 4000), kT4E, kT4Mu);
+  m.pair.tangential_damping = tangential_damping;
+  RunOptions opt;
+  opt.dt = 6.1e-6 / 1000;  // ~t_c/1000 (t_c grows as v_n^{-1/5})
+  const Real th = theta_deg * pi / 180;
+  const CollisionResult r = collide_wall(m, kT4Radius, Impact{kT4Speed, th, {}, {}, {}}, opt);
+  // sphere moves in +x; friction spins it about +y; contact point at -R z moves at v_x - R w_y
+  const Real vc = r.v_a.x - kT4Radius * r.omega_a.y;
+  return {r.v_a.x / r.v_a0.x, std::abs(r.omega_a.y), std::atan2(vc, r.v_a.z) * 180 / pi,
+          static_cast<Real>(r.sliding_steps) / static_cast<Real>(r.contact_steps)};
+}
+
+Oblique impulse_theory(Real theta_deg) {
+  const Real th = theta_deg * pi / 180;
+  const Real vn = kT4Speed * std::cos(th), vt = kT4Speed * std::sin(th);
+  const Real dvt = kT4Mu * (1 + kT4E) * vn;
+  return {1 - dvt / vt, 2.5 * dvt / kT4Radius, std::atan((vt - 3.5 * dvt) / (kT4E * vn)) * 180 / pi, 1};
+}
+
+TEST(ChungOoi, Test4ObliqueImpactGrossSliding) {
+  struct Row {
+    Real theta, e_t, omega, rebound;  // VALIDATION.md 1.4 table
+  };
+  const Row rows[] = {{35, 0.7398, 581.9, 3.66},  {40, 0.7829, 544.2, 11.62}, {50, 0.8471, 456.7, 29.49},
+                      {60, 0.8948, 355.2, 48.16}, {70, 0.9337, 243.0, 65.09}, {80, 0.9679, 123.4, 78.98},
+                      {85, 0.9841, 61.9, 84.81}};
+  for (const Row& row : rows) {
+    char what[48];
+    std::snprintf(what, sizeof what, "C&O T4 theta=%.0f", row.theta);
+    const Oblique th = impulse_theory(row.theta);
+    // The formulas reproduce the printed table (to its last digit).
+    EXPECT_NEAR(th.e_t, row.e_t, 1e-4);
+    EXPECT_NEAR(th.omega, row.omega, 0.1);
+    EXPECT_NEAR(th.rebound, row.rebound, 0.01);
+    const Oblique got = oblique_impact(row.theta);
+    expect_rel(std::string(what) + " e_t", got.e_t, th.e_t, 1e-2);
+    expect_rel(std::string(what) + " |omega'| (rad/s)", got.omega, th.omega, 1e-2);
+    expect_rel(std::string(what) + " rebound angle (deg)", got.rebound, th.rebound, 1e-2);
+    // Gross sliding: every contact step at the Coulomb limit.
+    expect_abs(std::string(what) + " sliding fraction", got.sliding, 1.0, 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace talus::physics_test
+namespace talus::physics_test {
+namespace {
+TEST(ChungOoiExplore, Scan) {
+  for (Real th : {29.6, 29.7, 29.75, 29.8, 29.85, 29.9, 30.0}) {
+    for (bool td : {true, false}) {
+      ContactModel m = on_stiff_wall(material("al_oxide", 3.8e11, 0.23, 4000), 1.0, kT4Mu);
+      m.pair.tangential_damping = td;
+      RunOptions opt;
+      opt.dt = 6.1e-6 / 3000;
+      const CollisionResult r = collide_wall(m, kT4Radius, Impact{kT4Speed, th * pi / 180, {}, {}, {}}, opt);
+      std::printf("theta %5.2f td %d: contact %ld slide %ld below %ld above %ld e_t %.5f imp %.5f\n", th, td,
+                  (long)r.contact_steps, (long)r.sliding_steps, (long)r.below_limit_steps, (long)r.above_limit_steps,
+                  r.v_a.x / r.v_a0.x, impulse_theory(th).e_t);
+    }
+  }
+}
+}  // namespace
+}  // namespace talus::physics_test
