@@ -33,14 +33,14 @@ bool reporting() {
 void expect_rel(const std::string& what, Real got, Real expected, Real tol) {
   const Real err = rel_error(got, expected);
   if (reporting())
-    std::printf("| %s | %.6g | %.6g | %.2e | %.0e rel |\n", what.c_str(), expected, got, err, tol);
+    std::printf("| %s | %.6g | %.6g | %.2e | %.2g rel |\n", what.c_str(), expected, got, err, tol);
   EXPECT_LE(err, tol) << what << ": got " << got << ", expected " << expected;
 }
 
 void expect_abs(const std::string& what, Real got, Real expected, Real tol) {
   const Real err = std::abs(got - expected);
   if (reporting())
-    std::printf("| %s | %.6g | %.6g | %.2e | %.0e abs |\n", what.c_str(), expected, got, err, tol);
+    std::printf("| %s | %.6g | %.6g | %.2e | %.2g abs |\n", what.c_str(), expected, got, err, tol);
   EXPECT_LE(err, tol) << what << ": got " << got << ", expected " << expected;
 }
 
@@ -52,7 +52,8 @@ ContactModel contact_model_from_toml(std::string_view materials_and_contact) {
   text += materials_and_contact;
   const config::RunConfig cfg = config::load_config_string(text, "<collision test>");
   if (cfg.materials.size() != 2 || cfg.contacts.size() != 1)
-    throw std::invalid_argument("contact_model_from_toml expects two [[material]] and one [[contact]]");
+    throw std::invalid_argument(
+        "contact_model_from_toml expects two [[material]] and one [[contact]]");
   ContactModel m;
   m.sphere = cfg.materials[0];
   m.other = cfg.materials[1];

@@ -23,11 +23,12 @@ namespace talus::physics_test {
 /// The law under test. The rig names the materials "sphere" and "other" and fills in the
 /// [[contact]] material names itself.
 struct ContactModel {
-  config::Material sphere;               // material of sphere a (density > 0)
-  std::optional<config::Material> other; // sphere b's or the wall's material; absent: same as sphere
-                                         // (a wall of the sphere's own material, as LIGGGHTS does)
-  config::ContactPair pair;              // used for every material pair the rig needs
-  Real characteristic_velocity = 1.0;    // m/s (Hooke from moduli)
+  config::Material sphere;  // material of sphere a (density > 0)
+  // Sphere b's or the wall's material; absent: the sphere's own (a wall of the sphere's type, as
+  // in LIGGGHTS, is then not rigid: Y* = Y / (2 (1 - nu^2))).
+  std::optional<config::Material> other;
+  config::ContactPair pair;            // used for every material pair the rig needs
+  Real characteristic_velocity = 1.0;  // m/s (Hooke from moduli)
 };
 
 /// Reads a ContactModel from TOML text holding two [[material]] tables (the first is the sphere's,
@@ -37,19 +38,19 @@ ContactModel contact_model_from_toml(std::string_view materials_and_contact);
 
 /// The approach: relative velocity of a with respect to b (or to the wall) at first touch.
 struct Impact {
-  Real speed = 0;      // m/s, |v_a - v_b|
-  Real angle = 0;      // rad, incidence angle between the approach velocity and the normal
-  Vec3 omega_a{};      // rad/s, initial spin of a
-  Vec3 omega_b{};      // rad/s, initial spin of b (collide_two)
-  Vec3 drift{};        // m/s, common velocity added to both spheres (collide_two; Galilean offset)
+  Real speed = 0;  // m/s, |v_a - v_b|
+  Real angle = 0;  // rad, incidence angle between the approach velocity and the normal
+  Vec3 omega_a{};  // rad/s, initial spin of a
+  Vec3 omega_b{};  // rad/s, initial spin of b (collide_two)
+  Vec3 drift{};    // m/s, common velocity added to both spheres (collide_two; Galilean offset)
 };
 
 enum class WallGeometry { plane, rectangle };
 
 struct RunOptions {
-  Real dt = 0;                         // s, required
-  Real gap_steps = 10.37;              // initial gap, in steps of normal approach (sets the entry phase)
-  std::int64_t max_steps = 20'000'000; // the contact must have opened by then
+  Real dt = 0;             // s, required
+  Real gap_steps = 10.37;  // initial gap, in steps of normal approach (sets the entry phase)
+  std::int64_t max_steps = 20'000'000;  // the contact must have opened by then
   WallGeometry wall = WallGeometry::plane;
 };
 
@@ -58,9 +59,9 @@ struct CollisionResult {
   Real approach_normal_speed;  // m/s, -(v_a - v_b).n before the impact (> 0)
   Real rebound_normal_speed;   // m/s, (v_a - v_b).n after the impact
   Real restitution;            // rebound / approach
-  Real duration;               // s, first touch to separation, both interpolated linearly in the overlap
-  Real max_overlap;            // m, peak (parabola through the three samples around the largest)
-  Real max_normal_force;       // N, peak normal force on a (same refinement)
+  Real duration;          // s, first touch to separation, both interpolated linearly in the overlap
+  Real max_overlap;       // m, peak (parabola through the three samples around the largest)
+  Real max_normal_force;  // N, peak normal force on a (same refinement)
   Vec3 v_a0, v_b0, omega_a0, omega_b0;  // before (b: zero for a wall)
   Vec3 v_a, v_b, omega_a, omega_b;      // after the contact opened
   Real mass_a = 0, mass_b = 0;          // kg

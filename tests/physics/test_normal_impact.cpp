@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <numbers>
 #include <string>
-#include <vector>
 
 #include "physics/collision.hpp"
 
@@ -18,13 +17,13 @@ constexpr Real pi = std::numbers::pi;
 
 // The sphere of the LIGGGHTS reference runs (VALIDATION.md 2.6): d = 8 mm, rho = 2650 kg/m^3,
 // Y = 70 GPa, nu = 0.3; walls and partners of the same material.
-constexpr Real kRadius = 0.004;    // m
-constexpr Real kDensity = 2650;    // kg/m^3
-constexpr Real kYoung = 7e10;      // Pa
+constexpr Real kRadius = 0.004;  // m
+constexpr Real kDensity = 2650;  // kg/m^3
+constexpr Real kYoung = 7e10;    // Pa
 constexpr Real kPoisson = 0.3;
-constexpr Real kSpeed = 1.0;       // m/s, approach (relative) speed
-constexpr Real kHookeK = 1e6;      // N/m
-constexpr Real kHertzSpec = 5e9;   // hertz/stiffness k_spec: k_n = k_spec sqrt(R* delta)
+constexpr Real kSpeed = 1.0;      // m/s, approach (relative) speed
+constexpr Real kHookeK = 1e6;     // N/m
+constexpr Real kHertzSpec = 5e9;  // hertz/stiffness k_spec: k_n = k_spec sqrt(R* delta)
 
 // ---- closed forms (written here from VALIDATION.md, independent of the engine's helpers) ----
 
@@ -38,7 +37,8 @@ Real linear_duration(Real k, Real mstar, Real e) {
   const Real z = damping_ratio(e);
   return pi / (std::sqrt(k / mstar) * std::sqrt(1 - z * z));
 }
-// delta_max = (v/omega_d) exp(-zeta omega0 t_m) sin(omega_d t_m), t_m = atan(sqrt(1-zeta^2)/zeta)/omega_d
+// delta_max = (v/omega_d) exp(-zeta omega0 t_m) sin(omega_d t_m), t_m =
+// atan(sqrt(1-zeta^2)/zeta)/omega_d
 Real linear_max_overlap(Real k, Real mstar, Real e, Real v) {
   const Real z = damping_ratio(e);
   const Real w0 = std::sqrt(k / mstar), wd = w0 * std::sqrt(1 - z * z);
@@ -46,7 +46,8 @@ Real linear_max_overlap(Real k, Real mstar, Real e, Real v) {
   return v / wd * std::exp(-z * w0 * tm) * std::sin(wd * tm);
 }
 // Schwager & Poeschel (2007), clamped F_n >= 0 (VALIDATION.md 2.3):
-// e_out = exp(-zeta/sqrt(1-zeta^2) (pi - atan(2 zeta sqrt(1-zeta^2)/(1-2 zeta^2)))), zeta < 1/sqrt 2
+// e_out = exp(-zeta/sqrt(1-zeta^2) (pi - atan(2 zeta sqrt(1-zeta^2)/(1-2 zeta^2)))), zeta < 1/sqrt
+// 2
 Real clamped_restitution(Real e) {
   const Real z = damping_ratio(e), s = std::sqrt(1 - z * z);
   return std::exp(-z / s * (pi - std::atan(2 * z * s / (1 - 2 * z * z))));
@@ -58,8 +59,9 @@ Real clamped_restitution(Real e) {
 struct HertzRow {
   Real e, tc_over_t, dmax_over_d0;
 };
-constexpr HertzRow kHertzTable[] = {{0.1, 4.8614, 0.631}, {0.3, 3.8452, 0.756}, {0.5, 3.5185, 0.861},
-                                    {0.7, 3.3529, 0.958}, {0.9, 3.2537, 1.049}, {1.0, 3.2181, 1.0934}};
+constexpr HertzRow kHertzTable[] = {{0.1, 4.8614, 0.631}, {0.3, 3.8452, 0.756},
+                                    {0.5, 3.5185, 0.861}, {0.7, 3.3529, 0.958},
+                                    {0.9, 3.2537, 1.049}, {1.0, 3.2181, 1.0934}};
 
 // ---- the laws under test ----
 
@@ -112,7 +114,8 @@ Real hertz_k(Law law, const Geometry& g) {
 
 Analytic analytic(Law law, const Geometry& g, Real e) {
   if (law == Law::hooke)
-    return {linear_duration(kHookeK, g.mstar(), e), linear_max_overlap(kHookeK, g.mstar(), e, kSpeed)};
+    return {linear_duration(kHookeK, g.mstar(), e),
+            linear_max_overlap(kHookeK, g.mstar(), e, kSpeed)};
   const Real d0 = std::pow(g.mstar() * kSpeed * kSpeed / hertz_k(law, g), 0.4);
   for (const auto& row : kHertzTable)
     if (row.e == e) return {row.tc_over_t * d0 / kSpeed, row.dmax_over_d0 * d0};
@@ -143,9 +146,10 @@ constexpr Law kLaws[] = {Law::hooke, Law::hertz_moduli, Law::hertz_stiffness};
 // so e is first-order accurate in dt: VALIDATION.md 5.4 measures -2.0e-2 (e = 0.1), +6.8e-3
 // (e = 0.5) at t_c/dt = 100 and -1.9e-3, +6.8e-4 at t_c/dt = 1000. A 1 % bound on e over
 // e = 0.1 ... 1 is therefore honest only from t_c/dt ~ 300 on; these runs use t_c/dt = 1000
-// (about 1000 steps per impact, cheap) and keep 1 %. Duration and peak overlap carry the
-// interpolation error of the entry/exit (O((dt/t_c)^2) after linear interpolation) and the
-// 3-4 digit rounding of the Hertz table (<= 8e-4 relative for delta_max/delta0): 2 %.
+// (about 1000 steps per impact, cheap) and keep 1 %. Duration and peak overlap carry the same
+// first-order damping error (measured <= 2e-3 at t_c/dt = 1000; the elastic cases, free of it,
+// meet the closed forms to ~1e-5), the interpolated entry/exit, and the 3-4 digit rounding of the
+// Hertz table (<= 8e-4 relative for delta_max/delta0): 2 %, as asked, with a wide margin.
 constexpr Real kStepsPerContact = 1000;
 constexpr Real kTolRestitution = 0.01;
 constexpr Real kTolDuration = 0.02;
@@ -157,7 +161,8 @@ TEST(NormalImpact, RestitutionDurationOverlapTensile) {
       for (const Real e : kRestitutions) {
         const Geometry g{pair};
         // The plane and the bounded rectangle must both reproduce the closed forms.
-        const WallGeometry wall = law == Law::hertz_moduli ? WallGeometry::rectangle : WallGeometry::plane;
+        const WallGeometry wall =
+            law == Law::hertz_moduli ? WallGeometry::rectangle : WallGeometry::plane;
         const std::string what = label(law, pair, e);
         const CollisionResult r = collide(law, g, e, true, kStepsPerContact, wall);
         const Analytic a = analytic(law, g, e);
@@ -174,7 +179,8 @@ TEST(NormalImpact, RestitutionErrorIsFirstOrderInDt) {
   struct Row {
     Real e, err100, err1000;
   };
-  for (const Row row : {Row{0.9, 1.9e-4, 1.7e-5}, Row{0.5, 6.8e-3, 6.8e-4}, Row{0.1, 2.0e-2, 1.9e-3}}) {
+  for (const Row row :
+       {Row{0.9, 1.9e-4, 1.7e-5}, Row{0.5, 6.8e-3, 6.8e-4}, Row{0.1, 2.0e-2, 1.9e-3}}) {
     const Geometry g{false};
     const std::string what = label(Law::hooke, false, row.e);
     expect_rel(what + " e_out tc/dt=100", collide(Law::hooke, g, row.e, true, 100).restitution,
@@ -185,7 +191,8 @@ TEST(NormalImpact, RestitutionErrorIsFirstOrderInDt) {
 }
 
 // Elastic Hertz (e = 1) against the closed forms of VALIDATION.md 1.1, including the peak force:
-// delta_max = (15 m* v^2 / (16 Y* sqrt R*))^{2/5}, F_max = K delta_max^{3/2}, t_c = 2.94328 delta_max / v.
+// delta_max = (15 m* v^2 / (16 Y* sqrt R*))^{2/5}, F_max = K delta_max^{3/2}, t_c = 2.94328
+// delta_max / v.
 TEST(NormalImpact, HertzElasticClosedForms) {
   for (const Law law : {Law::hertz_moduli, Law::hertz_stiffness})
     for (const bool pair : {false, true}) {
@@ -214,7 +221,8 @@ TEST(NormalImpact, ClampedNormalForceFollowsSchwagerPoeschel) {
   };
   for (const Law law : kLaws)
     for (const bool pair : {false, true})
-      for (const Row row : {Row{0.1, 0.2527}, Row{0.3, 0.3971}, Row{0.5, 0.5503}, Row{0.9, 0.9020}}) {
+      for (const Row row :
+           {Row{0.1, 0.2527}, Row{0.3, 0.3971}, Row{0.5, 0.5503}, Row{0.9, 0.9020}}) {
         const std::string what = label(law, pair, row.e) + " clamped";
         // The formula and the table agree to their 4 printed digits.
         ASSERT_NEAR(clamped_restitution(row.e), row.table, 6e-5);
@@ -232,7 +240,8 @@ TEST(NormalImpact, ClampedMatchesLiggghtsReference) {
   expect_rel("LIGGGHTS hooke e=0.5 clamped e_out",
              collide(Law::hooke, g, 0.5, false, kStepsPerContact).restitution, 0.550267, 2e-3);
   expect_rel("LIGGGHTS hertz e=0.5 clamped e_out",
-             collide(Law::hertz_moduli, g, 0.5, false, kStepsPerContact).restitution, 0.550281, 2e-3);
+             collide(Law::hertz_moduli, g, 0.5, false, kStepsPerContact).restitution, 0.550281,
+             2e-3);
 }
 
 // Hooke with the stiffness derived from the moduli (LIGGGHTS `hooke`): k_n = 16/15 sqrt(R*) Y*
@@ -261,8 +270,8 @@ TEST(NormalImpact, LiggghtsReferenceContactTimes) {
 
   for (const auto& [e, tc] : {std::pair{0.5, 30.38e-6}, std::pair{0.9, 28.09e-6}}) {
     opt.dt = tc / kStepsPerContact;
-    const CollisionResult rz =
-        collide_wall(model(Law::hertz_moduli, e, true), kRadius, Impact{kSpeed, 0, {}, {}, {}}, opt);
+    const CollisionResult rz = collide_wall(model(Law::hertz_moduli, e, true), kRadius,
+                                            Impact{kSpeed, 0, {}, {}, {}}, opt);
     const std::string what = label(Law::hertz_moduli, false, e);
     expect_rel("LIGGGHTS " + what + " t_c (s)", rz.duration, tc, 1e-2);
     expect_rel(what + " e_out", rz.restitution, e, kTolRestitution);

@@ -1,0 +1,118 @@
+// Micro-benchmarks of the hot loops (Google Benchmark): pair forces, wall forces, neighbour build,
+// at 1e4, 1e5 and 1e6 particles of the chute benchmark's physics (Hooke 1e8 N/m, history, CDT).
+// Run: build/release/bench/talus_bench [--benchmark_filter=Pair]
+// Items per second = particles per second of one pass.
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "contact/pair_forces.hpp"
+#include "core/system.hpp"
+#include "io/config.hpp"
+#include "scenario/build.hpp"
+
+namespace {
+
+// A periodic, dense lattice bed on a plane, with a small random velocity field, advanced a few
+// steps so that contacts (and histories) exist.
+talus::System& bed(std::int64_t n) {
+  static std::map<std::int64_t, std::unique_ptr<talus::System>> cache;
+  auto& slot = cache[n];
+  if (slot) return *slot;
+  const double r = 0.004, phi = 0.6;
+  const double volume = static_cast<double>(n) * 4.0 / 3.0 * M_PI * r * r * r / phi;
+  const double depth = 0.1, side = std::sqrt(volume / depth);
+  const std::string toml = fmt::format(R"(
+[simulation]
+time_step = 5e-7
+steps = 10
+[domain]
+lo = [0.0, 0.0, -0.002]
+hi = [{side}, {side}, 0.5]
+periodic = [true, true, false]
+[gravity]
+vector = [4.29603727, 0.0, -8.80818169]
+[[material]]
+name = "sand"
+density = 2650.0
+[[material]]
+name = "base"
+[[contact]]
+materials = ["sand", "sand"]
+normal_stiffness = 1e8
+restitution = 0.5
+friction = 0.7
+rolling = "cdt"
+rolling_friction = 0.7
+[[contact]]
+materials = ["sand", "base"]
+normal_stiffness = 1e8
+restitution = 0.5
+friction = 0.416
+rolling = "cdt"
+rolling_friction = 0.7
+[[insert]]
+name = "bed"
+kind = "lattice"
+material = "sand"
+lo = [0.0, 0.0, 0.0]
+hi = [{side}, {side}, 0.3]
+count = {n}
+radius = {r}
+velocity = [0.5, 0.0, -0.05]
+[[wall]]
+name = "base"
+kind = "plane"
+material = "base"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+[neighbor]
+skin = 0.001
+)",
+                                       fmt::arg("side", side), fmt::arg("n", n), fmt::arg("r", r));
+  auto built = talus::build_system(talus::config::load_config_string(toml, "<bench>"));
+  slot = std::move(built.system);
+  slot->setup();
+  for (int s = 0; s < 200; ++s) slot->step();  // let the bed settle into contact
+  return *slot;
+}
+
+void BM_PairForces(benchmark::State& st) {
+  auto& sys = bed(st.range(0));
+  auto& pl = const_cast<talus::PairList&>(sys.pair_list());
+  for (auto _ : st) {
+    const auto c = talus::compute_pair_forces(sys.particles(), pl, sys.contacts(), talus::NormalKind::hooke,
+                                              talus::RollingKind::cdt, sys.dt());
+    benchmark::DoNotOptimize(c);
+  }
+  st.SetItemsProcessed(st.iterations() * st.range(0));
+}
+
+void BM_Step(benchmark::State& st) {
+  auto& sys = bed(st.range(0));
+  for (auto _ : st) sys.step();
+  st.SetItemsProcessed(st.iterations() * st.range(0));
+}
+
+void BM_NeighborBuild(benchmark::State& st) {
+  auto& sys = bed(st.range(0));
+  talus::CellGrid grid;
+  talus::PairList pl;
+  const double cutoff = 2 * sys.max_radius() + sys.settings().skin;
+  for (auto _ : st) {
+    grid.build(sys.particles().x, cutoff);
+    pl.build(sys.particles(), grid, sys.settings().skin);
+    benchmark::DoNotOptimize(pl.n_pairs());
+  }
+  st.SetItemsProcessed(st.iterations() * st.range(0));
+}
+
+}  // namespace
+
+BENCHMARK(BM_PairForces)->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NeighborBuild)->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Step)->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
