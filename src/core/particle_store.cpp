@@ -3,6 +3,7 @@
 #include <numbers>
 
 #include "core/error.hpp"
+#include "core/parallel.hpp"
 
 namespace talus {
 
@@ -35,6 +36,8 @@ void ParticleStore::clear_ghosts() {
   for_each_array([this](auto& a) { a.resize(n_owned_); });
   ghost_owner.clear();
   ghost_shift.clear();
+  images_offset.clear();
+  images.clear();
 }
 
 void ParticleStore::add_ghost(std::uint32_t owner, const Vec3& shift) {
@@ -46,25 +49,37 @@ void ParticleStore::add_ghost(std::uint32_t owner, const Vec3& shift) {
   ghost_shift.push_back(shift);
 }
 
+void ParticleStore::index_ghosts() {
+  images_offset.assign(n_owned_ + 1, 0);
+  for (const std::uint32_t o : ghost_owner) ++images_offset[o + 1];
+  for (std::size_t i = 0; i < n_owned_; ++i) images_offset[i + 1] += images_offset[i];
+  images.resize(ghost_owner.size());
+  std::vector<std::uint32_t> fill(images_offset.begin(), images_offset.end() - 1);
+  for (std::size_t g = 0; g < ghost_owner.size(); ++g)
+    images[fill[ghost_owner[g]]++] = static_cast<std::uint32_t>(g);
+}
+
 void ParticleStore::update_ghosts() {
   const std::size_t n = n_owned_;
-  for (std::size_t g = 0; g < ghost_owner.size(); ++g) {
+  parallel_for(ghost_owner.size(), [&](std::size_t g) {
     const std::uint32_t o = ghost_owner[g];
     x[n + g] = x[o] + ghost_shift[g];
     v[n + g] = v[o];
     omega[n + g] = omega[o];
     f[n + g] = Vec3{};
     torque[n + g] = Vec3{};
-  }
+  });
 }
 
 void ParticleStore::reverse_forces() {
   const std::size_t n = n_owned_;
-  for (std::size_t g = 0; g < ghost_owner.size(); ++g) {
-    const std::uint32_t o = ghost_owner[g];
-    f[o] += f[n + g];
-    torque[o] += torque[n + g];
-  }
+  if (images_offset.size() != n + 1) index_ghosts();
+  parallel_for(n, [&](std::size_t o) {
+    for (std::uint32_t k = images_offset[o]; k < images_offset[o + 1]; ++k) {
+      f[o] += f[n + images[k]];
+      torque[o] += torque[n + images[k]];
+    }
+  });
 }
 
 void ParticleStore::permute_owned(std::span<const std::uint32_t> perm) {

@@ -35,7 +35,8 @@ class ParticleStore {
   std::vector<Vec3> f;       // force, N
   std::vector<Vec3> torque;  // torque, N m
   std::vector<Real> radius;  // m
-  std::vector<Real> mass;    // kg (true mass, also for fixed particles: it enters m*)
+  std::vector<Real> mass;    // kg (true mass, also for fixed particles; against a fixed
+                             // particle a contact takes the free one's mass as m*)
   std::vector<Real> inv_mass;     // 1/kg, 0 for fixed particles
   std::vector<Real> inv_inertia;  // 1/(kg m^2), 0 for fixed particles; I = 2/5 m R^2
   std::vector<MaterialIndex> material;
@@ -44,6 +45,9 @@ class ParticleStore {
   // Ghost bookkeeping, indexed by ghost number g = index - n_owned.
   std::vector<std::uint32_t> ghost_owner;  // index of the owned particle it images
   std::vector<Vec3> ghost_shift;           // x_ghost = x_owner + shift
+  // Owner -> its ghosts (ghost numbers in creation order), built by index_ghosts().
+  std::vector<std::uint32_t> images_offset;  // owned i: images[images_offset[i] .. [i+1])
+  std::vector<std::uint32_t> images;
 
   std::size_t n_owned() const { return n_owned_; }
   std::size_t n_ghost() const { return id.size() - n_owned_; }
@@ -55,9 +59,12 @@ class ParticleStore {
   void clear_ghosts();
   /// Appends a ghost image of owned particle `owner`, displaced by `shift`.
   void add_ghost(std::uint32_t owner, const Vec3& shift);
+  /// Indexes the ghosts by owner; call once all ghosts are made (Comm::build_ghosts).
+  void index_ghosts();
   /// Copies state (x, v, omega) from owners into their ghosts, keeping the shifts.
   void update_ghosts();
-  /// Adds ghost forces and torques back onto their owners (in ghost order: deterministic).
+  /// Adds ghost forces and torques back onto their owners, each owner summing its images in
+  /// creation order (deterministic; threaded over owners like every other per-particle loop).
   void reverse_forces();
   /// Reorders owned particles: new index k holds old index perm[k]. Ghosts must be cleared.
   void permute_owned(std::span<const std::uint32_t> perm);

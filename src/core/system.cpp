@@ -108,12 +108,9 @@ void System::rebuild() {
   if (settings_.sort_every > 0 && n_builds_ % static_cast<std::size_t>(settings_.sort_every) == 0) {
     // Cell order: particles near in space are near in memory.
     grid_.build(std::span<const Vec3>(ps_.x.data(), ps_.n_owned()), cutoff_);
-    const auto cells = grid_.point_cells();
-    std::vector<std::uint32_t> order(ps_.n_owned());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<std::uint32_t>(i);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::uint32_t a, std::uint32_t b) { return cells[a] < cells[b]; });
-    ps_.permute_owned(order);
+    const auto order = grid_.order();
+    const std::vector<std::uint32_t> perm(order.begin(), order.end());
+    ps_.permute_owned(perm);
   }
   comm_->build_ghosts(ps_, box_, cutoff_);
   grid_.build(ps_.x, cutoff_);
@@ -134,11 +131,10 @@ bool System::walls_changed(Real t_old, Real t_new) const {
 
 void System::init_forces(const Vec3& g) {
   const std::size_t n = ps_.n_owned();
-#pragma omp parallel for schedule(static) if(threaded(n))
-  for (std::size_t i = 0; i < n; ++i) {
+  parallel_for(n, [&](std::size_t i) {
     ps_.f[i] = ps_.fixed[i] ? Vec3{} : g * ps_.mass[i];
     ps_.torque[i] = Vec3{};
-  }
+  });
 }
 
 void System::compute_forces() {
@@ -163,22 +159,21 @@ void System::step() {
   const Real t_new = static_cast<Real>(step_ + 1) * dt;  // no drift from repeated addition
   const Vec3 g = gravity_.at(t_new);
   const Real limit2 = 0.25 * settings_.skin * settings_.skin;
-  bool moved = false;
+  bool moved;
   {
     // First half-kick and drift, fused with the skin test and the start of the next force sum
     // (the weight): one pass over the particles, one barrier.
     ScopedTimer timer(timers_, Phase::integrate);
-#pragma omp parallel for schedule(static) reduction(|| : moved) if(threaded(n))
-    for (std::size_t i = 0; i < n; ++i) {
+    moved = parallel_any(n, [&](std::size_t i) {
       const Real hm = 0.5 * dt * ps_.inv_mass[i];
       const Real hi = 0.5 * dt * ps_.inv_inertia[i];
       ps_.v[i] += ps_.f[i] * hm;
       ps_.x[i] += ps_.v[i] * dt;
       ps_.omega[i] += ps_.torque[i] * hi;
-      if (norm2(ps_.x[i] - x_at_build_[i]) > limit2) moved = true;
       ps_.f[i] = ps_.fixed[i] ? Vec3{} : g * ps_.mass[i];
       ps_.torque[i] = Vec3{};
-    }
+      return norm2(ps_.x[i] - x_at_build_[i]) > limit2;
+    });
   }
   ++step_;
   time_ = t_new;
@@ -194,14 +189,12 @@ void System::step() {
     ScopedTimer timer(timers_, Phase::integrate);
     const std::size_t m = ps_.n_owned();
     const Real vmax2 = settings_.max_velocity * settings_.max_velocity;
-    bool bad = false;
-#pragma omp parallel for schedule(static) reduction(|| : bad) if(threaded(m))
-    for (std::size_t i = 0; i < m; ++i) {
+    const bool bad = parallel_any(m, [&](std::size_t i) {
       ps_.v[i] += ps_.f[i] * (0.5 * dt * ps_.inv_mass[i]);
       ps_.omega[i] += ps_.torque[i] * (0.5 * dt * ps_.inv_inertia[i]);
       // NaN fails every comparison: !(|v|^2 <= max) catches it with the runaway
-      if (!(norm2(ps_.v[i]) <= vmax2) || !is_finite(ps_.x[i]) || !is_finite(ps_.omega[i])) bad = true;
-    }
+      return !(norm2(ps_.v[i]) <= vmax2) || !is_finite(ps_.x[i]) || !is_finite(ps_.omega[i]);
+    });
     if (bad) report_instability();
   }
 }

@@ -56,6 +56,7 @@ void SerialComm::build_ghosts(ParticleStore& ps, const Box& box, Real cutoff) {
       }
     }
   }
+  ps.index_ghosts();
 }
 
 }  // namespace talus

@@ -98,6 +98,7 @@ bool Wall::touch(const Vec3& x, Real r, std::uint32_t prim, WallTouch& t) const 
     t.n = normal_;
     t.delta = r - s;
     t.point = x - normal_ * s;
+    t.feature = geometry::Feature::face;
     return true;
   }
   const geometry::ClosestPoint cp = closest(x, prim);
@@ -117,7 +118,16 @@ bool Wall::touch(const Vec3& x, Real r, std::uint32_t prim, WallTouch& t) const 
   }
   t.delta = r - dist;
   t.point = cp.point;
+  t.feature = cp.feature;
   return true;
+}
+
+Real Wall::distance2(const Vec3& x, std::uint32_t prim) const {
+  if (shape_ == WallShape::plane) {
+    const Real s = dot(x - point_, normal_);
+    return s * s;
+  }
+  return norm2(closest(x, prim).point - x);
 }
 
 Real Wall::distance(const Vec3& x) const {

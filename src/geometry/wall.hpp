@@ -21,6 +21,7 @@ struct WallTouch {
   Vec3 n;       // unit normal from the wall to the particle centre
   Real delta;   // overlap, m
   Vec3 point;   // closest point on the wall, m
+  geometry::Feature feature = geometry::Feature::face;  // face, edge or vertex of the primitive
 };
 
 class Wall {
@@ -47,6 +48,8 @@ class Wall {
   bool touch(const Vec3& x, Real r, std::uint32_t prim, WallTouch& t) const;
   /// Distance from x to the wall (signed for a plane: negative behind it).
   Real distance(const Vec3& x) const;
+  /// Squared distance from x to primitive `prim`, m^2.
+  Real distance2(const Vec3& x, std::uint32_t prim) const;
   /// The wall as planar polygons for pictures and VTK (a plane is drawn as a square of side `extent`).
   std::vector<std::vector<Vec3>> outline(Real extent) const;
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <tuple>
+
 #include "core/parallel.hpp"
 
 namespace talus {
@@ -10,19 +11,15 @@ void WallContactList::build(const ParticleStore& ps, const std::vector<Wall>& wa
                             Real skin) {
   const std::size_t n = ps.n_owned();
   std::vector<std::vector<std::pair<std::uint16_t, std::uint32_t>>> per(n);
-#pragma omp parallel if(threaded(n))
-  {
-    std::vector<std::uint32_t> cand;
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      if (ps.fixed[i]) continue;
-      for (std::size_t w = 0; w < walls.size(); ++w) {
-        if (!walls[w].active_at(time)) continue;
-        walls[w].candidates(ps.x[i], ps.radius[i] + skin, cand);
-        for (const std::uint32_t k : cand) per[i].emplace_back(static_cast<std::uint16_t>(w), k);
-      }
+  parallel_for(n, [&](std::size_t i) {
+    if (ps.fixed[i]) return;
+    thread_local std::vector<std::uint32_t> cand;
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      if (!walls[w].active_at(time)) continue;
+      walls[w].candidates(ps.x[i], ps.radius[i] + skin, cand);
+      for (const std::uint32_t k : cand) per[i].emplace_back(static_cast<std::uint16_t>(w), k);
     }
-  }
+  });
   offset.assign(n + 1, 0);
   for (std::size_t i = 0; i < n; ++i) offset[i + 1] = offset[i] + static_cast<std::uint32_t>(per[i].size());
   const std::size_t ne = offset[n];
@@ -52,8 +49,7 @@ void WallContactList::restore_history(const ParticleStore& ps,
                                       const std::vector<SavedWallContact>& saved) {
   if (saved.empty()) return;
   const std::size_t n = offset.size() - 1;
-#pragma omp parallel for schedule(static) if(threaded(n))
-  for (std::size_t i = 0; i < n; ++i) {
+  parallel_for(n, [&](std::size_t i) {
     for (std::uint32_t e = offset[i]; e < offset[i + 1]; ++e) {
       const SavedWallContact key{ps.id[i], wall[e], prim[e], {}};
       auto it = std::lower_bound(saved.begin(), saved.end(), key,
@@ -63,20 +59,46 @@ void WallContactList::restore_history(const ParticleStore& ps,
       if (it != saved.end() && it->id == key.id && it->wall == key.wall && it->prim == key.prim)
         state[e] = it->state;
     }
-  }
+  });
 }
 
 namespace {
+
+int rank(geometry::Feature f) {
+  return f == geometry::Feature::face ? 2 : f == geometry::Feature::edge ? 1 : 0;
+}
+
+// A sphere touches a mesh once where its triangles meet. On a shared edge or vertex every
+// triangle that has it reports the same point; beside a shared edge (or vertex) one triangle
+// reports its face and the neighbour a point on the edge, which is also on the first triangle.
+// So a contact (entry e, touch t) is dropped when another closed contact of the same mesh
+// outranks it: a face over an edge over a vertex whose triangle holds t's point, or the same
+// point found at an earlier entry with the same rank. Edges and corners of a mesh that nothing
+// else covers (a cube's convex edge) keep one contact.
+bool shadowed(const Wall& w, const Vec3& x, Real r, const WallContactList& wc, std::uint32_t e0,
+              std::uint32_t e1, std::uint32_t e, const WallTouch& t) {
+  const Real tol2 = 1e-18 * r * r;
+  const int re = rank(t.feature);
+  for (std::uint32_t q = e0; q < e1; ++q) {
+    if (q == e || wc.wall[q] != wc.wall[e] || (re == 2 && q > e)) continue;
+    WallTouch tq;
+    if (!w.touch(x, r, wc.prim[q], tq)) continue;
+    const int rq = rank(tq.feature);
+    if (rq > re ? w.distance2(t.point, wc.prim[q]) <= tol2
+                : rq == re && q < e && norm2(tq.point - t.point) <= tol2)
+      return true;
+  }
+  return false;
+}
 
 template <class Normal, class Rolling>
 std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<Wall>& walls,
                       const ContactTable& table, Real dt) {
   const std::size_t n = wc.offset.size() - 1;
-  std::size_t contacts = 0;
-#pragma omp parallel for schedule(static) reduction(+ : contacts) if(threaded(n))
-  for (std::size_t i = 0; i < n; ++i) {
+  return parallel_count(n, [&](std::size_t i) -> std::size_t {
     const std::uint32_t e0 = wc.offset[i], e1 = wc.offset[i + 1];
-    if (e0 == e1) continue;
+    if (e0 == e1) return 0;
+    std::size_t closed_count = 0;
     const Vec3 xi = ps.x[i];
     const Real ri = ps.radius[i], mi = ps.mass[i];
     Vec3 fi{}, ti{};
@@ -84,16 +106,7 @@ std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<
       const Wall& w = walls[wc.wall[e]];
       WallTouch t;
       bool closed = w.touch(xi, ri, wc.prim[e], t);
-      // A sphere on a mesh edge or vertex touches every triangle that shares it at the same
-      // point: keep the first such contact only.
-      if (closed && w.shape() == WallShape::mesh) {
-        for (std::uint32_t q = e0; q < e && closed; ++q) {
-          if (wc.wall[q] != wc.wall[e] || wc.force[q] == Vec3{}) continue;
-          WallTouch tq;
-          if (w.touch(xi, ri, wc.prim[q], tq) && norm2(tq.point - t.point) <= 1e-18 * ri * ri)
-            closed = false;
-        }
-      }
+      if (closed && w.shape() == WallShape::mesh) closed = !shadowed(w, xi, ri, wc, e0, e1, e, t);
       if (!closed) {
         wc.state[e] = ContactState{};
         wc.force[e] = Vec3{};
@@ -116,12 +129,12 @@ std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<
       fi += out.force_i;
       ti += out.torque_i;
       wc.force[e] = out.force_i;
-      ++contacts;
+      ++closed_count;
     }
     ps.f[i] += fi;
     ps.torque[i] += ti;
-  }
-  return contacts;
+    return closed_count;
+  });
 }
 
 }  // namespace

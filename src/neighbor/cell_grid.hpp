@@ -19,13 +19,18 @@ class CellGrid {
   std::int64_t cell_of(const Vec3& p) const;
   std::array<int, 3> coords_of(const Vec3& p) const;
   std::int64_t linear(int cx, int cy, int cz) const {
-    return (static_cast<std::int64_t>(cz) * dims_[1] + cy) * dims_[0] + cx;
+    // x slowest: cell order (and so particle order after the sort) runs along x, the long axis
+    // of chutes and flumes, so the threads' contiguous shares are slabs across the flow with a
+    // similar load each, rather than layers of a bed (dense below, dilute above).
+    return (static_cast<std::int64_t>(cx) * dims_[1] + cy) * dims_[2] + cz;
   }
   const std::array<int, 3>& dims() const { return dims_; }
   /// Particles in cell c: sorted_[start_[c] .. start_[c+1]).
   std::span<const std::uint32_t> cell(std::int64_t c) const {
     return {sorted_.data() + start_[c], sorted_.data() + start_[c + 1]};
   }
+  /// All binned points in cell order, stable within a cell (valid until the next build).
+  std::span<const std::uint32_t> order() const { return sorted_; }
   /// Cell index of each binned point (valid until the next build).
   std::span<const std::int64_t> point_cells() const { return point_cell_; }
 

@@ -33,20 +33,18 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
   };
   // Two passes (count, fill) keep each row in cell order whatever the thread count.
   offset.assign(n + 1, 0);
-#pragma omp parallel for schedule(static) if(threaded(n))
-  for (std::size_t i = 0; i < n; ++i) {
+  parallel_for(n, [&](std::size_t i) {
     std::uint32_t count = 0;
     for_candidates(i, [&](std::uint32_t) { ++count; });
     offset[i + 1] = count;
-  }
+  });
   for (std::size_t i = 0; i < n; ++i) offset[i + 1] += offset[i];
   const std::size_t np = offset[n];
   j.resize(np);
-#pragma omp parallel for schedule(static) if(threaded(n))
-  for (std::size_t i = 0; i < n; ++i) {
+  parallel_for(n, [&](std::size_t i) {
     std::uint32_t at = offset[i];
     for_candidates(i, [&](std::uint32_t k) { j[at++] = k; });
-  }
+  });
   state.assign(np, ContactState{});
   force_j.assign(np, Vec3{});
   torque_j.assign(np, Vec3{});
@@ -74,12 +72,11 @@ std::vector<SavedContact> PairList::save_history(const ParticleStore& ps) const 
 void PairList::restore_history(const ParticleStore& ps, const std::vector<SavedContact>& saved) {
   if (saved.empty()) return;
   const std::size_t n = n_rows();
-#pragma omp parallel for schedule(static) if(threaded(n))
-  for (std::size_t i = 0; i < n; ++i) {
+  parallel_for(n, [&](std::size_t i) {
     const ParticleId a = ps.id[i];
     auto first = std::lower_bound(saved.begin(), saved.end(), a,
                                   [](const SavedContact& s, ParticleId v) { return s.a < v; });
-    if (first == saved.end() || first->a != a) continue;
+    if (first == saved.end() || first->a != a) return;
     auto last = first;
     while (last != saved.end() && last->a == a) ++last;
     for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) {
@@ -88,7 +85,7 @@ void PairList::restore_history(const ParticleStore& ps, const std::vector<SavedC
                                  [](const SavedContact& s, ParticleId v) { return s.b < v; });
       if (it != last && it->b == b) state[p] = it->state;
     }
-  }
+  });
 }
 
 }  // namespace talus

@@ -128,15 +128,19 @@ std::vector<ParticleInit> insert_particles(const config::Insert& ins, MaterialIn
         ins.count ? *ins.count : static_cast<std::int64_t>(std::llround(*ins.solid_fraction * volume / mean_vol));
     const std::int64_t max_attempts = std::max<std::int64_t>(1000, 2000 * target);
     std::int64_t attempts = 0;
+    // A drawn radius is kept until it is placed: drawing a new one after each rejection would
+    // favour small radii (they fit more often), skewing the size distribution and leaving the
+    // solid fraction short of the target (by 16 % at phi = 0.2 for radii in [1, 2] mm).
+    Real r = draw_radius();
     while (static_cast<std::int64_t>(out.size()) < target && attempts < max_attempts) {
       ++attempts;
-      const Real r = draw_radius();
       if (2 * r > ext.x || 2 * r > ext.y || 2 * r > ext.z) break;
       const Vec3 x{rng.uniform(ins.lo.x + r, ins.hi.x - r), rng.uniform(ins.lo.y + r, ins.hi.y - r),
                    rng.uniform(ins.lo.z + r, ins.hi.z - r)};
       if (grid.overlaps(x, r) || !clear_of_walls(x, r, walls)) continue;
       grid.add(x, r);
       out.push_back(make(ParticleId{id++}, x, r, ins.velocity, {}));
+      r = draw_radius();
     }
     if (static_cast<std::int64_t>(out.size()) < target)
       throw ConfigError(fmt::format(

@@ -200,10 +200,10 @@ TEST(ConfigRoundTrip, FillsDefaultsAndOmitsAbsentOptionals) {
         "characteristic_velocity = ", "restitution = ", "tangential_frame = 'project'",
         "rolling = 'none'", "rolling_lever = 'effective_radius'", "sort_every = 1",
         "write_final_state = true", "periodic = [ false, false, false ]", "name = 'bed'",
-        "kind = 'random'", "kind = 'plane'"}) {
+        "kind = 'random'", "kind = 'plane'", "warmup_steps = 0"}) {
     EXPECT_NE(text.find(key), std::string::npos) << key << " not in\n" << text;
   }
-  for (const char* key : {"time_step =", "steps", "skin", "vtk_interval", "tangential_stiffness",
+  for (const char* key : {"time_step =", "\nsteps", "skin", "vtk_interval", "tangential_stiffness",
                           "solid_fraction", "radius_min", "add_time", "remove_time"}) {
     EXPECT_EQ(text.find(key), std::string::npos) << key << " in\n" << text;
   }

@@ -3,6 +3,7 @@
 /// its own). A Scene states an experiment the way the engine sees it, materials and contacts as
 /// the config structs, walls and particles as engine objects, and builds the System directly, so a
 /// test controls every initial position, velocity and spin exactly.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -17,8 +18,6 @@
 #include <string>
 #include <vector>
 
-#include <fmt/format.h>
-
 #include "contact/contact_table.hpp"
 #include "core/gravity.hpp"
 #include "core/particle_store.hpp"
@@ -29,7 +28,8 @@
 
 namespace talus::test_support {
 
-inline config::Material material(std::string name, Real density = 0, std::optional<Real> youngs = {},
+inline config::Material material(std::string name, Real density = 0,
+                                 std::optional<Real> youngs = {},
                                  std::optional<Real> poisson = {}) {
   config::Material m;
   m.name = std::move(name);
@@ -93,15 +93,16 @@ struct Scene {
   ContactTable table() const { return ContactTable(materials, contacts, characteristic_velocity); }
   /// The System with every particle added and setup() done.
   std::unique_ptr<System> build() const {
-    auto sys = std::make_unique<System>(box, table(), walls, GravitySchedule(gravity, gravity_changes),
-                                        settings);
+    auto sys = std::make_unique<System>(box, table(), walls,
+                                        GravitySchedule(gravity, gravity_changes), settings);
     for (const auto& p : particles) sys->particles().add(p);
     sys->setup();
     return sys;
   }
 };
 
-/// Index of the particle with id `id` (indices change at every cell sort); fails the test if absent.
+/// Index of the particle with id `id` (indices change at every cell sort); fails the test if
+/// absent.
 inline std::size_t index_of(const ParticleStore& ps, std::uint32_t id) {
   for (std::size_t i = 0; i < ps.n_owned(); ++i)
     if (ps.id[i].value == id) return i;
@@ -116,13 +117,17 @@ inline Real hooke_contact_time(Real kn, Real mstar, Real e) {
   return std::numbers::pi / (std::sqrt(kn / mstar) * std::sqrt(1 - zeta * zeta));
 }
 
-inline Real rel_error(Real got, Real expected) { return std::abs(got - expected) / std::abs(expected); }
+inline Real rel_error(Real got, Real expected) {
+  return std::abs(got - expected) / std::abs(expected);
+}
 
 /// With TALUS_PHYSICS_REPORT set, prints "what | expected | got | error | tol" for the tables
 /// of docs/validation.md.
-inline void report(const std::string& what, Real got, Real expected, Real err, Real tol, const char* kind) {
+inline void report(const std::string& what, Real got, Real expected, Real err, Real tol,
+                   const char* kind) {
   if (std::getenv("TALUS_PHYSICS_REPORT"))
-    std::printf("| %s | %.8g | %.8g | %.3g (%s) | %.3g |\n", what.c_str(), expected, got, err, kind, tol);
+    std::printf("| %s | %.8g | %.8g | %.3g (%s) | %.3g |\n", what.c_str(), expected, got, err, kind,
+                tol);
 }
 inline void expect_rel(const std::string& what, Real got, Real expected, Real tol) {
   const Real err = rel_error(got, expected);

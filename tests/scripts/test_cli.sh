@@ -1,0 +1,282 @@
+#!/usr/bin/env bash
+# End-to-end tests of the talus command line: `check` on every example, a tiny `run` and its
+# outputs (timeseries, summary, resolved config, VTK read back through VTK's own reader), the
+# same bytes for 1 and 2 threads, and bad inputs: exit code 2 and a message naming key and value.
+#
+# Usage (ctest does this): bash test_cli.sh <talus binary> <source dir>
+set -euo pipefail
+
+TALUS=${1:?usage: test_cli.sh <talus binary> <source dir>}
+SRC=${2:?usage: test_cli.sh <talus binary> <source dir>}
+TMP=$(mktemp -d "${TMPDIR:-/tmp}/talus_cli.XXXXXX")
+trap 'rm -rf "$TMP"' EXIT
+# Two threads on a 2-core machine busy with other tests: passive waiting keeps the run short.
+export OMP_WAIT_POLICY=passive
+
+fail() {
+  echo "FAIL: $*" >&2
+  exit 1
+}
+ok() { echo "ok: $*"; }
+
+# A line of `talus check` output matching an extended regex, or fail.
+expect_line() {
+  local text=$1 regex=$2 what=$3
+  grep -Eq -- "$regex" <<<"$text" || fail "$what: no line matching /$regex/ in:"$'\n'"$text"
+}
+
+# ---- talus check on every example ------------------------------------------------------------------
+RATIO_PY=$(cat <<'EOF'
+import re, sys
+text = sys.stdin.read()
+tc = float(re.search(r"^shortest contact time: (\S+) s$", text, re.M).group(1))
+m = re.search(r"^time step: (\S+) s \(contact time / time step = (\S+);", text, re.M)
+dt, ratio = float(m.group(1)), float(m.group(2))
+sys.exit(0 if abs(tc / dt - ratio) <= 0.006 + 1e-5 * ratio else 1)
+EOF
+)
+n_examples=0
+for cfg in "$SRC"/examples/*.toml; do
+  out=$("$TALUS" check "$cfg") || fail "talus check $cfg exited with $?"
+  num='[0-9][0-9.]*(e[-+]?[0-9]+)?'
+  expect_line "$out" "^particles: [1-9][0-9]* \([0-9]+ fixed\)$" "$cfg particle count"
+  expect_line "$out" "^total mass: $num kg$" "$cfg mass"
+  expect_line "$out" "^contact time .+: $num s \(max overlap" "$cfg contact time"
+  expect_line "$out" "^time step: $num s \(contact time / time step = $num; safe bound $num s\)$" "$cfg time step"
+  # The printed ratio is the shortest contact time over the time step.
+  python3 -c "$RATIO_PY" <<<"$out" || fail "$cfg: contact time / time step does not match the printed values"
+  n_examples=$((n_examples + 1))
+done
+[[ $n_examples -ge 3 ]] || fail "expected at least 3 examples, found $n_examples"
+out=$("$TALUS" check "$SRC/examples/pile.toml")
+expect_line "$out" "^particles: 1500 \(0 fixed\)$" "pile.toml: 1500 particles"
+expect_line "$out" "contact time / time step = 50.00;" "pile.toml: default time_step_fraction 0.02"
+out=$("$TALUS" check "$SRC/examples/hertz_drop.toml")
+# 4 glass spheres, R = 5 mm, 2500 kg/m^3: 4 * 2500 * 4/3 pi 0.005^3 = 0.00523599 kg
+expect_line "$out" "^particles: 4 \(0 fixed\)$" "hertz_drop.toml: 4 particles"
+expect_line "$out" "^total mass: 0.00523599 kg$" "hertz_drop.toml: mass"
+ok "talus check on $n_examples examples"
+
+# ---- a tiny run and its outputs --------------------------------------------------------------------
+cat >"$TMP/tiny.toml" <<'EOF'
+[simulation]
+duration = 0.02
+seed = 3
+
+[domain]
+lo = [0.0, 0.0, -0.01]
+hi = [0.05, 0.05, 0.05]
+periodic = [true, true, false]
+
+[[material]]
+name = "grain"
+density = 2650.0
+
+[[material]]
+name = "floor"
+
+[[contact]]
+materials = ["grain", "grain"]
+normal_stiffness = 1e4
+
+[[contact]]
+materials = ["grain", "floor"]
+normal_stiffness = 1e4
+
+[[insert]]
+name = "drop"
+kind = "random"
+material = "grain"
+lo = [0.002, 0.002, 0.003]
+hi = [0.048, 0.048, 0.03]
+count = 20
+radius = 0.002
+
+[[wall]]
+name = "floor"
+material = "floor"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+
+[output]
+interval = 0.002
+vtk_interval = 0.01
+EOF
+"$TALUS" -q run "$TMP/tiny.toml" --out "$TMP/run" --threads 1 || fail "talus run tiny.toml exited with $?"
+for f in timeseries.csv summary.json config.resolved.toml final_state.csv particles.pvd walls.pvd \
+         vtk/particles_000000.vtp vtk/walls_000000.vtp; do
+  [[ -s "$TMP/run/$f" ]] || fail "talus run did not write $f"
+done
+version=$("$TALUS" --version | awk '{print $2}')
+python3 - "$TMP/run" "$version" <<'EOF' || fail "summary.json / timeseries.csv content"
+import csv, json, math, sys
+run, version = sys.argv[1], sys.argv[2]
+s = json.load(open(f"{run}/summary.json"))
+for key in ["particles", "steps", "simulated_time_s", "wall_time_s", "particle_steps_per_s", "threads",
+            "talus_version"]:
+    assert key in s, f"summary.json lacks {key}"
+assert s["status"] == "completed", s["status"]
+assert s["particles"] == 20, s["particles"]
+assert s["threads"] == 1, s["threads"]
+assert s["talus_version"] == version, (s["talus_version"], version)
+assert s["steps"] > 0 and abs(s["simulated_time_s"] - 0.02) < 0.02 * 1e-2, (s["steps"], s["simulated_time_s"])
+assert s["wall_time_s"] > 0 and s["particle_steps_per_s"] > 0
+rows = list(csv.DictReader(open(f"{run}/timeseries.csv")))
+assert rows[0]["time_s"] == "0" and len(rows) >= 10, len(rows)
+assert abs(float(rows[-1]["time_s"]) - s["simulated_time_s"]) < 1e-12
+assert all(int(float(r["particles"])) == 20 for r in rows)
+assert int(float(rows[-1]["step"])) == s["steps"]
+final = list(csv.DictReader(open(f"{run}/final_state.csv")))
+assert len(final) == 20
+EOF
+# The resolved configuration is complete: it checks, and says the same.
+out=$("$TALUS" check "$TMP/run/config.resolved.toml") || fail "config.resolved.toml does not check"
+expect_line "$out" "^particles: 20 \(0 fixed\)$" "config.resolved.toml particle count"
+CHECK_VTK=(python3 "$SRC/tests/scripts/check_vtk.py")
+# Snapshots at step 0, every round(vtk_interval / dt) steps, and at the last step.
+snapshots=$(python3 -c "
+import json, sys
+s = json.load(open(sys.argv[1]))
+steps, every = s['steps'], round(0.01 / s['derived']['time_step_s'])
+print(1 + steps // every + (1 if steps % every else 0))" "$TMP/run/summary.json")
+[[ $snapshots -ge 3 ]] || fail "expected at least 3 VTK snapshots, computed $snapshots"
+"${CHECK_VTK[@]}" "$TMP/run/particles.pvd" --datasets "$snapshots" --points 20 --verts 20 --array id \
+  --array radius --min 0.002 --max 0.002 --array velocity --array speed --min 0 --components velocity 3 \
+  || fail "particles.pvd"
+"${CHECK_VTK[@]}" "$TMP/run/walls.pvd" --datasets "$snapshots" --polys 1 --poly-sizes 4 --cell-array wall_index \
+  || fail "walls.pvd"
+"${CHECK_VTK[@]}" "$TMP/run/vtk/particles_000000.vtp" --points 20 --array radius --min 0.002 --max 0.002 \
+  || fail "particles_000000.vtp"
+ok "talus run: timeseries, summary, resolved config, VTK"
+
+# The built-in demo runs without a file (a few steps of it).
+"$TALUS" -q run --set simulation.duration=0.0005 --out "$TMP/demo" || fail "talus run (built-in demo)"
+python3 -c "import json,sys; s=json.load(open(sys.argv[1])); sys.exit(0 if s['particles']==1500 else 1)" \
+  "$TMP/demo/summary.json" || fail "built-in demo: 1500 particles"
+ok "talus run without a config (built-in demo)"
+
+# ---- the same bytes with 1 and 2 threads (3,100 particles, so the loops are threaded) ----------------
+cat >"$TMP/pour.toml" <<'EOF'
+[simulation]
+steps = 250
+seed = 5
+
+[domain]
+lo = [0.0, 0.0, -0.002]
+hi = [0.04, 0.04, 0.06]
+periodic = [true, true, false]
+
+[[material]]
+name = "grain"
+density = 2650.0
+
+[[material]]
+name = "floor"
+
+[[contact]]
+materials = ["grain", "grain"]
+normal_stiffness = 1.0e3
+friction = 0.5
+rolling = "cdt"
+rolling_friction = 0.1
+
+[[contact]]
+materials = ["grain", "floor"]
+normal_stiffness = 1.0e3
+friction = 0.5
+
+[[insert]]
+name = "bed"
+kind = "lattice"
+material = "grain"
+lo = [0.0, 0.0, 0.0]
+hi = [0.04, 0.04, 0.02]
+count = 2500
+radius = 0.001
+velocity = [0.2, 0.1, -0.5]
+
+[[insert]]
+name = "cloud"
+kind = "random"
+material = "grain"
+lo = [0.0, 0.0, 0.012]
+hi = [0.04, 0.04, 0.04]
+count = 600
+radius_min = 0.0008
+radius_max = 0.001
+velocity = [0.3, -0.2, -2.0]
+
+[[wall]]
+name = "floor"
+material = "floor"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+
+[output]
+interval = 0.0001
+EOF
+for t in 1 2; do
+  "$TALUS" -q run "$TMP/pour.toml" --threads "$t" --out "$TMP/pour$t" || fail "pour with $t threads"
+done
+cmp -s "$TMP/pour1/timeseries.csv" "$TMP/pour2/timeseries.csv" || fail "timeseries.csv differs for 1 and 2 threads"
+cmp -s "$TMP/pour1/final_state.csv" "$TMP/pour2/final_state.csv" || fail "final_state.csv differs for 1 and 2 threads"
+python3 - "$TMP/pour1" "$TMP/pour2" <<'EOF' || fail "pour runs: threads / contacts"
+import csv, json, sys
+for run, threads in zip(sys.argv[1:], [1, 2]):
+    s = json.load(open(f"{run}/summary.json"))
+    assert s["particles"] == 3100 and s["threads"] == threads, (s["particles"], s["threads"])
+rows = list(csv.DictReader(open(f"{sys.argv[1]}/timeseries.csv")))
+assert float(rows[-1]["contacts"]) > 100, rows[-1]["contacts"]
+EOF
+ok "talus run: identical timeseries.csv and final_state.csv for 1 and 2 threads"
+
+# ---- bad inputs: exit code 2, and the message names the key and the value ---------------------------
+# bad <substring> <substring> -- <talus arguments...>
+bad() {
+  local want=()
+  while [[ $1 != "--" ]]; do
+    want+=("$1")
+    shift
+  done
+  shift
+  local msg rc=0
+  msg=$("$TALUS" "$@" 2>&1 >/dev/null) || rc=$?
+  [[ $rc -eq 2 ]] || fail "talus $*: exit code $rc (expected 2); output: $msg"
+  for w in "${want[@]}"; do
+    grep -Fq -- "$w" <<<"$msg" || fail "talus $*: message lacks '$w': $msg"
+  done
+  ok "exit 2: $msg"
+}
+E="$SRC/examples/pile.toml"
+bad "[simulation]" "unknown key 'durration'" -- check "$E" --set simulation.durration=1
+bad "[simulation]" 'duration = "abc"' "expected a number" -- check "$E" --set 'simulation.duration="abc"'
+bad "[insert.pour]" "count = 10.5" "integer" -- check "$E" --set insert.pour.count=10.5
+bad "[insert.pour]" "radius = 0 " "radius > 0" -- check "$E" --set insert.pour.radius=0
+bad "[insert.pour]" "radius = -0.002" "radius > 0" -- run "$E" --set insert.pour.radius=-0.002 --out "$TMP/bad"
+bad "[contact.sand-sand]" "normal_stiffness = 0 " "normal_stiffness > 0" -- check "$E" --set contact.sand-sand.normal_stiffness=0
+bad "[contact.sand-floor]" "normal_stiffness = -1000" "normal_stiffness > 0" -- check "$E" --set contact.sand-floor.normal_stiffness=-1000
+bad "[contact.sand-sand]" "restitution = 1.4" "0 < restitution <= 1" -- check "$E" --set contact.sand-sand.restitution=1.4
+bad "[contact.sand-sand]" "restitution = 0 " "0 < restitution <= 1" -- check "$E" --set contact.sand-sand.restitution=0
+bad "[contact.sand-floor]" "friction = -0.1" "friction >= 0" -- check "$E" --set contact.sand-floor.friction=-0.1
+# The safe bound: max_time_step_fraction (0.1) x the sand-sand contact time 2.14372e-4 s.
+bad "[simulation]" "time_step = 0.001" "max_time_step_fraction" "2.14372e-05 s" -- check "$E" --set simulation.time_step=1e-3
+[[ ! -e "$TMP/bad/summary.json" ]] || fail "a rejected run wrote summary.json"
+# A particle from a file through the floor.
+cat >"$TMP/bed.csv" <<'EOF'
+id,x_m,y_m,z_m,radius_m,vx_m_s,vy_m_s,vz_m_s
+1,0.01,0.01,0.01,0.002,0,0,0
+7,0.02,0.02,-0.001,0.002,0,0,0
+EOF
+sed -e '/^\[\[insert\]\]/,/^radius = /d' "$TMP/tiny.toml" >"$TMP/through.toml"
+cat >>"$TMP/through.toml" <<'EOF'
+
+[[insert]]
+name = "bed"
+kind = "file"
+material = "grain"
+path = "bed.csv"
+EOF
+bad "[insert.bed]" "particle id 7" "wall 'floor'" -- check "$TMP/through.toml"
+bad "[insert.bed]" "particle id 7" "wall 'floor'" -- run "$TMP/through.toml" --out "$TMP/bad2"
+
+echo "all CLI tests passed"
