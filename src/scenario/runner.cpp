@@ -2,6 +2,8 @@
 
 #include <omp.h>
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 
@@ -129,6 +131,9 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
   if (vtk_every) write_vtk();
   auto loop_start = std::chrono::steady_clock::now();
   auto last_progress = loop_start;
+  // On a terminal the progress line rewrites itself; into a log it is one line every 10 s.
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  const auto progress_every = tty ? std::chrono::seconds(2) : std::chrono::seconds(10);
   const std::int64_t warmup = cfg.simulation.warmup_steps;
   std::string status = "completed";
   std::string error;
@@ -143,12 +148,13 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
       if (vtk_every && (s % vtk_every == 0 || s == d.steps)) write_vtk();
       if (opt.progress && (s & 255) == 0) {
         const auto now = std::chrono::steady_clock::now();
-        if (now - last_progress > std::chrono::seconds(2)) {
+        if (now - last_progress > progress_every) {
           last_progress = now;
           const double el = std::chrono::duration<double>(now - loop_start).count();
           const double rate = static_cast<double>(s) / el;
-          fmt::print(stderr, "\r  t = {:.4f} s  step {}/{}  {:.0f} steps/s  ETA {}   ", sys.time(), s,
-                     d.steps, rate, eta(static_cast<double>(d.steps - s) / rate));
+          fmt::print(stderr, "{}  t = {:.4f} s  step {}/{}  {:.0f} steps/s  ETA {}{}", tty ? "\r" : "",
+                     sys.time(), s, d.steps, rate, eta(static_cast<double>(d.steps - s) / rate),
+                     tty ? "   " : "\n");
         }
       }
     }
@@ -161,7 +167,7 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
                                {"last_good_time_s", last_good_time}, {"last_good_state", "last_good_state.csv"}}
                               .dump(2));
   }
-  if (opt.progress) fmt::print(stderr, "\n");
+  if (opt.progress && tty) fmt::print(stderr, "\n");
   const auto end = std::chrono::steady_clock::now();
   const double loop_s = std::chrono::duration<double>(end - loop_start).count();
   const double wall_s = std::chrono::duration<double>(end - wall_start).count();
