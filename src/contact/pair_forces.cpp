@@ -27,11 +27,16 @@ std::size_t pair_loop(ParticleStore& ps, PairList& pl, const ContactTable& table
       const Real rsum = ri + rk;
       const Real d2 = norm2(r);
       if (d2 >= rsum * rsum || d2 == 0) {
-        pl.state[p] = ContactState{};
-        pl.force_j[p] = Vec3{};
-        pl.torque_j[p] = Vec3{};
+        // Most entries are apart; clear a pair's slots only on the step it opens.
+        if (pl.touching[p]) {
+          pl.touching[p] = 0;
+          pl.state[p] = ContactState{};
+          pl.force_j[p] = Vec3{};
+          pl.torque_j[p] = Vec3{};
+        }
         continue;
       }
+      pl.touching[p] = 1;
       const Real d = std::sqrt(d2);
       const Real delta = rsum - d;
       const Real mk = ps.mass[k];

@@ -46,6 +46,7 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
     for_candidates(i, [&](std::uint32_t k) { j[at++] = k; });
   });
   state.assign(np, ContactState{});
+  touching.assign(np, 0);
   force_j.assign(np, Vec3{});
   torque_j.assign(np, Vec3{});
   // Transposed index, pairs in increasing order for every partner.
@@ -83,7 +84,10 @@ void PairList::restore_history(const ParticleStore& ps, const std::vector<SavedC
       const ParticleId b = ps.id[j[p]];
       auto it = std::lower_bound(first, last, b,
                                  [](const SavedContact& s, ParticleId v) { return s.b < v; });
-      if (it != last && it->b == b) state[p] = it->state;
+      if (it != last && it->b == b) {
+        state[p] = it->state;
+        touching[p] = 1;  // so that the force loop clears it if the pair has opened
+      }
     }
   });
 }

@@ -33,6 +33,7 @@ class PairList {
   std::vector<std::uint32_t> offset;   // row i: pairs [offset[i], offset[i+1])
   std::vector<std::uint32_t> j;        // partner index of each pair
   std::vector<ContactState> state;     // contact history of each pair
+  std::vector<std::uint8_t> touching;  // closed at the last force evaluation
   std::vector<std::uint32_t> in_offset;  // particle k is the j of pairs in_pair[in_offset[k]..]
   std::vector<std::uint32_t> in_pair;
   // j-side results of the last force evaluation, per pair
