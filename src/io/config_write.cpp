@@ -1,0 +1,230 @@
+// Writing a RunConfig back as TOML (config.resolved.toml) and the enums' TOML names.
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <climits>
+#include <sstream>
+
+#include "core/error.hpp"
+#include "io/config.hpp"
+#include "io/config_toml_util.hpp"
+
+namespace talus::config {
+
+std::string_view to_string(NormalModel m) {
+  switch (m) {
+    case NormalModel::hooke:
+      return "hooke";
+    case NormalModel::hertz:
+      return "hertz";
+  }
+  return "?";
+}
+std::string_view to_string(TangentialFrame m) {
+  switch (m) {
+    case TangentialFrame::project:
+      return "project";
+    case TangentialFrame::rotate:
+      return "rotate";
+  }
+  return "?";
+}
+std::string_view to_string(RollingModel m) {
+  switch (m) {
+    case RollingModel::none:
+      return "none";
+    case RollingModel::cdt:
+      return "cdt";
+    case RollingModel::epsd:
+      return "epsd";
+  }
+  return "?";
+}
+std::string_view to_string(RollingLever m) {
+  switch (m) {
+    case RollingLever::effective_radius:
+      return "effective_radius";
+    case RollingLever::particle_radius:
+      return "particle_radius";
+  }
+  return "?";
+}
+std::string_view to_string(InsertKind k) {
+  switch (k) {
+    case InsertKind::random:
+      return "random";
+    case InsertKind::lattice:
+      return "lattice";
+    case InsertKind::file:
+      return "file";
+  }
+  return "?";
+}
+std::string_view to_string(WallKind k) {
+  switch (k) {
+    case WallKind::plane:
+      return "plane";
+    case WallKind::rectangle:
+      return "rectangle";
+    case WallKind::polygon:
+      return "polygon";
+    case WallKind::stl:
+      return "stl";
+  }
+  return "?";
+}
+
+namespace {
+
+toml::array vec(const Vec3& v) { return toml::array{v.x, v.y, v.z}; }
+
+template <typename T>
+void put_opt(toml::table& t, std::string_view key, const std::optional<T>& v) {
+  if (v) t.insert_or_assign(key, *v);
+}
+
+std::int64_t seed_value(std::uint64_t seed) {
+  if (seed > static_cast<std::uint64_t>(INT64_MAX)) {
+    throw Error(fmt::format("seed {} does not fit a TOML integer (at most 2^63 - 1)", seed));
+  }
+  return static_cast<std::int64_t>(seed);
+}
+
+}  // namespace
+
+std::string to_toml(const RunConfig& cfg) {
+  toml::table root;
+
+  toml::table sim;
+  const Simulation& s = cfg.simulation;
+  put_opt(sim, "time_step", s.time_step);
+  sim.insert_or_assign("time_step_fraction", s.time_step_fraction);
+  sim.insert_or_assign("max_time_step_fraction", s.max_time_step_fraction);
+  put_opt(sim, "duration", s.duration);
+  put_opt(sim, "steps", s.steps);
+  sim.insert_or_assign("seed", seed_value(s.seed));
+  sim.insert_or_assign("max_velocity", s.max_velocity);
+  sim.insert_or_assign("characteristic_velocity", s.characteristic_velocity);
+  sim.insert_or_assign("warmup_steps", s.warmup_steps);
+  root.insert_or_assign("simulation", std::move(sim));
+
+  toml::table dom;
+  dom.insert_or_assign("lo", vec(cfg.domain.lo));
+  dom.insert_or_assign("hi", vec(cfg.domain.hi));
+  const auto& p = cfg.domain.periodic;
+  dom.insert_or_assign("periodic", toml::array{p[0], p[1], p[2]});
+  root.insert_or_assign("domain", std::move(dom));
+
+  toml::table grav;
+  grav.insert_or_assign("vector", vec(cfg.gravity.vector));
+  if (!cfg.gravity.changes.empty()) {
+    toml::array changes;
+    for (const auto& c : cfg.gravity.changes) {
+      changes.push_back(toml::table{
+          {"time", c.time}, {"vector", vec(c.vector)}, {"ramp_duration", c.ramp_duration}});
+    }
+    grav.insert_or_assign("change", std::move(changes));
+  }
+  root.insert_or_assign("gravity", std::move(grav));
+
+  toml::array materials;
+  for (const auto& m : cfg.materials) {
+    toml::table t{{"name", m.name}};
+    if (m.density > 0) t.insert_or_assign("density", m.density);  // 0: not given (wall material)
+    put_opt(t, "youngs_modulus", m.youngs_modulus);
+    put_opt(t, "poisson_ratio", m.poisson_ratio);
+    materials.push_back(std::move(t));
+  }
+  if (!materials.empty()) root.insert_or_assign("material", std::move(materials));
+
+  toml::array contacts;
+  for (const auto& c : cfg.contacts) {
+    toml::table t{{"materials", toml::array{c.material_a, c.material_b}},
+                  {"normal", to_string(c.normal)},
+                  {"restitution", c.restitution},
+                  {"friction", c.friction},
+                  {"tangential_damping", c.tangential_damping},
+                  {"tensile_damping", c.tensile_damping},
+                  {"tangential_frame", to_string(c.tangential_frame)},
+                  {"rolling", to_string(c.rolling)},
+                  {"rolling_friction", c.rolling_friction},
+                  {"rolling_damping", c.rolling_damping},
+                  {"rolling_lever", to_string(c.rolling_lever)}};
+    put_opt(t, "normal_stiffness", c.normal_stiffness);
+    put_opt(t, "tangential_stiffness", c.tangential_stiffness);
+    contacts.push_back(std::move(t));
+  }
+  if (!contacts.empty()) root.insert_or_assign("contact", std::move(contacts));
+
+  toml::array inserts;
+  for (const auto& in : cfg.inserts) {
+    toml::table t{{"name", in.name},
+                  {"kind", to_string(in.kind)},
+                  {"material", in.material},
+                  {"fixed", in.fixed}};
+    if (in.kind == InsertKind::file) {
+      t.insert_or_assign("path", in.path);
+    } else {
+      t.insert_or_assign("lo", vec(in.lo));
+      t.insert_or_assign("hi", vec(in.hi));
+      put_opt(t, "count", in.count);
+      put_opt(t, "solid_fraction", in.solid_fraction);
+      if (in.radius_min || in.radius_max) {
+        put_opt(t, "radius_min", in.radius_min);
+        put_opt(t, "radius_max", in.radius_max);
+      } else {
+        t.insert_or_assign("radius", in.radius);
+      }
+      t.insert_or_assign("velocity", vec(in.velocity));
+      if (in.seed) t.insert_or_assign("seed", seed_value(*in.seed));
+    }
+    inserts.push_back(std::move(t));
+  }
+  if (!inserts.empty()) root.insert_or_assign("insert", std::move(inserts));
+
+  toml::array walls;
+  for (const auto& w : cfg.walls) {
+    toml::table t{{"name", w.name}, {"kind", to_string(w.kind)}, {"material", w.material}};
+    switch (w.kind) {
+      case WallKind::plane:
+        t.insert_or_assign("point", vec(w.point));
+        t.insert_or_assign("normal", vec(w.normal));
+        break;
+      case WallKind::rectangle:
+        t.insert_or_assign("corner", vec(w.corner));
+        t.insert_or_assign("edge_a", vec(w.edge_a));
+        t.insert_or_assign("edge_b", vec(w.edge_b));
+        break;
+      case WallKind::polygon: {
+        toml::array verts;
+        for (const auto& v : w.vertices) verts.push_back(vec(v));
+        t.insert_or_assign("vertices", std::move(verts));
+        break;
+      }
+      case WallKind::stl:
+        t.insert_or_assign("path", w.path);
+        t.insert_or_assign("scale", w.scale);
+        t.insert_or_assign("translate", vec(w.translate));
+        break;
+    }
+    put_opt(t, "add_time", w.add_time);
+    put_opt(t, "remove_time", w.remove_time);
+    walls.push_back(std::move(t));
+  }
+  if (!walls.empty()) root.insert_or_assign("wall", std::move(walls));
+
+  toml::table nb{{"sort_every", cfg.neighbor.sort_every}};
+  put_opt(nb, "skin", cfg.neighbor.skin);
+  root.insert_or_assign("neighbor", std::move(nb));
+
+  toml::table out{{"interval", cfg.output.interval},
+                  {"write_final_state", cfg.output.write_final_state}};
+  put_opt(out, "vtk_interval", cfg.output.vtk_interval);
+  root.insert_or_assign("output", std::move(out));
+
+  std::ostringstream os;
+  os << root << '\n';
+  return detail::shortest_floats(os.str());
+}
+
+}  // namespace talus::config
