@@ -133,9 +133,8 @@ ContactEstimate estimate_normal_impact(const ContactParams& p, Real rstar, Real 
   if (p.normal == NormalKind::hertz) {
     scale = std::pow(mstar * v * v / (p.kn * std::sqrt(rstar)), 0.4) / v;
   } else {
-    const Real kn = p.normal == NormalKind::hooke
-                        ? p.kn
-                        : HookeModuliNormal::eval(p, 0, 0, rstar, mstar).kt / p.kt_ratio;
+    const Real kn =
+        p.normal == NormalKind::hooke ? p.kn : HookeModuliNormal::stiffness(p, rstar, mstar);
     scale = std::sqrt(mstar / kn);
   }
   const Real h = scale * 1e-4;

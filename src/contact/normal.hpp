@@ -32,12 +32,14 @@ struct HookeNormal {
 /// Linear spring whose stiffness is the Hertz-equivalent one at the characteristic velocity V:
 /// k_n = 16/15 sqrt(R*) Y* (15 m* V^2 / (16 sqrt(R*) Y*))^{1/5} (LIGGGHTS hooke; VALIDATION.md 2.1).
 struct HookeModuliNormal {
-  static NormalResult eval(const ContactParams& p, Real delta, Real vn, Real rstar, Real mstar) {
+  static Real stiffness(const ContactParams& p, Real rstar, Real mstar) {
     const Real sr = std::sqrt(rstar);
-    const Real kn = (16.0 / 15.0) * sr * p.youngs_eff *
-                    std::pow(15.0 * mstar * p.char_velocity * p.char_velocity /
-                                 (16.0 * sr * p.youngs_eff),
-                             0.2);
+    return (16.0 / 15.0) * sr * p.youngs_eff *
+           std::pow(15.0 * mstar * p.char_velocity * p.char_velocity / (16.0 * sr * p.youngs_eff),
+                    0.2);
+  }
+  static NormalResult eval(const ContactParams& p, Real delta, Real vn, Real rstar, Real mstar) {
+    const Real kn = stiffness(p, rstar, mstar);
     const Real gamma_n = p.damp_n * std::sqrt(mstar * kn);
     const Real fe = kn * delta;
     Real fn = fe - gamma_n * vn;
