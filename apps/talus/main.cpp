@@ -78,6 +78,10 @@ int main(int argc, char** argv) {
                    summary["particles"].get<std::size_t>(), summary["steps"].get<long long>(),
                    summary["simulated_time_s"].get<double>(), summary["wall_time_s"].get<double>(),
                    summary["particle_steps_per_s"].get<double>(), summary["threads"].get<int>());
+        std::string phases;
+        for (const auto& [name, seconds] : summary["timers_s"].items())
+          phases += fmt::format("{}{} {:.3g} s", phases.empty() ? "" : ", ", name, seconds.get<double>());
+        fmt::print("time by phase: {}\n", phases);
         fmt::print("results in {}/ (summary.json, timeseries.csv{})\n", run_out,
                    cfg.output.vtk_interval ? ", particles.pvd for ParaView" : "");
       }

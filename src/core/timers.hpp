@@ -6,10 +6,10 @@
 
 namespace talus {
 
-enum class Phase { neighbor, pair_forces, wall_forces, integrate, output, other, count };
+enum class Phase { neighbor, pair_forces, wall_forces, integrate, output, count };
 
 constexpr std::array<std::string_view, static_cast<int>(Phase::count)> kPhaseNames{
-    "neighbor", "pair_forces", "wall_forces", "integrate", "output", "other"};
+    "neighbor", "pair_forces", "wall_forces", "integrate", "output"};
 
 class Timers {
  public:
