@@ -29,7 +29,7 @@ struct ContactInput {
   Real cri, crj;   // lever arms R - delta/2 (0 for a wall's crj)
   Vec3 vrel;       // v_i - v_j, m/s
   Vec3 wi, wj;     // angular velocities, rad/s
-  Real inertia_r;  // EPSD rolling inertia, kg m^2
+  Real inertia_r;  // EPSD rolling inertia, kg m^2 (set by the loops only when Rolling is EPSD)
   Real rolling_lever;  // m: lever_factor * R* between particles, cr_i at a wall (LIGGGHTS)
 };
 

@@ -21,11 +21,11 @@ struct NormalResult {
 /// vn is the normal component of v_i - v_j along n (from j to i): negative while approaching.
 struct HookeNormal {
   static NormalResult eval(const ContactParams& p, Real delta, Real vn, Real /*rstar*/, Real mstar) {
-    const Real gamma_n = p.damp_n * std::sqrt(mstar * p.kn);
+    const Real critical = std::sqrt(mstar * p.kn);  // gamma_t = gamma_n: one root for both
     const Real fe = p.kn * delta;
-    Real fn = fe - gamma_n * vn;
+    Real fn = fe - p.damp_n * critical * vn;
     if (!p.tensile) fn = std::max(fn, Real(0));
-    return {fn, fe, p.kt, p.damp_t * std::sqrt(mstar * p.kn)};
+    return {fn, fe, p.kt, p.damp_t * critical};
   }
 };
 
@@ -40,11 +40,11 @@ struct HookeModuliNormal {
   }
   static NormalResult eval(const ContactParams& p, Real delta, Real vn, Real rstar, Real mstar) {
     const Real kn = stiffness(p, rstar, mstar);
-    const Real gamma_n = p.damp_n * std::sqrt(mstar * kn);
+    const Real critical = std::sqrt(mstar * kn);
     const Real fe = kn * delta;
-    Real fn = fe - gamma_n * vn;
+    Real fn = fe - p.damp_n * critical * vn;
     if (!p.tensile) fn = std::max(fn, Real(0));
-    return {fn, fe, p.kt_ratio * kn, p.damp_t * std::sqrt(mstar * kn)};
+    return {fn, fe, p.kt_ratio * kn, p.damp_t * critical};
   }
 };
 

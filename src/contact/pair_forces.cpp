@@ -1,6 +1,7 @@
 #include "contact/pair_forces.hpp"
 
 #include <cmath>
+#include <type_traits>
 
 #include "contact/contact_kernel.hpp"
 #include "core/parallel.hpp"
@@ -14,32 +15,49 @@ std::size_t pair_loop(ParticleStore& ps, PairList& pl, const ContactTable& table
   const std::size_t n = pl.n_rows();
   const std::size_t nmat = table.n_materials();
   const ContactParams* params = table.data();
-  const std::size_t contacts = parallel_count(n, [&](std::size_t i) {
+  // Raw pointers, loaded once: through the vectors the compiler must reload every data pointer
+  // after each store (a store might change a vector), which costs more than the arithmetic.
+  const Vec3* const x = ps.x.data();
+  const Vec3* const v = ps.v.data();
+  const Vec3* const omega = ps.omega.data();
+  const Real* const radius = ps.radius.data();
+  const Real* const mass = ps.mass.data();
+  const std::uint8_t* const fixed = ps.fixed.data();
+  const MaterialIndex* const material = ps.material.data();
+  Vec3* const f = ps.f.data();
+  Vec3* const torque = ps.torque.data();
+  const std::uint32_t* const offset = pl.offset.data();
+  const std::uint32_t* const partner = pl.j.data();
+  ContactState* const state = pl.state.data();
+  std::uint8_t* const touching = pl.touching.data();
+  Vec3* const force_j = pl.force_j.data();
+  Vec3* const torque_j = pl.torque_j.data();
+  const std::size_t contacts = parallel_count(n, [=](std::size_t i) {
     std::size_t closed = 0;
-    const Vec3 xi = ps.x[i], vi = ps.v[i], wi = ps.omega[i];
-    const Real ri = ps.radius[i], mi = ps.mass[i];
-    const std::size_t row = ps.material[i] * nmat;
+    const Vec3 xi = x[i], vi = v[i], wi = omega[i];
+    const Real ri = radius[i], mi = mass[i];
+    const std::size_t row = material[i] * nmat;
     Vec3 fi{}, ti{};
-    for (std::uint32_t p = pl.offset[i]; p < pl.offset[i + 1]; ++p) {
-      const std::uint32_t k = pl.j[p];
-      const Vec3 r = xi - ps.x[k];
-      const Real rk = ps.radius[k];
+    for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) {
+      const std::uint32_t k = partner[p];
+      const Vec3 r = xi - x[k];
+      const Real rk = radius[k];
       const Real rsum = ri + rk;
       const Real d2 = norm2(r);
       if (d2 >= rsum * rsum || d2 == 0) {
         // Most entries are apart; clear a pair's slots only on the step it opens.
-        if (pl.touching[p]) {
-          pl.touching[p] = 0;
-          pl.state[p] = ContactState{};
-          pl.force_j[p] = Vec3{};
-          pl.torque_j[p] = Vec3{};
+        if (touching[p]) {
+          touching[p] = 0;
+          state[p] = ContactState{};
+          force_j[p] = Vec3{};
+          torque_j[p] = Vec3{};
         }
         continue;
       }
-      pl.touching[p] = 1;
+      touching[p] = 1;
       const Real d = std::sqrt(d2);
       const Real delta = rsum - d;
-      const Real mk = ps.mass[k];
+      const Real mk = mass[k];
       ContactInput in;
       in.n = r * (1.0 / d);
       in.delta = delta;
@@ -47,43 +65,49 @@ std::size_t pair_loop(ParticleStore& ps, PairList& pl, const ContactTable& table
       // A glued partner is immovable, so the pair is the free sphere against a wall: m* (and
       // EPSD's I_r) are the free particle's, as LAMMPS/LIGGGHTS do for frozen particles;
       // otherwise the damping (gamma ~ sqrt(m*)) would give the wrong restitution.
-      const bool fixed_i = ps.fixed[i] != 0, fixed_k = ps.fixed[k] != 0;
+      const bool fixed_i = fixed[i] != 0, fixed_k = fixed[k] != 0;
       in.mstar = fixed_k && !fixed_i ? mi : fixed_i && !fixed_k ? mk : mi * mk / (mi + mk);
       in.cri = ri - 0.5 * delta;
       in.crj = rk - 0.5 * delta;
-      in.vrel = vi - ps.v[k];
+      in.vrel = vi - v[k];
       in.wi = wi;
-      in.wj = ps.omega[k];
-      // EPSD: I_r = (1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2))^-1 with I = 2/5 m r^2
-      const Real ii = 1.4 * mi * ri * ri, ik = 1.4 * mk * rk * rk;
-      in.inertia_r = fixed_k && !fixed_i   ? ii
-                     : fixed_i && !fixed_k ? ik
-                                           : 1.0 / (1.0 / ii + 1.0 / ik);
-      const ContactParams& cp = params[row + ps.material[k]];
+      in.wj = omega[k];
+      if constexpr (std::is_same_v<Rolling, EpsdRolling>) {
+        // I_r = (1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2))^-1 with I = 2/5 m r^2
+        const Real ii = 1.4 * mi * ri * ri, ik = 1.4 * mk * rk * rk;
+        in.inertia_r = fixed_k && !fixed_i   ? ii
+                       : fixed_i && !fixed_k ? ik
+                                             : 1.0 / (1.0 / ii + 1.0 / ik);
+      } else {
+        in.inertia_r = 0;
+      }
+      const ContactParams& cp = params[row + material[k]];
       in.rolling_lever = cp.lever_factor * in.rstar;
-      const ContactOutput out = contact_kernel<Normal, Rolling>(cp, in, dt, pl.state[p]);
+      const ContactOutput out = contact_kernel<Normal, Rolling>(cp, in, dt, state[p]);
       fi += out.force_i;
       ti += out.torque_i;
-      pl.force_j[p] = -out.force_i;
-      pl.torque_j[p] = out.torque_j;
+      force_j[p] = -out.force_i;
+      torque_j[p] = out.torque_j;
       ++closed;
     }
-    ps.f[i] += fi;
-    ps.torque[i] += ti;
+    f[i] += fi;
+    torque[i] += ti;
     return closed;
   });
   // Gather the j sides in pair order: the sum for every particle has one fixed order. Owned
   // particles are split among threads exactly as in the loop above (a particle's data stays with
   // one thread); the ghosts, fewer, follow.
-  auto gather = [&](std::size_t k) {
+  const std::uint32_t* const in_offset = pl.in_offset.data();
+  const std::uint32_t* const in_pair = pl.in_pair.data();
+  auto gather = [=](std::size_t k) {
     Vec3 fk{}, tk{};
-    for (std::uint32_t q = pl.in_offset[k]; q < pl.in_offset[k + 1]; ++q) {
-      const std::uint32_t p = pl.in_pair[q];
-      fk += pl.force_j[p];
-      tk += pl.torque_j[p];
+    for (std::uint32_t q = in_offset[k]; q < in_offset[k + 1]; ++q) {
+      const std::uint32_t p = in_pair[q];
+      fk += force_j[p];
+      tk += torque_j[p];
     }
-    ps.f[k] += fk;
-    ps.torque[k] += tk;
+    f[k] += fk;
+    torque[k] += tk;
   };
   parallel_for(n, gather);
   const std::size_t ghosts = ps.size() - n;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -152,6 +153,10 @@ void System::compute_forces() {
   }
 }
 
+namespace {
+constexpr Real kInfinity = std::numeric_limits<Real>::infinity();
+}
+
 void System::step() {
   const Real dt = settings_.dt;
   const std::size_t n = ps_.n_owned();
@@ -192,8 +197,9 @@ void System::step() {
     const bool bad = parallel_any(m, [&](std::size_t i) {
       ps_.v[i] += ps_.f[i] * (0.5 * dt * ps_.inv_mass[i]);
       ps_.omega[i] += ps_.torque[i] * (0.5 * dt * ps_.inv_inertia[i]);
-      // NaN fails every comparison: !(|v|^2 <= max) catches it with the runaway
-      return !(norm2(ps_.v[i]) <= vmax2) || !is_finite(ps_.x[i]) || !is_finite(ps_.omega[i]);
+      // NaN fails every comparison: !(|v|^2 <= max) catches it with the runaway; positions only
+      // ever change by v dt, so a finite v keeps them finite.
+      return !(norm2(ps_.v[i]) <= vmax2) || !(norm2(ps_.omega[i]) < kInfinity);
     });
     if (bad) report_instability();
   }
