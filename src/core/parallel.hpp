@@ -1,8 +1,13 @@
 #pragma once
-/// The one place loops are threaded. Below a few thousand items the cost of waking the team and
-/// its barrier exceeds the work, so small systems run a plain loop (an `omp parallel if(false)`
-/// region would still cost a futex call per region). Results are the same either way: every body
-/// writes per-item results, and the only reductions are integer sums and logical ORs.
+/// The one place loops are threaded. Every per-particle loop splits [0, n) the same way, one
+/// contiguous share per thread (thread t of T takes [n t / T, n (t+1) / T)), so a particle's data
+/// stay in one core's cache from loop to loop: moving a cache line between the cores of this
+/// kind of machine costs more than the arithmetic done on it. Below a few thousand items the team's
+/// wake-up and barrier cost more than the work, so small loops run plainly (an `omp parallel
+/// if(false)` region would still cost a futex call). Results are the same either way: bodies write
+/// per-item results, and the only reductions are integer sums and logical ORs.
+#include <omp.h>
+
 #include <cstddef>
 
 namespace talus {
@@ -11,15 +16,32 @@ namespace talus {
 std::size_t& parallel_min_items();
 inline bool threaded(std::size_t n) { return n >= parallel_min_items(); }
 
-/// body(i) for every i in [0, n), static schedule.
+namespace detail {
+inline std::size_t share_begin(std::size_t n, int t, int nt) {
+  return n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
+}
+}  // namespace detail
+
+/// body(begin, end) once per thread over its share of [0, n).
 template <class Body>
-void parallel_for(std::size_t n, Body&& body) {
+void parallel_ranges(std::size_t n, Body&& body) {
   if (!threaded(n)) {
-    for (std::size_t i = 0; i < n; ++i) body(i);
+    body(std::size_t{0}, n);
     return;
   }
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) body(i);
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    body(detail::share_begin(n, t, nt), detail::share_begin(n, t + 1, nt));
+  }
+}
+
+/// body(i) for every i in [0, n).
+template <class Body>
+void parallel_for(std::size_t n, Body&& body) {
+  parallel_ranges(n, [&](std::size_t b, std::size_t e) {
+    for (std::size_t i = b; i < e; ++i) body(i);
+  });
 }
 
 /// Sum over i of body(i) (a count: exact in any order).
@@ -30,8 +52,12 @@ std::size_t parallel_count(std::size_t n, Body&& body) {
     for (std::size_t i = 0; i < n; ++i) total += body(i);
     return total;
   }
-#pragma omp parallel for schedule(static) reduction(+ : total)
-  for (std::size_t i = 0; i < n; ++i) total += body(i);
+#pragma omp parallel reduction(+ : total)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const std::size_t e = detail::share_begin(n, t + 1, nt);
+    for (std::size_t i = detail::share_begin(n, t, nt); i < e; ++i) total += body(i);
+  }
   return total;
 }
 
@@ -43,8 +69,12 @@ bool parallel_any(std::size_t n, Body&& body) {
     for (std::size_t i = 0; i < n; ++i) any = body(i) || any;
     return any;
   }
-#pragma omp parallel for schedule(static) reduction(|| : any)
-  for (std::size_t i = 0; i < n; ++i) any = body(i) || any;
+#pragma omp parallel reduction(|| : any)
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const std::size_t e = detail::share_begin(n, t + 1, nt);
+    for (std::size_t i = detail::share_begin(n, t, nt); i < e; ++i) any = body(i) || any;
+  }
   return any;
 }
 

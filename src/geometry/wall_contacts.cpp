@@ -21,7 +21,11 @@ void WallContactList::build(const ParticleStore& ps, const std::vector<Wall>& wa
     }
   });
   offset.assign(n + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) offset[i + 1] = offset[i] + static_cast<std::uint32_t>(per[i].size());
+  near.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    offset[i + 1] = offset[i] + static_cast<std::uint32_t>(per[i].size());
+    if (!per[i].empty()) near.push_back(static_cast<std::uint32_t>(i));
+  }
   const std::size_t ne = offset[n];
   wall.resize(ne);
   prim.resize(ne);
@@ -94,10 +98,8 @@ bool shadowed(const Wall& w, const Vec3& x, Real r, const WallContactList& wc, s
 template <class Normal, class Rolling>
 std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<Wall>& walls,
                       const ContactTable& table, Real dt) {
-  const std::size_t n = wc.offset.size() - 1;
-  return parallel_count(n, [&](std::size_t i) -> std::size_t {
+  auto wall_contacts_of = [&](std::size_t i) -> std::size_t {
     const std::uint32_t e0 = wc.offset[i], e1 = wc.offset[i + 1];
-    if (e0 == e1) return 0;
     std::size_t closed_count = 0;
     const Vec3 xi = ps.x[i];
     const Real ri = ps.radius[i], mi = ps.mass[i];
@@ -134,7 +136,19 @@ std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<
     ps.f[i] += fi;
     ps.torque[i] += ti;
     return closed_count;
+  };
+  // Only particles near a wall have entries: visit those (a bed on a floor: one layer in many),
+  // each thread the near particles within its own share of the particles.
+  std::size_t contacts = 0;
+  parallel_ranges(ps.n_owned(), [&](std::size_t begin, std::size_t end) {
+    const auto first = std::lower_bound(wc.near.begin(), wc.near.end(), begin);
+    const auto last = std::lower_bound(first, wc.near.end(), end);
+    std::size_t mine = 0;
+    for (auto it = first; it != last; ++it) mine += wall_contacts_of(*it);
+#pragma omp atomic
+    contacts += mine;
   });
+  return contacts;
 }
 
 }  // namespace

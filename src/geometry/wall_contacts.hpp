@@ -32,6 +32,7 @@ class WallContactList {
   std::vector<std::uint32_t> prim;
   std::vector<ContactState> state;
   std::vector<Vec3> force;  // force on the particle at the last evaluation, per entry
+  std::vector<std::uint32_t> near;  // the particles that have entries, in index order
 };
 
 /// Adds wall forces and torques to owned particles; `wall_force` (one per wall) receives the
