@@ -20,69 +20,9 @@ namespace {
 using namespace talus;
 using namespace talus::test_support;
 
-// 3,100 spheres: a lattice bed on the floor and a random cloud thrown down onto it, periodic in
-// x and y, so the threaded loops run over owned particles, ghosts, pairs and walls.
-const char* kPour = R"(
-[simulation]
-steps = 400
-seed = 99
-
-[domain]
-lo = [0.0, 0.0, -0.002]
-hi = [0.04, 0.04, 0.06]
-periodic = [true, true, false]
-
-[[material]]
-name = "grain"
-density = 2650.0
-
-[[material]]
-name = "floor"
-
-[[contact]]
-materials = ["grain", "grain"]
-normal_stiffness = 1.0e3
-restitution = 0.5
-friction = 0.5
-rolling = "cdt"
-rolling_friction = 0.1
-
-[[contact]]
-materials = ["grain", "floor"]
-normal_stiffness = 1.0e3
-restitution = 0.5
-friction = 0.5
-
-[[insert]]
-name = "bed"
-kind = "lattice"
-material = "grain"
-lo = [0.0, 0.0, 0.0]
-hi = [0.04, 0.04, 0.02]
-count = 2500
-radius_min = 0.0008
-radius_max = 0.001
-velocity = [0.2, 0.1, -0.5]
-
-[[insert]]
-name = "cloud"
-kind = "random"
-material = "grain"
-lo = [0.0, 0.0, 0.012]
-hi = [0.04, 0.04, 0.04]
-count = 600
-radius = 0.001
-velocity = [0.3, -0.2, -2.0]
-
-[[wall]]
-name = "floor"
-material = "floor"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-
-[output]
-interval = 0.0001
-)";
+// The pour of tests/data/pour.toml (3,100 spheres, periodic in x and y): big enough that the
+// threaded loops run over owned particles, ghosts, pairs and walls.
+const std::string kPourPath = std::string(TALUS_SOURCE_DIR) + "/tests/data/pour.toml";
 
 struct ThreadsGuard {
   int threads = omp_get_max_threads();
@@ -100,7 +40,7 @@ TEST(Determinism, SameBytesForAnyThreadCount) {
   // runs with OMP_WAIT_POLICY=passive; the results may not depend on any of this.
   ThreadsGuard guard;
   parallel_min_items() = 0;
-  const auto cfg = config::load_config_string(kPour, "<pour>");
+  const auto cfg = config::load_config_file(kPourPath);
   TempDir tmp("determinism");
   std::map<std::string, std::pair<std::string, std::string>> out;
   nlohmann::json summary1;
@@ -116,10 +56,9 @@ TEST(Determinism, SameBytesForAnyThreadCount) {
         read_text(opt.out_dir / "timeseries.csv"), read_text(opt.out_dir / "final_state.csv")};
   }
   {
-    write_text(tmp / "pour.toml", kPour);
     const std::string cmd =
         fmt::format("OMP_WAIT_POLICY=passive '{}' -q run '{}' --threads 2 --out '{}'", TALUS_BINARY,
-                    (tmp / "pour.toml").string(), (tmp / "bin2").string());
+                    kPourPath, (tmp / "bin2").string());
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
     out["2 threads, talus binary"] = {read_text(tmp / "bin2" / "timeseries.csv"),
                                       read_text(tmp / "bin2" / "final_state.csv")};

@@ -156,67 +156,9 @@ python3 -c "import json,sys; s=json.load(open(sys.argv[1])); sys.exit(0 if s['pa
 ok "talus run without a config (built-in demo)"
 
 # ---- the same bytes with 1 and 2 threads (3,100 particles, so the loops are threaded) ----------------
-cat >"$TMP/pour.toml" <<'EOF'
-[simulation]
-steps = 250
-seed = 5
-
-[domain]
-lo = [0.0, 0.0, -0.002]
-hi = [0.04, 0.04, 0.06]
-periodic = [true, true, false]
-
-[[material]]
-name = "grain"
-density = 2650.0
-
-[[material]]
-name = "floor"
-
-[[contact]]
-materials = ["grain", "grain"]
-normal_stiffness = 1.0e3
-friction = 0.5
-rolling = "cdt"
-rolling_friction = 0.1
-
-[[contact]]
-materials = ["grain", "floor"]
-normal_stiffness = 1.0e3
-friction = 0.5
-
-[[insert]]
-name = "bed"
-kind = "lattice"
-material = "grain"
-lo = [0.0, 0.0, 0.0]
-hi = [0.04, 0.04, 0.02]
-count = 2500
-radius = 0.001
-velocity = [0.2, 0.1, -0.5]
-
-[[insert]]
-name = "cloud"
-kind = "random"
-material = "grain"
-lo = [0.0, 0.0, 0.012]
-hi = [0.04, 0.04, 0.04]
-count = 600
-radius_min = 0.0008
-radius_max = 0.001
-velocity = [0.3, -0.2, -2.0]
-
-[[wall]]
-name = "floor"
-material = "floor"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-
-[output]
-interval = 0.0001
-EOF
 for t in 1 2; do
-  "$TALUS" -q run "$TMP/pour.toml" --threads "$t" --out "$TMP/pour$t" || fail "pour with $t threads"
+  "$TALUS" -q run "$SRC/tests/data/pour.toml" --set simulation.steps=250 --threads "$t" \
+    --out "$TMP/pour$t" || fail "pour with $t threads"
 done
 cmp -s "$TMP/pour1/timeseries.csv" "$TMP/pour2/timeseries.csv" || fail "timeseries.csv differs for 1 and 2 threads"
 cmp -s "$TMP/pour1/final_state.csv" "$TMP/pour2/final_state.csv" || fail "final_state.csv differs for 1 and 2 threads"
