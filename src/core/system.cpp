@@ -155,54 +155,86 @@ void System::compute_forces() {
 
 namespace {
 constexpr Real kInfinity = std::numeric_limits<Real>::infinity();
+
+// NaN fails every comparison: !(|v|^2 <= max) catches it with the runaway; positions only ever
+// change by v dt, so a finite v keeps them finite.
+inline bool unstable(const Vec3& v, const Vec3& w, Real vmax2) {
+  return !(norm2(v) <= vmax2) || !(norm2(w) < kInfinity);
+}
+}  // namespace
+
+void System::step() { advance(1); }
+
+void System::advance(std::int64_t steps) {
+  for (std::int64_t s = 0; s < steps; ++s) {
+    // Between two steps of one call the second half-kick of the step before and the first
+    // half-kick of this one run as one pass over the particles: the same operations in the same
+    // order (bitwise the same trajectory as step() after step()), a third less memory traffic.
+    const bool moved = first_half(/*finish_previous=*/s > 0);
+    const Real t_old = time_;
+    ++step_;
+    time_ = static_cast<Real>(step_) * settings_.dt;  // no drift from repeated addition
+    if (walls_changed(t_old, time_)) rebuild_requested_ = true;
+    if (rebuild_requested_ || moved) {
+      rebuild();
+    } else {
+      ScopedTimer timer(timers_, Phase::neighbor);
+      comm_->update_ghosts(ps_);
+    }
+    compute_forces();
+  }
+  if (steps > 0) second_half();
 }
 
-void System::step() {
+bool System::first_half(bool finish_previous) {
+  ScopedTimer timer(timers_, Phase::integrate);
   const Real dt = settings_.dt;
   const std::size_t n = ps_.n_owned();
-  const Real t_old = time_;
-  const Real t_new = static_cast<Real>(step_ + 1) * dt;  // no drift from repeated addition
-  const Vec3 g = gravity_.at(t_new);
+  const Vec3 g = gravity_.at(static_cast<Real>(step_ + 1) * dt);
   const Real limit2 = 0.25 * settings_.skin * settings_.skin;
-  bool moved;
-  {
-    // First half-kick and drift, fused with the skin test and the start of the next force sum
-    // (the weight): one pass over the particles, one barrier.
-    ScopedTimer timer(timers_, Phase::integrate);
-    moved = parallel_any(n, [&](std::size_t i) {
+  const Real vmax2 = settings_.max_velocity * settings_.max_velocity;
+  int moved = 0, bad = 0;
+  parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
+    int my_moved = 0, my_bad = 0;
+    for (std::size_t i = begin; i < end; ++i) {
       const Real hm = 0.5 * dt * ps_.inv_mass[i];
       const Real hi = 0.5 * dt * ps_.inv_inertia[i];
+      if (finish_previous) {
+        // the previous step's second half-kick and its instability test
+        ps_.v[i] += ps_.f[i] * hm;
+        ps_.omega[i] += ps_.torque[i] * hi;
+        if (unstable(ps_.v[i], ps_.omega[i], vmax2)) {
+          my_bad = 1;  // leave it at the end of the previous step, for the report
+          continue;
+        }
+      }
+      // first half-kick and drift, with the skin test and the weight that starts the next sum
       ps_.v[i] += ps_.f[i] * hm;
       ps_.x[i] += ps_.v[i] * dt;
       ps_.omega[i] += ps_.torque[i] * hi;
       ps_.f[i] = ps_.fixed[i] ? Vec3{} : g * ps_.mass[i];
       ps_.torque[i] = Vec3{};
-      return norm2(ps_.x[i] - x_at_build_[i]) > limit2;
-    });
-  }
-  ++step_;
-  time_ = t_new;
-  if (walls_changed(t_old, time_)) rebuild_requested_ = true;
-  if (rebuild_requested_ || moved) {
-    rebuild();
-  } else {
-    ScopedTimer timer(timers_, Phase::neighbor);
-    comm_->update_ghosts(ps_);
-  }
-  compute_forces();
-  {
-    ScopedTimer timer(timers_, Phase::integrate);
-    const std::size_t m = ps_.n_owned();
-    const Real vmax2 = settings_.max_velocity * settings_.max_velocity;
-    const bool bad = parallel_any(m, [&](std::size_t i) {
-      ps_.v[i] += ps_.f[i] * (0.5 * dt * ps_.inv_mass[i]);
-      ps_.omega[i] += ps_.torque[i] * (0.5 * dt * ps_.inv_inertia[i]);
-      // NaN fails every comparison: !(|v|^2 <= max) catches it with the runaway; positions only
-      // ever change by v dt, so a finite v keeps them finite.
-      return !(norm2(ps_.v[i]) <= vmax2) || !(norm2(ps_.omega[i]) < kInfinity);
-    });
-    if (bad) report_instability();
-  }
+      if (norm2(ps_.x[i] - x_at_build_[i]) > limit2) my_moved = 1;
+    }
+#pragma omp atomic
+    moved |= my_moved;
+#pragma omp atomic
+    bad |= my_bad;
+  });
+  if (bad) report_instability();
+  return moved != 0;
+}
+
+void System::second_half() {
+  ScopedTimer timer(timers_, Phase::integrate);
+  const Real dt = settings_.dt;
+  const Real vmax2 = settings_.max_velocity * settings_.max_velocity;
+  const bool bad = parallel_any(ps_.n_owned(), [&](std::size_t i) {
+    ps_.v[i] += ps_.f[i] * (0.5 * dt * ps_.inv_mass[i]);
+    ps_.omega[i] += ps_.torque[i] * (0.5 * dt * ps_.inv_inertia[i]);
+    return unstable(ps_.v[i], ps_.omega[i], vmax2);
+  });
+  if (bad) report_instability();
 }
 
 void System::report_instability() const {

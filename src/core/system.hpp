@@ -45,6 +45,9 @@ class System {
   void setup();
   /// Advances one time step. Throws InstabilityError (step, particle id, state) on NaN/runaway.
   void step();
+  /// Advances `steps` time steps: the same trajectory as calling step() that often, faster
+  /// (state in between is not observable, so half-kicks of neighbouring steps share a pass).
+  void advance(std::int64_t steps);
 
   Energy kinetic_energy() const;
   /// Number of closed contacts at the last force evaluation.
@@ -83,6 +86,10 @@ class System {
  private:
   void rebuild();
   void init_forces(const Vec3& g);
+  /// First half-kick and drift; with finish_previous, the previous step's second half-kick too.
+  /// Returns whether a particle moved more than half the skin since the last build.
+  bool first_half(bool finish_previous);
+  void second_half();
   void compute_forces();
   [[noreturn]] void report_instability() const;
   bool walls_changed(Real t_old, Real t_new) const;

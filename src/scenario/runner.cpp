@@ -138,20 +138,30 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
   std::string status = "completed";
   std::string error;
   try {
-    for (std::int64_t s = 1; s <= d.steps; ++s) {
-      sys.step();
+    // Advance to the next step where something is written (a sample, a snapshot, the end of the
+    // warm-up, a progress check every 256 steps): System::advance fuses the half-kicks between.
+    std::int64_t s = 0, rate_from = 0;
+    constexpr std::int64_t kProgressEvery = 256;
+    while (s < d.steps) {
+      std::int64_t next = d.steps;
+      for (const std::int64_t period : {sample_every, vtk_every, kProgressEvery})
+        if (period > 0) next = std::min(next, (s / period + 1) * period);
+      if (warmup > s) next = std::min(next, warmup);
+      sys.advance(next - s);
+      s = next;
       if (s == warmup) {  // the timed phase starts here (timers too)
         loop_start = std::chrono::steady_clock::now();
+        rate_from = s;
         sys.timers().reset();
       }
       if (s % sample_every == 0 || s == d.steps) sample();
       if (vtk_every && (s % vtk_every == 0 || s == d.steps)) write_vtk();
-      if (opt.progress && (s & 255) == 0) {
+      if (opt.progress && s % kProgressEvery == 0) {
         const auto now = std::chrono::steady_clock::now();
         if (now - last_progress > progress_every) {
           last_progress = now;
           const double el = std::chrono::duration<double>(now - loop_start).count();
-          const double rate = static_cast<double>(s) / el;
+          const double rate = static_cast<double>(s - rate_from) / el;
           fmt::print(stderr, "{}  t = {:.4f} s  step {}/{}  {:.0f} steps/s  ETA {}{}", tty ? "\r" : "",
                      sys.time(), s, d.steps, rate, eta(static_cast<double>(d.steps - s) / rate),
                      tty ? "   " : "\n");
