@@ -1,9 +1,9 @@
 #include "core/particle_store.hpp"
 
-#include <numbers>
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
+#include "core/sphere.hpp"
 
 namespace talus {
 
@@ -15,7 +15,7 @@ void ParticleStore::for_each_array(Fn&& fn) {
 
 void ParticleStore::add(const ParticleInit& p) {
   if (n_ghost() != 0) throw Error("ParticleStore::add called while ghosts are present");
-  const Real m = p.density * (4.0 / 3.0) * std::numbers::pi * p.radius * p.radius * p.radius;
+  const Real m = sphere_mass(p.radius, p.density);
   id.push_back(p.id);
   x.push_back(p.position);
   v.push_back(p.fixed ? Vec3{} : p.velocity);

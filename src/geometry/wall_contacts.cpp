@@ -7,6 +7,13 @@
 
 namespace talus {
 
+namespace {
+// Saved wall contacts are ordered by (particle id, wall, primitive).
+bool key_less(const SavedWallContact& a, const SavedWallContact& b) {
+  return std::tie(a.id, a.wall, a.prim) < std::tie(b.id, b.wall, b.prim);
+}
+}  // namespace
+
 void WallContactList::build(const ParticleStore& ps, const std::vector<Wall>& walls, Real time,
                             Real skin) {
   const std::size_t n = ps.n_owned();
@@ -43,9 +50,7 @@ std::vector<SavedWallContact> WallContactList::save_history(const ParticleStore&
   for (std::size_t i = 0; i + 1 < offset.size(); ++i)
     for (std::uint32_t e = offset[i]; e < offset[i + 1]; ++e)
       if (state[e].active()) saved.push_back({ps.id[i], wall[e], prim[e], state[e]});
-  std::sort(saved.begin(), saved.end(), [](const SavedWallContact& a, const SavedWallContact& b) {
-    return std::tie(a.id, a.wall, a.prim) < std::tie(b.id, b.wall, b.prim);
-  });
+  std::sort(saved.begin(), saved.end(), key_less);
   return saved;
 }
 
@@ -56,10 +61,7 @@ void WallContactList::restore_history(const ParticleStore& ps,
   parallel_for(n, [&](std::size_t i) {
     for (std::uint32_t e = offset[i]; e < offset[i + 1]; ++e) {
       const SavedWallContact key{ps.id[i], wall[e], prim[e], {}};
-      auto it = std::lower_bound(saved.begin(), saved.end(), key,
-                                 [](const SavedWallContact& a, const SavedWallContact& b) {
-                                   return std::tie(a.id, a.wall, a.prim) < std::tie(b.id, b.wall, b.prim);
-                                 });
+      auto it = std::lower_bound(saved.begin(), saved.end(), key, key_less);
       if (it != saved.end() && it->id == key.id && it->wall == key.wall && it->prim == key.prim)
         state[e] = it->state;
     }

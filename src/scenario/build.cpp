@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numbers>
 
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "core/sphere.hpp"
 #include "geometry/stl.hpp"
 #include "scenario/insertion.hpp"
 
@@ -68,7 +68,7 @@ BuiltSystem build_system(const config::RunConfig& cfg) {
   d.particles = particles.size();
   d.min_radius = std::numeric_limits<Real>::max();
   for (const auto& p : particles) {
-    d.total_mass += p.density * 4.0 / 3.0 * std::numbers::pi * p.radius * p.radius * p.radius;
+    d.total_mass += sphere_mass(p.radius, p.density);
     d.min_radius = std::min(d.min_radius, p.radius);
     d.max_radius = std::max(d.max_radius, p.radius);
     d.fixed_particles += p.fixed ? 1 : 0;
@@ -86,7 +86,7 @@ BuiltSystem build_system(const config::RunConfig& cfg) {
     if (!used[a]) continue;
     const auto ma = static_cast<MaterialIndex>(a);
     const Real r = d.min_radius;
-    const Real m = cfg.materials[a].density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    const Real m = sphere_mass(r, cfg.materials[a].density);
     auto add = [&](MaterialIndex mb, Real mstar_other, bool wall) {
       if (!table.has(ma, mb))
         throw ConfigError(fmt::format("no [[contact]] for materials '{}' and '{}'{}", table.name_of(ma),
@@ -103,7 +103,7 @@ BuiltSystem build_system(const config::RunConfig& cfg) {
     };
     for (std::size_t b = a; b < used.size(); ++b)
       if (used[b]) {
-        const Real mb = cfg.materials[b].density * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+        const Real mb = sphere_mass(r, cfg.materials[b].density);
         add(static_cast<MaterialIndex>(b), mb, false);
       }
     for (std::size_t b = 0; b < used_wall.size(); ++b)

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "core/sphere.hpp"
 #include "io/particle_csv.hpp"
 
 namespace talus {
@@ -58,8 +59,6 @@ class OverlapGrid {
   std::vector<P> pts_;
   std::unordered_map<std::int64_t, std::vector<std::size_t>> cells_;
 };
-
-Real sphere_volume(Real r) { return 4.0 / 3.0 * std::numbers::pi * r * r * r; }
 
 bool clear_of_walls(const Vec3& x, Real r, const std::vector<Wall>& walls) {
   for (const Wall& w : walls)
