@@ -61,24 +61,41 @@ void ParticleStore::index_ghosts() {
 
 void ParticleStore::update_ghosts() {
   const std::size_t n = n_owned_;
-  parallel_for(ghost_owner.size(), [&](std::size_t g) {
-    const std::uint32_t o = ghost_owner[g];
-    x[n + g] = x[o] + ghost_shift[g];
-    v[n + g] = v[o];
-    omega[n + g] = omega[o];
-    f[n + g] = Vec3{};
-    torque[n + g] = Vec3{};
+  // Raw pointers: through the vectors each store would force the data pointers to be reloaded.
+  Vec3* __restrict const px = x.data();
+  Vec3* __restrict const pv = v.data();
+  Vec3* __restrict const pw = omega.data();
+  Vec3* __restrict const pf = f.data();
+  Vec3* __restrict const pt = torque.data();
+  const std::uint32_t* __restrict const owner = ghost_owner.data();
+  const Vec3* __restrict const shift = ghost_shift.data();
+  parallel_for(ghost_owner.size(), [=](std::size_t g) {
+    const std::uint32_t o = owner[g];
+    px[n + g] = px[o] + shift[g];
+    pv[n + g] = pv[o];
+    pw[n + g] = pw[o];
+    pf[n + g] = Vec3{};
+    pt[n + g] = Vec3{};
   });
 }
 
 void ParticleStore::reverse_forces() {
   const std::size_t n = n_owned_;
   if (images_offset.size() != n + 1) index_ghosts();
-  parallel_for(n, [&](std::size_t o) {
-    for (std::uint32_t k = images_offset[o]; k < images_offset[o + 1]; ++k) {
-      f[o] += f[n + images[k]];
-      torque[o] += torque[n + images[k]];
+  Vec3* __restrict const pf = f.data();
+  Vec3* __restrict const pt = torque.data();
+  const std::uint32_t* __restrict const offset = images_offset.data();
+  const std::uint32_t* __restrict const img = images.data();
+  parallel_for(n, [=](std::size_t o) {
+    const std::uint32_t b = offset[o], e = offset[o + 1];
+    if (b == e) return;
+    Vec3 fo = pf[o], to = pt[o];
+    for (std::uint32_t k = b; k < e; ++k) {
+      fo += pf[n + img[k]];
+      to += pt[n + img[k]];
     }
+    pf[o] = fo;
+    pt[o] = to;
   });
 }
 

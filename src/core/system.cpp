@@ -161,6 +161,13 @@ constexpr Real kInfinity = std::numeric_limits<Real>::infinity();
 inline bool unstable(const Vec3& v, const Vec3& w, Real vmax2) {
   return !(norm2(v) <= vmax2) || !(norm2(w) < kInfinity);
 }
+
+// One half-kick, v + a h, as explicit fused multiply-adds: the fused pass of System::advance and
+// the separate second_half() must round alike, and with implicit contraction the compiler may
+// share a product between two kicks and round it on its own.
+inline Vec3 kick(const Vec3& v, const Vec3& a, Real h) {
+  return {std::fma(a.x, h, v.x), std::fma(a.y, h, v.y), std::fma(a.z, h, v.z)};
+}
 }  // namespace
 
 void System::step() { advance(1); }
@@ -194,27 +201,45 @@ bool System::first_half(bool finish_previous) {
   const Real limit2 = 0.25 * settings_.skin * settings_.skin;
   const Real vmax2 = settings_.max_velocity * settings_.max_velocity;
   int moved = 0, bad = 0;
+  // Raw restrict pointers: through the vectors every store might alias a data pointer, and the
+  // reloads cost more than this loop's arithmetic.
+  Vec3* __restrict const x = ps_.x.data();
+  Vec3* __restrict const v = ps_.v.data();
+  Vec3* __restrict const omega = ps_.omega.data();
+  Vec3* __restrict const f = ps_.f.data();
+  Vec3* __restrict const torque = ps_.torque.data();
+  const Real* __restrict const inv_mass = ps_.inv_mass.data();
+  const Real* __restrict const inv_inertia = ps_.inv_inertia.data();
+  const Real* __restrict const mass = ps_.mass.data();
+  const std::uint8_t* __restrict const fixed = ps_.fixed.data();
+  const Vec3* __restrict const x0 = x_at_build_.data();
   parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
     int my_moved = 0, my_bad = 0;
     for (std::size_t i = begin; i < end; ++i) {
-      const Real hm = 0.5 * dt * ps_.inv_mass[i];
-      const Real hi = 0.5 * dt * ps_.inv_inertia[i];
+      const Real hm = 0.5 * dt * inv_mass[i];
+      const Real hi = 0.5 * dt * inv_inertia[i];
+      Vec3 vi = v[i], wi = omega[i];
       if (finish_previous) {
         // the previous step's second half-kick and its instability test
-        ps_.v[i] += ps_.f[i] * hm;
-        ps_.omega[i] += ps_.torque[i] * hi;
-        if (unstable(ps_.v[i], ps_.omega[i], vmax2)) {
-          my_bad = 1;  // leave it at the end of the previous step, for the report
+        vi = kick(vi, f[i], hm);
+        wi = kick(wi, torque[i], hi);
+        if (unstable(vi, wi, vmax2)) {
+          v[i] = vi;  // leave it at the end of the previous step, for the report
+          omega[i] = wi;
+          my_bad = 1;
           continue;
         }
       }
       // first half-kick and drift, with the skin test and the weight that starts the next sum
-      ps_.v[i] += ps_.f[i] * hm;
-      ps_.x[i] += ps_.v[i] * dt;
-      ps_.omega[i] += ps_.torque[i] * hi;
-      ps_.f[i] = ps_.fixed[i] ? Vec3{} : g * ps_.mass[i];
-      ps_.torque[i] = Vec3{};
-      if (norm2(ps_.x[i] - x_at_build_[i]) > limit2) my_moved = 1;
+      vi = kick(vi, f[i], hm);
+      const Vec3 xi = kick(x[i], vi, dt);
+      wi = kick(wi, torque[i], hi);
+      x[i] = xi;
+      v[i] = vi;
+      omega[i] = wi;
+      f[i] = fixed[i] ? Vec3{} : g * mass[i];
+      torque[i] = Vec3{};
+      my_moved |= norm2(xi - x0[i]) > limit2 ? 1 : 0;
     }
 #pragma omp atomic
     moved |= my_moved;
@@ -229,10 +254,18 @@ void System::second_half() {
   ScopedTimer timer(timers_, Phase::integrate);
   const Real dt = settings_.dt;
   const Real vmax2 = settings_.max_velocity * settings_.max_velocity;
+  Vec3* __restrict const v = ps_.v.data();
+  Vec3* __restrict const omega = ps_.omega.data();
+  const Vec3* __restrict const f = ps_.f.data();
+  const Vec3* __restrict const torque = ps_.torque.data();
+  const Real* __restrict const inv_mass = ps_.inv_mass.data();
+  const Real* __restrict const inv_inertia = ps_.inv_inertia.data();
   const bool bad = parallel_any(ps_.n_owned(), [&](std::size_t i) {
-    ps_.v[i] += ps_.f[i] * (0.5 * dt * ps_.inv_mass[i]);
-    ps_.omega[i] += ps_.torque[i] * (0.5 * dt * ps_.inv_inertia[i]);
-    return unstable(ps_.v[i], ps_.omega[i], vmax2);
+    const Real hm = 0.5 * dt * inv_mass[i];
+    const Real hi = 0.5 * dt * inv_inertia[i];
+    v[i] = kick(v[i], f[i], hm);
+    omega[i] = kick(omega[i], torque[i], hi);
+    return unstable(v[i], omega[i], vmax2);
   });
   if (bad) report_instability();
 }

@@ -47,16 +47,6 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
   });
   state.assign(np, ContactState{});
   touching.assign(np, 0);
-  force_j.assign(np, Vec3{});
-  torque_j.assign(np, Vec3{});
-  // Transposed index, pairs in increasing order for every partner.
-  const std::size_t total = ps.size();
-  in_offset.assign(total + 1, 0);
-  for (std::size_t p = 0; p < np; ++p) ++in_offset[j[p] + 1];
-  for (std::size_t k = 0; k < total; ++k) in_offset[k + 1] += in_offset[k];
-  in_pair.resize(np);
-  std::vector<std::uint32_t> fill(in_offset.begin(), in_offset.end() - 1);
-  for (std::size_t p = 0; p < np; ++p) in_pair[fill[j[p]]++] = static_cast<std::uint32_t>(p);
 }
 
 std::vector<SavedContact> PairList::save_history(const ParticleStore& ps) const {

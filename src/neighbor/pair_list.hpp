@@ -2,7 +2,9 @@
 /// Half neighbour list with the contact history stored beside each entry. A pair (i, j) appears
 /// once, with i owned and id_i < id_j (j owned or a ghost), so the order of a pair never depends
 /// on indices that a re-sort changes. Force accumulation is deterministic: i's side is summed in
-/// its row order; j's side is gathered through the transposed index in pair order.
+/// its row order; j's side is recorded, for closed pairs only, in per-thread buffers that together
+/// hold the closed pairs in increasing pair order, and every particle adds its j-side terms in that
+/// order (contact/pair_forces.cpp).
 #include <cstdint>
 #include <vector>
 
@@ -34,11 +36,16 @@ class PairList {
   std::vector<std::uint32_t> j;        // partner index of each pair
   std::vector<ContactState> state;     // contact history of each pair
   std::vector<std::uint8_t> touching;  // closed at the last force evaluation
-  std::vector<std::uint32_t> in_offset;  // particle k is the j of pairs in_pair[in_offset[k]..]
-  std::vector<std::uint32_t> in_pair;
-  // j-side results of the last force evaluation, per pair
-  std::vector<Vec3> force_j;
-  std::vector<Vec3> torque_j;
+
+  /// The j sides of the closed pairs of one thread's rows, in pair order (scratch of the force
+  /// loop, kept to reuse its memory). Open pairs cost nothing here: most list entries are apart.
+  struct JSide {
+    std::vector<std::uint32_t> k;  // the partner index
+    std::vector<Vec3> force;       // on k, N
+    std::vector<Vec3> torque;      // on k, N m
+    void clear() { k.clear(); force.clear(); torque.clear(); }
+  };
+  std::vector<JSide> jside;
 };
 
 }  // namespace talus
