@@ -1,4 +1,5 @@
-// Micro-benchmarks of the hot loops (Google Benchmark): pair forces, wall forces, neighbour build,
+// Micro-benchmarks of the hot loops (Google Benchmark): pair forces, wall forces, neighbour build
+// and a whole step,
 // at 1e4, 1e5 and 1e6 particles of the chute benchmark's physics (Hooke 1e8 N/m, history, CDT).
 // Run: build/release/bench/talus_bench [--benchmark_filter=Pair]
 // Items per second = particles per second of one pass.
@@ -12,6 +13,7 @@
 
 #include "contact/pair_forces.hpp"
 #include "core/system.hpp"
+#include "geometry/wall_contacts.hpp"
 #include "io/config.hpp"
 #include "scenario/build.hpp"
 
@@ -92,6 +94,19 @@ void BM_PairForces(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations() * st.range(0));
 }
 
+void BM_WallForces(benchmark::State& st) {
+  auto& sys = bed(st.range(0));
+  auto& wl = const_cast<talus::WallContactList&>(sys.wall_contact_list());
+  std::vector<talus::Vec3> per_wall;
+  for (auto _ : st) {
+    const auto c = talus::compute_wall_forces(sys.particles(), wl, sys.walls(), sys.contacts(),
+                                              talus::NormalKind::hooke, talus::RollingKind::cdt, sys.dt(),
+                                              per_wall);
+    benchmark::DoNotOptimize(c);
+  }
+  st.SetItemsProcessed(st.iterations() * st.range(0));
+}
+
 void BM_Step(benchmark::State& st) {
   auto& sys = bed(st.range(0));
   for (auto _ : st) sys.step();
@@ -103,6 +118,10 @@ void BM_NeighborBuild(benchmark::State& st) {
   talus::CellGrid grid;
   talus::PairList pl;
   const double cutoff = 2 * sys.max_radius() + sys.settings().skin;
+  // One untimed build first: at 1e6 the run has a single iteration, which would otherwise time
+  // the first touch of the list's memory rather than the build.
+  grid.build(sys.particles().x, cutoff);
+  pl.build(sys.particles(), grid, sys.settings().skin);
   for (auto _ : st) {
     grid.build(sys.particles().x, cutoff);
     pl.build(sys.particles(), grid, sys.settings().skin);
@@ -114,5 +133,6 @@ void BM_NeighborBuild(benchmark::State& st) {
 }  // namespace
 
 BENCHMARK(BM_PairForces)->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WallForces)->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NeighborBuild)->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Step)->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);

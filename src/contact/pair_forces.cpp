@@ -19,6 +19,7 @@ std::size_t pair_loop(ParticleStore& ps, PairList& pl, const ContactTable& table
   const int max_threads = threaded(n) ? omp_get_max_threads() : 1;
   if (pl.jside.size() < static_cast<std::size_t>(max_threads)) pl.jside.resize(max_threads);
   PairList::JSide* const jside = pl.jside.data();
+  for (auto& b : pl.jside) b.clear();  // a thread the team may not start leaves nothing behind
   // Raw restrict pointers, copied into the loop's own locals: through vectors or lambda captures
   // the compiler must reload every data pointer after each byte store (a char store may alias
   // anything), which costs more than the distance test of an open pair.
@@ -39,7 +40,6 @@ std::size_t pair_loop(ParticleStore& ps, PairList& pl, const ContactTable& table
 
   parallel_ranges(n, [=](std::size_t begin, std::size_t end) {
     PairList::JSide& out_j = jside[threaded(n) ? omp_get_thread_num() : 0];
-    out_j.clear();
     for (std::size_t i = begin; i < end; ++i) {
       const Vec3 xi = x[i];
       const Real ri = radius[i];

@@ -1,5 +1,7 @@
 #include "neighbor/pair_list.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include "core/parallel.hpp"
 
@@ -8,45 +10,63 @@ namespace talus {
 void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
   const std::size_t n = ps.n_owned();
   const auto dims = grid.dims();
-  auto for_candidates = [&](std::size_t i, auto&& emit) {
-    const Vec3 xi = ps.x[i];
-    const Real ri = ps.radius[i];
-    const ParticleId idi = ps.id[i];
+  const Vec3* __restrict const x = ps.x.data();
+  const Real* __restrict const radius = ps.radius.data();
+  const ParticleId* __restrict const id = ps.id.data();
+  const std::span<const std::uint32_t> sorted = grid.order();
+  // Cells are numbered z fastest (CellGrid::linear), so the three cells (cx, cy, cz-1..cz+1) are
+  // one contiguous run of the sorted particles: nine runs cover the 27 neighbouring cells.
+  auto candidates = [&](std::size_t i, std::vector<std::uint32_t>& out) {
+    const Vec3 xi = x[i];
+    const Real reach_i = radius[i] + skin;
+    const ParticleId idi = id[i];
     const auto c = grid.coords_of(xi);
-    for (int dz = -1; dz <= 1; ++dz) {
-      const int cz = c[2] + dz;
-      if (cz < 0 || cz >= dims[2]) continue;
+    const int z0 = std::max(c[2] - 1, 0), z1 = std::min(c[2] + 1, dims[2] - 1);
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int cx = c[0] + dx;
+      if (cx < 0 || cx >= dims[0]) continue;
       for (int dy = -1; dy <= 1; ++dy) {
         const int cy = c[1] + dy;
         if (cy < 0 || cy >= dims[1]) continue;
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int cx = c[0] + dx;
-          if (cx < 0 || cx >= dims[0]) continue;
-          for (const std::uint32_t k : grid.cell(grid.linear(cx, cy, cz))) {
-            if (!(idi < ps.id[k])) continue;
-            const Real reach = ri + ps.radius[k] + skin;
-            if (norm2(ps.x[k] - xi) < reach * reach) emit(k);
-          }
+        const auto first = grid.cell(grid.linear(cx, cy, z0));
+        const auto last = grid.cell(grid.linear(cx, cy, z1));
+        for (const std::uint32_t* q = first.data(); q != last.data() + last.size(); ++q) {
+          const std::uint32_t k = *q;
+          if (!(idi < id[k])) continue;
+          const Real reach = reach_i + radius[k];
+          if (norm2(x[k] - xi) < reach * reach) out.push_back(k);
         }
       }
     }
   };
-  // Two passes (count, fill) keep each row in cell order whatever the thread count.
+  // One pass: each thread lists its contiguous share of rows into its own buffer, in row order;
+  // the buffers are then copied one after the other, so the list is the same for any thread count.
   offset.assign(n + 1, 0);
-  parallel_for(n, [&](std::size_t i) {
-    std::uint32_t count = 0;
-    for_candidates(i, [&](std::uint32_t) { ++count; });
-    offset[i + 1] = count;
+  const int nt = threaded(n) ? omp_get_max_threads() : 1;
+  if (scratch_.size() < static_cast<std::size_t>(nt)) scratch_.resize(nt);
+  for (auto& s : scratch_) s.clear();  // a thread the team may not start leaves nothing behind
+  parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
+    const int t = threaded(n) ? omp_get_thread_num() : 0;
+    std::vector<std::uint32_t>& out = scratch_[t];
+    for (std::size_t i = begin; i < end; ++i) {
+      candidates(i, out);
+      offset[i + 1] = static_cast<std::uint32_t>(out.size());  // within the thread, for now
+    }
   });
-  for (std::size_t i = 0; i < n; ++i) offset[i + 1] += offset[i];
-  const std::size_t np = offset[n];
-  j.resize(np);
-  parallel_for(n, [&](std::size_t i) {
-    std::uint32_t at = offset[i];
-    for_candidates(i, [&](std::uint32_t k) { j[at++] = k; });
+  std::size_t base = 0;
+  std::vector<std::size_t> start(nt, 0);
+  for (int t = 0; t < nt; ++t) {
+    start[t] = base;
+    base += scratch_[t].size();
+  }
+  j.resize(base);
+  parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
+    const int t = threaded(n) ? omp_get_thread_num() : 0;
+    std::copy(scratch_[t].begin(), scratch_[t].end(), j.begin() + static_cast<std::ptrdiff_t>(start[t]));
+    for (std::size_t i = begin; i < end; ++i) offset[i + 1] += static_cast<std::uint32_t>(start[t]);
   });
-  state.assign(np, ContactState{});
-  touching.assign(np, 0);
+  state.assign(base, ContactState{});
+  touching.assign(base, 0);
 }
 
 std::vector<SavedContact> PairList::save_history(const ParticleStore& ps) const {

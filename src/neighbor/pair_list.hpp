@@ -46,6 +46,9 @@ class PairList {
     void clear() { k.clear(); force.clear(); torque.clear(); }
   };
   std::vector<JSide> jside;
+
+ private:
+  std::vector<std::vector<std::uint32_t>> scratch_;  // per-thread partner lists of a build
 };
 
 }  // namespace talus
