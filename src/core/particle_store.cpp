@@ -38,6 +38,7 @@ void ParticleStore::clear_ghosts() {
   ghost_shift.clear();
   images_offset.clear();
   images.clear();
+  imaged.clear();
 }
 
 void ParticleStore::add_ghost(std::uint32_t owner, const Vec3& shift) {
@@ -57,6 +58,9 @@ void ParticleStore::index_ghosts() {
   std::vector<std::uint32_t> fill(images_offset.begin(), images_offset.end() - 1);
   for (std::size_t g = 0; g < ghost_owner.size(); ++g)
     images[fill[ghost_owner[g]]++] = static_cast<std::uint32_t>(g);
+  imaged.clear();
+  for (std::size_t i = 0; i < n_owned_; ++i)
+    if (images_offset[i + 1] > images_offset[i]) imaged.push_back(static_cast<std::uint32_t>(i));
 }
 
 void ParticleStore::update_ghosts() {
@@ -86,11 +90,12 @@ void ParticleStore::reverse_forces() {
   Vec3* __restrict const pt = torque.data();
   const std::uint32_t* __restrict const offset = images_offset.data();
   const std::uint32_t* __restrict const img = images.data();
-  parallel_for(n, [=](std::size_t o) {
-    const std::uint32_t b = offset[o], e = offset[o + 1];
-    if (b == e) return;
+  const std::uint32_t* __restrict const owners = imaged.data();
+  // Only the owners that have images (a boundary layer: most particles have none).
+  parallel_for(imaged.size(), [=](std::size_t q) {
+    const std::uint32_t o = owners[q];
     Vec3 fo = pf[o], to = pt[o];
-    for (std::uint32_t k = b; k < e; ++k) {
+    for (std::uint32_t k = offset[o]; k < offset[o + 1]; ++k) {
       fo += pf[n + img[k]];
       to += pt[n + img[k]];
     }

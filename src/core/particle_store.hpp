@@ -48,6 +48,7 @@ class ParticleStore {
   // Owner -> its ghosts (ghost numbers in creation order), built by index_ghosts().
   std::vector<std::uint32_t> images_offset;  // owned i: images[images_offset[i] .. [i+1])
   std::vector<std::uint32_t> images;
+  std::vector<std::uint32_t> imaged;  // owned particles with at least one image, ascending
 
   std::size_t n_owned() const { return n_owned_; }
   std::size_t n_ghost() const { return id.size() - n_owned_; }
