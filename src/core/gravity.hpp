@@ -21,6 +21,8 @@ class GravitySchedule {
   Vec3 at(Real t) const;
   /// True when gravity is constant on [t0, t1] (no change starts or ramps inside it).
   bool constant_between(Real t0, Real t1) const;
+  const Vec3& initial() const { return initial_; }
+  const std::vector<GravityChange>& changes() const { return changes_; }
 
  private:
   Vec3 initial_{0, 0, -9.81};

@@ -13,6 +13,36 @@ void ParticleStore::for_each_array(Fn&& fn) {
   fn(radius); fn(mass); fn(inv_mass); fn(inv_inertia); fn(material); fn(fixed);
 }
 
+template <typename Fn>
+void ParticleStore::for_each_array(Fn&& fn) const {
+  fn(id); fn(x); fn(v); fn(omega); fn(f); fn(torque);
+  fn(radius); fn(mass); fn(inv_mass); fn(inv_inertia); fn(material); fn(fixed);
+}
+
+void ParticleStore::save(BinaryWriter& w) const {
+  w.value(static_cast<std::uint64_t>(n_owned_));
+  for_each_array([&w](const auto& a) { w.vector(a); });
+  w.vector(ghost_owner);
+  w.vector(ghost_shift);
+  w.vector(images_offset);
+  w.vector(images);
+  w.vector(imaged);
+}
+
+void ParticleStore::load(BinaryReader& r) {
+  const auto n = r.value<std::uint64_t>();
+  for_each_array([&r](auto& a) { r.vector(a); });
+  r.vector(ghost_owner);
+  r.vector(ghost_shift);
+  r.vector(images_offset);
+  r.vector(images);
+  r.vector(imaged);
+  bool ok = n <= id.size() && ghost_owner.size() == id.size() - n && ghost_shift.size() == ghost_owner.size();
+  for_each_array([&](const auto& a) { ok = ok && a.size() == id.size(); });
+  if (!ok) r.fail("particle arrays of different lengths");
+  n_owned_ = n;
+}
+
 void ParticleStore::add(const ParticleInit& p) {
   if (n_ghost() != 0) throw Error("ParticleStore::add called while ghosts are present");
   const Real m = sphere_mass(p.radius, p.density);

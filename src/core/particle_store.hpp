@@ -8,6 +8,7 @@
 #include <span>
 #include <vector>
 
+#include "core/binary_io.hpp"
 #include "core/types.hpp"
 #include "core/vec3.hpp"
 
@@ -74,11 +75,16 @@ class ParticleStore {
   std::size_t remove_owned(std::span<const std::uint8_t> remove);
   /// Total mass of owned particles that are free to move and of all owned particles.
   Real owned_mass() const;
+  /// Every array, owned and ghosts, and the ghost bookkeeping, exactly (checkpoints).
+  void save(BinaryWriter& w) const;
+  void load(BinaryReader& r);
 
  private:
   std::size_t n_owned_ = 0;
   template <typename Fn>
   void for_each_array(Fn&& fn);
+  template <typename Fn>
+  void for_each_array(Fn&& fn) const;
 };
 
 }  // namespace talus

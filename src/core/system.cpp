@@ -80,6 +80,14 @@ Real System::max_radius() const {
 }
 
 void System::setup() {
+  choose_models();
+  rebuild_requested_ = true;
+  rebuild();
+  init_forces(gravity_.at(time_));
+  compute_forces();
+}
+
+void System::choose_models() {
   ModelChoice pp{"particle-particle"}, pw{"particle-wall"};
   uniform_models(table_, ps_, walls_, pp, pw);
   pp_normal_ = pp.normal;
@@ -92,10 +100,6 @@ void System::setup() {
       throw ConfigError(fmt::format(
           "[domain] periodic length along {} is {} m (expected >= 2 * (2 * largest radius + skin) = {} m)",
           "xyz"[a], box_.length(a), 2 * cutoff_));
-  rebuild_requested_ = true;
-  rebuild();
-  init_forces(gravity_.at(time_));
-  compute_forces();
 }
 
 void System::rebuild() {

@@ -43,6 +43,22 @@ class System {
 
   /// Builds lists and computes the forces at the current state; call once before step().
   void setup();
+  /// Writes the whole dynamic state (particles in their order, ghosts, neighbour and wall lists
+  /// with their histories, the forces of the last evaluation, clock, counters, gravity and wall
+  /// lifetimes): a System built from the same configuration that reads it with resume() instead
+  /// of setup() continues bit for bit as this one would.
+  void save_state(BinaryWriter& w) const;
+  /// Instead of setup(): restores a state written by save_state(). Throws Error naming what does
+  /// not match this System's configuration.
+  void resume(BinaryReader& r);
+  /// Gravity from now on (the flume tilts when its hopper has settled).
+  void set_gravity(GravitySchedule g) { gravity_ = std::move(g); }
+  /// Sets when wall `index` exists (the gate is removed when the tilt is complete); the lists are
+  /// rebuilt at the next step.
+  void set_wall_lifetime(std::size_t index, Real add_time, Real remove_time) {
+    walls_.at(index).set_lifetime(add_time, remove_time);
+    rebuild_requested_ = true;
+  }
   /// Advances one time step. Throws InstabilityError (step, particle id, state) on NaN/runaway.
   void step();
   /// Advances `steps` time steps: the same trajectory as calling step() that often, faster
@@ -84,6 +100,7 @@ class System {
   Real max_radius() const;
 
  private:
+  void choose_models();
   void rebuild();
   void init_forces(const Vec3& g);
   /// First half-kick and drift; with finish_previous, the previous step's second half-kick too.

@@ -7,6 +7,27 @@
 
 namespace talus {
 
+void WallContactList::save(BinaryWriter& w) const {
+  w.vector(offset);
+  w.vector(wall);
+  w.vector(prim);
+  w.vector(state);
+  w.vector(force);
+  w.vector(near);
+}
+
+void WallContactList::load(BinaryReader& r) {
+  r.vector(offset);
+  r.vector(wall);
+  r.vector(prim);
+  r.vector(state);
+  r.vector(force);
+  r.vector(near);
+  const std::size_t m = wall.size();
+  if (prim.size() != m || state.size() != m || force.size() != m || (!offset.empty() && offset.back() != m))
+    r.fail("wall contact arrays of different lengths");
+}
+
 namespace {
 // Saved wall contacts are ordered by (particle id, wall, primitive).
 bool key_less(const SavedWallContact& a, const SavedWallContact& b) {

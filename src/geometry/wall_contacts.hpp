@@ -26,6 +26,9 @@ class WallContactList {
   std::vector<SavedWallContact> save_history(const ParticleStore& ps) const;
   void restore_history(const ParticleStore& ps, const std::vector<SavedWallContact>& saved);
   std::size_t size() const { return wall.size(); }
+  /// The candidates and their histories exactly as they are (checkpoints).
+  void save(BinaryWriter& w) const;
+  void load(BinaryReader& r);
 
   std::vector<std::uint32_t> offset;  // particle i: entries [offset[i], offset[i+1])
   std::vector<std::uint16_t> wall;

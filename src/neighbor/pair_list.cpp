@@ -69,6 +69,22 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
   touching.assign(base, 0);
 }
 
+void PairList::save(BinaryWriter& w) const {
+  w.vector(offset);
+  w.vector(j);
+  w.vector(state);
+  w.vector(touching);
+}
+
+void PairList::load(BinaryReader& r) {
+  r.vector(offset);
+  r.vector(j);
+  r.vector(state);
+  r.vector(touching);
+  if (state.size() != j.size() || touching.size() != j.size() || (!offset.empty() && offset.back() != j.size()))
+    r.fail("neighbour list arrays of different lengths");
+}
+
 std::vector<SavedContact> PairList::save_history(const ParticleStore& ps) const {
   std::vector<SavedContact> saved;
   for (std::size_t i = 0; i < n_rows(); ++i)

@@ -30,6 +30,9 @@ class PairList {
   void restore_history(const ParticleStore& ps, const std::vector<SavedContact>& saved);
 
   std::size_t n_pairs() const { return j.size(); }
+  /// The list and its histories exactly as they are (checkpoints).
+  void save(BinaryWriter& w) const;
+  void load(BinaryReader& r);
   std::size_t n_rows() const { return offset.empty() ? 0 : offset.size() - 1; }
 
   std::vector<std::uint32_t> offset;   // row i: pairs [offset[i], offset[i+1])
