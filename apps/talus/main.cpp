@@ -1,5 +1,6 @@
 // talus command line: run, check. The only place that catches errors and turns them into exit
-// codes (2: bad input, 3: unstable run, 1: any other failure).
+// codes (2: bad input, 3: unstable run, 130: stopped by a signal with a checkpoint written,
+// 1: any other failure).
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
@@ -55,6 +56,15 @@ int main(int argc, char** argv) {
   run->add_option("--out", run_out, "output folder")->capture_default_str();
   run->add_option("--threads", run_threads, "OpenMP threads (0: all cores)")->check(CLI::NonNegativeNumber);
   run->add_option("--set", run_sets, "override a config key: --set simulation.duration=0.5");
+  std::string run_resume;
+  double checkpoint_every = 600;
+  run->add_option("--resume", run_resume,
+                  "continue the stopped run in this output folder from its checkpoint (same results as "
+                  "an uninterrupted run)");
+  run->add_option("--checkpoint-every", checkpoint_every,
+                  "wall-clock seconds between checkpoints (0: only when stopped by SIGINT/SIGTERM)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
 
   std::string check_config;
   std::vector<std::string> check_sets;
@@ -67,8 +77,15 @@ int main(int argc, char** argv) {
 
   try {
     if (*run) {
-      const auto cfg = load(run_config, run_sets);
+      if (!run_resume.empty() && (!run_config.empty() || !run_sets.empty()))
+        throw talus::ConfigError("--resume DIR continues the run stored in DIR: give no CONFIG and no --set with it");
+      if (!run_resume.empty()) run_out = run_resume;
+      const auto cfg = run_resume.empty()
+                           ? load(run_config, run_sets)
+                           : talus::config::load_config_file((std::filesystem::path(run_resume) / "config.resolved.toml").string());
       talus::RunOptions opt;
+      opt.resume = !run_resume.empty();
+      opt.checkpoint_every_s = checkpoint_every;
       opt.out_dir = run_out;
       opt.threads = run_threads;
       opt.progress = !quiet;
@@ -94,6 +111,9 @@ int main(int argc, char** argv) {
   } catch (const talus::ConfigError& e) {
     fmt::print(stderr, "{}\n", e.what());
     return 2;
+  } catch (const talus::StoppedError& e) {
+    fmt::print(stderr, "{}\n", e.what());
+    return 130;
   } catch (const talus::InstabilityError& e) {
     fmt::print(stderr, "run stopped: {}\n", e.what());
     return 3;

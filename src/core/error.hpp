@@ -21,4 +21,9 @@ struct InstabilityError : Error {
   using Error::Error;
 };
 
+/// The run was asked to stop (SIGINT, SIGTERM) and has written a checkpoint to resume from.
+struct StoppedError : Error {
+  using Error::Error;
+};
+
 }  // namespace talus

@@ -1,7 +1,8 @@
 #pragma once
 /// Helpers for reading TOML into the typed config (config.cpp): type-checked access to one table
 /// with messages in the `[location] key = value (expected ...)` form, unknown-key detection with
-/// "did you mean" suggestions, and `--set` overrides. Internal to src/io.
+/// "did you mean" suggestions, and `--set` overrides. Shared by the config readers (src/io) and the study
+/// reader (src/study).
 #include <toml++/toml.h>
 
 #include <array>

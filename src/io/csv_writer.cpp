@@ -36,6 +36,24 @@ CsvWriter::CsvWriter(const std::filesystem::path& path, std::vector<std::string>
   write_line(line);
 }
 
+CsvWriter CsvWriter::resume(const std::filesystem::path& path, std::vector<std::string> columns,
+                            std::uintmax_t size) {
+  std::error_code ec;
+  const std::uintmax_t have = std::filesystem::file_size(path, ec);
+  if (ec || have < size)
+    throw Error(fmt::format("cannot resume CSV '{}': {} (the checkpoint expects at least {} bytes)", path.string(),
+                            ec ? ec.message() : fmt::format("only {} bytes", have), size));
+  std::filesystem::resize_file(path, size);
+  CsvWriter w(path, std::move(columns), size);
+  return w;
+}
+
+CsvWriter::CsvWriter(const std::filesystem::path& path, std::vector<std::string> columns, std::uintmax_t size)
+    : path_(path), columns_(std::move(columns)), size_(size) {
+  file_.reset(std::fopen(path_.c_str(), "a"));
+  if (!file_) throw Error("cannot append to CSV '" + path_.string() + "': " + std::strerror(errno));
+}
+
 void CsvWriter::check_count(std::size_t n) const {
   if (n != columns_.size()) {
     throw Error(fmt::format("CSV '{}': row has {} values, expected {} (one per column)",
@@ -69,6 +87,7 @@ void CsvWriter::write_line(const std::string& line) {
       std::fputc('\n', file_.get()) == EOF) {
     throw Error("cannot write CSV '" + path_.string() + "': " + std::strerror(errno));
   }
+  size_ += line.size() + 1;
   flush();
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 /// A CSV file written while the run goes: the header once, then every row appended and flushed,
 /// so a run that stops (crash, kill, time limit) keeps every row it measured.
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -15,6 +16,13 @@ class CsvWriter {
   /// Creates or truncates `path` and writes the header line. Columns are fixed from here on; there
   /// must be at least one. Throws talus::Error naming the path and the errno text.
   CsvWriter(const std::filesystem::path& path, std::vector<std::string> columns);
+  /// Continues a file a stopped run wrote (resume): cut back to `size` bytes (where its
+  /// checkpoint was taken; rows written after it are dropped) and appended to from there. Throws
+  /// talus::Error when the file is missing or shorter than `size`.
+  static CsvWriter resume(const std::filesystem::path& path, std::vector<std::string> columns,
+                          std::uintmax_t size);
+  /// Bytes written so far (what a checkpoint records).
+  std::uintmax_t size() const { return size_; }
 
   /// Appends one row of numbers, each as %.17g (round-trips exactly), and flushes it.
   /// Throws talus::Error when values.size() differs from the column count.
@@ -29,6 +37,7 @@ class CsvWriter {
   const std::filesystem::path& path() const { return path_; }
 
  private:
+  CsvWriter(const std::filesystem::path& path, std::vector<std::string> columns, std::uintmax_t size);
   struct Closer {
     void operator()(std::FILE* f) const { std::fclose(f); }
   };
@@ -38,6 +47,7 @@ class CsvWriter {
   std::filesystem::path path_;
   std::vector<std::string> columns_;
   std::unique_ptr<std::FILE, Closer> file_;
+  std::uintmax_t size_ = 0;
 };
 
 /// `cell` as it must appear in a CSV line: unchanged, or quoted with inner quotes doubled when it

@@ -204,6 +204,11 @@ void write_walls_vtp(const std::filesystem::path& path, std::span<const WallPoly
 
 PvdSeries::PvdSeries(std::filesystem::path pvd_path) : path_(std::move(pvd_path)) { write(); }
 
+PvdSeries::PvdSeries(std::filesystem::path pvd_path, std::vector<std::pair<double, std::string>> entries)
+    : path_(std::move(pvd_path)), entries_(std::move(entries)) {
+  write();
+}
+
 void PvdSeries::add(double time, const std::string& relative_file) {
   if (!std::isfinite(time)) {
     throw Error(fmt::format("PVD '{}': time {} for '{}' is not finite", path_.string(), time,

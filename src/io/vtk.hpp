@@ -33,6 +33,8 @@ void write_walls_vtp(const std::filesystem::path& path, std::span<const WallPoly
 class PvdSeries {
  public:
   explicit PvdSeries(std::filesystem::path pvd_path);
+  /// Continues a series with the entries it had (resume), rewriting the file with them.
+  PvdSeries(std::filesystem::path pvd_path, std::vector<std::pair<double, std::string>> entries);
   /// Appends an entry: `relative_file` is relative to the .pvd's directory, `time` in s (finite).
   void add(double time, const std::string& relative_file);
 

@@ -16,6 +16,7 @@
 #include "io/particle_csv.hpp"
 #include "io/vtk.hpp"
 #include "scenario/build.hpp"
+#include "scenario/checkpoint.hpp"
 
 namespace talus {
 
@@ -73,10 +74,28 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
   const DerivedQuantities& d = built.derived;
 
   fs::create_directories(opt.out_dir);
-  io::write_file_atomic(opt.out_dir / "config.resolved.toml", config::to_toml(cfg));
+  const fs::path checkpoint_file = opt.out_dir / kCheckpointFile;
+  json resumed;  // the runner state of the checkpoint, when resuming
   const auto wall_start = std::chrono::steady_clock::now();
-  sys.setup();
-  const Real mass_in = sys.particles().owned_mass();
+  if (opt.resume) {
+    if (!fs::exists(checkpoint_file)) {
+      std::string status = "no summary.json either";
+      try {
+        status = "its summary.json says status \"" +
+                 json::parse(io::read_file(opt.out_dir / "summary.json")).value("status", "?") + "\"";
+      } catch (const std::exception&) {
+      }
+      throw ConfigError(fmt::format("--resume {}: there is no {} to continue from ({})", opt.out_dir.string(),
+                                    kCheckpointFile, status));
+    }
+    resumed = read_checkpoint(checkpoint_file, sys);
+  } else {
+    io::write_file_atomic(opt.out_dir / "config.resolved.toml", config::to_toml(cfg));
+    std::error_code ec;
+    fs::remove(checkpoint_file, ec);  // a fresh run: an older checkpoint here is not its own
+    sys.setup();
+  }
+  const Real mass_in = opt.resume ? resumed.at("mass_in_kg").get<Real>() : sys.particles().owned_mass();
 
   const Real dt = sys.dt();
   const auto every = [dt](Real interval) {
@@ -85,18 +104,31 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
   const std::int64_t sample_every = every(cfg.output.interval);
   const std::int64_t vtk_every = cfg.output.vtk_interval ? every(*cfg.output.vtk_interval) : 0;
 
-  io::CsvWriter ts(opt.out_dir / "timeseries.csv",
-                   {"time_s", "step", "ke_translational_J", "ke_rotational_J", "contacts", "wall_contacts",
-                    "particles", "removed", "removed_mass_kg", "mass_present_kg"});
+  const std::vector<std::string> ts_columns{"time_s", "step", "ke_translational_J", "ke_rotational_J",
+                                            "contacts", "wall_contacts", "particles", "removed",
+                                            "removed_mass_kg", "mass_present_kg"};
+  io::CsvWriter ts = opt.resume ? io::CsvWriter::resume(opt.out_dir / "timeseries.csv", ts_columns,
+                                                        resumed.at("timeseries_bytes").get<std::uintmax_t>())
+                                : io::CsvWriter(opt.out_dir / "timeseries.csv", ts_columns);
   std::unique_ptr<io::PvdSeries> pvd_particles, pvd_walls;
+  using PvdEntries = std::vector<std::pair<double, std::string>>;
   if (vtk_every) {
     fs::create_directories(opt.out_dir / "vtk");
-    pvd_particles = std::make_unique<io::PvdSeries>(opt.out_dir / "particles.pvd");
-    pvd_walls = std::make_unique<io::PvdSeries>(opt.out_dir / "walls.pvd");
+    pvd_particles = std::make_unique<io::PvdSeries>(
+        opt.out_dir / "particles.pvd", opt.resume ? resumed.at("pvd_particles").get<PvdEntries>() : PvdEntries{});
+    pvd_walls = std::make_unique<io::PvdSeries>(
+        opt.out_dir / "walls.pvd", opt.resume ? resumed.at("pvd_walls").get<PvdEntries>() : PvdEntries{});
   }
   ParticleStore last_good = sys.particles();
-  Real last_good_time = 0;
-  std::int64_t snapshot = 0;
+  Real last_good_time = sys.time();
+  std::int64_t snapshot = opt.resume ? resumed.at("snapshot").get<std::int64_t>() : 0;
+  auto runner_state = [&]() {
+    return json{{"mass_in_kg", mass_in},
+                {"timeseries_bytes", ts.size()},
+                {"snapshot", snapshot},
+                {"pvd_particles", pvd_particles ? pvd_particles->entries() : PvdEntries{}},
+                {"pvd_walls", pvd_walls ? pvd_walls->entries() : PvdEntries{}}};
+  };
 
   auto sample = [&]() {
     ScopedTimer timer(sys.timers(), Phase::output);
@@ -127,8 +159,13 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
     ++snapshot;
   };
 
-  sample();
-  if (vtk_every) write_vtk();
+  if (!opt.resume) {
+    sample();
+    if (vtk_every) write_vtk();
+  }
+  const std::int64_t first_step = sys.step_count();
+  const StopRequest stop_request;  // SIGINT/SIGTERM: checkpoint and stop at the next chunk's end
+  auto last_checkpoint = std::chrono::steady_clock::now();
   auto loop_start = std::chrono::steady_clock::now();
   auto last_progress = loop_start;
   // On a terminal the progress line rewrites itself; into a log it is one line every 10 s.
@@ -140,7 +177,7 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
   try {
     // Advance to the next step where something is written (a sample, a snapshot, the end of the
     // warm-up, a progress check every 256 steps): System::advance fuses the half-kicks between.
-    std::int64_t s = 0, rate_from = 0;
+    std::int64_t s = sys.step_count(), rate_from = s;
     constexpr std::int64_t kProgressEvery = 256;
     while (s < d.steps) {
       std::int64_t next = d.steps;
@@ -156,16 +193,35 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
       }
       if (s % sample_every == 0 || s == d.steps) sample();
       if (vtk_every && (s % vtk_every == 0 || s == d.steps)) write_vtk();
-      if (opt.progress && s % kProgressEvery == 0) {
+      if (s % kProgressEvery == 0) {
         const auto now = std::chrono::steady_clock::now();
         if (now - last_progress > progress_every) {
           last_progress = now;
           const double el = std::chrono::duration<double>(now - loop_start).count();
           const double rate = static_cast<double>(s - rate_from) / el;
-          fmt::print(stderr, "{}  t = {:.4f} s  step {}/{}  {:.0f} steps/s  ETA {}{}", tty ? "\r" : "",
-                     sys.time(), s, d.steps, rate, eta(static_cast<double>(d.steps - s) / rate),
-                     tty ? "   " : "\n");
+          const double left = static_cast<double>(d.steps - s) / rate;
+          io::write_file_atomic(opt.out_dir / "progress.json",
+                                json{{"time_s", sys.time()}, {"end_time_s", static_cast<double>(d.steps) * dt},
+                                     {"step", s}, {"steps", d.steps}, {"steps_per_s", rate},
+                                     {"eta_s", std::isfinite(left) ? left : 0.0}}
+                                    .dump() + "\n");
+          if (opt.progress)
+            fmt::print(stderr, "{}  t = {:.4f} s  step {}/{}  {:.0f} steps/s  ETA {}{}", tty ? "\r" : "",
+                       sys.time(), s, d.steps, rate, eta(left), tty ? "   " : "\n");
         }
+        if (opt.checkpoint_every_s > 0 &&
+            std::chrono::duration<double>(now - last_checkpoint).count() > opt.checkpoint_every_s && s < d.steps) {
+          ScopedTimer timer(sys.timers(), Phase::output);
+          write_checkpoint(checkpoint_file, sys, runner_state());
+          last_checkpoint = now;
+        }
+      }
+      if (StopRequest::requested() && s < d.steps) {
+        write_checkpoint(checkpoint_file, sys, runner_state());
+        status = "stopped";
+        error = fmt::format("stopped by signal {} at step {} (t = {:.6g} s); continue with: talus run --resume {}",
+                            StopRequest::signal_number(), s, sys.time(), opt.out_dir.string());
+        break;
       }
     }
   } catch (const InstabilityError& ex) {
@@ -191,7 +247,9 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
   json timers = json::object();
   for (int p = 0; p < static_cast<int>(Phase::count); ++p)
     timers[std::string(kPhaseNames[p])] = sys.timers().get(static_cast<Phase>(p));
-  const std::int64_t timed_steps = sys.step_count() - std::min(warmup, sys.step_count());
+  // Steps timed by this process: after the warm-up, and after the checkpoint when resuming.
+  const std::int64_t timed_steps =
+      sys.step_count() - std::max(std::min(warmup, sys.step_count()), first_step);
   const double psteps = static_cast<double>(d.particles) * static_cast<double>(timed_steps);
   json summary = {{"status", status},
                   {"talus_version", TALUS_VERSION},
@@ -215,7 +273,10 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
                   {"derived", derived_json(d)}};
   if (!error.empty()) summary["error"] = error;
   io::write_file_atomic(opt.out_dir / "summary.json", summary.dump(2) + "\n");
+  if (status == "stopped") throw StoppedError(error);
   if (status != "completed") throw InstabilityError(error);
+  std::error_code ec;
+  fs::remove(checkpoint_file, ec);  // finished: nothing left to resume
   return summary;
 }
 

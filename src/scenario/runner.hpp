@@ -15,10 +15,14 @@ struct RunOptions {
   std::filesystem::path out_dir = "out";
   int threads = 0;        // 0: OpenMP's default
   bool progress = true;   // progress line on stderr
+  bool resume = false;    // continue the stopped run in out_dir from its checkpoint
+  double checkpoint_every_s = 600;  // wall-clock seconds between checkpoints (0: only on a stop)
 };
 
 /// Returns the summary (also written to summary.json). Throws ConfigError before any step on bad
-/// input; rethrows InstabilityError after writing the failure files.
+/// input; rethrows InstabilityError after writing the failure files; throws StoppedError after a
+/// SIGINT/SIGTERM, once the checkpoint is written (resume with opt.resume on the same out_dir).
+/// Also keeps <out>/progress.json (time, end time, steps/s, ETA) for whoever watches the run.
 nlohmann::json run_simulation(const config::RunConfig& cfg, const RunOptions& opt);
 
 /// Sets the OpenMP thread count (0 leaves the default) and returns the count in effect.

@@ -1,0 +1,162 @@
+#include "study/study.hpp"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "io/config_toml_util.hpp"
+
+namespace talus::study {
+
+namespace fs = std::filesystem;
+using config::detail::Reader;
+
+namespace {
+
+// "key=value" with the value written back as TOML (strings quoted), so that apply_override reads
+// exactly the value the study file holds.
+std::string override_text(std::string_view key, const toml::node& value) {
+  return fmt::format("{}={}", key, config::detail::show(value));
+}
+
+std::vector<std::string> overrides_of(const toml::table& t) {
+  std::vector<std::string> out;
+  for (const auto& [k, v] : t) out.push_back(override_text(k.str(), v));
+  return out;
+}
+
+// The last dotted segment of a key: the readable part of a grid case's name.
+std::string_view short_key(std::string_view key) {
+  const auto dot = key.rfind('.');
+  return dot == std::string_view::npos ? key : key.substr(dot + 1);
+}
+
+}  // namespace
+
+std::string folder_name(std::string_view name) {
+  std::string out;
+  for (const char c : name) {
+    const bool keep = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                      c == '-' || c == '_' || c == '.' || c == '=' || c == ',';
+    out += keep ? c : '_';
+  }
+  if (out.empty() || out == "." || out == "..") out = "_" + out;
+  return out;
+}
+
+Study load_study(const std::string& path) {
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(fmt::format("{}:{}:{}: TOML syntax error: {}", path, e.source().begin.line,
+                                  e.source().begin.column, e.description()));
+  }
+  Reader top(&root, fmt::format("{}:", path));
+  top.check_keys({"study", "case", "grid"});
+  Study s;
+  s.source = path;
+  const fs::path dir = fs::path(path).parent_path();
+  Reader st(top.table("study"), "[study]");
+  if (!top.table("study")) top.missing("study", "a [study] table with at least base = \"<case config>\"");
+  st.check_keys({"name", "base", "set", "controls", "share_settled_state", "jobs"});
+  s.name = st.string("name").value_or(fs::path(path).stem().string());
+  const auto base = st.string("base");
+  if (!base) st.missing("base", "the path of the base case's config file, relative to the study file");
+  s.base = fs::path(*base).is_absolute() ? fs::path(*base) : dir / *base;
+  if (const toml::table* set = st.table("set")) s.common = overrides_of(*set);
+  if (const auto* kinds = st.get("controls")) {
+    const toml::array* arr = kinds->as_array();
+    if (!arr) st.fail("controls", "an array of control kinds: \"same_effective_height\", \"highest_point\"");
+    for (const auto& k : *arr) {
+      const auto* str = k.as_string();
+      if (!str || (str->get() != "same_effective_height" && str->get() != "highest_point"))
+        st.fail("controls", "an array of control kinds: \"same_effective_height\", \"highest_point\"");
+      s.control_kinds.push_back(str->get());
+    }
+  }
+  s.share_settled_state = st.boolean("share_settled_state").value_or(true);
+  s.jobs = static_cast<int>(st.integer("jobs").value_or(1));
+  if (s.jobs < 1) st.fail("jobs", "an integer >= 1");
+
+  if (const toml::array* cases = top.table_array("case")) {
+    for (std::size_t i = 0; i < cases->size(); ++i) {
+      const toml::table* t = (*cases)[i].as_table();
+      Reader c(t, fmt::format("[[case]] #{}", i + 1));
+      c.check_keys({"name", "set"});
+      Case one;
+      const auto name = c.string("name");
+      if (!name) c.missing("name", "a case name (also its output folder)");
+      one.name = *name;
+      if (const toml::table* set = c.table("set")) one.overrides = overrides_of(*set);
+      s.cases.push_back(std::move(one));
+    }
+  }
+  if (const toml::table* grid = top.table("grid")) {
+    // Cartesian product, the first key varying slowest.
+    std::vector<std::pair<std::string, const toml::array*>> axes;
+    for (const auto& [k, v] : *grid) {
+      const toml::array* values = v.as_array();
+      if (!values || values->empty())
+        throw ConfigError(fmt::format("[grid] {} = {} (expected a non-empty array of values)", k.str(),
+                                      config::detail::show(v)));
+      axes.emplace_back(std::string(k.str()), values);
+    }
+    if (axes.empty()) throw ConfigError("[grid] is empty (expected at least one key = [values])");
+    std::vector<std::size_t> at(axes.size(), 0);
+    for (;;) {
+      Case one;
+      for (std::size_t a = 0; a < axes.size(); ++a) {
+        const toml::node& value = *axes[a].second->get(at[a]);
+        one.overrides.push_back(override_text(axes[a].first, value));
+        one.name += fmt::format("{}{}={}", a ? "," : "", short_key(axes[a].first), config::detail::show(value));
+      }
+      one.name = folder_name(one.name);
+      s.cases.push_back(std::move(one));
+      std::size_t a = axes.size();
+      while (a > 0 && ++at[a - 1] == axes[a - 1].second->size()) at[--a] = 0;
+      if (a == 0) break;
+    }
+  }
+  if (s.cases.empty())
+    throw ConfigError(fmt::format("{}: no cases (expected [[case]] entries or a [grid])", path));
+  std::map<std::string, std::size_t> names;
+  std::map<std::vector<std::string>, std::string> sets;
+  for (const Case& c : s.cases) {
+    if (folder_name(c.name) != c.name)
+      throw ConfigError(fmt::format("[[case]] name = \"{}\" (expected letters, digits and -_.=, only: it names a folder)", c.name));
+    if (!names.emplace(c.name, 0).second)
+      throw ConfigError(fmt::format("two cases are named \"{}\" (expected unique case names)", c.name));
+    auto key = c.overrides;
+    std::sort(key.begin(), key.end());
+    if (const auto [it, fresh] = sets.emplace(key, c.name); !fresh)
+      throw ConfigError(fmt::format("cases \"{}\" and \"{}\" set the same keys to the same values (expected each case to differ)",
+                                    it->second, c.name));
+  }
+  return s;
+}
+
+std::vector<std::string> case_overrides(const Study& s, const Case& c) {
+  std::vector<std::string> all = s.common;
+  all.insert(all.end(), c.overrides.begin(), c.overrides.end());
+  return all;
+}
+
+std::vector<config::RunConfig> resolve_cases(const Study& s) {
+  std::vector<config::RunConfig> out;
+  for (const Case& c : s.cases) {
+    try {
+      out.push_back(config::load_config_file(s.base.string(), case_overrides(s, c)));
+    } catch (const ConfigError& e) {
+      throw ConfigError(fmt::format("case \"{}\": {}", c.name, e.what()));
+    }
+  }
+  return out;
+}
+
+}  // namespace talus::study

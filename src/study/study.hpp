@@ -1,0 +1,46 @@
+#pragma once
+/// A study: a base case and a list of cases on top of it, each a set of config overrides, given
+/// one by one ([[case]]) or as a grid over any config keys ([grid]); derived control cases are
+/// added by the flume's rules (study/controls). Every case is validated before anything runs.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "io/config.hpp"
+
+namespace talus::study {
+
+struct Case {
+  std::string name;                    // also its folder name under cases/
+  std::vector<std::string> overrides;  // "dotted.key=value" (TOML value), after the study's own
+  std::string role = "case";           // "case", or the kind of control ("control_rc", ...)
+  std::string control_of;              // for a control: the cases it serves, comma separated
+};
+
+struct Study {
+  std::string name;
+  std::filesystem::path source;           // the study file
+  std::filesystem::path base;             // the base case's config file
+  std::vector<std::string> common;        // overrides applied to every case first
+  std::vector<std::string> control_kinds; // which derived controls to add
+  bool share_settled_state = true;        // settle the hopper once for all cases (flume)
+  int jobs = 1;                           // cases run at once (default of --jobs)
+  std::vector<Case> cases;
+};
+
+/// Reads and checks a study file: unknown keys, an empty grid, duplicate case names or two cases
+/// with the same overrides are refused (ConfigError naming the key, the value and what is
+/// allowed). Control cases are not yet added (see derive_controls).
+Study load_study(const std::string& path);
+
+/// The overrides of one case: the study's common ones, then the case's.
+std::vector<std::string> case_overrides(const Study& s, const Case& c);
+
+/// Loads the configuration of every case (base + overrides): a bad key or value in any case is
+/// refused before anything runs, the message naming the case.
+std::vector<config::RunConfig> resolve_cases(const Study& s);
+
+/// A name usable as a folder: letters, digits and "-_.=," kept, anything else becomes '_'.
+std::string folder_name(std::string_view name);
+
+}  // namespace talus::study

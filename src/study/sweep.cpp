@@ -1,0 +1,257 @@
+#include "study/sweep.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <deque>
+#include <thread>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "io/atomic_file.hpp"
+
+extern char** environ;
+
+namespace talus::study {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_stop_signal(int) { g_stop = 1; }
+
+std::string read_or_empty(const fs::path& p) {
+  std::error_code ec;
+  if (!fs::exists(p, ec)) return {};
+  try {
+    return io::read_file(p);
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
+json read_json(const fs::path& p) {
+  const std::string text = read_or_empty(p);
+  if (text.empty()) return json();
+  return json::parse(text, nullptr, /*allow_exceptions=*/false);
+}
+
+struct Job {
+  std::size_t index;
+  pid_t pid = -1;
+  std::chrono::steady_clock::time_point started;
+};
+
+const char* state_name(CaseState s) {
+  switch (s) {
+    case CaseState::pending: return "pending";
+    case CaseState::running: return "running";
+    case CaseState::done: return "done";
+    case CaseState::failed: return "failed";
+    case CaseState::stopped: return "stopped";
+  }
+  return "?";
+}
+
+// Progress of a running case from the progress.json its runner keeps (simulated time, end, ETA).
+std::string progress_of(const fs::path& dir) {
+  const json p = read_json(dir / "progress.json");
+  if (!p.is_object() || !p.contains("time_s") || !p.contains("end_time_s")) return "";
+  const double t = p["time_s"].get<double>(), end = p["end_time_s"].get<double>();
+  std::string out = fmt::format("t = {:.3f}/{:.3f} s", t, end);
+  if (p.contains("stage")) out += fmt::format(" [{}]", p["stage"].get<std::string>());
+  if (p.contains("eta_s")) {
+    const auto s = static_cast<long>(p["eta_s"].get<double>());
+    out += fmt::format(" ETA {}:{:02d}:{:02d}", s / 3600, (s / 60) % 60, s % 60);
+  }
+  return out;
+}
+
+// The last non-empty lines of a case's log: the error a failed case reports.
+std::string log_tail(const fs::path& log, std::size_t lines) {
+  const std::string text = read_or_empty(log);
+  std::vector<std::string> all;
+  std::size_t at = 0;
+  while (at < text.size()) {
+    const std::size_t nl = text.find('\n', at);
+    const std::string line = text.substr(at, nl == std::string::npos ? std::string::npos : nl - at);
+    if (!line.empty() && line.find('\r') == std::string::npos) all.push_back(line);
+    if (nl == std::string::npos) break;
+    at = nl + 1;
+  }
+  std::string out;
+  for (std::size_t i = all.size() > lines ? all.size() - lines : 0; i < all.size(); ++i)
+    out += (out.empty() ? "" : "\n") + all[i];
+  return out;
+}
+
+pid_t spawn_case(const fs::path& talus, const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<char*> argv;
+  std::vector<std::string> storage{talus.string()};
+  storage.insert(storage.end(), args.begin(), args.end());
+  for (auto& a : storage) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, talus.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) throw Error(fmt::format("cannot start '{}': {}", talus.string(), std::strerror(rc)));
+  return pid;
+}
+
+}  // namespace
+
+CaseState case_state(const fs::path& dir, const std::string& case_toml) {
+  if (read_or_empty(dir / "case.toml") != case_toml) return CaseState::pending;  // new or changed
+  const json summary = read_json(dir / "summary.json");
+  if (summary.is_object() && summary.value("status", "") == "completed") return CaseState::done;
+  if (summary.is_object() && summary.value("status", "") == "failed") return CaseState::failed;
+  if (fs::exists(dir / "failed.json")) return CaseState::failed;
+  if (fs::exists(dir / "checkpoint.bin")) return CaseState::stopped;
+  return CaseState::pending;
+}
+
+SweepResult run_sweep(const Study& study, const SweepOptions& opt) {
+  const std::vector<config::RunConfig> configs = resolve_cases(study);  // refuses bad cases first
+  const int cores = opt.cores > 0 ? opt.cores : std::max(1u, std::thread::hardware_concurrency());
+  const int jobs = std::max(1, std::min<int>(opt.jobs > 0 ? opt.jobs : study.jobs,
+                                             static_cast<int>(study.cases.size())));
+  const int threads = std::max(1, cores / jobs);  // fill the machine, never oversubscribe it
+  const std::size_t n = study.cases.size();
+
+  fs::create_directories(opt.out / "cases");
+  json plan = json::array();
+  std::vector<std::string> tomls(n);
+  std::vector<CaseState> state(n);
+  std::vector<std::string> note(n);
+  SweepResult result;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Case& c = study.cases[i];
+    tomls[i] = config::to_toml(configs[i]);
+    const fs::path dir = opt.out / "cases" / c.name;
+    state[i] = case_state(dir, tomls[i]);
+    if (state[i] == CaseState::failed && opt.retry_failed) state[i] = CaseState::pending;
+    if (state[i] == CaseState::pending) {
+      // A fresh start: nothing of an older, unfinished or changed run may be mistaken for this one.
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+      fs::create_directories(dir);
+      io::write_file_atomic(dir / "case.toml", tomls[i]);
+    }
+    if (state[i] == CaseState::done) ++result.skipped;
+    plan.push_back({{"name", c.name}, {"role", c.role}, {"control_of", c.control_of},
+                    {"overrides", case_overrides(study, c)}});
+  }
+  io::write_file_atomic(opt.out / "study.json",
+                        json{{"name", study.name}, {"source", study.source.string()},
+                             {"base", study.base.string()}, {"cases", plan}}
+                            .dump(2) + "\n");
+
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  struct sigaction old_int {}, old_term {};
+  sigaction(SIGINT, &sa, &old_int);
+  sigaction(SIGTERM, &sa, &old_term);
+  g_stop = 0;
+
+  std::deque<std::size_t> queue;
+  for (std::size_t i = 0; i < n; ++i)
+    if (state[i] == CaseState::pending || state[i] == CaseState::stopped) queue.push_back(i);
+  std::vector<Job> running;
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  auto last_table = std::chrono::steady_clock::now() - std::chrono::hours(1);
+  auto print_table = [&](bool force) {
+    if (!opt.progress) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (!force && now - last_table < std::chrono::seconds(tty ? 5 : 60)) return;
+    last_table = now;
+    fmt::print(stderr, "\n{:<28} {:<8} {}\n", "case", "state", "progress");
+    for (std::size_t i = 0; i < n; ++i) {
+      const fs::path dir = opt.out / "cases" / study.cases[i].name;
+      const std::string extra = state[i] == CaseState::running ? progress_of(dir) : note[i];
+      fmt::print(stderr, "{:<28} {:<8} {}\n", study.cases[i].name, state_name(state[i]), extra);
+    }
+  };
+  if (opt.progress)
+    fmt::print(stderr, "study {}: {} cases ({} already done), {} at a time, {} thread(s) each\n", study.name, n,
+               result.skipped, jobs, threads);
+
+  while ((!queue.empty() && !g_stop) || !running.empty()) {
+    while (!g_stop && static_cast<int>(running.size()) < jobs && !queue.empty()) {
+      const std::size_t i = queue.front();
+      queue.pop_front();
+      const fs::path dir = opt.out / "cases" / study.cases[i].name;
+      std::vector<std::string> args{"-q", "run"};
+      if (state[i] == CaseState::stopped)
+        args.insert(args.end(), {"--resume", dir.string()});
+      else
+        args.insert(args.end(), {(dir / "case.toml").string(), "--out", dir.string()});
+      args.insert(args.end(), {"--threads", std::to_string(threads)});
+      running.push_back({i, spawn_case(opt.talus, args, dir / "log.txt"), std::chrono::steady_clock::now()});
+      state[i] = CaseState::running;
+      if (opt.progress) fmt::print(stderr, "started {}\n", study.cases[i].name);
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid > 0) {
+      for (std::size_t r = 0; r < running.size(); ++r) {
+        if (running[r].pid != pid) continue;
+        const std::size_t i = running[r].index;
+        const fs::path dir = opt.out / "cases" / study.cases[i].name;
+        const double secs =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - running[r].started).count();
+        const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        state[i] = case_state(dir, tomls[i]);
+        if (code == 0 && state[i] == CaseState::done) {
+          ++result.done;
+          note[i] = fmt::format("{:.0f} s", secs);
+        } else if (state[i] == CaseState::stopped && g_stop) {
+          ++result.stopped;
+          note[i] = "stopped (checkpoint kept)";
+        } else {
+          state[i] = CaseState::failed;
+          ++result.failed;
+          const std::string why = log_tail(dir / "log.txt", 3);
+          note[i] = fmt::format("exit {}: {}", code, why.substr(0, why.find('\n')));
+          io::write_file_atomic(dir / "failed.json",
+                                json{{"exit_code", code}, {"error", why}, {"wall_time_s", secs}}.dump(2) + "\n");
+        }
+        if (opt.progress) fmt::print(stderr, "{} {}: {}\n", study.cases[i].name, state_name(state[i]), note[i]);
+        running.erase(running.begin() + static_cast<std::ptrdiff_t>(r));
+        break;
+      }
+      continue;
+    }
+    if (g_stop) {
+      // Ask every case to checkpoint and stop (the runner does on SIGTERM), then wait for them.
+      for (const Job& j : running) kill(j.pid, SIGTERM);
+    }
+    print_table(false);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (state[i] == CaseState::failed && note[i].empty()) {
+      ++result.failed;
+      note[i] = "failed in an earlier sweep (--retry-failed runs it again)";
+    }
+  print_table(true);
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+  return result;
+}
+
+}  // namespace talus::study
