@@ -1,4 +1,4 @@
-// talus command line: run, check. The only place that catches errors and turns them into exit
+// talus command line: run, check, sweep. The only place that catches errors and turns them into exit
 // codes (2: bad input, 3: unstable run, 130: stopped by a signal with a checkpoint written,
 // 1: any other failure).
 #include <CLI/CLI.hpp>
@@ -14,6 +14,8 @@
 #include "io/config.hpp"
 #include "scenario/build.hpp"
 #include "scenario/runner.hpp"
+#include "study/study.hpp"
+#include "study/sweep.hpp"
 
 namespace {
 
@@ -72,6 +74,16 @@ int main(int argc, char** argv) {
   check->add_option("config", check_config, "configuration file (TOML)")->required();
   check->add_option("--set", check_sets, "override a config key");
 
+  std::string sweep_file, sweep_out = "study";
+  int sweep_jobs = 0;
+  bool sweep_retry = false;
+  auto* sweep = app.add_subcommand("sweep", "run (or resume) every case of a study, several at once");
+  sweep->add_option("study", sweep_file, "study file (TOML)")->required();
+  sweep->add_option("--out", sweep_out, "study output folder")->capture_default_str();
+  sweep->add_option("--jobs", sweep_jobs, "cases at once (0: the study's `jobs`); threads per case fill the cores")
+      ->check(CLI::NonNegativeNumber);
+  sweep->add_flag("--retry-failed", sweep_retry, "run cases that failed in an earlier sweep again");
+
   CLI11_PARSE(app, argc, argv);
   if (quiet) talus::log::set_level(talus::log::Level::warn);
 
@@ -102,6 +114,20 @@ int main(int argc, char** argv) {
         fmt::print("results in {}/ (summary.json, timeseries.csv{})\n", run_out,
                    cfg.output.vtk_interval ? ", particles.pvd for ParaView" : "");
       }
+    } else if (*sweep) {
+      const auto study = talus::study::load_study(sweep_file);
+      talus::study::SweepOptions opt;
+      opt.out = sweep_out;
+      opt.jobs = sweep_jobs;
+      opt.retry_failed = sweep_retry;
+      opt.progress = !quiet;
+      opt.talus = std::filesystem::read_symlink("/proc/self/exe");
+      const auto r = talus::study::run_sweep(study, opt);
+      if (!quiet)
+        fmt::print("study {}: {} cases run, {} already done, {} failed, {} stopped; results in {}/cases/\n",
+                   study.name, r.done, r.skipped, r.failed, r.stopped, sweep_out);
+      if (r.stopped) return 130;
+      if (r.failed) return 1;
     } else if (*check) {
       const auto cfg = load(check_config, check_sets);
       const auto built = talus::build_system(cfg);

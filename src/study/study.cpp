@@ -108,6 +108,10 @@ Study load_study(const std::string& path) {
       axes.emplace_back(std::string(k.str()), values);
     }
     if (axes.empty()) throw ConfigError("[grid] is empty (expected at least one key = [values])");
+    // toml++ keeps a table's keys sorted; the grid's order is the order written in the file.
+    std::stable_sort(axes.begin(), axes.end(), [](const auto& a, const auto& b) {
+      return a.second->source().begin < b.second->source().begin;
+    });
     std::vector<std::size_t> at(axes.size(), 0);
     for (;;) {
       Case one;
@@ -153,7 +157,9 @@ std::vector<config::RunConfig> resolve_cases(const Study& s) {
     try {
       out.push_back(config::load_config_file(s.base.string(), case_overrides(s, c)));
     } catch (const ConfigError& e) {
-      throw ConfigError(fmt::format("case \"{}\": {}", c.name, e.what()));
+      std::string_view why = e.what();
+      if (why.starts_with("config error: ")) why.remove_prefix(14);
+      throw ConfigError(fmt::format("case \"{}\": {}", c.name, why));
     }
   }
   return out;

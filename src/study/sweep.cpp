@@ -2,7 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -17,8 +17,6 @@
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
-
-extern char** environ;
 
 namespace talus::study {
 
@@ -95,20 +93,30 @@ std::string log_tail(const fs::path& log, std::size_t lines) {
   return out;
 }
 
+// fork + exec rather than posix_spawn: the child asks to receive SIGTERM when the sweep dies (a
+// kill -9 of the sweep must not leave orphans writing into case folders that the next sweep
+// reuses); on SIGTERM a case checkpoints and stops, and the next sweep resumes it.
 pid_t spawn_case(const fs::path& talus, const std::vector<std::string>& args, const fs::path& log) {
-  std::vector<char*> argv;
   std::vector<std::string> storage{talus.string()};
   storage.insert(storage.end(), args.begin(), args.end());
+  std::vector<char*> argv;
   for (auto& a : storage) argv.push_back(a.data());
   argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, talus.c_str(), &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) throw Error(fmt::format("cannot start '{}': {}", talus.string(), std::strerror(rc)));
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  if (pid < 0) throw Error(fmt::format("cannot start '{}': {}", talus.string(), std::strerror(errno)));
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(127);  // the sweep died before the request took effect
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    if (fd >= 0) {
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+      close(fd);
+    }
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
   return pid;
 }
 
@@ -172,6 +180,7 @@ SweepResult run_sweep(const Study& study, const SweepOptions& opt) {
   for (std::size_t i = 0; i < n; ++i)
     if (state[i] == CaseState::pending || state[i] == CaseState::stopped) queue.push_back(i);
   std::vector<Job> running;
+  bool signalled = false;
   const bool tty = isatty(STDERR_FILENO) != 0;
   auto last_table = std::chrono::steady_clock::now() - std::chrono::hours(1);
   auto print_table = [&](bool force) {
@@ -236,9 +245,10 @@ SweepResult run_sweep(const Study& study, const SweepOptions& opt) {
       }
       continue;
     }
-    if (g_stop) {
+    if (g_stop && !signalled) {
       // Ask every case to checkpoint and stop (the runner does on SIGTERM), then wait for them.
       for (const Job& j : running) kill(j.pid, SIGTERM);
+      signalled = true;
     }
     print_table(false);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));

@@ -1,0 +1,72 @@
+// The study reader: a grid expands to the Cartesian product (first key slowest) with readable
+// folder names, [study.set] applies to every case, and each case's overrides reach its config.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "core/error.hpp"
+#include "study/study.hpp"
+
+namespace talus::study {
+namespace {
+
+std::string write_study(const std::string& body) {
+  const auto path = std::filesystem::temp_directory_path() / ("talus_study_" + std::to_string(::getpid()) + ".toml");
+  std::ofstream(path) << "[study]\nbase = \"" << TALUS_SOURCE_DIR << "/tests/data/pour.toml\"\n" << body;
+  return path.string();
+}
+
+TEST(Study, GridIsTheCartesianProductFirstKeySlowest) {
+  const Study s = load_study(write_study(R"(
+[study.set]
+"simulation.steps" = 7
+[grid]
+"simulation.seed" = [1, 2]
+"contact.grain-grain.friction" = [0.1, 0.2, 0.3]
+)"));
+  ASSERT_EQ(s.cases.size(), 6u);
+  EXPECT_EQ(s.cases[0].name, "seed=1,friction=0.1");
+  EXPECT_EQ(s.cases[2].name, "seed=1,friction=0.3");
+  EXPECT_EQ(s.cases[3].name, "seed=2,friction=0.1");
+  const auto configs = resolve_cases(s);
+  ASSERT_EQ(configs.size(), 6u);
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_EQ(*configs[i].simulation.steps, 7) << "[study.set] reaches every case";
+    EXPECT_EQ(configs[i].simulation.seed, i < 3 ? 1u : 2u);
+    EXPECT_DOUBLE_EQ(configs[i].contacts[0].friction, 0.1 * static_cast<double>(i % 3 + 1));
+  }
+}
+
+TEST(Study, ABadValueNamesTheCase) {
+  const Study s = load_study(write_study(R"(
+[[case]]
+name = "negative"
+set = { "contact.grain-grain.friction" = -1.0 }
+)"));
+  try {
+    resolve_cases(s);
+    FAIL() << "a negative friction was accepted";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("case \"negative\""), std::string::npos) << what;
+    EXPECT_NE(what.find("friction"), std::string::npos) << what;
+  }
+}
+
+TEST(Study, RefusesAStudyWithoutCasesOrBase) {
+  EXPECT_THROW(load_study(write_study("")), ConfigError);
+  const auto path = std::filesystem::temp_directory_path() / "talus_study_nobase.toml";
+  std::ofstream(path) << "[study]\nname = \"x\"\n[[case]]\nname = \"a\"\n";
+  EXPECT_THROW(load_study(path.string()), ConfigError);
+}
+
+TEST(Study, FolderNamesAreSafe) {
+  EXPECT_EQ(folder_name("alpha=30,L/h=0.1"), "alpha=30,L_h=0.1");
+  EXPECT_EQ(folder_name(".."), "_..");
+  EXPECT_EQ(folder_name("A90-L07-H07"), "A90-L07-H07");
+}
+
+}  // namespace
+}  // namespace talus::study
