@@ -3,6 +3,7 @@
 // 1: any other failure).
 #include <CLI/CLI.hpp>
 #include <fmt/core.h>
+#include <fmt/ranges.h>
 
 #include <filesystem>
 #include <string>
@@ -14,6 +15,7 @@
 #include "io/config.hpp"
 #include "scenario/build.hpp"
 #include "scenario/runner.hpp"
+#include "study/report.hpp"
 #include "study/study.hpp"
 #include "study/sweep.hpp"
 
@@ -84,6 +86,10 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   sweep->add_flag("--retry-failed", sweep_retry, "run cases that failed in an earlier sweep again");
 
+  std::string report_dir;
+  auto* report = app.add_subcommand("report", "figures, tables and a report (Markdown, HTML) from a sweep's folder");
+  report->add_option("dir", report_dir, "the sweep's output folder (talus sweep --out)")->required();
+
   CLI11_PARSE(app, argc, argv);
   if (quiet) talus::log::set_level(talus::log::Level::warn);
 
@@ -128,6 +134,14 @@ int main(int argc, char** argv) {
                    study.name, r.done, r.skipped, r.failed, r.stopped, sweep_out);
       if (r.stopped) return 130;
       if (r.failed) return 1;
+    } else if (*report) {
+      const auto r = talus::study::write_report(report_dir);
+      if (!quiet) {
+        fmt::print("report: {}/report.html and report.md, cases.csv; figures: {}\n", r.dir.string(),
+                   r.figures.empty() ? std::string("none") : fmt::format("{}", fmt::join(r.figures, ", ")));
+        for (const auto& n : r.not_drawn) fmt::print("not drawn: {}\n", n);
+        for (const auto& m : r.missing) fmt::print("missing case: {}\n", m);
+      }
     } else if (*check) {
       const auto cfg = load(check_config, check_sets);
       const auto built = talus::build_system(cfg);

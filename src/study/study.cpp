@@ -88,12 +88,13 @@ Study load_study(const std::string& path) {
     for (std::size_t i = 0; i < cases->size(); ++i) {
       const toml::table* t = (*cases)[i].as_table();
       Reader c(t, fmt::format("[[case]] #{}", i + 1));
-      c.check_keys({"name", "set"});
+      c.check_keys({"name", "set", "base"});
       Case one;
       const auto name = c.string("name");
       if (!name) c.missing("name", "a case name (also its output folder)");
       one.name = *name;
       if (const toml::table* set = c.table("set")) one.overrides = overrides_of(*set);
+      if (const auto b = c.string("base")) one.base = fs::path(*b).is_absolute() ? fs::path(*b) : dir / *b;
       s.cases.push_back(std::move(one));
     }
   }
@@ -138,6 +139,7 @@ Study load_study(const std::string& path) {
       throw ConfigError(fmt::format("two cases are named \"{}\" (expected unique case names)", c.name));
     auto key = c.overrides;
     std::sort(key.begin(), key.end());
+    key.push_back(c.base.string());
     if (const auto [it, fresh] = sets.emplace(key, c.name); !fresh)
       throw ConfigError(fmt::format("cases \"{}\" and \"{}\" set the same keys to the same values (expected each case to differ)",
                                     it->second, c.name));
@@ -155,7 +157,7 @@ std::vector<config::RunConfig> resolve_cases(const Study& s) {
   std::vector<config::RunConfig> out;
   for (const Case& c : s.cases) {
     try {
-      out.push_back(config::load_config_file(s.base.string(), case_overrides(s, c)));
+      out.push_back(config::load_config_file((c.base.empty() ? s.base : c.base).string(), case_overrides(s, c)));
     } catch (const ConfigError& e) {
       std::string_view why = e.what();
       if (why.starts_with("config error: ")) why.remove_prefix(14);

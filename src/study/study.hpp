@@ -15,6 +15,7 @@ struct Case {
   std::vector<std::string> overrides;  // "dotted.key=value" (TOML value), after the study's own
   std::string role = "case";           // "case", or the kind of control ("control_rc", ...)
   std::string control_of;              // for a control: the cases it serves, comma separated
+  std::filesystem::path base;          // its own base config instead of the study's (optional)
 };
 
 struct Study {

@@ -1,0 +1,517 @@
+#include "study/report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "io/atomic_file.hpp"
+
+namespace talus::study {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// ---- reading the case folders ----------------------------------------------------------------
+
+struct Csv {
+  std::vector<std::string> cols;
+  std::vector<std::vector<std::string>> rows;
+  int col(std::string_view name) const {
+    for (std::size_t c = 0; c < cols.size(); ++c)
+      if (cols[c] == name) return static_cast<int>(c);
+    return -1;
+  }
+  double num(std::size_t r, int c) const {
+    if (c < 0 || static_cast<std::size_t>(c) >= rows[r].size()) return kNaN;
+    char* end = nullptr;
+    const double v = std::strtod(rows[r][c].c_str(), &end);
+    return end == rows[r][c].c_str() ? kNaN : v;
+  }
+  std::vector<double> column(std::string_view name) const {
+    std::vector<double> out;
+    const int c = col(name);
+    for (std::size_t r = 0; r < rows.size(); ++r) out.push_back(num(r, c));
+    return out;
+  }
+};
+
+// The files talus writes: no quoted cells. A missing or damaged file reads as empty.
+Csv read_csv(const fs::path& p) {
+  Csv t;
+  std::ifstream in(p);
+  std::string line;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream ss(l);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) cells.push_back(cell);
+    return cells;
+  };
+  if (!std::getline(in, line)) return t;
+  t.cols = split(line);
+  while (std::getline(in, line))
+    if (!line.empty()) t.rows.push_back(split(line));
+  return t;
+}
+
+struct CaseData {
+  std::string name, role, control_of;
+  fs::path dir;
+  json summary;
+  Csv ts;
+  bool completed = false;
+  bool flume() const { return summary.contains("geometry") && summary["geometry"].is_object(); }
+  double geo(const char* key) const {
+    return flume() && summary["geometry"].contains(key) && summary["geometry"][key].is_number()
+               ? summary["geometry"][key].get<double>()
+               : kNaN;
+  }
+  double val(const char* key) const {
+    return summary.contains(key) && summary[key].is_number() ? summary[key].get<double>() : kNaN;
+  }
+  bool deflector() const { return flume() && summary["geometry"].value("deflector", false); }
+};
+
+json read_json_file(const fs::path& p) {
+  try {
+    return json::parse(io::read_file(p));
+  } catch (const std::exception&) {
+    return json();
+  }
+}
+
+// ---- small numerics ---------------------------------------------------------------------------
+
+// Linear interpolation of y(x) at xq (x increasing); NaN outside.
+double interpolate(const std::vector<double>& x, const std::vector<double>& y, double xq) {
+  for (std::size_t i = 1; i < x.size(); ++i)
+    if (x[i - 1] <= xq && xq <= x[i]) {
+      if (x[i] == x[i - 1]) return y[i];
+      return y[i - 1] + (y[i] - y[i - 1]) * (xq - x[i - 1]) / (x[i] - x[i - 1]);
+    }
+  return kNaN;
+}
+
+std::string show(double v, int digits = 3) {
+  return std::isfinite(v) ? fmt::format("{:.{}g}", v, digits) : std::string("n/a");
+}
+
+// ---- figures ----------------------------------------------------------------------------------
+
+struct Series {
+  explicit Series(std::string t = {}, std::vector<std::pair<double, double>> p = {})
+      : title(std::move(t)), points(std::move(p)) {}
+  std::string title;
+  std::vector<std::pair<double, double>> points;
+};
+
+struct Figure {
+  Figure(std::string n, std::string t, std::string x, std::string y)
+      : name(std::move(n)), title(std::move(t)), xlabel(std::move(x)), ylabel(std::move(y)) {}
+  std::string name;       // base file name
+  std::string title, xlabel, ylabel;
+  std::string style = "linespoints";
+  std::vector<Series> series;
+  std::string extra;      // gnuplot commands before plot (reference lines, ranges)
+  std::string paper;      // the paper's finding (STUDY.md)
+  std::vector<std::string> ours;  // what this study gives, and where it agrees
+};
+
+std::string gp_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+// Writes <name>.dat and <name>.gp and runs gnuplot for the PNG and the SVG. Returns whether both
+// exist afterwards.
+bool draw(const fs::path& dir, const Figure& f) {
+  std::string dat;
+  for (const Series& s : f.series) {
+    dat += "# " + s.title + "\n";
+    for (const auto& [x, y] : s.points)
+      if (std::isfinite(x) && std::isfinite(y)) dat += fmt::format("{:.9g} {:.9g}\n", x, y);
+    dat += "\n\n";
+  }
+  io::write_file_atomic(dir / (f.name + ".dat"), dat);
+  std::string plot;
+  for (std::size_t i = 0; i < f.series.size(); ++i)
+    plot += fmt::format("{}{} index {} with {} title {}", i ? ", \\\n     " : "", gp_quote(f.name + ".dat"), i,
+                        f.style, gp_quote(f.series[i].title));
+  const std::string body = fmt::format(
+      "set title {}\nset xlabel {}\nset ylabel {}\nset grid\nset key outside right top\n{}\nplot {}\n",
+      gp_quote(f.title), gp_quote(f.xlabel), gp_quote(f.ylabel), f.extra, plot);
+  const std::string script = fmt::format(
+      "# {} (talus report); rerun: gnuplot {}.gp\nset terminal pngcairo size 1000,620 font ',11'\nset output {}\n{}"
+      "set terminal svg size 1000,620 dynamic font ',11'\nset output {}\nreplot\nunset output\n",
+      f.name, f.name, gp_quote(f.name + ".png"), body, gp_quote(f.name + ".svg"));
+  io::write_file_atomic(dir / (f.name + ".gp"), script);
+  const std::string cmd = fmt::format("cd '{}' && gnuplot '{}.gp' > '{}.log' 2>&1", dir.string(), f.name, f.name);
+  if (std::system(cmd.c_str()) != 0) {
+    log::warn("gnuplot failed on {} (see {}.log there; the data and script are kept)", (dir / f.name).string(), f.name);
+    return false;
+  }
+  return fs::exists(dir / (f.name + ".png")) && fs::exists(dir / (f.name + ".svg"));
+}
+
+std::string alpha_label(double a) { return fmt::format("alpha = {:g} deg", a); }
+
+}  // namespace
+
+ReportResult write_report(const fs::path& study_dir) {
+  const json plan = read_json_file(study_dir / "study.json");
+  if (!plan.is_object() || !plan.contains("cases"))
+    throw Error(fmt::format("{} holds no sweep (expected the study.json that `talus sweep` writes there)",
+                            study_dir.string()));
+  ReportResult res;
+  res.dir = study_dir / "report";
+  fs::create_directories(res.dir);
+
+  // Every case, finished or not.
+  std::vector<CaseData> cases;
+  std::map<std::string, std::size_t> by_name;
+  for (const json& c : plan["cases"]) {
+    CaseData d;
+    d.name = c.value("name", "");
+    d.role = c.value("role", "case");
+    d.control_of = c.value("control_of", "");
+    d.dir = study_dir / "cases" / d.name;
+    d.summary = read_json_file(d.dir / "summary.json");
+    d.completed = d.summary.is_object() && d.summary.value("status", "") == "completed";
+    if (d.completed) d.ts = read_csv(d.dir / "timeseries.csv");
+    else res.missing.push_back(d.name + (d.summary.is_object() ? " (" + d.summary.value("status", "?") + ")" : " (no results)"));
+    by_name[d.name] = cases.size();
+    cases.push_back(std::move(d));
+  }
+  // A case's controls: study.json names them; else the control roles that list the case.
+  auto control = [&](const CaseData& c, const std::string& kind) -> const CaseData* {
+    for (const json& p : plan["cases"])
+      if (p.value("name", "") == c.name && p.contains("controls") && p["controls"].contains(kind)) {
+        const auto it = by_name.find(p["controls"][kind].get<std::string>());
+        if (it != by_name.end() && cases[it->second].completed) return &cases[it->second];
+      }
+    return nullptr;
+  };
+
+  std::vector<Figure> figures;
+
+  // ---- Fig. 6: E/E_c in region U against time, per angle -------------------------------------
+  {
+    Figure f{"fig6_energy_ratio", "Kinetic energy in region U relative to the control with the same R_c",
+             "time after gate removal t (s)", "E / E_c (translational kinetic energy in U)"};
+    f.style = "lines lw 2";
+    f.extra = "set yrange [0:*]\nset arrow from graph 0, first 1 to graph 1, first 1 nohead dt 2 lc rgb 'gray'";
+    f.paper = "Near 1 before impact; a sharp drop at impact (about t = 0.44 s for alpha = 90 deg); a peak of "
+              "about 1.15 once overflow starts (Fig. 6).";
+    for (const CaseData& c : cases) {
+      if (!c.completed || !c.deflector()) continue;
+      const CaseData* ctl = control(c, "same_effective_height");
+      if (!ctl) continue;
+      const auto t = c.ts.column("time_after_release_s"), e = c.ts.column("ke_U_translational_J");
+      const auto tc = ctl->ts.column("time_after_release_s"), ec = ctl->ts.column("ke_U_translational_J");
+      double ec_max = 0;
+      for (double v : ec) if (std::isfinite(v)) ec_max = std::max(ec_max, v);
+      Series s{fmt::format("{} ({}, R_c = {} mm)", c.name, alpha_label(c.geo("alpha_deg")), show(1000 * c.geo("Rc_m")))};
+      double before_sum = 0, after_peak = kNaN, at_impact_min = kNaN;
+      int before_n = 0;
+      const double impact = c.val("impact_time_s"), overflow_t = c.val("peak_overflow_time_s");
+      for (std::size_t i = 0; i < t.size(); ++i) {
+        if (!(t[i] >= 0)) continue;
+        const double control_e = interpolate(tc, ec, t[i]);
+        // Only where the control holds a flow (1 % of its peak): the ratio of two near-empty slabs is noise.
+        if (!(control_e > 0.01 * ec_max)) continue;
+        const double r = e[i] / control_e;
+        s.points.emplace_back(t[i], r);
+        if (std::isfinite(impact) && t[i] < impact) { before_sum += r; ++before_n; }
+        if (std::isfinite(impact) && t[i] >= impact && t[i] < impact + 0.1)
+          at_impact_min = std::isfinite(at_impact_min) ? std::min(at_impact_min, r) : r;
+        if (std::isfinite(impact) && t[i] > impact + 0.1)
+          after_peak = std::isfinite(after_peak) ? std::max(after_peak, r) : r;
+      }
+      (void)overflow_t;
+      const double before = before_n ? before_sum / before_n : kNaN;
+      f.ours.push_back(fmt::format(
+          "{}: mean E/E_c before impact {} ({}), lowest within 0.1 s of impact (t = {} s) {}, highest afterwards {} ({}).",
+          c.name, show(before), std::abs(before - 1) <= 0.1 ? "agrees: near 1" : "differs from the paper's ~1",
+          show(impact), show(at_impact_min), show(after_peak),
+          after_peak >= 1.05 && after_peak <= 1.3 ? "agrees with the paper's ~1.15"
+                                                  : "differs from the paper's ~1.15"));
+      if (!s.points.empty()) f.series.push_back(std::move(s));
+    }
+    figures.push_back(std::move(f));
+  }
+
+  // ---- Fig. 9: peak overflow velocity ratio against L/h, per angle ----------------------------
+  // ---- Fig. 10: reduction factor k against R_c/h ------------------------------------------------
+  {
+    Figure f9{"fig9_overflow_velocity_ratio",
+              "Peak overflow velocity against the control as tall as the structure's highest point",
+              "L / h (deflector horizontal length / approach flow depth)", "v_peak / v_peak,control (-)"};
+    f9.extra = "set arrow from graph 0, first 1 to graph 1, first 1 nohead dt 2 lc rgb 'gray'";
+    f9.paper = "L/h = 0.1 lowers the ratio; longer deflectors raise it, by up to about 22 %; steeper deflectors "
+               "(towards 90 deg) raise it (Fig. 9).";
+    Figure f10{"fig10_reduction_factor", "Deflector reduction factor k against the relative effective height",
+               "R_c / h (effective height / approach flow depth)", "k = v_peak / v_peak,no deflector same R_c (-)"};
+    f10.extra = "set arrow from first 1.3, graph 0 to first 1.3, graph 1 nohead dt 2 lc rgb 'gray'\n"
+                "set label 'R_c/h = 1.3' at first 1.3, graph 0.95 offset 0.5,0\n"
+                "set arrow from graph 0, first 1 to graph 1, first 1 nohead dt 3 lc rgb 'gray'";
+    f10.style = "points pt 7 ps 1.5";
+    f10.paper = "k is about 0.9 to 1.1 whatever the angle and the length (Fig. 10); R_c/h = 1.3 is the paper's "
+                "reference line.";
+    std::map<double, Series> s9, s10;
+    int k_in = 0, k_all = 0;
+    for (const CaseData& c : cases) {
+      if (!c.completed || !c.deflector()) continue;
+      const double h = c.val("flow_depth_at_U_m"), v = c.val("peak_overflow_velocity_m_s");
+      const double a = c.geo("alpha_deg");
+      if (const CaseData* top = control(c, "highest_point")) {
+        const double r = v / top->val("peak_overflow_velocity_m_s");
+        s9.try_emplace(a, alpha_label(a));
+        s9[a].points.emplace_back(c.geo("L_m") / h, r);
+        f9.ours.push_back(fmt::format("{}: L/h = {}, ratio {} against {}.", c.name, show(c.geo("L_m") / h), show(r),
+                                      top->name));
+      }
+      if (const CaseData* rc = control(c, "same_effective_height")) {
+        const double k = v / rc->val("peak_overflow_velocity_m_s");
+        s10.try_emplace(a, alpha_label(a));
+        s10[a].points.emplace_back(c.geo("Rc_m") / h, k);
+        ++k_all;
+        if (k >= 0.9 && k <= 1.1) ++k_in;
+        f10.ours.push_back(fmt::format("{}: R_c/h = {}, k = {} ({}).", c.name, show(c.geo("Rc_m") / h), show(k),
+                                       k >= 0.9 && k <= 1.1 ? "inside 0.9-1.1: agrees" : "outside 0.9-1.1: differs"));
+      }
+    }
+    for (auto& [a, s] : s9) {
+      std::sort(s.points.begin(), s.points.end());
+      if (s.points.size() >= 2) {
+        const double first = s.points.front().second, last_max = std::max_element(s.points.begin(), s.points.end(),
+            [](auto& p, auto& q) { return p.second < q.second; })->second;
+        f9.ours.push_back(fmt::format("{}: ratio {} at the shortest L/h ({}; the paper finds below 1 at L/h = 0.1), "
+                                      "highest {} ({}; the paper finds up to about 1.22).",
+                                      s.title, show(first), first < 1 ? "agrees" : "differs", show(last_max),
+                                      last_max <= 1.3 ? "comparable" : "higher than the paper"));
+      }
+      f9.series.push_back(std::move(s));
+    }
+    for (auto& [a, s] : s10) {
+      std::sort(s.points.begin(), s.points.end());
+      f10.series.push_back(std::move(s));
+    }
+    if (k_all) f10.ours.push_back(fmt::format("{} of {} cases give k within 0.9-1.1.", k_in, k_all));
+    figures.push_back(std::move(f9));
+    figures.push_back(std::move(f10));
+  }
+
+  // ---- Fig. 8: deadzone surfaces ----------------------------------------------------------------
+  {
+    Figure f{"fig8_deadzones", "Deadzone free surfaces behind the barrier",
+             "x from the gate / gate-to-barrier distance (-)", "z / gate-to-barrier distance (-)"};
+    f.paper = "The deadzone boundaries are bounded by the deflector tip, and nearly identical for 30 to 60 deg at "
+              "the same R_c (Fig. 8, t = 0.56 s and 1.7 s).";
+    f.style = "lines lw 2";
+    for (const CaseData& c : cases) {
+      if (!c.completed || !c.flume()) continue;
+      std::vector<fs::path> files;
+      for (const auto& e : fs::directory_iterator(c.dir))
+        if (e.path().filename().string().rfind("deadzone_", 0) == 0 && e.path().extension() == ".csv")
+          files.push_back(e.path());
+      std::sort(files.begin(), files.end());
+      const double D = c.geo("gate_to_barrier_m");
+      const double tip_x = c.geo("tip_x_m") / D, tip_z = c.geo("tip_z_m") / D;
+      for (const fs::path& p : files) {
+        const Csv t = read_csv(p);
+        const std::string when = p.stem().string().substr(9);
+        Series s{fmt::format("{} t = {} s ({})", c.name, when, c.deflector() ? alpha_label(c.geo("alpha_deg")) : "no deflector")};
+        const auto xs = t.column("x_from_gate_over_gate_to_barrier"), zs = t.column("z_over_gate_to_barrier");
+        double z_at_tip = kNaN;
+        for (std::size_t i = 0; i < xs.size(); ++i) {
+          s.points.emplace_back(xs[i], zs[i]);
+          if (c.deflector() && xs[i] >= tip_x) z_at_tip = std::isfinite(z_at_tip) ? std::max(z_at_tip, zs[i]) : zs[i];
+        }
+        std::sort(s.points.begin(), s.points.end());
+        if (c.deflector())
+          f.ours.push_back(fmt::format(
+              "{} at t = {} s: the static surface reaches {} D under the deflector, the tip is at {} D ({}); it extends "
+              "{} D upstream of the barrier.",
+              c.name, when, show(z_at_tip), show(tip_z),
+              std::isfinite(z_at_tip) && z_at_tip <= tip_z + 0.02 ? "bounded by the tip: agrees" : "above the tip: differs",
+              xs.empty() ? "0" : show(1.0 - *std::min_element(xs.begin(), xs.end()))));
+        if (!s.points.empty()) f.series.push_back(std::move(s));
+      }
+      if (c.deflector()) f.series.emplace_back(fmt::format("{} deflector tip", c.name), std::vector<std::pair<double, double>>{{tip_x, tip_z}});
+    }
+    f.style = "linespoints";
+    figures.push_back(std::move(f));
+  }
+
+  // ---- Fig. 5: chute velocity profiles ------------------------------------------------------------
+  {
+    Figure f{"fig5_velocity_profiles", "Convergence: normalised velocity profiles of the periodic chute",
+             "v_x / max v_x (-)", "height above the base / bed depth (-)"};
+    f.paper = "The normalised profiles converge as the particle diameter falls, near delta = 8 mm (Fig. 4/5).";
+    std::vector<std::pair<double, Series>> profiles;
+    for (const CaseData& c : cases) {
+      if (!c.completed || c.flume() || !fs::exists(c.dir / "final_state.csv")) continue;
+      const Csv p = read_csv(c.dir / "final_state.csv");
+      const auto z = p.column("z_m"), vx = p.column("vx_m_s"), vy = p.column("vy_m_s"), vz = p.column("vz_m_s"),
+                 r = p.column("radius_m");
+      if (z.empty() || r.empty()) continue;
+      const double d = 2 * *std::max_element(r.begin(), r.end());
+      double top = 0;
+      for (std::size_t i = 0; i < z.size(); ++i) top = std::max(top, z[i]);
+      // Bins one diameter thick from the base; fixed (base) particles, exactly at rest, excluded.
+      const std::size_t nb = static_cast<std::size_t>(std::ceil(top / d)) + 1;
+      std::vector<double> sum(nb, 0), cnt(nb, 0);
+      for (std::size_t i = 0; i < z.size(); ++i) {
+        if (vx[i] == 0 && vy[i] == 0 && vz[i] == 0) continue;
+        const auto b = static_cast<std::size_t>(std::max(0.0, z[i]) / d);
+        if (b < nb) { sum[b] += vx[i]; cnt[b] += 1; }
+      }
+      double vmax = 0;
+      for (std::size_t b = 0; b < nb; ++b) if (cnt[b] >= 3) vmax = std::max(vmax, sum[b] / cnt[b]);
+      Series s{fmt::format("{} (delta = {} mm)", c.name, show(1000 * d))};
+      for (std::size_t b = 0; b < nb; ++b)
+        if (cnt[b] >= 3 && vmax > 0) s.points.emplace_back(sum[b] / cnt[b] / vmax, (static_cast<double>(b) + 0.5) * d / top);
+      if (!s.points.empty()) profiles.emplace_back(d, std::move(s));
+    }
+    std::sort(profiles.begin(), profiles.end(), [](auto& a, auto& b) { return a.first > b.first; });
+    for (std::size_t i = 0; i < profiles.size(); ++i) {
+      if (i > 0) {
+        // Distance between neighbouring profiles: mean |difference| of v/vmax at the same heights.
+        const auto& a = profiles[i - 1].second.points;
+        const auto& b = profiles[i].second.points;
+        std::vector<double> av, az, diffs;
+        for (auto& [v, zz] : a) { av.push_back(v); az.push_back(zz); }
+        for (auto& [v, zz] : b) {
+          const double va = interpolate(az, av, zz);
+          if (std::isfinite(va)) diffs.push_back(std::abs(va - v));
+        }
+        double mean = 0;
+        for (double x : diffs) mean += x;
+        mean = diffs.empty() ? kNaN : mean / static_cast<double>(diffs.size());
+        f.ours.push_back(fmt::format("delta {} mm -> {} mm: mean difference of the normalised profiles {}.",
+                                     show(1000 * profiles[i - 1].first), show(1000 * profiles[i].first), show(mean)));
+      }
+      f.series.push_back(profiles[i].second);
+    }
+    figures.push_back(std::move(f));
+  }
+
+  // ---- cases.csv ----------------------------------------------------------------------------------
+  const std::vector<std::string> keys{"impact_time_s", "front_velocity_at_impact_m_s", "flow_depth_at_U_m",
+                                      "froude_number", "savage_number", "bulk_density_kg_m3", "peak_ke_U_J",
+                                      "peak_overflow_velocity_m_s", "peak_overflow_time_s", "peak_barrier_force_N",
+                                      "retained_mass_kg", "overflow_mass_kg", "particles", "simulated_time_s",
+                                      "wall_time_s"};
+  const std::vector<std::string> gkeys{"alpha_deg", "B_m", "l_m", "L_m", "Rc_m", "highest_point_m", "slope_deg"};
+  std::string csv = "case,role,control_of,status";
+  for (const auto& k : gkeys) csv += "," + k;
+  for (const auto& k : keys) csv += "," + k;
+  csv += "\n";
+  for (const CaseData& c : cases) {
+    csv += fmt::format("{},{},\"{}\",{}", c.name, c.role, c.control_of,
+                       c.summary.is_object() ? c.summary.value("status", "?") : "missing");
+    auto cell = [&csv](double v) {
+      csv += ',';
+      if (std::isfinite(v)) csv += fmt::format("{:.9g}", v);
+    };
+    for (const auto& k : gkeys) cell(c.geo(k.c_str()));
+    for (const auto& k : keys) cell(c.val(k.c_str()));
+    csv += "\n";
+  }
+  io::write_file_atomic(res.dir / "cases.csv", csv);
+
+  // ---- figures, then the report ------------------------------------------------------------------
+  std::string md = fmt::format("# Study report: {}\n\nFrom `{}` ({} cases; {} without results). Every number below is "
+                               "computed from the cases' own outputs; the paper's findings are those of "
+                               "Ng et al. (2017) as distilled in STUDY.md.\n\n",
+                               plan.value("name", "?"), study_dir.string(), cases.size(), res.missing.size());
+  if (!res.missing.empty()) {
+    md += "## Missing cases\n\n";
+    for (const auto& m : res.missing) md += "- " + m + "\n";
+    md += "\n";
+  }
+  std::string html_body;
+  for (const Figure& f : figures) {
+    md += "## " + f.title + "\n\n";
+    html_body += "<h2>" + f.title + "</h2>\n";
+    bool drawn = false;
+    std::size_t points = 0;
+    for (const auto& s : f.series) points += s.points.size();
+    if (points == 0) {
+      const std::string why = f.name + ": no data (the cases it needs are missing or unfinished)";
+      res.not_drawn.push_back(why);
+      md += "**Not drawn**: no case provides its data.\n\n";
+      html_body += "<p><b>Not drawn</b>: no case provides its data.</p>\n";
+    } else {
+      drawn = draw(res.dir, f);
+      if (drawn) res.figures.push_back(f.name);
+      else res.not_drawn.push_back(f.name + ": gnuplot failed");
+    }
+    if (drawn) {
+      md += fmt::format("![{}]({}.png)\n\n", f.title, f.name);
+      html_body += "<div class=\"fig\">" + io::read_file(res.dir / (f.name + ".svg")).substr(
+                       io::read_file(res.dir / (f.name + ".svg")).find("<svg")) + "</div>\n";
+    }
+    md += "**Paper**: " + f.paper + "\n\n**This study**:\n\n";
+    html_body += "<p><b>Paper</b>: " + f.paper + "</p>\n<p><b>This study</b>:</p>\n<ul>\n";
+    if (f.ours.empty()) {
+      md += "- nothing to compare (no case with the data this figure needs)\n";
+      html_body += "<li>nothing to compare (no case with the data this figure needs)</li>\n";
+    }
+    for (const auto& o : f.ours) {
+      md += "- " + o + "\n";
+      html_body += "<li>" + o + "</li>\n";
+    }
+    md += "\n";
+    html_body += "</ul>\n";
+  }
+  // Case table (Froude, Savage, h, front velocity per case).
+  md += "## Cases\n\n| case | role | alpha (deg) | R_c (mm) | h (mm) | front v (m/s) | Fr | N_Sav | peak overflow v (m/s) |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
+  html_body += "<h2>Cases</h2>\n<table><tr><th>case</th><th>role</th><th>alpha (deg)</th><th>R_c (mm)</th><th>h (mm)</th>"
+               "<th>front v (m/s)</th><th>Fr</th><th>N_Sav</th><th>peak overflow v (m/s)</th></tr>\n";
+  for (const CaseData& c : cases) {
+    if (!c.flume()) continue;
+    const std::vector<std::string> cells{c.name, c.role, show(c.geo("alpha_deg")), show(1000 * c.geo("Rc_m")),
+                                         show(1000 * c.val("flow_depth_at_U_m")), show(c.val("front_velocity_at_impact_m_s")),
+                                         show(c.val("froude_number")), show(c.val("savage_number")),
+                                         show(c.val("peak_overflow_velocity_m_s"))};
+    md += "|";
+    html_body += "<tr>";
+    for (const auto& cell : cells) {
+      md += " " + cell + " |";
+      html_body += "<td>" + cell + "</td>";
+    }
+    md += "\n";
+    html_body += "</tr>\n";
+  }
+  md += "\nAll quantities per case: `cases.csv`.\n";
+  html_body += "</table>\n<p>All quantities per case: cases.csv.</p>\n";
+  io::write_file_atomic(res.dir / "report.md", md);
+  io::write_file_atomic(
+      res.dir / "report.html",
+      fmt::format("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>talus study report: {}</title>\n"
+                  "<style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto}}"
+                  "table{{border-collapse:collapse}}td,th{{border:1px solid #aaa;padding:2px 6px}}"
+                  ".fig svg{{max-width:100%;height:auto}}</style></head>\n<body>\n<h1>Study report: {}</h1>\n"
+                  "<p>{} cases; {} without results.</p>\n{}</body></html>\n",
+                  plan.value("name", "?"), plan.value("name", "?"), cases.size(), res.missing.size(), html_body));
+  return res;
+}
+
+}  // namespace talus::study
