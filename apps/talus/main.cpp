@@ -12,6 +12,7 @@
 #include "io/builtin_configs.hpp"
 #include "io/config.hpp"
 #include "scenario/build.hpp"
+#include "scenario/flume_run.hpp"
 #include "scenario/runner.hpp"
 
 namespace {
@@ -22,7 +23,7 @@ talus::config::RunConfig load(const std::string& path, const std::vector<std::st
   return talus::config::load_config_file(path, sets);
 }
 
-void print_check(const talus::config::RunConfig& cfg, const talus::DerivedQuantities& d) {
+void print_check(const talus::config::RunConfig& cfg, const talus::DerivedQuantities& d, std::size_t walls) {
   fmt::print("config: {}\n", cfg.source);
   fmt::print("particles: {} ({} fixed)\n", d.particles, d.fixed_particles);
   fmt::print("total mass: {:.6g} kg\n", d.total_mass);
@@ -35,7 +36,7 @@ void print_check(const talus::config::RunConfig& cfg, const talus::DerivedQuanti
              d.contact_time_over_dt, cfg.simulation.max_time_step_fraction * d.shortest_contact_time);
   fmt::print("steps: {} (simulated time {:.6g} s)\n", d.steps, static_cast<double>(d.steps) * d.time_step);
   fmt::print("skin: {:.6g} m\n", d.skin);
-  fmt::print("walls: {}\n", cfg.walls.size());
+  fmt::print("walls: {}\n", walls);
 }
 
 }  // namespace
@@ -82,14 +83,30 @@ int main(int argc, char** argv) {
         for (const auto& [name, seconds] : summary["timers_s"].items())
           phases += fmt::format("{}{} {:.3g} s", phases.empty() ? "" : ", ", name, seconds.get<double>());
         fmt::print("time by phase: {}\n", phases);
-        fmt::print("results in {}/ (summary.json, timeseries.csv{})\n", run_out,
-                   cfg.output.vtk_interval ? ", particles.pvd for ParaView" : "");
+        if (cfg.flume) {
+          fmt::print("results in {}/ (summary.json, timeseries.csv, wall_forces.csv, settled_state.csv{})\n",
+                     run_out, cfg.output.vtk_interval ? ", particles.pvd for ParaView" : "");
+          const auto& pictures = summary["pictures"];
+          if (pictures.empty())
+            fmt::print("pictures: none drawn (gnuplot missing?); scripts in {}/pictures/\n", run_out);
+          for (const auto& p : pictures) fmt::print("picture: {}\n", p.get<std::string>());
+        } else {
+          fmt::print("results in {}/ (summary.json, timeseries.csv{})\n", run_out,
+                     cfg.output.vtk_interval ? ", particles.pvd for ParaView" : "");
+        }
       }
     } else if (*check) {
       const auto cfg = load(check_config, check_sets);
-      const auto built = talus::build_system(cfg);
-      built.system->setup();  // catches problems that appear only with the lists (periodic size)
-      print_check(cfg, built.derived);
+      if (cfg.flume) {
+        talus::DerivedQuantities derived;
+        const std::string flume = talus::check_flume(cfg, derived);
+        print_check(cfg, derived, derived.walls);
+        fmt::print("{}", flume);
+      } else {
+        const auto built = talus::build_system(cfg);
+        built.system->setup();  // catches problems that appear only with the lists (periodic size)
+        print_check(cfg, built.derived, cfg.walls.size());
+      }
     }
   } catch (const talus::ConfigError& e) {
     fmt::print(stderr, "{}\n", e.what());

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "io/config_parse.hpp"
 #include "io/config_toml_util.hpp"
 
 namespace talus::config {
@@ -19,11 +20,7 @@ namespace talus::config {
 namespace {
 
 namespace fs = std::filesystem;
-using detail::quote;
-using detail::Reader;
-using detail::show_real;
-using detail::show_vec3;
-using Keys = std::vector<std::string_view>;
+using namespace detail;  // Reader, Keys and the typed helpers of config_parse.hpp
 
 template <typename E>
 using Choices = std::vector<std::pair<std::string_view, E>>;
@@ -43,8 +40,8 @@ const Choices<WallKind> kWallKinds{{"plane", WallKind::plane},
                                    {"polygon", WallKind::polygon},
                                    {"stl", WallKind::stl}};
 
-const Keys kTopKeys{"simulation", "domain", "gravity",  "material", "contact",
-                    "insert",     "wall",   "neighbor", "output"};
+const Keys kTopKeys{"simulation", "domain", "gravity", "material", "contact",
+                    "insert",     "wall",   "neighbor", "output", "flume"};
 const Keys kSimulationKeys{
     "time_step", "time_step_fraction", "max_time_step_fraction", "duration", "steps",
     "seed",      "max_velocity",       "characteristic_velocity", "warmup_steps"};
@@ -64,126 +61,10 @@ const Keys kWallRectangleKeys{"corner", "edge_a", "edge_b"};
 const Keys kWallPolygonKeys{"vertices"};
 const Keys kWallStlKeys{"path", "scale", "translate"};
 
-bool contains(const Keys& keys, std::string_view k) {
-  return std::find(keys.begin(), keys.end(), k) != keys.end();
-}
-
-std::string join(const Keys& words) {
-  std::string out;
-  for (const auto w : words) {
-    if (!out.empty()) out += ", ";
-    out += w;
-  }
-  return out;
-}
-
-void expect(const Reader& r, std::string_view key, bool ok, std::string_view expected) {
-  if (!ok) r.fail(key, expected);
-}
-
-/// A key that must be present, read with `get` (one of Reader's accessors).
-template <typename T, typename Get>
-T required(const Reader& r, std::string_view key, std::string_view expected, Get get) {
-  auto v = (r.*get)(key);
-  if (!v) r.missing(key, expected);
-  return *std::move(v);
-}
-
-Real required_real(const Reader& r, std::string_view key, std::string_view expected) {
-  return required<Real>(r, key, expected, &Reader::real);
-}
-Vec3 required_vec3(const Reader& r, std::string_view key, std::string_view expected) {
-  return required<Vec3>(r, key, expected, &Reader::vec3);
-}
-
-void set_positive(const Reader& r, std::string_view key, std::string_view unit, Real& out) {
-  if (const auto v = r.real(key)) {
-    expect(r, key, *v > 0, fmt::format("{} > 0{}", key, unit));
-    out = *v;
-  }
-}
-void set_non_negative(const Reader& r, std::string_view key, Real& out) {
-  if (const auto v = r.real(key)) {
-    expect(r, key, *v >= 0, fmt::format("{} >= 0", key));
-    out = *v;
-  }
-}
-std::optional<Real> optional_positive(const Reader& r, std::string_view key,
-                                      std::string_view unit) {
-  const auto v = r.real(key);
-  if (v) expect(r, key, *v > 0, fmt::format("{} > 0{}", key, unit));
-  return v;
-}
-std::optional<std::uint64_t> optional_seed(const Reader& r) {
-  const auto v = r.integer("seed");
-  if (!v) return std::nullopt;
-  expect(r, "seed", *v >= 0, "seed >= 0");
-  return static_cast<std::uint64_t>(*v);
-}
-
-/// Keys present in `r`'s table that belong to the table's schema but not to the chosen kind.
-void check_kind_keys(const Reader& r, const toml::table& t, std::string_view kind,
-                     const Keys& kind_keys) {
-  for (const auto& [key, value] : t) {
-    if (!contains(kind_keys, key.str())) {
-      r.error(fmt::format("key '{}' does not apply to kind = {} (keys for {}: {})", key.str(),
-                          quote(kind), kind, join(kind_keys)));
-    }
-  }
-}
-
-/// "[<table>.<name>]" when the element has a non-empty string `name`, else "[<table>.<k>]".
-std::string element_location(std::string_view table, const toml::table& t, std::size_t k) {
-  if (const auto name = t["name"].value<std::string_view>(); name && !name->empty()) {
-    return fmt::format("[{}.{}]", table, *name);
-  }
-  return fmt::format("[{}.{}]", table, k);
-}
-
-std::string resolve_path(const std::string& base_dir, const std::string& p) {
-  fs::path path(p);
-  if (path.is_relative()) path = fs::path(base_dir) / path;
-  std::error_code ec;
-  const fs::path abs = fs::absolute(path, ec);
-  return (ec ? path : abs).lexically_normal().string();
-}
-
-/// A `path` key: required, resolved against base_dir, and the file must exist.
-std::string existing_path(const Reader& r, const std::string& base_dir) {
-  const std::string p = required<std::string>(
-      r, "path", "a file path (relative to the config file)", &Reader::string);
-  expect(r, "path", !p.empty(), "a non-empty file path");
-  const std::string resolved = resolve_path(base_dir, p);
-  std::error_code ec;
-  expect(r, "path", fs::is_regular_file(resolved, ec),
-         fmt::format("an existing file; resolved to '{}'", resolved));
-  return resolved;
-}
-
-const Material* find_material(const std::vector<Material>& ms, std::string_view name) {
-  for (const auto& m : ms) {
-    if (m.name == name) return &m;
-  }
-  return nullptr;
-}
-
-/// The `material` key: required, and the name of a declared material.
-std::string declared_material(const Reader& r, const std::vector<Material>& ms) {
-  const std::string name =
-      required<std::string>(r, "material", "the name of a declared [[material]]", &Reader::string);
-  if (find_material(ms, name)) return name;
-  Keys names;
-  for (const auto& m : ms) names.push_back(m.name);
-  std::string expected = names.empty() ? std::string("a declared material (none is declared)")
-                                       : fmt::format("a declared material: {}", join(names));
-  if (const auto s = detail::closest(name, names))
-    expected += fmt::format("; did you mean '{}'?", *s);
-  r.fail("material", expected);
-}
-
 // ---- tables -------------------------------------------------------------------------------------
 
-Simulation parse_simulation(const Reader& top) {
+/// With a [flume] the stages decide the run length, so neither duration nor steps is taken.
+Simulation parse_simulation(const Reader& top, bool flume) {
   const Reader r(top.table("simulation"), "[simulation]");
   r.check_keys(kSimulationKeys);
   Simulation s;
@@ -205,6 +86,20 @@ Simulation parse_simulation(const Reader& top) {
   }
   s.duration = r.real("duration");
   s.steps = r.integer("steps");
+  if (flume) {
+    for (const std::string_view key : {"duration", "steps", "warmup_steps"}) {
+      if (r.has(key)) {
+        r.error(fmt::format(
+            "{} is given, but the [flume] stages set the run length (expected no {} with [flume]: "
+            "use flume.run_after_impact and flume.max_flow_time)",
+            key, key));
+      }
+    }
+    if (const auto seed = optional_seed(r)) s.seed = *seed;
+    set_positive(r, "max_velocity", " (m/s)", s.max_velocity);
+    set_positive(r, "characteristic_velocity", " (m/s)", s.characteristic_velocity);
+    return s;
+  }
   if (s.duration && s.steps) {
     r.error(fmt::format(
         "duration = {} and steps = {} are both given (expected exactly one of duration / steps)",
@@ -667,11 +562,37 @@ RunConfig parse_root(const toml::table& root, const std::string& base_dir) {
   const Reader top(&root, "");
   top.check_keys(kTopKeys);
   RunConfig cfg;
-  cfg.simulation = parse_simulation(top);
-  cfg.domain = parse_domain(top);
-  cfg.gravity = parse_gravity(top);
+  const bool flume = top.has("flume");
+  cfg.simulation = parse_simulation(top, flume);
   cfg.materials = parse_materials(top);
   cfg.contacts = parse_contacts(top, cfg.materials);
+  if (flume) {
+    for (const std::string_view key : {"domain", "gravity", "insert", "wall"}) {
+      if (top.has(key)) {
+        throw ConfigError(fmt::format(
+            "[{}] is given together with [flume] (expected no [{}]: the flume builds its domain, "
+            "gravity, particles and walls from the [flume] keys, see docs/flume.md)",
+            key, key));
+      }
+    }
+    cfg.flume = parse_flume(top, cfg.materials, base_dir);
+    // The contact coverage check below sees the flume's one particle and one wall material.
+    Insert bed;
+    bed.name = "flume";
+    bed.material = cfg.flume->material;
+    Wall walls;
+    walls.name = "flume";
+    walls.material = cfg.flume->wall_material;
+    RunConfig coverage = cfg;
+    coverage.inserts = {bed};
+    coverage.walls = {walls};
+    check_contact_coverage(coverage);
+    cfg.neighbor = parse_neighbor(top);
+    cfg.output = parse_output(top);
+    return cfg;
+  }
+  cfg.domain = parse_domain(top);
+  cfg.gravity = parse_gravity(top);
   cfg.inserts = parse_inserts(top, cfg.materials, cfg.domain, base_dir);
   cfg.walls = parse_walls(top, cfg.materials, base_dir);
   cfg.neighbor = parse_neighbor(top);

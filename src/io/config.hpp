@@ -157,6 +157,59 @@ struct Output {
   bool operator==(const Output&) const = default;
 };
 
+enum class BarrierOrientation { vertical, bed_normal };
+
+/// The flume scenario of Ng et al. (2017): a hopper closed by a gate on a channel tilted by
+/// `slope_deg`, a barrier of height B at `gate_to_barrier` from the gate, optionally with a
+/// deflector plate on its top. Coordinates (docs/flume.md): x along the channel base, downstream,
+/// 0 at the gate; y across, periodic over `width`; z normal to the base, 0 on it. The slope is
+/// applied by tilting gravity. When this table is present the scenario builds the domain, the walls,
+/// the particles and the gravity schedule; [domain], [gravity], [[insert]] and [[wall]] are refused.
+struct Flume {
+  std::string material;                   // particle material (declared, with density)
+  std::string wall_material;              // every wall of the flume
+  std::int64_t particles = 45000;         // number of spheres
+  Real radius = 0.004;                    // m (delta = 2 radius)
+  Real slope_deg = 26;                    // channel inclination theta, degrees
+  Real gravity = 9.81;                    // m/s^2, magnitude
+  Real width = 0.2 / 3;                   // m, periodic transverse length
+  Real hopper_length = 0.5;               // m, along x, upstream of the gate
+  std::optional<Real> hopper_volume;      // m^3; default 0.3 m^2 x width (0.02 m^3 at 0.2/3 m)
+  Real gate_to_barrier = 0.8;             // m, gate to barrier foot along the base
+  Real channel_after_barrier = 1.0;       // m, channel base downstream of the barrier foot
+  Real barrier_height = 0.1;              // m, B
+  BarrierOrientation barrier_orientation = BarrierOrientation::vertical;
+  std::optional<Real> deflector_angle_deg;           // alpha from the barrier direction, (0, 90]
+  std::optional<Real> deflector_length;              // m, l (plate length)
+  std::optional<Real> deflector_horizontal_length;   // m, L = l sin(alpha)
+  std::optional<Real> effective_height;              // m, R_c (target; l derived)
+  // Stages
+  Real fill_solid_fraction = 0.3;         // random generation in the column above the hopper
+  std::optional<Real> fill_friction;      // particle friction while filling and settling
+  std::optional<Real> fill_rolling_friction;  // rolling friction while filling and settling
+  Real settle_ke_per_particle = 1e-8;     // J; settled when mean kinetic energy falls below
+  Real settle_max_time = 5.0;             // s of fill + settle before giving up (warning)
+  Real tilt_duration = 0.2;               // s, gravity ramp from normal to the base to the slope
+  Real tilt_hold = 0.1;                   // s at the slope before the gate is removed
+  Real run_after_impact = 2.0;            // s of flow after impact
+  Real max_flow_time = 5.0;               // s after gate removal when no impact is detected
+  std::string settled_state;              // particle CSV of a settled hopper (resolved), or empty
+  // Measurements
+  std::optional<Real> region_u_length;    // m, slab along the barrier normal; default 5 delta
+  Real region_u_offset = 0;               // m, gap between region U and the barrier
+  std::optional<Real> region_d_length;    // m; default 5 delta
+  Real region_d_offset = 0;               // m, gap between the barrier and region D
+  Real front_fraction = 0.001;            // the front is the mean of this fraction of the particles
+                                          // farthest downstream (at least one)
+  Real depth_solid_fraction = 0.2;        // flow surface: top of the highest layer this dense
+  Real deadzone_speed = 0.01;             // m/s; slower particles behind the barrier are static
+  std::vector<Real> deadzone_times;       // s after gate removal
+  std::vector<Real> picture_times;        // s after gate removal (side-view PNGs)
+  bool plots = true;                      // time-series PNG at the end
+
+  bool operator==(const Flume&) const = default;
+};
+
 struct RunConfig {
   std::string source;  // file path or "<built-in>" for messages
   Simulation simulation;
@@ -168,6 +221,7 @@ struct RunConfig {
   std::vector<Wall> walls;
   Neighbor neighbor;
   Output output;
+  std::optional<Flume> flume;  // the flume scenario (builds domain, walls, particles, gravity)
 
   bool operator==(const RunConfig&) const = default;
 };
@@ -191,5 +245,6 @@ std::string_view to_string(RollingModel m);
 std::string_view to_string(RollingLever m);
 std::string_view to_string(InsertKind k);
 std::string_view to_string(WallKind k);
+std::string_view to_string(BarrierOrientation o);
 
 }  // namespace talus::config

@@ -279,6 +279,28 @@ std::optional<std::vector<Vec3>> Reader::vec3_list(std::string_view key) const {
   return out;
 }
 
+std::optional<std::vector<Real>> Reader::real_list(std::string_view key) const {
+  const toml::node* n = get(key);
+  if (!n) return std::nullopt;
+  const auto* a = n->as_array();
+  if (!a) fail(key, fmt::format("an array of numbers, got {}", type_name(*n)));
+  std::vector<Real> out;
+  for (std::size_t k = 0; k < a->size(); ++k) {
+    const toml::node& e = *a->get(k);
+    Real x = 0;
+    if (const auto* i = e.as_integer()) {
+      x = static_cast<Real>(i->get());
+    } else if (const auto* f = e.as_floating_point()) {
+      x = f->get();
+    } else {
+      fail(key, fmt::format("an array of numbers; element {} is {}", k, type_name(e)));
+    }
+    if (!std::isfinite(x)) fail(key, fmt::format("an array of finite numbers; element {} is not", k));
+    out.push_back(x);
+  }
+  return out;
+}
+
 std::optional<std::array<bool, 3>> Reader::bool3(std::string_view key) const {
   const toml::node* n = get(key);
   if (!n) return std::nullopt;

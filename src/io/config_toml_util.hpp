@@ -55,6 +55,8 @@ class Reader {
   std::optional<std::string> string(std::string_view key) const;
   std::optional<Vec3> vec3(std::string_view key) const;
   std::optional<std::vector<Vec3>> vec3_list(std::string_view key) const;
+  /// An array of finite numbers (integers accepted), possibly empty.
+  std::optional<std::vector<Real>> real_list(std::string_view key) const;
   std::optional<std::array<bool, 3>> bool3(std::string_view key) const;
   /// A string that must be one of `choices` (their TOML names).
   template <typename E>

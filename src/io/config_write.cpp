@@ -73,6 +73,15 @@ std::string_view to_string(WallKind k) {
   }
   return "?";
 }
+std::string_view to_string(BarrierOrientation o) {
+  switch (o) {
+    case BarrierOrientation::vertical:
+      return "vertical";
+    case BarrierOrientation::bed_normal:
+      return "bed_normal";
+  }
+  return "?";
+}
 
 namespace {
 
@@ -90,6 +99,76 @@ std::int64_t seed_value(std::uint64_t seed) {
   return static_cast<std::int64_t>(seed);
 }
 
+toml::table domain_table(const Domain& d) {
+  toml::table dom;
+  dom.insert_or_assign("lo", vec(d.lo));
+  dom.insert_or_assign("hi", vec(d.hi));
+  const auto& p = d.periodic;
+  dom.insert_or_assign("periodic", toml::array{p[0], p[1], p[2]});
+  return dom;
+}
+
+toml::table gravity_table(const Gravity& g) {
+  toml::table grav;
+  grav.insert_or_assign("vector", vec(g.vector));
+  if (!g.changes.empty()) {
+    toml::array changes;
+    for (const auto& c : g.changes) {
+      changes.push_back(toml::table{
+          {"time", c.time}, {"vector", vec(c.vector)}, {"ramp_duration", c.ramp_duration}});
+    }
+    grav.insert_or_assign("change", std::move(changes));
+  }
+  return grav;
+}
+
+toml::array reals(const std::vector<Real>& v) {
+  toml::array a;
+  for (const Real x : v) a.push_back(x);
+  return a;
+}
+
+toml::table flume_table(const Flume& f) {
+  toml::table t{{"material", f.material},
+                {"wall_material", f.wall_material},
+                {"particles", f.particles},
+                {"radius", f.radius},
+                {"slope_deg", f.slope_deg},
+                {"gravity", f.gravity},
+                {"width", f.width},
+                {"hopper_length", f.hopper_length},
+                {"gate_to_barrier", f.gate_to_barrier},
+                {"channel_after_barrier", f.channel_after_barrier},
+                {"barrier_height", f.barrier_height},
+                {"barrier_orientation", to_string(f.barrier_orientation)},
+                {"fill_solid_fraction", f.fill_solid_fraction},
+                {"settle_ke_per_particle", f.settle_ke_per_particle},
+                {"settle_max_time", f.settle_max_time},
+                {"tilt_duration", f.tilt_duration},
+                {"tilt_hold", f.tilt_hold},
+                {"run_after_impact", f.run_after_impact},
+                {"max_flow_time", f.max_flow_time},
+                {"region_u_offset", f.region_u_offset},
+                {"region_d_offset", f.region_d_offset},
+                {"front_fraction", f.front_fraction},
+                {"depth_solid_fraction", f.depth_solid_fraction},
+                {"deadzone_speed", f.deadzone_speed},
+                {"deadzone_times", reals(f.deadzone_times)},
+                {"picture_times", reals(f.picture_times)},
+                {"plots", f.plots}};
+  put_opt(t, "hopper_volume", f.hopper_volume);
+  put_opt(t, "deflector_angle_deg", f.deflector_angle_deg);
+  put_opt(t, "deflector_length", f.deflector_length);
+  put_opt(t, "deflector_horizontal_length", f.deflector_horizontal_length);
+  put_opt(t, "effective_height", f.effective_height);
+  put_opt(t, "fill_friction", f.fill_friction);
+  put_opt(t, "fill_rolling_friction", f.fill_rolling_friction);
+  put_opt(t, "region_u_length", f.region_u_length);
+  put_opt(t, "region_d_length", f.region_d_length);
+  if (!f.settled_state.empty()) t.insert_or_assign("settled_state", f.settled_state);
+  return t;
+}
+
 }  // namespace
 
 std::string to_toml(const RunConfig& cfg) {
@@ -105,28 +184,15 @@ std::string to_toml(const RunConfig& cfg) {
   sim.insert_or_assign("seed", seed_value(s.seed));
   sim.insert_or_assign("max_velocity", s.max_velocity);
   sim.insert_or_assign("characteristic_velocity", s.characteristic_velocity);
-  sim.insert_or_assign("warmup_steps", s.warmup_steps);
+  if (!cfg.flume) sim.insert_or_assign("warmup_steps", s.warmup_steps);  // refused with [flume]
   root.insert_or_assign("simulation", std::move(sim));
 
-  toml::table dom;
-  dom.insert_or_assign("lo", vec(cfg.domain.lo));
-  dom.insert_or_assign("hi", vec(cfg.domain.hi));
-  const auto& p = cfg.domain.periodic;
-  dom.insert_or_assign("periodic", toml::array{p[0], p[1], p[2]});
-  root.insert_or_assign("domain", std::move(dom));
-
-  toml::table grav;
-  grav.insert_or_assign("vector", vec(cfg.gravity.vector));
-  if (!cfg.gravity.changes.empty()) {
-    toml::array changes;
-    for (const auto& c : cfg.gravity.changes) {
-      changes.push_back(toml::table{
-          {"time", c.time}, {"vector", vec(c.vector)}, {"ramp_duration", c.ramp_duration}});
-    }
-    grav.insert_or_assign("change", std::move(changes));
+  if (cfg.flume) {
+    root.insert_or_assign("flume", flume_table(*cfg.flume));
+  } else {
+    root.insert_or_assign("domain", domain_table(cfg.domain));
+    root.insert_or_assign("gravity", gravity_table(cfg.gravity));
   }
-  root.insert_or_assign("gravity", std::move(grav));
-
   toml::array materials;
   for (const auto& m : cfg.materials) {
     toml::table t{{"name", m.name}};

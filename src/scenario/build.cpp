@@ -66,6 +66,7 @@ BuiltSystem build_system(const config::RunConfig& cfg) {
 
   DerivedQuantities d;
   d.particles = particles.size();
+  d.walls = walls.size();
   d.min_radius = std::numeric_limits<Real>::max();
   for (const auto& p : particles) {
     d.total_mass += sphere_mass(p.radius, p.density);

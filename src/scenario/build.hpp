@@ -29,6 +29,7 @@ struct DerivedQuantities {
   Real contact_time_over_dt = 0;   // t_c / dt
   Real skin = 0;                   // m
   std::int64_t steps = 0;
+  std::size_t walls = 0;
 };
 
 struct BuiltSystem {

@@ -2,8 +2,6 @@
 
 #include <omp.h>
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 
@@ -16,6 +14,8 @@
 #include "io/particle_csv.hpp"
 #include "io/vtk.hpp"
 #include "scenario/build.hpp"
+#include "scenario/flume_run.hpp"
+#include "scenario/progress.hpp"
 
 namespace talus {
 
@@ -26,8 +26,6 @@ int apply_threads(int threads) {
   if (threads > 0) omp_set_num_threads(threads);
   return omp_get_max_threads();
 }
-
-namespace {
 
 std::vector<io::WallPolygon> wall_polygons(const System& sys) {
   std::vector<io::WallPolygon> polys;
@@ -58,15 +56,39 @@ json derived_json(const DerivedQuantities& d) {
           {"steps", d.steps}};
 }
 
-std::string eta(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "?";
-  const auto s = static_cast<long>(seconds);
-  return fmt::format("{}:{:02d}:{:02d}", s / 3600, (s / 60) % 60, s % 60);
+json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& f) {
+  const Energy e = sys.kinetic_energy();
+  const ParticleStore& ps = sys.particles();
+  Real vx = 0;
+  for (std::size_t i = 0; i < ps.n_owned(); ++i) vx += ps.v[i].x;
+  json timers = json::object();
+  for (int p = 0; p < static_cast<int>(Phase::count); ++p)
+    timers[std::string(kPhaseNames[p])] = sys.timers().get(static_cast<Phase>(p));
+  const double psteps = static_cast<double>(d.particles) * static_cast<double>(f.timed_steps);
+  return {{"status", f.status},
+          {"talus_version", TALUS_VERSION},
+          {"particles", ps.n_owned()},
+          {"steps", sys.step_count()},
+          {"timed_steps", f.timed_steps},
+          {"simulated_time_s", sys.time()},
+          {"wall_time_s", f.wall_s},
+          {"timed_phase_s", f.timed_s},
+          {"particle_steps_per_s", f.timed_s > 0 ? psteps / f.timed_s : 0.0},
+          {"threads", f.threads},
+          {"neighbor_builds", sys.n_builds()},
+          {"ke_translational_J", e.translational},
+          {"ke_rotational_J", e.rotational},
+          {"mean_vx_m_s", ps.n_owned() ? vx / static_cast<Real>(ps.n_owned()) : 0.0},
+          {"mass_in_kg", f.mass_in},
+          {"mass_present_kg", ps.owned_mass()},
+          {"removed", sys.removed_count()},
+          {"removed_mass_kg", sys.removed_mass()},
+          {"timers_s", timers},
+          {"derived", derived_json(d)}};
 }
 
-}  // namespace
-
 json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
+  if (cfg.flume) return run_flume(cfg, opt);
   const int threads = apply_threads(opt.threads);
   BuiltSystem built = build_system(cfg);
   System& sys = *built.system;
@@ -130,17 +152,14 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
   sample();
   if (vtk_every) write_vtk();
   auto loop_start = std::chrono::steady_clock::now();
-  auto last_progress = loop_start;
-  // On a terminal the progress line rewrites itself; into a log it is one line every 10 s.
-  const bool tty = isatty(STDERR_FILENO) != 0;
-  const auto progress_every = tty ? std::chrono::seconds(2) : std::chrono::seconds(10);
+  ProgressLine progress(opt.progress);
   const std::int64_t warmup = cfg.simulation.warmup_steps;
   std::string status = "completed";
   std::string error;
   try {
     // Advance to the next step where something is written (a sample, a snapshot, the end of the
     // warm-up, a progress check every 256 steps): System::advance fuses the half-kicks between.
-    std::int64_t s = 0, rate_from = 0;
+    std::int64_t s = 0;
     constexpr std::int64_t kProgressEvery = 256;
     while (s < d.steps) {
       std::int64_t next = d.steps;
@@ -151,22 +170,12 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
       s = next;
       if (s == warmup) {  // the timed phase starts here (timers too)
         loop_start = std::chrono::steady_clock::now();
-        rate_from = s;
+        progress.restart(s);
         sys.timers().reset();
       }
       if (s % sample_every == 0 || s == d.steps) sample();
       if (vtk_every && (s % vtk_every == 0 || s == d.steps)) write_vtk();
-      if (opt.progress && s % kProgressEvery == 0) {
-        const auto now = std::chrono::steady_clock::now();
-        if (now - last_progress > progress_every) {
-          last_progress = now;
-          const double el = std::chrono::duration<double>(now - loop_start).count();
-          const double rate = static_cast<double>(s - rate_from) / el;
-          fmt::print(stderr, "{}  t = {:.4f} s  step {}/{}  {:.0f} steps/s  ETA {}{}", tty ? "\r" : "",
-                     sys.time(), s, d.steps, rate, eta(static_cast<double>(d.steps - s) / rate),
-                     tty ? "   " : "\n");
-        }
-      }
+      if (s % kProgressEvery == 0) progress.update("", sys.time(), s, d.steps, d.steps - s);
     }
   } catch (const InstabilityError& ex) {
     status = "failed";
@@ -177,42 +186,15 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
                                {"last_good_time_s", last_good_time}, {"last_good_state", "last_good_state.csv"}}
                               .dump(2));
   }
-  if (opt.progress && tty) fmt::print(stderr, "\n");
+  progress.finish();
   const auto end = std::chrono::steady_clock::now();
   const double loop_s = std::chrono::duration<double>(end - loop_start).count();
   const double wall_s = std::chrono::duration<double>(end - wall_start).count();
   if (cfg.output.write_final_state && status == "completed")
     io::write_particles_csv(opt.out_dir / "final_state.csv", sys.particles());
 
-  const Energy e = sys.kinetic_energy();
-  const ParticleStore& ps = sys.particles();
-  Real vx = 0;
-  for (std::size_t i = 0; i < ps.n_owned(); ++i) vx += ps.v[i].x;
-  json timers = json::object();
-  for (int p = 0; p < static_cast<int>(Phase::count); ++p)
-    timers[std::string(kPhaseNames[p])] = sys.timers().get(static_cast<Phase>(p));
   const std::int64_t timed_steps = sys.step_count() - std::min(warmup, sys.step_count());
-  const double psteps = static_cast<double>(d.particles) * static_cast<double>(timed_steps);
-  json summary = {{"status", status},
-                  {"talus_version", TALUS_VERSION},
-                  {"particles", ps.n_owned()},
-                  {"steps", sys.step_count()},
-                  {"timed_steps", timed_steps},
-                  {"simulated_time_s", sys.time()},
-                  {"wall_time_s", wall_s},
-                  {"timed_phase_s", loop_s},
-                  {"particle_steps_per_s", loop_s > 0 ? psteps / loop_s : 0.0},
-                  {"threads", threads},
-                  {"neighbor_builds", sys.n_builds()},
-                  {"ke_translational_J", e.translational},
-                  {"ke_rotational_J", e.rotational},
-                  {"mean_vx_m_s", ps.n_owned() ? vx / static_cast<Real>(ps.n_owned()) : 0.0},
-                  {"mass_in_kg", mass_in},
-                  {"mass_present_kg", ps.owned_mass()},
-                  {"removed", sys.removed_count()},
-                  {"removed_mass_kg", sys.removed_mass()},
-                  {"timers_s", timers},
-                  {"derived", derived_json(d)}};
+  json summary = run_summary(sys, d, {status, wall_s, loop_s, threads, timed_steps, mass_in});
   if (!error.empty()) summary["error"] = error;
   io::write_file_atomic(opt.out_dir / "summary.json", summary.dump(2) + "\n");
   if (status != "completed") throw InstabilityError(error);

@@ -7,7 +7,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/system.hpp"
 #include "io/config.hpp"
+#include "io/vtk.hpp"
+#include "scenario/build.hpp"
 
 namespace talus {
 
@@ -17,9 +20,27 @@ struct RunOptions {
   bool progress = true;   // progress line on stderr
 };
 
-/// Returns the summary (also written to summary.json). Throws ConfigError before any step on bad
+/// Returns the summary (also written to summary.json). A configuration with [flume] runs the
+/// flume's stages (run_flume). Throws ConfigError before any step on bad
 /// input; rethrows InstabilityError after writing the failure files.
 nlohmann::json run_simulation(const config::RunConfig& cfg, const RunOptions& opt);
+
+/// What summary.json records beside the system's own state.
+struct RunFacts {
+  std::string status;         // "completed" or "failed"
+  double wall_s = 0;          // s, set-up to end
+  double timed_s = 0;         // s, the timed phase
+  int threads = 0;
+  std::int64_t timed_steps = 0;
+  Real mass_in = 0;           // kg at the start
+};
+
+/// The summary keys every run writes (status, steps, timing, energies, mass, timers, derived).
+nlohmann::json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& facts);
+/// The derived quantities (particles, contact times, time step) as JSON.
+nlohmann::json derived_json(const DerivedQuantities& d);
+/// The walls active now as polygons for VTK.
+std::vector<io::WallPolygon> wall_polygons(const System& sys);
 
 /// Sets the OpenMP thread count (0 leaves the default) and returns the count in effect.
 int apply_threads(int threads);

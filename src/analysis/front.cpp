@@ -1,0 +1,48 @@
+#include "analysis/front.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "core/sphere.hpp"
+
+namespace talus::analysis {
+
+Front flow_front(const ParticleStore& ps, Real x_limit, Real fraction) {
+  std::vector<std::pair<Real, std::uint32_t>> xs;  // (x, index)
+  for (std::size_t i = 0; i < ps.n_owned(); ++i)
+    if (!ps.fixed[i] && ps.x[i].x <= x_limit) xs.emplace_back(ps.x[i].x, static_cast<std::uint32_t>(i));
+  Front f;
+  if (xs.empty()) return f;
+  const auto k = std::clamp<std::size_t>(
+      static_cast<std::size_t>(std::llround(fraction * static_cast<Real>(xs.size()))), 1, xs.size());
+  // The k largest x, then in index order so the sums do not depend on nth_element's arrangement.
+  std::nth_element(xs.begin(), xs.begin() + static_cast<std::ptrdiff_t>(k - 1), xs.end(),
+                   [](const auto& a, const auto& b) { return a > b; });
+  std::sort(xs.begin(), xs.begin() + static_cast<std::ptrdiff_t>(k),
+            [](const auto& a, const auto& b) { return a.second < b.second; });
+  for (std::size_t j = 0; j < k; ++j) {
+    f.position += xs[j].first;
+    f.velocity += ps.v[xs[j].second].x;
+  }
+  f.count = k;
+  f.position /= static_cast<Real>(k);
+  f.velocity /= static_cast<Real>(k);
+  return f;
+}
+
+Real flow_depth(const ParticleStore& ps, const Slab& slab, Real width, Real layer, Real solid_fraction) {
+  std::vector<Real> solid;  // solid volume per layer, m^3
+  for (std::size_t i = 0; i < ps.n_owned(); ++i) {
+    if (ps.fixed[i] || !slab.contains(ps.x[i]) || ps.x[i].z < 0) continue;
+    const auto k = static_cast<std::size_t>(ps.x[i].z / layer);
+    if (k >= solid.size()) solid.resize(k + 1, 0.0);
+    solid[k] += sphere_volume(ps.radius[i]);
+  }
+  const Real layer_volume = slab.x_extent() * width * layer;
+  std::size_t k = 0;
+  while (k < solid.size() && solid[k] / layer_volume >= solid_fraction) ++k;
+  return static_cast<Real>(k) * layer;
+}
+
+}  // namespace talus::analysis

@@ -1,0 +1,416 @@
+#include "scenario/flume_run.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <numbers>
+
+#include <fmt/format.h>
+
+#include "analysis/deadzone.hpp"
+#include "analysis/pictures.hpp"
+#include "analysis/recorder.hpp"
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "io/atomic_file.hpp"
+#include "io/particle_csv.hpp"
+#include "io/vtk.hpp"
+#include "scenario/flume.hpp"
+#include "scenario/progress.hpp"
+
+namespace talus {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+constexpr Real kNaN = std::numeric_limits<Real>::quiet_NaN();
+
+std::size_t wall_index(const System& sys, const std::string& name) {
+  for (std::size_t k = 0; k < sys.walls().size(); ++k)
+    if (sys.walls()[k].name() == name) return k;
+  return sys.walls().size();
+}
+
+/// Friction of the particle material with itself (tan phi' of the Savage number).
+Real particle_friction(const config::RunConfig& cfg) {
+  for (const auto& c : cfg.contacts)
+    if (c.material_a == cfg.flume->material && c.material_b == cfg.flume->material) return c.friction;
+  return kNaN;
+}
+
+/// The run: one system at a time (fill, then flow), one recorder and output folder throughout.
+class FlumeRun {
+ public:
+  FlumeRun(const config::RunConfig& cfg, const RunOptions& opt, FlumePlan plan)
+      : cfg_(cfg),
+        f_(*cfg.flume),
+        opt_(opt),
+        plan_(std::move(plan)),
+        recorder_(opt.out_dir, recorder_setup()),
+        progress_(opt.progress) {}
+
+  /// Runs `stage` on `sys` until `done()` holds after a sample or the step `last` is reached;
+  /// returns the step it stopped at.
+  template <typename Done>
+  std::int64_t stage(System& sys, analysis::MassLedger& ledger, const std::string& name, std::int64_t last,
+                     Done done) {
+    stage_ = name;
+    progress_.restart(sys.step_count());
+    const std::int64_t sample_every = every(sys, cfg_.output.interval);
+    const std::int64_t vtk_every = cfg_.output.vtk_interval ? every(sys, *cfg_.output.vtk_interval) : 0;
+    constexpr std::int64_t kProgressEvery = 256;
+    while (sys.step_count() < last) {
+      const std::int64_t s = sys.step_count();
+      std::int64_t next = last;
+      for (const std::int64_t period : {sample_every, vtk_every, kProgressEvery})
+        if (period > 0) next = std::min(next, (s / period + 1) * period);
+      for (const auto& e : events_)
+        if (e.step > s) next = std::min(next, e.step);
+      sys.advance(next - s);
+      if (vtk_every && next % vtk_every == 0) write_vtk(sys);
+      for (auto& e : events_)
+        if (e.step == next) event(sys, e);
+      const bool sampled = next % sample_every == 0 || next == last;
+      if (sampled) sample(sys, ledger);
+      if (next % kProgressEvery == 0)
+        progress_.update(fmt::format("[{}]", name), run_time(sys), next, last, last - next);
+      if (sampled && done()) break;
+    }
+    return sys.step_count();
+  }
+
+  json run(const RunFacts& base_facts);
+
+ private:
+  struct Event {
+    std::int64_t step;
+    Real after_release;  // s
+    bool deadzone;       // else picture
+  };
+
+  analysis::RecorderSetup recorder_setup() const {
+    const FlumeGeometry& g = plan_.geometry;
+    analysis::RecorderSetup s;
+    s.barrier_normal = g.normal;
+    // The deflector plate runs from the top to the tip; its normal away from the base.
+    Vec3 along{g.tip.x - g.top.x, 0, g.tip.z - g.top.z};
+    if (norm(along) > 0) along = along / norm(along);
+    Vec3 n{-along.z, 0, along.x};
+    if (n.z < 0) n = -n;
+    s.deflector_normal = g.has_deflector ? n : Vec3{0, 0, 1};
+    s.impact_x = g.foot.x - plan_.delta;
+    return s;
+  }
+
+  static std::int64_t every(const System& sys, Real interval) {
+    return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(interval / sys.dt())));
+  }
+  Real run_time(const System& sys) const { return clock_offset_ + sys.time(); }
+  Real after_release(const System& sys) const { return in_flow_ ? sys.time() - plan_.release_time : kNaN; }
+
+  void sample(const System& sys, analysis::MassLedger& ledger) {
+    ScopedTimer timer(const_cast<System&>(sys).timers(), Phase::output);
+    const ParticleStore& ps = sys.particles();
+    analysis::FlumeSample s;
+    s.stage = stage_;
+    s.time = run_time(sys);
+    s.after_release = after_release(sys);
+    s.step = step_offset_ + sys.step_count();
+    const Energy e = sys.kinetic_energy();
+    s.ke_translational = e.translational;
+    s.ke_rotational = e.rotational;
+    s.u = analysis::region_stats(ps, plan_.region_u);
+    s.d = analysis::region_stats(ps, plan_.region_d);
+    s.front = analysis::flow_front(ps, plan_.geometry.foot.x, f_.front_fraction);
+    s.depth_u = analysis::flow_depth(ps, plan_.region_u, f_.width, plan_.delta, f_.depth_solid_fraction);
+    s.mass = ledger.update(ps);
+    const auto& forces = sys.wall_force();
+    const std::size_t b = wall_index(sys, "barrier"), d = wall_index(sys, "deflector");
+    if (b < forces.size()) s.barrier_force = forces[b];
+    if (d < forces.size()) s.deflector_force = forces[d];
+    const Real dt_sample = s.time - last_sample_time_;
+    s.discharge = dt_sample > 0 ? s.mass.crossed / dt_sample : 0.0;
+    last_sample_time_ = s.time;
+    recorder_.record(s);
+  }
+
+  void write_vtk(const System& sys) {
+    if (!pvd_particles_) {
+      fs::create_directories(opt_.out_dir / "vtk");
+      pvd_particles_ = std::make_unique<io::PvdSeries>(opt_.out_dir / "particles.pvd");
+      pvd_walls_ = std::make_unique<io::PvdSeries>(opt_.out_dir / "walls.pvd");
+    }
+    const std::string pname = fmt::format("vtk/particles_{:06d}.vtp", snapshot_);
+    const std::string wname = fmt::format("vtk/walls_{:06d}.vtp", snapshot_);
+    io::write_particles_vtp(opt_.out_dir / pname, sys.particles());
+    io::write_walls_vtp(opt_.out_dir / wname, wall_polygons(sys));
+    pvd_particles_->add(run_time(sys), pname);
+    pvd_walls_->add(run_time(sys), wname);
+    ++snapshot_;
+  }
+
+  void event(const System& sys, const Event& e) {
+    const ParticleStore& ps = sys.particles();
+    const std::string t = fmt::format("{:.3f}", e.after_release);
+    if (e.deadzone) {
+      const auto line = analysis::deadzone_surface(ps, 0.0, plan_.geometry.foot.x, plan_.delta, f_.deadzone_speed);
+      const Real D = f_.gate_to_barrier;
+      std::string csv = "x_m,z_m,x_from_gate_over_gate_to_barrier,z_over_gate_to_barrier,static_particles\n";
+      for (const auto& p : line) csv += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{}\n", p.x, p.z, p.x / D, p.z / D, p.count);
+      io::write_file_atomic(opt_.out_dir / fmt::format("deadzone_{}.csv", t), csv);
+      log::info("deadzone at t = {} s after release: {} columns, surface up to {:.4g} m from the barrier "
+                "(speed < {} m/s) -> deadzone_{}.csv",
+                t, line.size(), line.empty() ? 0.0 : plan_.geometry.foot.x - line.back().x + plan_.delta / 2,
+                f_.deadzone_speed, t);
+    } else {
+      picture(sys, fmt::format("side_{}", t), fmt::format("t = {} s after gate removal", t));
+    }
+  }
+
+  void picture(const System& sys, const std::string& stem, const std::string& title) {
+    const fs::path dir = opt_.out_dir / "pictures";
+    fs::create_directories(dir);
+    const bool gate = sys.walls()[wall_index(sys, "gate")].active_at(sys.time());
+    const Real z_hi = std::max(plan_.wall_height, plan_.geometry.highest) + plan_.delta;
+    if (analysis::side_view(dir, stem, sys.particles(), side_segments(plan_, gate), title,
+                            -f_.hopper_length - plan_.delta, plan_.channel_end, z_hi))
+      pictures_.push_back((dir / (stem + ".png")).string());
+  }
+
+  const config::RunConfig& cfg_;
+  const config::Flume& f_;
+  const RunOptions& opt_;
+  FlumePlan plan_;
+  analysis::FlumeRecorder recorder_;
+  ProgressLine progress_;
+  std::string stage_;
+  std::vector<Event> events_;
+  Real clock_offset_ = 0;
+  std::int64_t step_offset_ = 0;
+  bool in_flow_ = false;
+  Real last_sample_time_ = 0;
+  std::unique_ptr<io::PvdSeries> pvd_particles_, pvd_walls_;
+  std::int64_t snapshot_ = 0;
+  std::vector<std::string> pictures_;
+};
+
+json FlumeRun::run(const RunFacts& base_facts) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  json stages = json::object();
+  std::string settled_path = f_.settled_state;
+  bool settled = true;
+  Real bulk_density = 0;
+  const auto bulk = [&](const ParticleStore& ps) {
+    return analysis::bulk_density(ps, -f_.hopper_length, 0.0, f_.width, 2 * plan_.delta);
+  };
+
+  if (settled_path.empty()) {
+    BuiltSystem fill = build_system(plan_.fill);
+    System& sys = *fill.system;
+    sys.setup();
+    analysis::MassLedger ledger(sys.particles(), plan_.geometry.foot.x, plan_.geometry.tip.x, plan_.geometry.tip.z);
+    const Real dt = sys.dt();
+    stage_ = "fill";
+    sample(sys, ledger);
+    const auto fill_end = static_cast<std::int64_t>(std::ceil(plan_.fill_time / dt));
+    stage(sys, ledger, "fill", fill_end, [] { return false; });
+    log::info("fill: ended at t = {:.4f} s, the free-fall time sqrt(2 H / g) of the column top (H = {:.4g} m)",
+              sys.time(), plan_.column_height);
+    const auto settle_end = static_cast<std::int64_t>(std::ceil((plan_.fill_time + f_.settle_max_time) / dt));
+    const Real n = static_cast<Real>(f_.particles);
+    Real ke_per = 0;
+    stage(sys, ledger, "settle", settle_end, [&] {
+      const Energy e = sys.kinetic_energy();
+      ke_per = (e.translational + e.rotational) / n;
+      return ke_per < f_.settle_ke_per_particle;
+    });
+    settled = ke_per < f_.settle_ke_per_particle;
+    if (settled)
+      log::info("settle: ended at t = {:.4f} s, kinetic energy per particle {:.3g} J < settle_ke_per_particle = {:.3g} J",
+                sys.time(), ke_per, f_.settle_ke_per_particle);
+    else
+      log::warn("settle: not settled by t = {:.4f} s (fill time + settle_max_time): kinetic energy per particle "
+                "{:.3g} J >= settle_ke_per_particle = {:.3g} J; going on from this state",
+                sys.time(), ke_per, f_.settle_ke_per_particle);
+    bulk_density = bulk(sys.particles());
+    settled_path = (opt_.out_dir / "settled_state.csv").string();
+    io::write_particles_csv(settled_path, sys.particles());
+    const json meta = {{"particles", sys.particles().n_owned()}, {"radius_m", f_.radius}, {"width_m", f_.width},
+                       {"hopper_length_m", f_.hopper_length}, {"hopper_volume_m3", plan_.hopper_volume},
+                       {"bulk_density_kg_m3", bulk_density}, {"settled", settled}, {"time_s", sys.time()},
+                       {"kinetic_energy_per_particle_J", ke_per},
+                       {"fill_friction", f_.fill_friction ? json(*f_.fill_friction) : json(nullptr)},
+                       {"fill_rolling_friction", f_.fill_rolling_friction ? json(*f_.fill_rolling_friction) : json(nullptr)}};
+    io::write_file_atomic(opt_.out_dir / "settled_state.json", meta.dump(2) + "\n");
+    log::info("settled state: {} (bulk density {:.1f} kg/m^3)", settled_path, bulk_density);
+    stages["fill_end_s"] = plan_.fill_time;
+    stages["settle_end_s"] = sys.time();
+    stages["settled"] = settled;
+    stages["kinetic_energy_per_particle_at_settle_J"] = ke_per;
+    clock_offset_ = sys.time();
+    step_offset_ = sys.step_count();
+    picture(sys, "settled", "settled hopper");
+  }
+
+  plan_.flow.inserts[0].path = settled_path;
+  BuiltSystem flow = build_system(plan_.flow);
+  System& sys = *flow.system;
+  sys.setup();
+  if (!f_.settled_state.empty()) bulk_density = bulk(sys.particles());
+  in_flow_ = true;
+  const Real dt = sys.dt();
+  const Real mass_in = sys.particles().owned_mass();
+  analysis::MassLedger ledger(sys.particles(), plan_.geometry.foot.x, plan_.geometry.tip.x, plan_.geometry.tip.z);
+  const auto step_at = [&](Real after) { return static_cast<std::int64_t>(std::llround((plan_.release_time + after) / dt)); };
+  for (const Real t : f_.deadzone_times) events_.push_back({step_at(t), t, true});
+  for (const Real t : f_.picture_times) events_.push_back({step_at(t), t, false});
+  const auto loop_start = std::chrono::steady_clock::now();
+  std::string status = "completed", error, end_condition;
+  try {
+    stage_ = "tilt";
+    sample(sys, ledger);
+    const std::int64_t release = step_at(0);
+    stage(sys, ledger, "tilt", release, [] { return false; });
+    log::info("tilt: gravity at {} deg since t = {:.4f} s, gate removed at t = {:.4f} s (run clock {:.4f} s)",
+              f_.slope_deg, f_.tilt_duration, sys.time(), run_time(sys));
+    stage(sys, ledger, "flow", step_at(f_.max_flow_time), [&] { return recorder_.impact_detected(); });
+    if (recorder_.impact_detected()) {
+      const Real ti = *recorder_.impact_time();
+      log::info("flow: impact at t = {:.4f} s after release (front within one diameter of the barrier foot), "
+                "front velocity {:.3f} m/s, flow depth at U {:.4f} m",
+                ti, recorder_.front_velocity_before_impact(), recorder_.depth_at_impact());
+      stage(sys, ledger, "after_impact", step_at(ti + f_.run_after_impact), [] { return false; });
+      end_condition = fmt::format("run_after_impact = {} s after impact", f_.run_after_impact);
+    } else {
+      end_condition = fmt::format("no impact by max_flow_time = {} s after release", f_.max_flow_time);
+      log::warn("flow: {}", end_condition);
+    }
+    log::info("end: t = {:.4f} s after release ({})", after_release(sys), end_condition);
+  } catch (const InstabilityError& ex) {
+    status = "failed";
+    error = ex.what();
+    io::write_file_atomic(opt_.out_dir / "failure.json",
+                          json{{"error", error}, {"stage", stage_}, {"time_s", run_time(sys)}}.dump(2));
+  }
+  progress_.finish();
+  // Whatever happens after the end, the measurements taken so far are on disk.
+  if (cfg_.output.write_final_state && status == "completed")
+    io::write_particles_csv(opt_.out_dir / "final_state.csv", sys.particles());
+  if (status == "completed") picture(sys, "side_final", "end of the run");
+  if (f_.plots) {
+    using analysis::FlumeRecorder;
+    const auto c = [](const char* name) { return FlumeRecorder::column(name); };
+    const std::vector<analysis::Panel> panels{
+        {"kinetic energy in U (J)", {{c("ke_U_translational_J"), "translational"}, {c("ke_U_rotational_J"), "rotational"}}},
+        {"front (m), depth at U (m)", {{c("front_position_m"), "front position"}, {c("flow_depth_U_m"), "flow depth at U"}}},
+        {"speed in D (m/s)", {{c("mean_speed_D_m_s"), "mean"}, {c("max_speed_D_m_s"), "max"}}},
+        {"mass (kg)", {{c("retained_mass_kg"), "retained"}, {c("overflow_mass_kg"), "overflowed"}}}};
+    if (analysis::timeseries_plot(opt_.out_dir, "timeseries", "timeseries.csv", c("time_after_release_s"),
+                                  "time after gate removal (s)", panels))
+      pictures_.push_back((opt_.out_dir / "timeseries.png").string());
+  }
+
+  const auto end = std::chrono::steady_clock::now();
+  RunFacts facts = base_facts;
+  facts.status = status;
+  facts.wall_s = std::chrono::duration<double>(end - wall_start).count();
+  facts.timed_s = std::chrono::duration<double>(end - loop_start).count();
+  facts.timed_steps = sys.step_count();
+  facts.mass_in = mass_in;
+  json summary = run_summary(sys, flow.derived, facts);
+  if (!error.empty()) summary["error"] = error;
+  const FlumeGeometry& g = plan_.geometry;
+  summary.update(recorder_.summary());
+  summary["bulk_density_kg_m3"] = bulk_density;
+  const Real v = recorder_.front_velocity_before_impact(), h = recorder_.depth_at_impact();
+  const bool have = recorder_.impact_detected() && h > 0;
+  // N_Fr = v / sqrt(g h cos theta) (STUDY.md); N_Sav = gamma^2 rho_s delta / (N (rho_s - rho_f) g
+  // tan phi') with N = h / delta and rho_f = 0 (air), i.e. gamma^2 delta^2 / (h g tan phi'), the shear
+  // rate taken as gamma = v / h (velocity falling linearly to rest at the base).
+  const Real gamma = have ? v / h : kNaN;
+  const Real tan_phi = particle_friction(cfg_);
+  summary["froude_number"] = have ? json(v / std::sqrt(f_.gravity * h * std::cos(g.slope))) : json(nullptr);
+  summary["savage_number"] =
+      have ? json(gamma * gamma * plan_.delta * plan_.delta / (h * f_.gravity * tan_phi)) : json(nullptr);
+  summary["savage_shear_rate_1_s"] = have ? json(gamma) : json(nullptr);
+  summary["savage_shear_rate_estimate"] =
+      "front velocity before impact / flow depth at U at impact (linear profile, at rest on the base); "
+      "tan phi' = particle-particle friction";
+  summary["geometry"] = {{"B_m", g.B},
+                         {"l_m", g.l},
+                         {"L_m", g.L},
+                         {"Rc_m", g.Rc},
+                         {"alpha_deg", g.alpha_deg},
+                         {"slope_deg", f_.slope_deg},
+                         {"highest_point_m", g.highest},
+                         {"deflector", g.has_deflector},
+                         {"barrier_orientation", std::string(config::to_string(f_.barrier_orientation))},
+                         {"gate_to_barrier_m", f_.gate_to_barrier},
+                         {"tip_x_m", g.tip.x},
+                         {"tip_z_m", g.tip.z},
+                         {"width_m", f_.width},
+                         {"hopper_volume_m3", plan_.hopper_volume},
+                         {"region_u_m", {plan_.region_u.s_min, plan_.region_u.s_max}},
+                         {"region_d_m", {plan_.region_d.s_min, plan_.region_d.s_max}}};
+  stages["release_time_s"] = clock_offset_ + plan_.release_time;
+  stages["end_condition"] = end_condition;
+  summary["stages"] = stages;
+  summary["settled_state"] = settled_path;
+  summary["unaccounted_particles"] = ledger.unaccounted();
+  summary["pictures"] = pictures_;
+  io::write_file_atomic(opt_.out_dir / "summary.json", summary.dump(2) + "\n");
+  if (status != "completed") throw InstabilityError(error);
+  return summary;
+}
+
+}  // namespace
+
+json run_flume(const config::RunConfig& cfg, const RunOptions& opt) {
+  RunFacts facts;
+  facts.threads = apply_threads(opt.threads);
+  FlumePlan plan = plan_flume(cfg);
+  const config::Flume& f = *cfg.flume;
+  if (!f.settled_state.empty()) check_settled_state(plan, f, f.settled_state);
+  fs::create_directories(opt.out_dir);
+  io::write_file_atomic(opt.out_dir / "config.resolved.toml", config::to_toml(cfg));
+  FlumeRun run(cfg, opt, std::move(plan));
+  return run.run(facts);
+}
+
+std::string check_flume(const config::RunConfig& cfg, DerivedQuantities& derived) {
+  const config::Flume& f = *cfg.flume;
+  FlumePlan plan = plan_flume(cfg);
+  if (!f.settled_state.empty()) {
+    check_settled_state(plan, f, f.settled_state);
+    plan.flow.inserts[0].path = f.settled_state;
+  }
+  BuiltSystem built = build_system(f.settled_state.empty() ? plan.fill : plan.flow);
+  built.system->setup();
+  derived = built.derived;
+  const FlumeGeometry& g = plan.geometry;
+  std::string s;
+  s += fmt::format("flume: slope {} deg, width {} m, barrier {} at {} m from the gate, channel to x = {} m\n",
+                   f.slope_deg, f.width, config::to_string(f.barrier_orientation), f.gate_to_barrier,
+                   plan.channel_end);
+  s += fmt::format("B = {:.4f} m, l = {:.4f} m, L = {:.4f} m, R_c = {:.4f} m, alpha = {} deg{}\n", g.B, g.l, g.L,
+                   g.Rc, g.alpha_deg, g.has_deflector ? "" : " (no deflector: control barrier)");
+  s += fmt::format("highest point of the structure: {:.4f} m above the barrier foot, at x = {:.4f} m, z = {:.4f} m\n",
+                   g.highest, g.tip.x, g.tip.z);
+  s += fmt::format("hopper: {:.5g} m^3 ({} m long, {:.4g} m high), walls {:.4g} m high; fill column {:.4g} m at "
+                   "solid fraction {}\n",
+                   plan.hopper_volume, f.hopper_length, plan.hopper_height, plan.wall_height, plan.column_height,
+                   f.fill_solid_fraction);
+  s += fmt::format("region U: {:.4g} .. {:.4g} m from the barrier; region D: {:.4g} .. {:.4g} m\n",
+                   plan.region_u.s_min, plan.region_u.s_max, plan.region_d.s_min, plan.region_d.s_max);
+  s += fmt::format("stages: fill {:.4g} s, settle up to {} s{}, tilt {} s + hold {} s, flow up to {} s, then {} s "
+                   "after impact\n",
+                   plan.fill_time, f.settle_max_time, f.settled_state.empty() ? "" : " (skipped: settled_state)",
+                   f.tilt_duration, f.tilt_hold, f.max_flow_time, f.run_after_impact);
+  s += fmt::format("flume particles: {}\n", f.particles);
+  return s;
+}
+
+}  // namespace talus
