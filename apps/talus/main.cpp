@@ -19,7 +19,8 @@ namespace {
 
 talus::config::RunConfig load(const std::string& path, const std::vector<std::string>& sets) {
   if (path.empty())
-    return talus::config::load_config_string(talus::config::builtin_pile_config(), "<built-in pile demo>", ".", sets);
+    return talus::config::load_config_string(talus::config::builtin_quick_look_config(),
+                                             "<built-in quick look A90-L07-H07>", ".", sets);
   return talus::config::load_config_file(path, sets);
 }
 
@@ -51,7 +52,7 @@ int main(int argc, char** argv) {
   std::string run_config, run_out = "out";
   std::vector<std::string> run_sets;
   int run_threads = 0;
-  auto* run = app.add_subcommand("run", "run a simulation (no CONFIG: the built-in demo)");
+  auto* run = app.add_subcommand("run", "run a simulation (no CONFIG: the built-in quick look at flume run A90-L07-H07)");
   run->add_option("config", run_config, "configuration file (TOML)");
   run->add_option("--out", run_out, "output folder")->capture_default_str();
   run->add_option("--threads", run_threads, "OpenMP threads (0: all cores)")->check(CLI::NonNegativeNumber);

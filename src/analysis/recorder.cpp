@@ -67,17 +67,21 @@ void FlumeRecorder::record(const FlumeSample& s) {
   forces_.row_mixed(frow);
 
   if (s.after_release >= 0) {
-    // Impact: the front reaches impact_x; the time is interpolated between the samples around it.
-    if (!impact_time_ && s.front.count > 0 && s.front.position >= setup_.impact_x) {
-      const bool bracket = have_last_ && last_.after_release >= 0 && last_.front.position < setup_.impact_x;
-      Real t = s.after_release;
-      if (bracket && s.front.position > last_.front.position) {
-        const Real f = (setup_.impact_x - last_.front.position) / (s.front.position - last_.front.position);
-        t = last_.after_release + f * (s.after_release - last_.after_release);
-      }
-      impact_time_ = t;
-      v_before_ = bracket ? last_.front.velocity : s.front.velocity;
-      h_at_impact_ = s.depth_u;
+    if (!plane_u_time_ && s.front.count > 0 && s.front.position >= setup_.plane_u_x) {
+      // The front crosses plane U: interpolate time and velocity between the samples around it.
+      Real f = 1;
+      if (have_last_ && last_.after_release >= 0 && last_.front.position < setup_.plane_u_x &&
+          s.front.position > last_.front.position)
+        f = (setup_.plane_u_x - last_.front.position) / (s.front.position - last_.front.position);
+      const Real t0 = f < 1 ? last_.after_release : s.after_release;
+      const Real v0 = f < 1 ? last_.front.velocity : s.front.velocity;
+      plane_u_time_ = t0 + f * (s.after_release - t0);
+      v_before_ = v0 + f * (s.front.velocity - v0);
+    }
+    if (plane_u_time_ && !impact_time_) {
+      h_at_impact_ = std::max(h_at_impact_, s.depth_u);
+      if (dot(s.barrier_force, setup_.barrier_normal) > 0 || dot(s.deflector_force, setup_.deflector_normal) > 0)
+        impact_time_ = s.after_release;
     }
     ke_u_.offer(s.u.ke_translational, s.after_release);
     if (s.d.count >= setup_.min_overflow_particles) overflow_speed_.offer(s.d.mean_speed, s.after_release);
@@ -94,6 +98,7 @@ nlohmann::json FlumeRecorder::summary() const {
   const auto when = [](const Peak& p) { return p.seen ? json(p.time) : json(nullptr); };
   const MassBalance& m = last_.mass;
   return {{"impact_time_s", impact_time_ ? json(*impact_time_) : json(nullptr)},
+          {"plane_u_time_s", plane_u_time_ ? json(*plane_u_time_) : json(nullptr)},
           {"front_velocity_at_impact_m_s", impact_time_ ? json(v_before_) : json(nullptr)},
           {"flow_depth_at_U_m", impact_time_ ? json(h_at_impact_) : json(nullptr)},
           {"peak_ke_U_J", peak(ke_u_)},

@@ -32,11 +32,17 @@ struct FlumeSample {
   Real discharge = 0;           // kg/s over the crest since the previous sample
 };
 
-/// Fixed by the geometry: how forces are split and where impact is.
+/// Fixed by the geometry: how forces are split and where the flow meets the structure.
+///
+/// "Just before impact" is when the front reaches plane U (the upstream face of region U, on the
+/// base): the front velocity is interpolated to that crossing. The flow depth at U is the largest
+/// depth in region U from then until impact (the head passing through U). Impact is the first
+/// sample after that crossing at which the flow pushes the barrier or the deflector (a positive
+/// normal force), so a grain bouncing far ahead of the front does not count.
 struct RecorderSetup {
   Vec3 barrier_normal;      // unit, downstream: a push by the flow is positive
   Vec3 deflector_normal;    // unit, away from the base: a push up from below is positive
-  Real impact_x = 0;        // m: impact when the front reaches it (one diameter before the foot)
+  Real plane_u_x = 0;       // m, x of region U's upstream face on the base
   std::size_t min_overflow_particles = 3;  // region D speeds count from this many particles
 };
 
@@ -60,8 +66,10 @@ class FlumeRecorder {
   void record(const FlumeSample& s);
 
   bool impact_detected() const { return impact_time_.has_value(); }
-  /// s after gate removal, interpolated between the two samples around the front's arrival.
+  /// s after gate removal (resolution: the output interval).
   std::optional<Real> impact_time() const { return impact_time_; }
+  /// s after gate removal when the front reached plane U (interpolated between samples).
+  std::optional<Real> plane_u_time() const { return plane_u_time_; }
   /// The flume entries of summary.json (impact, Froude and Savage need h and v: see flume.md).
   nlohmann::json summary() const;
   const FlumeSample& last() const { return last_; }
@@ -77,7 +85,7 @@ class FlumeRecorder {
   io::CsvWriter timeseries_, forces_;
   FlumeSample last_;
   bool have_last_ = false;
-  std::optional<Real> impact_time_;
+  std::optional<Real> impact_time_, plane_u_time_;
   Real v_before_ = 0, h_at_impact_ = 0;
   Peak ke_u_, overflow_speed_, barrier_force_, discharge_;
 };

@@ -4,8 +4,9 @@
 
 namespace talus::config {
 
-/// The built-in demo (`talus run` with no file): the text of examples/pile.toml, byte for byte
-/// (a test compares them). Parse it with load_config_string(text, "<built-in>").
-std::string_view builtin_pile_config();
+/// The built-in case (`talus run` with no file): a quick look at the flume run A90-L07-H07, the
+/// text of examples/quick_look.toml, byte for byte (a test compares them). Parse it with
+/// load_config_string(text, "<built-in>").
+std::string_view builtin_quick_look_config();
 
 }  // namespace talus::config

@@ -193,6 +193,8 @@ struct Flume {
   Real tilt_hold = 0.1;                   // s at the slope before the gate is removed
   Real run_after_impact = 2.0;            // s of flow after impact
   Real max_flow_time = 5.0;               // s after gate removal when no impact is detected
+  std::optional<Real> flow_duration;      // s after gate removal: when given the run ends then,
+                                          // impact or not (run_after_impact, max_flow_time unused)
   std::string settled_state;              // particle CSV of a settled hopper (resolved), or empty
   // Measurements
   std::optional<Real> region_u_length;    // m, slab along the barrier normal; default 5 delta

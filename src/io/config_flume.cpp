@@ -38,6 +38,7 @@ const Keys kFlumeKeys{"material",
                       "tilt_hold",
                       "run_after_impact",
                       "max_flow_time",
+                      "flow_duration",
                       "settled_state",
                       "region_u_length",
                       "region_u_offset",
@@ -165,6 +166,7 @@ Flume parse_flume(const Reader& top, const std::vector<Material>& materials,
   set_non_negative(r, "tilt_hold", f.tilt_hold);
   set_positive(r, "run_after_impact", " (s)", f.run_after_impact);
   set_positive(r, "max_flow_time", " (s after the gate is removed)", f.max_flow_time);
+  f.flow_duration = optional_positive(r, "flow_duration", " (s after the gate is removed)");
   if (r.has("settled_state")) f.settled_state = existing_path_key(r, "settled_state", base_dir);
 
   f.region_u_length = optional_positive(r, "region_u_length", " (m)");

@@ -163,6 +163,7 @@ toml::table flume_table(const Flume& f) {
   put_opt(t, "effective_height", f.effective_height);
   put_opt(t, "fill_friction", f.fill_friction);
   put_opt(t, "fill_rolling_friction", f.fill_rolling_friction);
+  put_opt(t, "flow_duration", f.flow_duration);
   put_opt(t, "region_u_length", f.region_u_length);
   put_opt(t, "region_d_length", f.region_d_length);
   if (!f.settled_state.empty()) t.insert_or_assign("settled_state", f.settled_state);

@@ -31,13 +31,6 @@ config::Wall plate(const std::string& name, const std::string& material, SidePoi
   return w;
 }
 
-std::string deflector_keys(const config::Flume& f) {
-  if (f.deflector_length) return fmt::format("deflector_length = {}", *f.deflector_length);
-  if (f.deflector_horizontal_length)
-    return fmt::format("deflector_horizontal_length = {}", *f.deflector_horizontal_length);
-  return fmt::format("effective_height = {}", f.effective_height.value_or(0));
-}
-
 void check_structure(const config::Flume& f, const FlumeGeometry& g) {
   for (const auto& [what, p] : {std::pair{"barrier top", g.top}, std::pair{"deflector tip", g.tip}}) {
     if (p.x < 0) {

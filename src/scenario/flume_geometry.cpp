@@ -13,6 +13,13 @@ namespace {
 constexpr Real kDeg = std::numbers::pi / 180.0;
 }
 
+std::string deflector_keys(const config::Flume& f) {
+  if (f.deflector_length) return fmt::format("deflector_length = {}", *f.deflector_length);
+  if (f.deflector_horizontal_length)
+    return fmt::format("deflector_horizontal_length = {}", *f.deflector_horizontal_length);
+  return fmt::format("effective_height = {}", f.effective_height.value_or(0));
+}
+
 Real height_above_base(const FlumeGeometry& g, const SidePoint& p) {
   // Walking down along -up from p reaches z = 0 after p.z / up.z.
   return p.z / g.up.z;
@@ -72,10 +79,10 @@ FlumeGeometry derive_flume_geometry(const config::Flume& f) {
   g.tip = {g.top.x + g.l * along.x, g.top.z + g.l * along.z};
   if (g.has_deflector && !(g.Rc > 0)) {
     throw ConfigError(fmt::format(
-        "[flume] the deflector tip ends {:.4g} m below the channel base (R_c = B + l cos alpha - L "
-        "tan theta = {:.4g} m with barrier_height = {}, l = {:.4g} m, deflector_angle_deg = {}; "
+        "[flume] the deflector tip ends {:.4g} m below the channel base ({}, deflector_angle_deg = "
+        "{}, barrier_height = {}: R_c = B + l cos alpha - L tan theta = {:.4g} m with l = {:.4g} m; "
         "expected R_c > 0: a shorter or steeper deflector, or a taller barrier)",
-        -g.Rc, g.Rc, g.B, g.l, g.alpha_deg));
+        -g.Rc, deflector_keys(f), g.alpha_deg, g.B, g.Rc, g.l));
   }
   return g;
 }

@@ -7,6 +7,8 @@
 /// where alpha is the deflector angle from the barrier and R_c the vertical distance from the
 /// deflector tip down to the channel base. A `bed_normal` barrier stands normal to the base; then
 /// B, R_c are measured along the bed normal and L along the base (tan(theta) drops out).
+#include <string>
+
 #include "core/types.hpp"
 #include "core/vec3.hpp"
 #include "io/config.hpp"
@@ -38,6 +40,9 @@ struct FlumeGeometry {
 /// Throws ConfigError naming the keys when the deflector keys do not give a deflector (R_c out of
 /// reach at this angle, a tip below the base).
 FlumeGeometry derive_flume_geometry(const config::Flume& f);
+
+/// The deflector size key as given ("deflector_length = 0.07"), for messages.
+std::string deflector_keys(const config::Flume& f);
 
 /// Vertical distance (along the barrier direction) from a side point down to the base, m.
 Real height_above_base(const FlumeGeometry& g, const SidePoint& p);

@@ -101,7 +101,7 @@ class FlumeRun {
     Vec3 n{-along.z, 0, along.x};
     if (n.z < 0) n = -n;
     s.deflector_normal = g.has_deflector ? n : Vec3{0, 0, 1};
-    s.impact_x = g.foot.x - plan_.delta;
+    s.plane_u_x = plan_.region_u.x_min_on_base();
     return s;
   }
 
@@ -237,7 +237,13 @@ json FlumeRun::run(const RunFacts& base_facts) {
                 sys.time(), ke_per, f_.settle_ke_per_particle);
     bulk_density = bulk(sys.particles());
     settled_path = (opt_.out_dir / "settled_state.csv").string();
-    io::write_particles_csv(settled_path, sys.particles());
+    // Positions are wrapped into the periodic width only at neighbour rebuilds; the file must hold
+    // them inside [0, width) to be read back as an insert.
+    ParticleStore settled_ps = sys.particles();
+    settled_ps.clear_ghosts();
+    for (std::size_t i = 0; i < settled_ps.n_owned(); ++i)
+      settled_ps.x[i].y -= f_.width * std::floor(settled_ps.x[i].y / f_.width);
+    io::write_particles_csv(settled_path, settled_ps);
     const json meta = {{"particles", sys.particles().n_owned()}, {"radius_m", f_.radius}, {"width_m", f_.width},
                        {"hopper_length_m", f_.hopper_length}, {"hopper_volume_m3", plan_.hopper_volume},
                        {"bulk_density_kg_m3", bulk_density}, {"settled", settled}, {"time_s", sys.time()},
@@ -276,14 +282,22 @@ json FlumeRun::run(const RunFacts& base_facts) {
     stage(sys, ledger, "tilt", release, [] { return false; });
     log::info("tilt: gravity at {} deg since t = {:.4f} s, gate removed at t = {:.4f} s (run clock {:.4f} s)",
               f_.slope_deg, f_.tilt_duration, sys.time(), run_time(sys));
-    stage(sys, ledger, "flow", step_at(f_.max_flow_time), [&] { return recorder_.impact_detected(); });
+    // The flow ends at impact (or max_flow_time), then run_after_impact more; with flow_duration
+    // it ends at that time after release, impact or not.
+    const std::int64_t flow_end = step_at(f_.flow_duration.value_or(f_.max_flow_time));
+    stage(sys, ledger, "flow", flow_end, [&] { return recorder_.impact_detected(); });
     if (recorder_.impact_detected()) {
       const Real ti = *recorder_.impact_time();
-      log::info("flow: impact at t = {:.4f} s after release (front within one diameter of the barrier foot), "
-                "front velocity {:.3f} m/s, flow depth at U {:.4f} m",
-                ti, recorder_.front_velocity_before_impact(), recorder_.depth_at_impact());
-      stage(sys, ledger, "after_impact", step_at(ti + f_.run_after_impact), [] { return false; });
-      end_condition = fmt::format("run_after_impact = {} s after impact", f_.run_after_impact);
+      log::info("flow: impact at t = {:.4f} s after release (the flow pushes the structure), front at plane U "
+                "at {:.4f} s with {:.3f} m/s, flow depth at U {:.4f} m",
+                ti, *recorder_.plane_u_time(), recorder_.front_velocity_before_impact(), recorder_.depth_at_impact());
+      const std::int64_t end = f_.flow_duration ? flow_end : step_at(ti + f_.run_after_impact);
+      stage(sys, ledger, "after_impact", end, [] { return false; });
+      end_condition = f_.flow_duration ? fmt::format("flow_duration = {} s after release", *f_.flow_duration)
+                                       : fmt::format("run_after_impact = {} s after impact", f_.run_after_impact);
+    } else if (f_.flow_duration) {
+      end_condition = fmt::format("flow_duration = {} s after release, no impact", *f_.flow_duration);
+      log::warn("flow: {}", end_condition);
     } else {
       end_condition = fmt::format("no impact by max_flow_time = {} s after release", f_.max_flow_time);
       log::warn("flow: {}", end_condition);
@@ -337,8 +351,8 @@ json FlumeRun::run(const RunFacts& base_facts) {
       have ? json(gamma * gamma * plan_.delta * plan_.delta / (h * f_.gravity * tan_phi)) : json(nullptr);
   summary["savage_shear_rate_1_s"] = have ? json(gamma) : json(nullptr);
   summary["savage_shear_rate_estimate"] =
-      "front velocity before impact / flow depth at U at impact (linear profile, at rest on the base); "
-      "tan phi' = particle-particle friction";
+      "front velocity at plane U / flow depth at U (linear profile, at rest on the base); tan phi' = "
+      "particle-particle friction";
   summary["geometry"] = {{"B_m", g.B},
                          {"l_m", g.l},
                          {"L_m", g.L},

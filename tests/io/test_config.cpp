@@ -169,17 +169,19 @@ TEST(ConfigExamples, ChutePeriodicParses) {
   EXPECT_EQ(c.domain.periodic, (std::array<bool, 3>{true, true, false}));
 }
 
-TEST(ConfigExamples, BuiltinPileIsTheExampleFile) {
-  const std::string file = read_text(source_dir() + "/examples/pile.toml");
+TEST(ConfigExamples, BuiltinQuickLookIsTheExampleFile) {
+  const std::string file = read_text(source_dir() + "/examples/quick_look.toml");
   ASSERT_FALSE(file.empty());
-  EXPECT_EQ(std::string(builtin_pile_config()), file);
-  const RunConfig c = load_config_string(builtin_pile_config(), "<built-in>");
+  EXPECT_EQ(std::string(builtin_quick_look_config()), file);
+  const RunConfig c = load_config_string(builtin_quick_look_config(), "<built-in>");
   EXPECT_EQ(c.source, "<built-in>");
-  EXPECT_EQ(c.inserts.at(0).count, 1500);
+  ASSERT_TRUE(c.flume);
+  EXPECT_EQ(c.flume->particles, 7200);
+  EXPECT_EQ(c.flume->deflector_angle_deg, 90.0);
 }
 
 TEST(ConfigExamples, RoundTripReproducesEveryExample) {
-  for (const char* name : {"pile", "hertz_drop", "chute_periodic"}) {
+  for (const char* name : {"pile", "hertz_drop", "chute_periodic", "quick_look"}) {
     SCOPED_TRACE(name);
     const RunConfig c = load_config_file(source_dir() + "/examples/" + name + ".toml");
     const std::string text = to_toml(c);

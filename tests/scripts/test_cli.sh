@@ -13,17 +13,8 @@ trap 'rm -rf "$TMP"' EXIT
 # Two threads on a 2-core machine busy with other tests: passive waiting keeps the run short.
 export OMP_WAIT_POLICY=passive
 
-fail() {
-  echo "FAIL: $*" >&2
-  exit 1
-}
-ok() { echo "ok: $*"; }
-
-# A line of `talus check` output matching an extended regex, or fail.
-expect_line() {
-  local text=$1 regex=$2 what=$3
-  grep -Eq -- "$regex" <<<"$text" || fail "$what: no line matching /$regex/ in:"$'\n'"$text"
-}
+# shellcheck source=common.sh
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 # ---- talus check on every example ------------------------------------------------------------------
 RATIO_PY=$(cat <<'EOF'
@@ -149,11 +140,13 @@ print(1 + steps // every + (1 if steps % every else 0))" "$TMP/run/summary.json"
   || fail "particles_000000.vtp"
 ok "talus run: timeseries, summary, resolved config, VTK"
 
-# The built-in demo runs without a file (a few steps of it).
-"$TALUS" -q run --set simulation.duration=0.0005 --out "$TMP/demo" || fail "talus run (built-in demo)"
-python3 -c "import json,sys; s=json.load(open(sys.argv[1])); sys.exit(0 if s['particles']==1500 else 1)" \
-  "$TMP/demo/summary.json" || fail "built-in demo: 1500 particles"
-ok "talus run without a config (built-in demo)"
+# The built-in quick look runs without a file (shrunk here: tests/scripts/test_flume.sh runs it).
+"$TALUS" -q run --set flume.particles=150 --set flume.hopper_length=0.1 --set flume.settle_max_time=0.02 \
+  --set flume.flow_duration=0.02 --set flume.tilt_duration=0.01 --set flume.tilt_hold=0 --set flume.plots=false \
+  --set flume.picture_times=[] --set flume.deadzone_times=[] --out "$TMP/demo" || fail "talus run (built-in case)"
+python3 -c "import json,sys; s=json.load(open(sys.argv[1])); sys.exit(0 if s['particles']==150 and s['geometry']['alpha_deg']==90 else 1)" \
+  "$TMP/demo/summary.json" || fail "built-in case: 150 particles, A90"
+ok "talus run without a config (built-in quick look)"
 
 # ---- the same bytes with 1 and 2 threads (3,100 particles, so the loops are threaded) ----------------
 for t in 1 2; do
