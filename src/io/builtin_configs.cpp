@@ -9,17 +9,17 @@ std::string_view builtin_quick_look_config() {
 # flume into a 100 mm barrier with a 70 mm orthogonal deflector.
 #
 # The paper's geometry and hopper (0.3 m^2 of side area, as 0.02 m^3 over 0.2/3 m), with coarser,
-# softer grains so it runs in a few minutes on 2 cores: diameter 12 mm instead of 8 mm, a periodic
-# width of 3 diameters (0.036 m instead of 0.2/3 m), so 7,200 spheres hold the paper's solid volume
-# per metre of width (45,000 of 8 mm over 0.2/3 m); normal stiffness 1e6 N/m instead of 1e8 N/m,
-# time step 5e-6 s instead of 5e-7 s; 1 s of flow after impact instead of 2 s. Friction, rolling
+# softer grains so it runs in a few minutes on 2 cores: diameter 16 mm instead of 8 mm, a periodic
+# width of 3 diameters (0.048 m instead of 0.2/3 m), so 4,000 spheres hold about the paper's solid
+# volume per metre of width (45,000 of 8 mm over 0.2/3 m); normal stiffness 1e6 N/m instead of
+# 1e8 N/m, time step 5e-6 s instead of 5e-7 s; 1 s of flow after impact instead of 2 s. Friction, rolling
 # resistance, restitution and density are the paper's. The full-resolution case is
 # examples/ng2017/A90-L07-H07.toml.
 # `talus run` without a file runs this text (src/io/builtin_configs.cpp holds the same text).
 # Every key is described in docs/config.md and docs/flume.md.
 
 [simulation]
-time_step = 5.0e-6              # s (contact time about 1.1e-4 s)
+time_step = 5.0e-6              # s (contact time about 1.6e-4 s)
 seed = 2017
 
 [[material]]
@@ -52,11 +52,11 @@ rolling_friction = 0.7
 [flume]
 material = "sand"
 wall_material = "wall"
-particles = 7200
-radius = 0.006                  # m
+particles = 4000
+radius = 0.008                  # m
 slope_deg = 26.0
 gravity = 9.8                   # m/s^2
-width = 0.036                   # m, periodic
+width = 0.048                   # m, periodic
 hopper_length = 0.5             # m; hopper_volume defaults to 0.3 m^2 x width
 gate_to_barrier = 0.8           # m
 channel_after_barrier = 1.0     # m
@@ -66,7 +66,7 @@ deflector_length = 0.07         # m, l (L = 70 mm, R_c = 65.9 mm)
 fill_solid_fraction = 0.35
 fill_friction = 0.1             # denser pour (STUDY.md: full friction settles near 1400 kg/m^3)
 fill_rolling_friction = 0.0
-settle_ke_per_particle = 1.0e-7 # J (rms speed about 9 mm/s for these grains)
+settle_ke_per_particle = 2.0e-7 # J (rms speed about 8 mm/s for these grains)
 tilt_duration = 0.2             # s
 tilt_hold = 0.1                 # s
 run_after_impact = 1.0          # s

@@ -176,7 +176,7 @@ TEST(ConfigExamples, BuiltinQuickLookIsTheExampleFile) {
   const RunConfig c = load_config_string(builtin_quick_look_config(), "<built-in>");
   EXPECT_EQ(c.source, "<built-in>");
   ASSERT_TRUE(c.flume);
-  EXPECT_EQ(c.flume->particles, 7200);
+  EXPECT_EQ(c.flume->particles, 4000);
   EXPECT_EQ(c.flume->deflector_angle_deg, 90.0);
 }
 
