@@ -72,7 +72,10 @@ class FlumeRun {
       sys.advance(next - s);
       if (vtk_every && next % vtk_every == 0) write_vtk(sys);
       for (auto& e : events_)
-        if (e.step == next) event(sys, e);
+        if (e.step == next) {
+          event(sys, e);
+          e.done = true;
+        }
       const bool sampled = next % sample_every == 0 || next == last;
       if (sampled) sample(sys, ledger);
       if (next % kProgressEvery == 0)
@@ -89,6 +92,7 @@ class FlumeRun {
     std::int64_t step;
     Real after_release;  // s
     bool deadzone;       // else picture
+    bool done = false;
   };
 
   analysis::RecorderSetup recorder_setup() const {
@@ -258,6 +262,7 @@ json FlumeRun::run(const RunFacts& base_facts) {
     stages["kinetic_energy_per_particle_at_settle_J"] = ke_per;
     clock_offset_ = sys.time();
     step_offset_ = sys.step_count();
+    stages["fill_settle_steps"] = sys.step_count();
     picture(sys, "settled", "settled hopper");
   }
 
@@ -310,6 +315,10 @@ json FlumeRun::run(const RunFacts& base_facts) {
                           json{{"error", error}, {"stage", stage_}, {"time_s", run_time(sys)}}.dump(2));
   }
   progress_.finish();
+  for (const auto& e : events_)
+    if (!e.done)
+      log::warn("{} at t = {} s after release not written: the run ended at {:.4f} s after release",
+                e.deadzone ? "deadzone" : "picture", e.after_release, after_release(sys));
   // Whatever happens after the end, the measurements taken so far are on disk.
   if (cfg_.output.write_final_state && status == "completed")
     io::write_particles_csv(opt_.out_dir / "final_state.csv", sys.particles());
