@@ -115,8 +115,8 @@ class FlumeRun {
   Real run_time(const System& sys) const { return clock_offset_ + sys.time(); }
   Real after_release(const System& sys) const { return in_flow_ ? sys.time() - plan_.release_time : kNaN; }
 
-  void sample(const System& sys, analysis::MassLedger& ledger) {
-    ScopedTimer timer(const_cast<System&>(sys).timers(), Phase::output);
+  void sample(System& sys, analysis::MassLedger& ledger) {
+    ScopedTimer timer(sys.timers(), Phase::output);
     const ParticleStore& ps = sys.particles();
     analysis::FlumeSample s;
     s.stage = stage_;
@@ -178,7 +178,10 @@ class FlumeRun {
     const fs::path dir = opt_.out_dir / "pictures";
     fs::create_directories(dir);
     const bool gate = sys.walls()[wall_index(sys, "gate")].active_at(sys.time());
-    const Real z_hi = std::max(plan_.wall_height, plan_.geometry.highest) + plan_.delta;
+    // Up to the highest grain (not the tall hopper walls of the fill column), the structure always in.
+    Real z_hi = plan_.geometry.highest + 2 * plan_.delta;
+    const ParticleStore& ps = sys.particles();
+    for (std::size_t i = 0; i < ps.n_owned(); ++i) z_hi = std::max(z_hi, ps.x[i].z + ps.radius[i] + plan_.delta);
     if (analysis::side_view(dir, stem, sys.particles(), side_segments(plan_, gate), title,
                             -f_.hopper_length - plan_.delta, plan_.channel_end, z_hi))
       pictures_.push_back((dir / (stem + ".png")).string());
