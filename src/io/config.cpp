@@ -20,7 +20,7 @@ namespace talus::config {
 namespace {
 
 namespace fs = std::filesystem;
-using namespace detail;  // Reader, Keys and the typed helpers of config_parse.hpp
+using namespace detail;  // Reader, Keys and the typed readers of config_parse.hpp
 
 template <typename E>
 using Choices = std::vector<std::pair<std::string_view, E>>;

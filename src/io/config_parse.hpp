@@ -1,5 +1,5 @@
 #pragma once
-/// Typed reading helpers shared by the config parsers (config.cpp, config_flume.cpp): required
+/// Typed reading functions shared by the config parsers (config.cpp, config_flume.cpp): required
 /// keys, ranges, declared materials, existing files. Internal to src/io.
 #include <fmt/format.h>
 #include <toml++/toml.h>

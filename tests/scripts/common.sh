@@ -1,4 +1,4 @@
-# Helpers shared by the script tests (sourced, not run: ctest runs only test_*.sh).
+# Functions shared by the script tests (sourced, not run: ctest runs only test_*.sh).
 
 fail() {
   echo "FAIL: $*" >&2
