@@ -416,6 +416,10 @@ std::string check_flume(const config::RunConfig& cfg, DerivedQuantities& derived
   BuiltSystem built = build_system(f.settled_state.empty() ? plan.fill : plan.flow);
   built.system->setup();
   derived = built.derived;
+  // The longest the stages can take, fill and settle included (the run usually stops earlier).
+  const Real flow = f.flow_duration ? *f.flow_duration : f.max_flow_time + f.run_after_impact;
+  const Real longest = (f.settled_state.empty() ? plan.fill_time + f.settle_max_time : 0.0) + plan.release_time + flow;
+  derived.steps = static_cast<std::int64_t>(std::ceil(longest / derived.time_step));
   const FlumeGeometry& g = plan.geometry;
   std::string s;
   s += fmt::format("flume: slope {} deg, width {} m, barrier {} at {} m from the gate, channel to x = {} m\n",
@@ -435,7 +439,7 @@ std::string check_flume(const config::RunConfig& cfg, DerivedQuantities& derived
                    "after impact\n",
                    plan.fill_time, f.settle_max_time, f.settled_state.empty() ? "" : " (skipped: settled_state)",
                    f.tilt_duration, f.tilt_hold, f.max_flow_time, f.run_after_impact);
-  s += fmt::format("flume particles: {}\n", f.particles);
+  s += fmt::format("flume particles: {} (steps above: the longest the stages can take)\n", f.particles);
   return s;
 }
 

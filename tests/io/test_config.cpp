@@ -191,6 +191,31 @@ TEST(ConfigExamples, RoundTripReproducesEveryExample) {
   }
 }
 
+TEST(ConfigFlume, RoundTripKeepsEveryFlumeKey) {
+  const std::string text = read_text(source_dir() + "/examples/quick_look.toml");
+  const RunConfig c = load_config_string(
+      text, "quick", ".",
+      {"flume.deflector_length=0.07", "flume.hopper_volume=0.02", "flume.barrier_orientation=bed_normal",
+       "flume.region_u_length=0.05", "flume.region_d_length=0.06", "flume.region_d_offset=0.01",
+       "flume.flow_duration=1.5", "flume.front_fraction=0.01", "flume.plots=false", "flume.picture_times=[0.1]"});
+  ASSERT_TRUE(c.flume);
+  EXPECT_EQ(c.flume->barrier_orientation, BarrierOrientation::bed_normal);
+  EXPECT_EQ(c.flume->flow_duration, 1.5);
+  const std::string out = to_toml(c);
+  EXPECT_EQ(out.find("[domain]"), std::string::npos) << out;
+  EXPECT_EQ(out.find("warmup_steps"), std::string::npos) << out;
+  const RunConfig again = load_config_string(out, "quick", ".");
+  EXPECT_EQ(again, c) << out;
+  // A target effective height in place of the plate length.
+  std::string rc_text = text;
+  const std::string plate = "deflector_length = 0.07";
+  rc_text.replace(rc_text.find(plate), plate.size(), "effective_height = 0.08");
+  const RunConfig rc = load_config_string(rc_text, "quick", ".");
+  EXPECT_EQ(rc.flume->effective_height, 0.08);
+  EXPECT_FALSE(rc.flume->deflector_length);
+  EXPECT_EQ(load_config_string(to_toml(rc), "quick", "."), rc);
+}
+
 // ---- round trip and defaults
 // ---------------------------------------------------------------------
 
