@@ -44,10 +44,20 @@ bool side_view(const fs::path& dir, const std::string& stem, const ParticleStore
   for (std::size_t i = 0; i < ps.n_owned(); ++i)
     data += fmt::format("{:.6g} {:.6g} {:.6g} {:.6g}\n", ps.x[i].x, ps.x[i].z, ps.radius[i], norm(ps.v[i]));
   io::write_file_atomic(dir / (stem + ".dat"), data);
+  // gnuplot does not clip arrows: cut each wall at the top of the picture.
   std::string arrows;
-  for (const auto& w : walls)
+  for (auto w : walls) {
+    if (w.z0 > z_hi && w.z1 > z_hi) continue;
+    if (w.z1 > z_hi) {
+      w.x1 = w.x0 + (w.x1 - w.x0) * (z_hi - w.z0) / (w.z1 - w.z0);
+      w.z1 = z_hi;
+    } else if (w.z0 > z_hi) {
+      w.x0 = w.x1 + (w.x0 - w.x1) * (z_hi - w.z1) / (w.z0 - w.z1);
+      w.z0 = z_hi;
+    }
     arrows += fmt::format("set arrow from {:.6g},{:.6g} to {:.6g},{:.6g} nohead lw 3 lc rgb 'black' front\n",
                           w.x0, w.z0, w.x1, w.z1);
+  }
   // Sized so that one metre is about 700 pixels, with the aspect ratio kept (size ratio -1).
   const int width = std::clamp(static_cast<int>(700 * (x_hi - x_lo)) + 200, 800, 3000);
   const int height = std::clamp(static_cast<int>(700 * z_hi) + 150, 300, 2000);
