@@ -14,6 +14,7 @@
 #include "io/builtin_configs.hpp"
 #include "io/config.hpp"
 #include "scenario/build.hpp"
+#include "scenario/flume_run.hpp"
 #include "scenario/runner.hpp"
 #include "study/report.hpp"
 #include "study/study.hpp"
@@ -23,11 +24,12 @@ namespace {
 
 talus::config::RunConfig load(const std::string& path, const std::vector<std::string>& sets) {
   if (path.empty())
-    return talus::config::load_config_string(talus::config::builtin_pile_config(), "<built-in pile demo>", ".", sets);
+    return talus::config::load_config_string(talus::config::builtin_quick_look_config(),
+                                             "<built-in quick look A90-L07-H07>", ".", sets);
   return talus::config::load_config_file(path, sets);
 }
 
-void print_check(const talus::config::RunConfig& cfg, const talus::DerivedQuantities& d) {
+void print_check(const talus::config::RunConfig& cfg, const talus::DerivedQuantities& d, std::size_t walls) {
   fmt::print("config: {}\n", cfg.source);
   fmt::print("particles: {} ({} fixed)\n", d.particles, d.fixed_particles);
   fmt::print("total mass: {:.6g} kg\n", d.total_mass);
@@ -40,7 +42,7 @@ void print_check(const talus::config::RunConfig& cfg, const talus::DerivedQuanti
              d.contact_time_over_dt, cfg.simulation.max_time_step_fraction * d.shortest_contact_time);
   fmt::print("steps: {} (simulated time {:.6g} s)\n", d.steps, static_cast<double>(d.steps) * d.time_step);
   fmt::print("skin: {:.6g} m\n", d.skin);
-  fmt::print("walls: {}\n", cfg.walls.size());
+  fmt::print("walls: {}\n", walls);
 }
 
 }  // namespace
@@ -55,7 +57,7 @@ int main(int argc, char** argv) {
   std::string run_config, run_out = "out";
   std::vector<std::string> run_sets;
   int run_threads = 0;
-  auto* run = app.add_subcommand("run", "run a simulation (no CONFIG: the built-in demo)");
+  auto* run = app.add_subcommand("run", "run a simulation (no CONFIG: the built-in quick look at flume run A90-L07-H07)");
   run->add_option("config", run_config, "configuration file (TOML)");
   run->add_option("--out", run_out, "output folder")->capture_default_str();
   run->add_option("--threads", run_threads, "OpenMP threads (0: all cores)")->check(CLI::NonNegativeNumber);
@@ -117,8 +119,17 @@ int main(int argc, char** argv) {
         for (const auto& [name, seconds] : summary["timers_s"].items())
           phases += fmt::format("{}{} {:.3g} s", phases.empty() ? "" : ", ", name, seconds.get<double>());
         fmt::print("time by phase: {}\n", phases);
-        fmt::print("results in {}/ (summary.json, timeseries.csv{})\n", run_out,
-                   cfg.output.vtk_interval ? ", particles.pvd for ParaView" : "");
+        if (cfg.flume) {
+          fmt::print("results in {}/ (summary.json, timeseries.csv, wall_forces.csv, settled_state.csv{})\n",
+                     run_out, cfg.output.vtk_interval ? ", particles.pvd for ParaView" : "");
+          const auto& pictures = summary["pictures"];
+          if (pictures.empty())
+            fmt::print("pictures: none drawn (gnuplot missing?); scripts in {}/pictures/\n", run_out);
+          for (const auto& p : pictures) fmt::print("picture: {}\n", p.get<std::string>());
+        } else {
+          fmt::print("results in {}/ (summary.json, timeseries.csv{})\n", run_out,
+                     cfg.output.vtk_interval ? ", particles.pvd for ParaView" : "");
+        }
       }
     } else if (*sweep) {
       const auto study = talus::study::load_study(sweep_file);
@@ -144,9 +155,16 @@ int main(int argc, char** argv) {
       }
     } else if (*check) {
       const auto cfg = load(check_config, check_sets);
-      const auto built = talus::build_system(cfg);
-      built.system->setup();  // catches problems that appear only with the lists (periodic size)
-      print_check(cfg, built.derived);
+      if (cfg.flume) {
+        talus::DerivedQuantities derived;
+        const std::string flume = talus::check_flume(cfg, derived);
+        print_check(cfg, derived, derived.walls);
+        fmt::print("{}", flume);
+      } else {
+        const auto built = talus::build_system(cfg);
+        built.system->setup();  // catches problems that appear only with the lists (periodic size)
+        print_check(cfg, built.derived, cfg.walls.size());
+      }
     }
   } catch (const talus::ConfigError& e) {
     fmt::print(stderr, "{}\n", e.what());
