@@ -1,6 +1,7 @@
 #include "scenario/flume_run.hpp"
 
 #include <chrono>
+#include <exception>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -218,55 +219,64 @@ json FlumeRun::run(const RunFacts& base_facts) {
     BuiltSystem fill = build_system(plan_.fill);
     System& sys = *fill.system;
     sys.setup();
-    analysis::MassLedger ledger(sys.particles(), plan_.geometry.foot.x, plan_.geometry.tip.x, plan_.geometry.tip.z);
-    const Real dt = sys.dt();
-    stage_ = "fill";
-    sample(sys, ledger);
-    const auto fill_end = static_cast<std::int64_t>(std::ceil(plan_.fill_time / dt));
-    stage(sys, ledger, "fill", fill_end, [] { return false; });
-    log::info("fill: ended at t = {:.4f} s, the free-fall time sqrt(2 H / g) of the column top (H = {:.4g} m)",
-              sys.time(), plan_.column_height);
-    const auto settle_end = static_cast<std::int64_t>(std::ceil((plan_.fill_time + f_.settle_max_time) / dt));
-    const Real n = static_cast<Real>(f_.particles);
-    Real ke_per = 0;
-    stage(sys, ledger, "settle", settle_end, [&] {
-      const Energy e = sys.kinetic_energy();
-      ke_per = (e.translational + e.rotational) / n;
-      return ke_per < f_.settle_ke_per_particle;
-    });
-    settled = ke_per < f_.settle_ke_per_particle;
-    if (settled)
-      log::info("settle: ended at t = {:.4f} s, kinetic energy per particle {:.3g} J < settle_ke_per_particle = {:.3g} J",
-                sys.time(), ke_per, f_.settle_ke_per_particle);
-    else
-      log::warn("settle: not settled by t = {:.4f} s (fill time + settle_max_time): kinetic energy per particle "
-                "{:.3g} J >= settle_ke_per_particle = {:.3g} J; going on from this state",
-                sys.time(), ke_per, f_.settle_ke_per_particle);
-    bulk_density = bulk(sys.particles());
-    settled_path = (opt_.out_dir / "settled_state.csv").string();
-    // Positions are wrapped into the periodic width only at neighbour rebuilds; the file must hold
-    // them inside [0, width) to be read back as an insert.
-    ParticleStore settled_ps = sys.particles();
-    settled_ps.clear_ghosts();
-    for (std::size_t i = 0; i < settled_ps.n_owned(); ++i)
-      settled_ps.x[i].y -= f_.width * std::floor(settled_ps.x[i].y / f_.width);
-    io::write_particles_csv(settled_path, settled_ps);
-    const json meta = {{"particles", sys.particles().n_owned()}, {"radius_m", f_.radius}, {"width_m", f_.width},
-                       {"hopper_length_m", f_.hopper_length}, {"hopper_volume_m3", plan_.hopper_volume},
-                       {"bulk_density_kg_m3", bulk_density}, {"settled", settled}, {"time_s", sys.time()},
-                       {"kinetic_energy_per_particle_J", ke_per},
-                       {"fill_friction", f_.fill_friction ? json(*f_.fill_friction) : json(nullptr)},
-                       {"fill_rolling_friction", f_.fill_rolling_friction ? json(*f_.fill_rolling_friction) : json(nullptr)}};
-    io::write_file_atomic(opt_.out_dir / "settled_state.json", meta.dump(2) + "\n");
-    log::info("settled state: {} (bulk density {:.1f} kg/m^3)", settled_path, bulk_density);
-    stages["fill_end_s"] = plan_.fill_time;
-    stages["settle_end_s"] = sys.time();
-    stages["settled"] = settled;
-    stages["kinetic_energy_per_particle_at_settle_J"] = ke_per;
-    clock_offset_ = sys.time();
-    step_offset_ = sys.step_count();
-    stages["fill_settle_steps"] = sys.step_count();
-    picture(sys, "settled", "settled hopper");
+    // An instability while filling stops the run (exit 3) with the rows written so far and a
+    // failure.json naming the stage.
+    try {
+      analysis::MassLedger ledger(sys.particles(), plan_.geometry.foot.x, plan_.geometry.tip.x, plan_.geometry.tip.z);
+      const Real dt = sys.dt();
+      stage_ = "fill";
+      sample(sys, ledger);
+      const auto fill_end = static_cast<std::int64_t>(std::ceil(plan_.fill_time / dt));
+      stage(sys, ledger, "fill", fill_end, [] { return false; });
+      log::info("fill: ended at t = {:.4f} s, the free-fall time sqrt(2 H / g) of the column top (H = {:.4g} m)",
+                sys.time(), plan_.column_height);
+      const auto settle_end = static_cast<std::int64_t>(std::ceil((plan_.fill_time + f_.settle_max_time) / dt));
+      const Real n = static_cast<Real>(f_.particles);
+      Real ke_per = 0;
+      stage(sys, ledger, "settle", settle_end, [&] {
+        const Energy e = sys.kinetic_energy();
+        ke_per = (e.translational + e.rotational) / n;
+        return ke_per < f_.settle_ke_per_particle;
+      });
+      settled = ke_per < f_.settle_ke_per_particle;
+      if (settled)
+        log::info("settle: ended at t = {:.4f} s, kinetic energy per particle {:.3g} J < settle_ke_per_particle = {:.3g} J",
+                  sys.time(), ke_per, f_.settle_ke_per_particle);
+      else
+        log::warn("settle: not settled by t = {:.4f} s (fill time + settle_max_time): kinetic energy per particle "
+                  "{:.3g} J >= settle_ke_per_particle = {:.3g} J; going on from this state",
+                  sys.time(), ke_per, f_.settle_ke_per_particle);
+      bulk_density = bulk(sys.particles());
+      settled_path = (opt_.out_dir / "settled_state.csv").string();
+      // Positions are wrapped into the periodic width only at neighbour rebuilds; the file must hold
+      // them inside [0, width) to be read back as an insert.
+      ParticleStore settled_ps = sys.particles();
+      settled_ps.clear_ghosts();
+      for (std::size_t i = 0; i < settled_ps.n_owned(); ++i)
+        settled_ps.x[i].y -= f_.width * std::floor(settled_ps.x[i].y / f_.width);
+      io::write_particles_csv(settled_path, settled_ps);
+      const json meta = {{"particles", sys.particles().n_owned()}, {"radius_m", f_.radius}, {"width_m", f_.width},
+                         {"hopper_length_m", f_.hopper_length}, {"hopper_volume_m3", plan_.hopper_volume},
+                         {"bulk_density_kg_m3", bulk_density}, {"settled", settled}, {"time_s", sys.time()},
+                         {"kinetic_energy_per_particle_J", ke_per},
+                         {"fill_friction", f_.fill_friction ? json(*f_.fill_friction) : json(nullptr)},
+                         {"fill_rolling_friction", f_.fill_rolling_friction ? json(*f_.fill_rolling_friction) : json(nullptr)}};
+      io::write_file_atomic(opt_.out_dir / "settled_state.json", meta.dump(2) + "\n");
+      log::info("settled state: {} (bulk density {:.1f} kg/m^3)", settled_path, bulk_density);
+      stages["fill_end_s"] = plan_.fill_time;
+      stages["settle_end_s"] = sys.time();
+      stages["settled"] = settled;
+      stages["kinetic_energy_per_particle_at_settle_J"] = ke_per;
+      clock_offset_ = sys.time();
+      step_offset_ = sys.step_count();
+      stages["fill_settle_steps"] = sys.step_count();
+      picture(sys, "settled", "settled hopper");
+    } catch (const InstabilityError& ex) {
+      progress_.finish();
+      io::write_file_atomic(opt_.out_dir / "failure.json",
+                            json{{"error", ex.what()}, {"stage", stage_}, {"time_s", run_time(sys)}}.dump(2));
+      throw;
+    }
   }
 
   plan_.flow.inserts[0].path = settled_path;
