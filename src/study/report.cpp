@@ -153,7 +153,7 @@ bool draw(const fs::path& dir, const Figure& f) {
     plot += fmt::format("{}{} index {} with {} title {}", i ? ", \\\n     " : "", gp_quote(f.name + ".dat"), i,
                         f.style, gp_quote(f.series[i].title));
   const std::string body = fmt::format(
-      "set title {}\nset xlabel {}\nset ylabel {}\nset grid\nset key outside right top\n{}\nplot {}\n",
+      "set title {}\nset xlabel {}\nset ylabel {}\nset grid\nset key below\n{}\nplot {}\n",
       gp_quote(f.title), gp_quote(f.xlabel), gp_quote(f.ylabel), f.extra, plot);
   const std::string script = fmt::format(
       "# {} (talus report); rerun: gnuplot {}.gp\nset terminal pngcairo size 1000,620 font ',11'\nset output {}\n{}"
@@ -451,7 +451,8 @@ ReportResult write_report(const fs::path& study_dir) {
     html_body += "<h2>" + f.title + "</h2>\n";
     bool drawn = false;
     std::size_t points = 0;
-    for (const auto& s : f.series) points += s.points.size();
+    for (const auto& s : f.series)
+      for (const auto& [x, y] : s.points) points += std::isfinite(x) && std::isfinite(y) ? 1 : 0;
     if (points == 0) {
       const std::string why = f.name + ": no data (the cases it needs are missing or unfinished)";
       res.not_drawn.push_back(why);

@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <set>
 
@@ -10,6 +11,7 @@
 
 #include "core/error.hpp"
 #include "io/config_toml_util.hpp"
+#include "scenario/flume_geometry.hpp"
 
 namespace talus::study {
 
@@ -88,8 +90,9 @@ Study load_study(const std::string& path) {
     for (std::size_t i = 0; i < cases->size(); ++i) {
       const toml::table* t = (*cases)[i].as_table();
       Reader c(t, fmt::format("[[case]] #{}", i + 1));
-      c.check_keys({"name", "set", "base"});
+      c.check_keys({"name", "set", "base", "common"});
       Case one;
+      one.common = c.boolean("common").value_or(true);
       const auto name = c.string("name");
       if (!name) c.missing("name", "a case name (also its output folder)");
       one.name = *name;
@@ -148,14 +151,18 @@ Study load_study(const std::string& path) {
 }
 
 std::vector<std::string> case_overrides(const Study& s, const Case& c) {
-  std::vector<std::string> all = s.common;
+  std::vector<std::string> all = c.common ? s.common : std::vector<std::string>{};
   all.insert(all.end(), c.overrides.begin(), c.overrides.end());
   return all;
 }
 
-std::vector<config::RunConfig> resolve_cases(const Study& s) {
+std::vector<config::RunConfig> resolve_cases(Study& s) {
   std::vector<config::RunConfig> out;
   for (const Case& c : s.cases) {
+    if (c.derived) {
+      out.push_back(*c.derived);
+      continue;
+    }
     try {
       out.push_back(config::load_config_file((c.base.empty() ? s.base : c.base).string(), case_overrides(s, c)));
     } catch (const ConfigError& e) {
@@ -164,7 +171,54 @@ std::vector<config::RunConfig> resolve_cases(const Study& s) {
       throw ConfigError(fmt::format("case \"{}\": {}", c.name, why));
     }
   }
+  if (!s.control_kinds.empty()) add_controls(s, out);
   return out;
+}
+
+void add_controls(Study& s, std::vector<config::RunConfig>& configs) {
+  // A plain barrier of the given height, everything else as in `cfg`.
+  auto plain = [](const config::RunConfig& cfg, Real height) {
+    config::RunConfig c = cfg;
+    config::Flume& f = *c.flume;
+    f.deflector_angle_deg.reset();
+    f.deflector_length.reset();
+    f.deflector_horizontal_length.reset();
+    f.effective_height.reset();
+    f.barrier_orientation = config::BarrierOrientation::vertical;
+    f.barrier_height = std::round(height * 1e4) / 1e4;  // 0.1 mm
+    return c;
+  };
+  std::map<std::string, std::size_t> by_toml;  // a configuration -> the case that runs it
+  for (std::size_t i = 0; i < s.cases.size(); ++i) by_toml.emplace(config::to_toml(configs[i]), i);
+  const std::size_t n_given = s.cases.size();
+  for (std::size_t i = 0; i < n_given; ++i) {
+    const config::RunConfig& cfg = configs[i];
+    if (!cfg.flume) continue;
+    const FlumeGeometry g = derive_flume_geometry(*cfg.flume);
+    if (!g.has_deflector) continue;
+    for (const std::string& kind : s.control_kinds) {
+      const Real height = kind == "same_effective_height" ? g.Rc : g.highest;
+      config::RunConfig c = plain(cfg, height);
+      const std::string toml = config::to_toml(c);
+      auto it = by_toml.find(toml);
+      if (it == by_toml.end()) {
+        Case ctl;
+        ctl.name = folder_name(fmt::format("control_B{:.1f}mm", 1000 * c.flume->barrier_height));
+        for (std::size_t k = 2; std::any_of(s.cases.begin(), s.cases.end(), [&](const Case& o) { return o.name == ctl.name; }); ++k)
+          ctl.name = folder_name(fmt::format("control_B{:.1f}mm_{}", 1000 * c.flume->barrier_height, k));
+        ctl.role = "control";
+        ctl.derived = c;
+        s.cases.push_back(ctl);
+        configs.push_back(std::move(c));
+        it = by_toml.emplace(toml, s.cases.size() - 1).first;
+      }
+      Case& target = s.cases[it->second];
+      if (target.role == "control" &&
+          target.control_of.find(s.cases[i].name) == std::string::npos)
+        target.control_of += (target.control_of.empty() ? "" : ",") + s.cases[i].name;
+      s.cases[i].controls[kind] = target.name;
+    }
+  }
 }
 
 }  // namespace talus::study

@@ -3,6 +3,8 @@
 /// one by one ([[case]]) or as a grid over any config keys ([grid]); derived control cases are
 /// added by the flume's rules (study/controls). Every case is validated before anything runs.
 #include <filesystem>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +18,9 @@ struct Case {
   std::string role = "case";           // "case", or the kind of control ("control_rc", ...)
   std::string control_of;              // for a control: the cases it serves, comma separated
   std::filesystem::path base;          // its own base config instead of the study's (optional)
+  bool common = true;                  // whether [study.set] applies to it
+  std::map<std::string, std::string> controls;  // kind ("same_effective_height", ...) -> control case
+  std::optional<config::RunConfig> derived;     // a derived control's configuration
 };
 
 struct Study {
@@ -38,8 +43,17 @@ Study load_study(const std::string& path);
 std::vector<std::string> case_overrides(const Study& s, const Case& c);
 
 /// Loads the configuration of every case (base + overrides): a bad key or value in any case is
-/// refused before anything runs, the message naming the case.
-std::vector<config::RunConfig> resolve_cases(const Study& s);
+/// refused before anything runs, the message naming the case. Then adds the study's derived
+/// controls (add_controls) to s.cases, so the result has one configuration per case of s.
+std::vector<config::RunConfig> resolve_cases(Study& s);
+
+/// For every flume case with a deflector, the plain vertical barriers the paper compares it with:
+/// "same_effective_height" (as tall as its R_c: Figs. 6 and 10) and "highest_point" (as tall as
+/// the structure's highest point: Fig. 9). A control keeps everything else of its case (same
+/// packing, same outputs); heights are rounded to 0.1 mm, and cases that need the same control
+/// share one (named control_B<height in mm>). Controls that a case of the study already is are
+/// not added twice.
+void add_controls(Study& s, std::vector<config::RunConfig>& configs);
 
 /// A name usable as a folder: letters, digits and "-_.=," kept, anything else becomes '_'.
 std::string folder_name(std::string_view name);

@@ -10,6 +10,8 @@
 #include <csignal>
 #include <cstring>
 #include <deque>
+#include <map>
+#include <optional>
 #include <thread>
 
 #include <fmt/format.h>
@@ -132,13 +134,63 @@ CaseState case_state(const fs::path& dir, const std::string& case_toml) {
   return CaseState::pending;
 }
 
-SweepResult run_sweep(const Study& study, const SweepOptions& opt) {
-  const std::vector<config::RunConfig> configs = resolve_cases(study);  // refuses bad cases first
+std::string fill_signature(const config::RunConfig& cfg) {
+  config::RunConfig c = cfg;
+  if (!c.flume) return {};
+  const config::Flume defaults{};
+  config::Flume& f = *c.flume;
+  f.barrier_height = defaults.barrier_height;
+  f.barrier_orientation = defaults.barrier_orientation;
+  f.deflector_angle_deg.reset();
+  f.deflector_length.reset();
+  f.deflector_horizontal_length.reset();
+  f.effective_height.reset();
+  f.gate_to_barrier = defaults.gate_to_barrier;
+  f.channel_after_barrier = defaults.channel_after_barrier;
+  f.slope_deg = defaults.slope_deg;
+  f.tilt_duration = defaults.tilt_duration;
+  f.tilt_hold = defaults.tilt_hold;
+  f.run_after_impact = defaults.run_after_impact;
+  f.max_flow_time = defaults.max_flow_time;
+  f.flow_duration.reset();
+  f.region_u_length.reset();
+  f.region_u_offset = defaults.region_u_offset;
+  f.region_d_length.reset();
+  f.region_d_offset = defaults.region_d_offset;
+  f.front_fraction = defaults.front_fraction;
+  f.depth_solid_fraction = defaults.depth_solid_fraction;
+  f.deadzone_speed = defaults.deadzone_speed;
+  f.deadzone_times.clear();
+  f.picture_times.clear();
+  f.plots = defaults.plots;
+  c.output = config::Output{};
+  return config::to_toml(c);
+}
+
+SweepResult run_sweep(Study study, const SweepOptions& opt) {
+  std::vector<config::RunConfig> configs = resolve_cases(study);  // refuses bad cases first
   const int cores = opt.cores > 0 ? opt.cores : std::max(1u, std::thread::hardware_concurrency());
   const int jobs = std::max(1, std::min<int>(opt.jobs > 0 ? opt.jobs : study.jobs,
                                              static_cast<int>(study.cases.size())));
   const int threads = std::max(1, cores / jobs);  // fill the machine, never oversubscribe it
   const std::size_t n = study.cases.size();
+
+  // One settled hopper per fill signature: its first case settles, the rest wait and reuse it.
+  std::vector<std::optional<std::size_t>> wait_for(n);
+  if (study.share_settled_state) {
+    std::map<std::string, std::size_t> leader;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!configs[i].flume || !configs[i].flume->settled_state.empty()) continue;
+      const auto [it, first] = leader.emplace(fill_signature(configs[i]), i);
+      if (first) continue;
+      wait_for[i] = it->second;
+      configs[i].flume->settled_state =
+          fs::absolute(opt.out / "cases" / study.cases[it->second].name / "settled_state.csv").lexically_normal().string();
+    }
+  }
+  auto settled = [&](std::size_t leader) {
+    return fs::exists(opt.out / "cases" / study.cases[leader].name / "settled_state.json");
+  };
 
   fs::create_directories(opt.out / "cases");
   json plan = json::array();
@@ -160,8 +212,9 @@ SweepResult run_sweep(const Study& study, const SweepOptions& opt) {
       io::write_file_atomic(dir / "case.toml", tomls[i]);
     }
     if (state[i] == CaseState::done) ++result.skipped;
-    plan.push_back({{"name", c.name}, {"role", c.role}, {"control_of", c.control_of},
-                    {"overrides", case_overrides(study, c)}});
+    plan.push_back({{"name", c.name}, {"role", c.role}, {"control_of", c.control_of}, {"controls", c.controls},
+                    {"overrides", c.derived ? std::vector<std::string>{} : case_overrides(study, c)},
+                    {"settled_state_from", wait_for[i] ? study.cases[*wait_for[i]].name : std::string()}});
   }
   io::write_file_atomic(opt.out / "study.json",
                         json{{"name", study.name}, {"source", study.source.string()},
@@ -200,9 +253,26 @@ SweepResult run_sweep(const Study& study, const SweepOptions& opt) {
                result.skipped, jobs, threads);
 
   while ((!queue.empty() && !g_stop) || !running.empty()) {
-    while (!g_stop && static_cast<int>(running.size()) < jobs && !queue.empty()) {
-      const std::size_t i = queue.front();
-      queue.pop_front();
+    // Start what can start: a case that reuses a settled hopper waits for it (or fails with its
+    // leader).
+    for (auto q = queue.begin(); !g_stop && static_cast<int>(running.size()) < jobs && q != queue.end();) {
+      const std::size_t i = *q;
+      if (wait_for[i] && !settled(*wait_for[i])) {
+        const CaseState ls = state[*wait_for[i]];
+        if (ls == CaseState::running || ls == CaseState::pending || ls == CaseState::stopped) {
+          ++q;
+          continue;
+        }
+        state[i] = CaseState::failed;
+        ++result.failed;
+        note[i] = fmt::format("its settled hopper comes from {}, which ended {} without one",
+                              study.cases[*wait_for[i]].name, state_name(ls));
+        io::write_file_atomic(opt.out / "cases" / study.cases[i].name / "failed.json",
+                              json{{"exit_code", nullptr}, {"error", note[i]}}.dump(2) + "\n");
+        q = queue.erase(q);
+        continue;
+      }
+      q = queue.erase(q);
       const fs::path dir = opt.out / "cases" / study.cases[i].name;
       std::vector<std::string> args{"-q", "run"};
       if (state[i] == CaseState::stopped)

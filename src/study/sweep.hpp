@@ -26,8 +26,15 @@ struct SweepResult {
   int done = 0, failed = 0, skipped = 0, stopped = 0;
 };
 
-/// Runs (or resumes) the study. Throws ConfigError before anything runs if any case is invalid.
-SweepResult run_sweep(const Study& study, const SweepOptions& opt);
+/// Runs (or resumes) the study, its derived controls included. Throws ConfigError before anything
+/// runs if any case is invalid. Flume cases that fill their hopper alike share one settled packing
+/// (when the study's share_settled_state holds, the default): the first of them settles and saves
+/// it, the others start from its settled_state.csv once it exists, as the paper's cases did.
+SweepResult run_sweep(Study study, const SweepOptions& opt);
+
+/// The part of a flume configuration that decides its settled hopper (the structure, the flow
+/// stages and the outputs set to defaults): cases with equal signatures can share one packing.
+std::string fill_signature(const config::RunConfig& cfg);
 
 /// The state of one case folder as a rerun sees it: done (summary.json says completed and the
 /// case's config is unchanged), failed (summary.json or failed.json says so), stopped (a

@@ -28,6 +28,7 @@ EOF
 )
 n_examples=0
 for cfg in "$SRC"/examples/*.toml; do
+  grep -q '^\[study\]' "$cfg" && continue  # study files: tests/scripts/test_study.sh
   out=$("$TALUS" check "$cfg") || fail "talus check $cfg exited with $?"
   num='[0-9][0-9.]*(e[-+]?[0-9]+)?'
   expect_line "$out" "^particles: [1-9][0-9]* \([0-9]+ fixed\)$" "$cfg particle count"

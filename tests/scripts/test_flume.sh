@@ -38,8 +38,8 @@ ok "talus check: built-in case, benchmark, paper and control cases"
 
 # ---- the examples generator reproduces the committed files ---------------------------------------------
 python3 "$SRC/scripts/make_flume_examples.py" --out "$TMP/ng2017" 2>/dev/null || fail "make_flume_examples.py"
-diff -r "$TMP/ng2017" "$SRC/examples/ng2017" >/dev/null || fail "examples/ng2017 differs from the generator's output: run scripts/make_flume_examples.py"
-n=$(ls "$SRC"/examples/ng2017/*.toml | wc -l)
+diff -r -x study.toml "$TMP/ng2017" "$SRC/examples/ng2017" >/dev/null || fail "examples/ng2017 differs from the generator's output: run scripts/make_flume_examples.py"
+n=$(ls "$SRC"/examples/ng2017/*.toml | grep -vc /study.toml)
 [[ $n -ge 33 ]] || fail "expected at least 33 paper cases and controls, found $n"
 for cfg in "$SRC"/examples/ng2017/length_A90-L10-H10.toml "$SRC"/examples/ng2017/barrier_height_A45-L07-H04.toml; do
   "$TALUS" -q check "$cfg" >/dev/null || fail "talus check $cfg"

@@ -19,7 +19,7 @@ std::string write_study(const std::string& body) {
 }
 
 TEST(Study, GridIsTheCartesianProductFirstKeySlowest) {
-  const Study s = load_study(write_study(R"(
+  Study s = load_study(write_study(R"(
 [study.set]
 "simulation.steps" = 7
 [grid]
@@ -40,7 +40,7 @@ TEST(Study, GridIsTheCartesianProductFirstKeySlowest) {
 }
 
 TEST(Study, ABadValueNamesTheCase) {
-  const Study s = load_study(write_study(R"(
+  Study s = load_study(write_study(R"(
 [[case]]
 name = "negative"
 set = { "contact.grain-grain.friction" = -1.0 }
