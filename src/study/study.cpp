@@ -192,7 +192,7 @@ void add_controls(Study& s, std::vector<config::RunConfig>& configs) {
   for (std::size_t i = 0; i < s.cases.size(); ++i) by_toml.emplace(config::to_toml(configs[i]), i);
   const std::size_t n_given = s.cases.size();
   for (std::size_t i = 0; i < n_given; ++i) {
-    const config::RunConfig& cfg = configs[i];
+    const config::RunConfig cfg = configs[i];  // a copy: controls are appended to `configs` below
     if (!cfg.flume) continue;
     const FlumeGeometry g = derive_flume_geometry(*cfg.flume);
     if (!g.has_deflector) continue;
