@@ -3,28 +3,72 @@
 #include <fstream>
 #include <sstream>
 
+#include <fmt/format.h>
+
 #include "core/binary_io.hpp"
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 
 namespace talus {
 
-void write_checkpoint(const std::filesystem::path& file, const System& sys, const nlohmann::json& runner) {
+void write_checkpoint(const std::filesystem::path& file, const System& sys, const nlohmann::json& runner,
+                      const std::string& binary) {
   std::ostringstream out(std::ios::binary);
   BinaryWriter w(out);
-  sys.save_state(w);
   w.string(runner.dump());
+  w.string(binary);
+  sys.save_state(w);
   io::write_file_atomic(file, out.str());
 }
 
-nlohmann::json read_checkpoint(const std::filesystem::path& file, System& sys) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error("cannot read checkpoint " + file.string() + " (expected the file a stopped run wrote)");
-  BinaryReader r(in, file.string());
-  sys.resume(r);
+namespace {
+
+nlohmann::json read_runner(BinaryReader& r) {
   auto runner = nlohmann::json::parse(r.string(), nullptr, /*allow_exceptions=*/false);
   if (runner.is_discarded() || !runner.is_object()) r.fail("the runner state is not a JSON object");
   return runner;
+}
+
+std::ifstream open_checkpoint(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error("cannot read checkpoint " + file.string() + " (expected the file a stopped run wrote)");
+  return in;
+}
+
+}  // namespace
+
+nlohmann::json read_checkpoint(const std::filesystem::path& file, System& sys, std::string* binary) {
+  std::ifstream in = open_checkpoint(file);
+  BinaryReader r(in, file.string());
+  nlohmann::json runner = read_runner(r);
+  std::string section = r.string();
+  if (binary) *binary = std::move(section);
+  sys.resume(r);
+  return runner;
+}
+
+nlohmann::json read_checkpoint_runner(const std::filesystem::path& file) {
+  std::ifstream in = open_checkpoint(file);
+  BinaryReader r(in, file.string());
+  return read_runner(r);
+}
+
+std::filesystem::path checkpoint_to_resume(const std::filesystem::path& out_dir) {
+  const std::filesystem::path file = out_dir / kCheckpointFile;
+  if (std::filesystem::exists(file)) return file;
+  std::string status = "no summary.json either";
+  try {
+    status = "its summary.json says status \"" +
+             nlohmann::json::parse(io::read_file(out_dir / "summary.json")).value("status", "?") + "\"";
+  } catch (const std::exception&) {
+  }
+  throw ConfigError(fmt::format("--resume {}: there is no {} to continue from ({})", out_dir.string(),
+                                kCheckpointFile, status));
+}
+
+std::string stopped_message(std::int64_t step, double time, const std::filesystem::path& out_dir) {
+  return fmt::format("stopped by signal {} at step {} (t = {:.6g} s); continue with: talus run --resume {}",
+                     StopRequest::signal_number(), step, time, out_dir.string());
 }
 
 namespace {

@@ -100,17 +100,7 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
   json resumed;  // the runner state of the checkpoint, when resuming
   const auto wall_start = std::chrono::steady_clock::now();
   if (opt.resume) {
-    if (!fs::exists(checkpoint_file)) {
-      std::string status = "no summary.json either";
-      try {
-        status = "its summary.json says status \"" +
-                 json::parse(io::read_file(opt.out_dir / "summary.json")).value("status", "?") + "\"";
-      } catch (const std::exception&) {
-      }
-      throw ConfigError(fmt::format("--resume {}: there is no {} to continue from ({})", opt.out_dir.string(),
-                                    kCheckpointFile, status));
-    }
-    resumed = read_checkpoint(checkpoint_file, sys);
+    resumed = read_checkpoint(checkpoint_to_resume(opt.out_dir), sys);
   } else {
     io::write_file_atomic(opt.out_dir / "config.resolved.toml", config::to_toml(cfg));
     std::error_code ec;
@@ -187,7 +177,7 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
   }
   const std::int64_t first_step = sys.step_count();
   const StopRequest stop_request;  // SIGINT/SIGTERM: checkpoint and stop at the next chunk's end
-  auto last_checkpoint = std::chrono::steady_clock::now();
+  CheckpointClock checkpoint_clock(opt.checkpoint_every_s);
   auto loop_start = std::chrono::steady_clock::now();
   ProgressLine progress(opt.progress, opt.out_dir / "progress.json");
   progress.restart(sys.step_count());
@@ -215,19 +205,16 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
       if (vtk_every && (s % vtk_every == 0 || s == d.steps)) write_vtk();
       if (s % kProgressEvery == 0) {
         progress.update("", sys.time(), s, d.steps, d.steps - s);
-        if (opt.checkpoint_every_s > 0 && s < d.steps &&
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count() >
-                opt.checkpoint_every_s) {
+        if (s < d.steps && checkpoint_clock.due()) {
           ScopedTimer timer(sys.timers(), Phase::output);
           write_checkpoint(checkpoint_file, sys, runner_state());
-          last_checkpoint = std::chrono::steady_clock::now();
+          checkpoint_clock.reset();
         }
       }
       if (StopRequest::requested() && s < d.steps) {
         write_checkpoint(checkpoint_file, sys, runner_state());
         status = "stopped";
-        error = fmt::format("stopped by signal {} at step {} (t = {:.6g} s); continue with: talus run --resume {}",
-                            StopRequest::signal_number(), s, sys.time(), opt.out_dir.string());
+        error = stopped_message(s, sys.time(), opt.out_dir);
         break;
       }
     }
