@@ -12,6 +12,20 @@ MassLedger::MassLedger(const ParticleStore& ps, Real x_foot, Real crest_x, Real 
   }
 }
 
+void MassLedger::save(BinaryWriter& w) const {
+  w.vector(tracks_);
+  w.vector(seen_);
+  w.value(total_);
+  w.value(static_cast<std::uint64_t>(unaccounted_));
+}
+
+void MassLedger::restore(BinaryReader& r) {
+  r.vector(tracks_);
+  r.vector(seen_);
+  total_ = r.value<MassBalance>();
+  unaccounted_ = r.value<std::uint64_t>();
+}
+
 Real MassLedger::crossing(Real mass, Real xa, Real za, Real xb, Real zb) const {
   const bool down = xa < crest_x_ && xb >= crest_x_;
   const bool up = xa >= crest_x_ && xb < crest_x_;

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/binary_io.hpp"
 #include "core/particle_store.hpp"
 
 namespace talus::analysis {
@@ -36,6 +37,10 @@ class MassLedger {
   /// Number of ids followed whose particle is neither present nor counted as removed (always 0
   /// unless a particle appeared from nowhere: tested).
   std::size_t unaccounted() const { return unaccounted_; }
+  /// The tracks and totals, bit for bit, for a checkpoint; restore() replaces this ledger's with
+  /// them (the geometry comes from the constructor).
+  void save(BinaryWriter& w) const;
+  void restore(BinaryReader& r);
 
  private:
   struct Track {

@@ -41,13 +41,73 @@ int FlumeRecorder::column(const std::string& name) {
   return static_cast<int>(it - c.begin()) + 1;
 }
 
+const std::vector<std::string>& FlumeRecorder::wall_force_columns() {
+  static const std::vector<std::string> cols{
+      "stage", "time_s", "time_after_release_s", "barrier_normal_N", "barrier_tangential_N",
+      "deflector_normal_N", "deflector_tangential_N", "barrier_fx_N", "barrier_fz_N",
+      "overflow_discharge_kg_s", "overflow_over_crest_kg"};
+  return cols;
+}
+
 FlumeRecorder::FlumeRecorder(const std::filesystem::path& out_dir, const RecorderSetup& setup)
     : setup_(setup),
       timeseries_(out_dir / "timeseries.csv", timeseries_columns()),
-      forces_(out_dir / "wall_forces.csv",
-              {"stage", "time_s", "time_after_release_s", "barrier_normal_N", "barrier_tangential_N",
-               "deflector_normal_N", "deflector_tangential_N", "barrier_fx_N", "barrier_fz_N",
-               "overflow_discharge_kg_s", "overflow_over_crest_kg"}) {}
+      forces_(out_dir / "wall_forces.csv", wall_force_columns()) {}
+
+// The members are initialised in declaration order, so the two sizes are read in the order
+// save() wrote them.
+FlumeRecorder::FlumeRecorder(const std::filesystem::path& out_dir, const RecorderSetup& setup, BinaryReader& state)
+    : setup_(setup),
+      timeseries_(io::CsvWriter::resume(out_dir / "timeseries.csv", timeseries_columns(),
+                                        state.value<std::uintmax_t>())),
+      forces_(io::CsvWriter::resume(out_dir / "wall_forces.csv", wall_force_columns(),
+                                    state.value<std::uintmax_t>())) {
+  last_.stage = state.string();
+  last_.time = state.value<Real>();
+  last_.after_release = state.value<Real>();
+  last_.step = state.value<std::int64_t>();
+  last_.ke_translational = state.value<Real>();
+  last_.ke_rotational = state.value<Real>();
+  last_.u = state.value<RegionStats>();
+  last_.d = state.value<RegionStats>();
+  last_.front = state.value<Front>();
+  last_.depth_u = state.value<Real>();
+  last_.mass = state.value<MassBalance>();
+  last_.barrier_force = state.value<Vec3>();
+  last_.deflector_force = state.value<Vec3>();
+  last_.discharge = state.value<Real>();
+  have_last_ = state.value<std::uint8_t>() != 0;
+  impact_time_ = state.value<std::optional<Real>>();
+  plane_u_time_ = state.value<std::optional<Real>>();
+  v_before_ = state.value<Real>();
+  h_at_impact_ = state.value<Real>();
+  for (Peak* p : {&ke_u_, &overflow_speed_, &barrier_force_, &discharge_}) *p = state.value<Peak>();
+}
+
+void FlumeRecorder::save(BinaryWriter& w) const {
+  w.value(timeseries_.size());
+  w.value(forces_.size());
+  w.string(last_.stage);
+  w.value(last_.time);
+  w.value(last_.after_release);
+  w.value(last_.step);
+  w.value(last_.ke_translational);
+  w.value(last_.ke_rotational);
+  w.value(last_.u);
+  w.value(last_.d);
+  w.value(last_.front);
+  w.value(last_.depth_u);
+  w.value(last_.mass);
+  w.value(last_.barrier_force);
+  w.value(last_.deflector_force);
+  w.value(last_.discharge);
+  w.value(static_cast<std::uint8_t>(have_last_));
+  w.value(impact_time_);
+  w.value(plane_u_time_);
+  w.value(v_before_);
+  w.value(h_at_impact_);
+  for (const Peak* p : {&ke_u_, &overflow_speed_, &barrier_force_, &discharge_}) w.value(*p);
+}
 
 void FlumeRecorder::record(const FlumeSample& s) {
   const MassBalance& m = s.mass;

@@ -12,6 +12,7 @@
 #include "analysis/front.hpp"
 #include "analysis/overflow.hpp"
 #include "analysis/regions.hpp"
+#include "core/binary_io.hpp"
 #include "io/csv_writer.hpp"
 
 namespace talus::analysis {
@@ -63,6 +64,11 @@ struct Peak {
 class FlumeRecorder {
  public:
   FlumeRecorder(const std::filesystem::path& out_dir, const RecorderSetup& setup);
+  /// Continues a stopped run from the state save() wrote: both CSVs are cut back to where they
+  /// stood then and appended to.
+  FlumeRecorder(const std::filesystem::path& out_dir, const RecorderSetup& setup, BinaryReader& state);
+  /// Everything record() builds on (CSV sizes, the last sample, impact, plane U, peaks), bit for bit.
+  void save(BinaryWriter& w) const;
   void record(const FlumeSample& s);
 
   bool impact_detected() const { return impact_time_.has_value(); }
@@ -79,6 +85,7 @@ class FlumeRecorder {
   /// 1-based columns of timeseries.csv for plots.
   static int column(const std::string& name);
   static const std::vector<std::string>& timeseries_columns();
+  static const std::vector<std::string>& wall_force_columns();
 
  private:
   RecorderSetup setup_;

@@ -1,11 +1,14 @@
 #include "scenario/flume_run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <exception>
 #include <cmath>
 #include <filesystem>
 #include <limits>
 #include <numbers>
+#include <optional>
+#include <sstream>
 
 #include <fmt/format.h>
 
@@ -17,6 +20,7 @@
 #include "io/atomic_file.hpp"
 #include "io/particle_csv.hpp"
 #include "io/vtk.hpp"
+#include "scenario/checkpoint.hpp"
 #include "scenario/flume.hpp"
 #include "scenario/progress.hpp"
 
@@ -50,8 +54,9 @@ class FlumeRun {
         f_(*cfg.flume),
         opt_(opt),
         plan_(std::move(plan)),
-        recorder_(opt.out_dir, recorder_setup()),
-        progress_(opt.progress, opt.out_dir / "progress.json") {}
+        progress_(opt.progress, opt.out_dir / "progress.json"),
+        checkpoint_file_(opt.out_dir / kCheckpointFile),
+        checkpoint_clock_(opt.checkpoint_every_s) {}
 
   /// Runs `stage` on `sys` until `done()` holds after a sample or the step `last` is reached;
   /// returns the step it stopped at.
@@ -82,6 +87,17 @@ class FlumeRun {
       if (next % kProgressEvery == 0)
         progress_.update(fmt::format("[{}]", name), run_time(sys), next, last, last - next);
       if (sampled && done()) break;
+      // Only where the loop goes on: a resumed stage re-enters it and re-evaluates nothing
+      // that ended it.
+      if (next < last && StopRequest::requested()) {
+        checkpoint(sys, ledger);
+        throw StoppedError(stopped_message(step_offset_ + next, run_time(sys), opt_.out_dir));
+      }
+      if (next < last && next % kProgressEvery == 0 && checkpoint_clock_.due()) {
+        ScopedTimer timer(sys.timers(), Phase::output);
+        checkpoint(sys, ledger);
+        checkpoint_clock_.reset();
+      }
     }
     return sys.step_count();
   }
@@ -95,6 +111,103 @@ class FlumeRun {
     bool deadzone;       // else picture
     bool done = false;
   };
+
+  /// Which stages a resumed run has already finished: those before the checkpoint's.
+  bool finished_before_checkpoint(const std::string& name) const {
+    if (resume_stage_.empty()) return false;
+    static const std::vector<std::string> order{"fill", "settle", "tilt", "flow", "after_impact"};
+    const auto at = [&](const std::string& s) { return std::find(order.begin(), order.end(), s) - order.begin(); };
+    return at(name) < at(resume_stage_);
+  }
+
+  /// Everything of the run beside the System, the recorder and the ledger (those go to the
+  /// checkpoint's binary section).
+  json runner_state() const {
+    const auto pvd = [](const std::unique_ptr<io::PvdSeries>& p) { return p ? json(p->entries()) : json(nullptr); };
+    std::vector<bool> events_done;
+    for (const auto& e : events_) events_done.push_back(e.done);
+    return {{"phase", phase_},
+            {"stage", stage_},
+            {"stages", stages_},
+            {"settled_state", settled_path_},
+            {"settled", settled_},
+            {"bulk_density_kg_m3", bulk_density_},
+            {"mass_in_kg", mass_in_},
+            {"clock_offset_s", clock_offset_},
+            {"step_offset", step_offset_},
+            {"in_flow", in_flow_},
+            {"last_sample_time_s", last_sample_time_},
+            {"snapshot", snapshot_},
+            {"pvd_particles", pvd(pvd_particles_)},
+            {"pvd_walls", pvd(pvd_walls_)},
+            {"pictures", pictures_},
+            {"events_done", events_done}};
+  }
+
+  void restore_runner_state(const json& j) {
+    using PvdEntries = std::vector<std::pair<double, std::string>>;
+    phase_ = j.at("phase").get<std::string>();
+    resume_stage_ = j.at("stage").get<std::string>();
+    stages_ = j.at("stages");
+    settled_path_ = j.at("settled_state").get<std::string>();
+    settled_ = j.at("settled").get<bool>();
+    bulk_density_ = j.at("bulk_density_kg_m3").get<Real>();
+    mass_in_ = j.at("mass_in_kg").get<Real>();
+    clock_offset_ = j.at("clock_offset_s").get<Real>();
+    step_offset_ = j.at("step_offset").get<std::int64_t>();
+    in_flow_ = j.at("in_flow").get<bool>();
+    last_sample_time_ = j.at("last_sample_time_s").get<Real>();
+    snapshot_ = j.at("snapshot").get<std::int64_t>();
+    const auto pvd = [&](const char* key, const char* file) -> std::unique_ptr<io::PvdSeries> {
+      if (j.at(key).is_null()) return nullptr;
+      return std::make_unique<io::PvdSeries>(opt_.out_dir / file, j.at(key).get<PvdEntries>());
+    };
+    pvd_particles_ = pvd("pvd_particles", "particles.pvd");
+    pvd_walls_ = pvd("pvd_walls", "walls.pvd");
+    pictures_ = j.at("pictures").get<std::vector<std::string>>();
+    events_done_ = j.at("events_done").get<std::vector<bool>>();
+  }
+
+  void checkpoint(const System& sys, const analysis::MassLedger& ledger) {
+    std::ostringstream bin(std::ios::binary);
+    BinaryWriter w(bin);
+    recorder_->save(w);
+    ledger.save(w);
+    write_checkpoint(checkpoint_file_, sys, runner_state(), bin.str());
+  }
+
+  /// Sets `sys` up, or, resuming the phase the checkpoint was taken in, restores it, the
+  /// recorder and the ledger from there; returns the ledger of its particles.
+  analysis::MassLedger start(System& sys, bool resume) {
+    const auto ledger = [&] {
+      return analysis::MassLedger(sys.particles(), plan_.geometry.foot.x, plan_.geometry.tip.x, plan_.geometry.tip.z);
+    };
+    if (!resume) {
+      sys.setup();
+      if (!recorder_) recorder_.emplace(opt_.out_dir, recorder_setup());
+      return ledger();
+    }
+    std::string bin;
+    read_checkpoint(checkpoint_file_, sys, &bin);
+    std::istringstream in(bin, std::ios::binary);
+    BinaryReader r(in, checkpoint_file_.string());
+    recorder_.emplace(opt_.out_dir, recorder_setup(), r);
+    analysis::MassLedger restored = ledger();
+    restored.restore(r);
+    return restored;
+  }
+
+  /// summary.json of a run stopped by a signal (what the sweep reads: resumable, not done).
+  void write_stopped_summary(const System& sys, const DerivedQuantities& d, RunFacts facts, const StoppedError& e) {
+    progress_.finish();
+    facts.status = "stopped";
+    facts.mass_in = mass_in_;
+    json summary = run_summary(sys, d, facts);
+    summary["error"] = e.what();
+    summary["stage"] = stage_;
+    summary["stages"] = stages_;
+    io::write_file_atomic(opt_.out_dir / "summary.json", summary.dump(2) + "\n");
+  }
 
   analysis::RecorderSetup recorder_setup() const {
     const FlumeGeometry& g = plan_.geometry;
@@ -139,7 +252,7 @@ class FlumeRun {
     const Real dt_sample = s.time - last_sample_time_;
     s.discharge = dt_sample > 0 ? s.mass.crossed / dt_sample : 0.0;
     last_sample_time_ = s.time;
-    recorder_.record(s);
+    recorder_->record(s);
   }
 
   void write_vtk(const System& sys) {
@@ -192,8 +305,18 @@ class FlumeRun {
   const config::Flume& f_;
   const RunOptions& opt_;
   FlumePlan plan_;
-  analysis::FlumeRecorder recorder_;
+  std::optional<analysis::FlumeRecorder> recorder_;  // from the first phase run (or resumed)
   ProgressLine progress_;
+  std::filesystem::path checkpoint_file_;
+  CheckpointClock checkpoint_clock_;
+  std::string phase_;         // the System running: "fill" (fill, settle) or "flow" (tilt, flow, after_impact)
+  std::string resume_stage_;  // the checkpoint's stage when resuming
+  std::vector<bool> events_done_;  // the checkpoint's, applied once the flow's events exist
+  json stages_ = json::object();
+  std::string settled_path_;
+  bool settled_ = true;
+  Real bulk_density_ = 0;
+  Real mass_in_ = 0;
   std::string stage_;
   std::vector<Event> events_;
   Real clock_offset_ = 0;
@@ -207,108 +330,141 @@ class FlumeRun {
 
 json FlumeRun::run(const RunFacts& base_facts) {
   const auto wall_start = std::chrono::steady_clock::now();
-  json stages = json::object();
-  std::string settled_path = f_.settled_state;
-  bool settled = true;
-  Real bulk_density = 0;
+  const StopRequest stop_request;  // SIGINT/SIGTERM: checkpoint and stop at the next chunk's end
+  settled_path_ = f_.settled_state;
+  if (opt_.resume) {
+    restore_runner_state(read_checkpoint_runner(checkpoint_to_resume(opt_.out_dir)));
+  } else {
+    std::error_code ec;
+    fs::remove(checkpoint_file_, ec);  // a fresh run: an older checkpoint here is not its own
+    phase_ = settled_path_.empty() ? "fill" : "flow";
+  }
+  const bool resume_fill = opt_.resume && phase_ == "fill";
+  const bool resume_flow = opt_.resume && phase_ == "flow";
   const auto bulk = [&](const ParticleStore& ps) {
     return analysis::bulk_density(ps, -f_.hopper_length, 0.0, f_.width, 2 * plan_.delta);
   };
 
-  if (settled_path.empty()) {
+  if (phase_ == "fill") {
     BuiltSystem fill = build_system(plan_.fill);
     System& sys = *fill.system;
-    sys.setup();
     // An instability while filling stops the run (exit 3) with the rows written so far and a
     // failure.json naming the stage.
     try {
-      analysis::MassLedger ledger(sys.particles(), plan_.geometry.foot.x, plan_.geometry.tip.x, plan_.geometry.tip.z);
+      analysis::MassLedger ledger = start(sys, resume_fill);
       const Real dt = sys.dt();
-      stage_ = "fill";
-      sample(sys, ledger);
+      if (!resume_fill) {
+        stage_ = "fill";
+        sample(sys, ledger);
+      }
       const auto fill_end = static_cast<std::int64_t>(std::ceil(plan_.fill_time / dt));
-      stage(sys, ledger, "fill", fill_end, [] { return false; });
-      log::info("fill: ended at t = {:.4f} s, the free-fall time sqrt(2 H / g) of the column top (H = {:.4g} m)",
-                sys.time(), plan_.column_height);
+      if (!finished_before_checkpoint("fill")) {
+        stage(sys, ledger, "fill", fill_end, [] { return false; });
+        log::info("fill: ended at t = {:.4f} s, the free-fall time sqrt(2 H / g) of the column top (H = {:.4g} m)",
+                  sys.time(), plan_.column_height);
+      }
       const auto settle_end = static_cast<std::int64_t>(std::ceil((plan_.fill_time + f_.settle_max_time) / dt));
       const Real n = static_cast<Real>(f_.particles);
+      // Set at every sample of the stage, its last included (a resumed settle samples again
+      // before it can end).
       Real ke_per = 0;
       stage(sys, ledger, "settle", settle_end, [&] {
         const Energy e = sys.kinetic_energy();
         ke_per = (e.translational + e.rotational) / n;
         return ke_per < f_.settle_ke_per_particle;
       });
-      settled = ke_per < f_.settle_ke_per_particle;
-      if (settled)
+      settled_ = ke_per < f_.settle_ke_per_particle;
+      if (settled_)
         log::info("settle: ended at t = {:.4f} s, kinetic energy per particle {:.3g} J < settle_ke_per_particle = {:.3g} J",
                   sys.time(), ke_per, f_.settle_ke_per_particle);
       else
         log::warn("settle: not settled by t = {:.4f} s (fill time + settle_max_time): kinetic energy per particle "
                   "{:.3g} J >= settle_ke_per_particle = {:.3g} J; going on from this state",
                   sys.time(), ke_per, f_.settle_ke_per_particle);
-      bulk_density = bulk(sys.particles());
-      settled_path = (opt_.out_dir / "settled_state.csv").string();
+      bulk_density_ = bulk(sys.particles());
+      settled_path_ = (opt_.out_dir / "settled_state.csv").string();
       // Positions are wrapped into the periodic width only at neighbour rebuilds; the file must hold
       // them inside [0, width) to be read back as an insert.
       ParticleStore settled_ps = sys.particles();
       settled_ps.clear_ghosts();
       for (std::size_t i = 0; i < settled_ps.n_owned(); ++i)
         settled_ps.x[i].y -= f_.width * std::floor(settled_ps.x[i].y / f_.width);
-      io::write_particles_csv(settled_path, settled_ps);
+      io::write_particles_csv(settled_path_, settled_ps);
       const json meta = {{"particles", sys.particles().n_owned()}, {"radius_m", f_.radius}, {"width_m", f_.width},
                          {"hopper_length_m", f_.hopper_length}, {"hopper_volume_m3", plan_.hopper_volume},
-                         {"bulk_density_kg_m3", bulk_density}, {"settled", settled}, {"time_s", sys.time()},
+                         {"bulk_density_kg_m3", bulk_density_}, {"settled", settled_}, {"time_s", sys.time()},
                          {"kinetic_energy_per_particle_J", ke_per},
                          {"fill_friction", f_.fill_friction ? json(*f_.fill_friction) : json(nullptr)},
                          {"fill_rolling_friction", f_.fill_rolling_friction ? json(*f_.fill_rolling_friction) : json(nullptr)}};
       io::write_file_atomic(opt_.out_dir / "settled_state.json", meta.dump(2) + "\n");
-      log::info("settled state: {} (bulk density {:.1f} kg/m^3)", settled_path, bulk_density);
-      stages["fill_end_s"] = plan_.fill_time;
-      stages["settle_end_s"] = sys.time();
-      stages["settled"] = settled;
-      stages["kinetic_energy_per_particle_at_settle_J"] = ke_per;
+      log::info("settled state: {} (bulk density {:.1f} kg/m^3)", settled_path_, bulk_density_);
+      stages_["fill_end_s"] = plan_.fill_time;
+      stages_["settle_end_s"] = sys.time();
+      stages_["settled"] = settled_;
+      stages_["kinetic_energy_per_particle_at_settle_J"] = ke_per;
       clock_offset_ = sys.time();
       step_offset_ = sys.step_count();
-      stages["fill_settle_steps"] = sys.step_count();
+      stages_["fill_settle_steps"] = sys.step_count();
       picture(sys, "settled", "settled hopper");
     } catch (const InstabilityError& ex) {
       progress_.finish();
       io::write_file_atomic(opt_.out_dir / "failure.json",
                             json{{"error", ex.what()}, {"stage", stage_}, {"time_s", run_time(sys)}}.dump(2));
       throw;
+    } catch (const StoppedError& ex) {
+      RunFacts facts = base_facts;
+      facts.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+      write_stopped_summary(sys, fill.derived, facts, ex);
+      throw;
     }
+    phase_ = "flow";
   }
 
-  plan_.flow.inserts[0].path = settled_path;
+  plan_.flow.inserts[0].path = settled_path_;
   BuiltSystem flow = build_system(plan_.flow);
   System& sys = *flow.system;
-  sys.setup();
-  if (!f_.settled_state.empty()) bulk_density = bulk(sys.particles());
+  analysis::MassLedger ledger = start(sys, resume_flow);
+  const std::int64_t first_step = sys.step_count();  // steps before it were timed by the stopped run
+  if (!resume_flow) {
+    if (!f_.settled_state.empty()) bulk_density_ = bulk(sys.particles());
+    mass_in_ = sys.particles().owned_mass();
+  }
   in_flow_ = true;
   const Real dt = sys.dt();
-  const Real mass_in = sys.particles().owned_mass();
-  analysis::MassLedger ledger(sys.particles(), plan_.geometry.foot.x, plan_.geometry.tip.x, plan_.geometry.tip.z);
   const auto step_at = [&](Real after) { return static_cast<std::int64_t>(std::llround((plan_.release_time + after) / dt)); };
   for (const Real t : f_.deadzone_times) events_.push_back({step_at(t), t, true});
   for (const Real t : f_.picture_times) events_.push_back({step_at(t), t, false});
+  if (resume_flow) {
+    if (events_done_.size() != events_.size())
+      throw Error(fmt::format("checkpoint {}: {} events recorded, the configuration has {}", checkpoint_file_.string(),
+                              events_done_.size(), events_.size()));
+    for (std::size_t k = 0; k < events_.size(); ++k) events_[k].done = events_done_[k];
+  }
   const auto loop_start = std::chrono::steady_clock::now();
   std::string status = "completed", error, end_condition;
   try {
-    stage_ = "tilt";
-    sample(sys, ledger);
+    if (!resume_flow) {
+      stage_ = "tilt";
+      sample(sys, ledger);
+    }
     const std::int64_t release = step_at(0);
-    stage(sys, ledger, "tilt", release, [] { return false; });
-    log::info("tilt: gravity at {} deg since t = {:.4f} s, gate removed at t = {:.4f} s (run clock {:.4f} s)",
-              f_.slope_deg, f_.tilt_duration, sys.time(), run_time(sys));
+    if (!finished_before_checkpoint("tilt")) {
+      stage(sys, ledger, "tilt", release, [] { return false; });
+      log::info("tilt: gravity at {} deg since t = {:.4f} s, gate removed at t = {:.4f} s (run clock {:.4f} s)",
+                f_.slope_deg, f_.tilt_duration, sys.time(), run_time(sys));
+    }
     // The flow ends at impact (or max_flow_time), then run_after_impact more; with flow_duration
     // it ends at that time after release, impact or not.
     const std::int64_t flow_end = step_at(f_.flow_duration.value_or(f_.max_flow_time));
-    stage(sys, ledger, "flow", flow_end, [&] { return recorder_.impact_detected(); });
-    if (recorder_.impact_detected()) {
-      const Real ti = *recorder_.impact_time();
-      log::info("flow: impact at t = {:.4f} s after release (the flow pushes the structure), front at plane U "
-                "at {:.4f} s with {:.3f} m/s, flow depth at U {:.4f} m",
-                ti, *recorder_.plane_u_time(), recorder_.front_velocity_before_impact(), recorder_.depth_at_impact());
+    if (!finished_before_checkpoint("flow"))
+      stage(sys, ledger, "flow", flow_end, [&] { return recorder_->impact_detected(); });
+    if (recorder_->impact_detected()) {
+      const Real ti = *recorder_->impact_time();
+      if (!finished_before_checkpoint("after_impact"))
+        log::info("flow: impact at t = {:.4f} s after release (the flow pushes the structure), front at plane U "
+                  "at {:.4f} s with {:.3f} m/s, flow depth at U {:.4f} m",
+                  ti, *recorder_->plane_u_time(), recorder_->front_velocity_before_impact(),
+                  recorder_->depth_at_impact());
       const std::int64_t end = f_.flow_duration ? flow_end : step_at(ti + f_.run_after_impact);
       stage(sys, ledger, "after_impact", end, [] { return false; });
       end_condition = f_.flow_duration ? fmt::format("flow_duration = {} s after release", *f_.flow_duration)
@@ -326,6 +482,13 @@ json FlumeRun::run(const RunFacts& base_facts) {
     error = ex.what();
     io::write_file_atomic(opt_.out_dir / "failure.json",
                           json{{"error", error}, {"stage", stage_}, {"time_s", run_time(sys)}}.dump(2));
+  } catch (const StoppedError& ex) {
+    RunFacts facts = base_facts;
+    facts.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    facts.timed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
+    facts.timed_steps = sys.step_count() - first_step;
+    write_stopped_summary(sys, flow.derived, facts, ex);
+    throw;
   }
   progress_.finish();
   for (const auto& e : events_)
@@ -354,15 +517,15 @@ json FlumeRun::run(const RunFacts& base_facts) {
   facts.status = status;
   facts.wall_s = std::chrono::duration<double>(end - wall_start).count();
   facts.timed_s = std::chrono::duration<double>(end - loop_start).count();
-  facts.timed_steps = sys.step_count();
-  facts.mass_in = mass_in;
+  facts.timed_steps = sys.step_count() - first_step;
+  facts.mass_in = mass_in_;
   json summary = run_summary(sys, flow.derived, facts);
   if (!error.empty()) summary["error"] = error;
   const FlumeGeometry& g = plan_.geometry;
-  summary.update(recorder_.summary());
-  summary["bulk_density_kg_m3"] = bulk_density;
-  const Real v = recorder_.front_velocity_before_impact(), h = recorder_.depth_at_impact();
-  const bool have = recorder_.impact_detected() && h > 0;
+  summary.update(recorder_->summary());
+  summary["bulk_density_kg_m3"] = bulk_density_;
+  const Real v = recorder_->front_velocity_before_impact(), h = recorder_->depth_at_impact();
+  const bool have = recorder_->impact_detected() && h > 0;
   // N_Fr = v / sqrt(g h cos theta) (STUDY.md); N_Sav = gamma^2 rho_s delta / (N (rho_s - rho_f) g
   // tan phi') with N = h / delta and rho_f = 0 (air), i.e. gamma^2 delta^2 / (h g tan phi'), the shear
   // rate taken as gamma = v / h (velocity falling linearly to rest at the base).
@@ -391,14 +554,16 @@ json FlumeRun::run(const RunFacts& base_facts) {
                          {"hopper_volume_m3", plan_.hopper_volume},
                          {"region_u_m", {plan_.region_u.s_min, plan_.region_u.s_max}},
                          {"region_d_m", {plan_.region_d.s_min, plan_.region_d.s_max}}};
-  stages["release_time_s"] = clock_offset_ + plan_.release_time;
-  stages["end_condition"] = end_condition;
-  summary["stages"] = stages;
-  summary["settled_state"] = settled_path;
+  stages_["release_time_s"] = clock_offset_ + plan_.release_time;
+  stages_["end_condition"] = end_condition;
+  summary["stages"] = stages_;
+  summary["settled_state"] = settled_path_;
   summary["unaccounted_particles"] = ledger.unaccounted();
   summary["pictures"] = pictures_;
   io::write_file_atomic(opt_.out_dir / "summary.json", summary.dump(2) + "\n");
   if (status != "completed") throw InstabilityError(error);
+  std::error_code ec;
+  fs::remove(checkpoint_file_, ec);  // finished: nothing left to resume
   return summary;
 }
 
@@ -411,7 +576,7 @@ json run_flume(const config::RunConfig& cfg, const RunOptions& opt) {
   const config::Flume& f = *cfg.flume;
   if (!f.settled_state.empty()) check_settled_state(plan, f, f.settled_state);
   fs::create_directories(opt.out_dir);
-  io::write_file_atomic(opt.out_dir / "config.resolved.toml", config::to_toml(cfg));
+  if (!opt.resume) io::write_file_atomic(opt.out_dir / "config.resolved.toml", config::to_toml(cfg));
   FlumeRun run(cfg, opt, std::move(plan));
   return run.run(facts);
 }

@@ -10,6 +10,8 @@
 ///   after_impact  run_after_impact more seconds
 /// Each stage's end condition goes to the log. With flume.settled_state, fill and settle are
 /// skipped and the given state is used.
+/// Checkpoints and --resume work in every stage (docs/flume.md, "Stopping and resuming"): the
+/// checkpoint names the System (fill or flow) and stage, and a resumed run re-enters that stage.
 #include <nlohmann/json.hpp>
 
 #include "io/config.hpp"

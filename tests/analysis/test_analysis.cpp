@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <sstream>
 
 #include "analysis/deadzone.hpp"
 #include "analysis/front.hpp"
@@ -127,6 +128,40 @@ TEST(MassLedger, ClassifiesRemovalsAndCountsCrossingsOverTheCrest) {
   add(stranger, 99, {0.5, 0, 0.01});
   ledger.update(stranger);
   EXPECT_EQ(ledger.unaccounted(), 1u);
+}
+
+TEST(MassLedger, RestoredFromACheckpointGoesOnAsTheOriginal) {
+  ParticleStore ps;
+  add(ps, 1, {0.5, 0, 0.01});
+  add(ps, 2, {0.95, 0, 0.08});
+  add(ps, 3, {1.2, 0, 0.01});
+  MassLedger original(ps, 1.0, 0.97, 0.06);
+  ParticleStore moved;
+  add(moved, 1, {0.5, 0, 0.01});
+  add(moved, 2, {1.05, 0, 0.09});  // over the crest
+  original.update(moved);
+
+  std::ostringstream out(std::ios::binary);
+  BinaryWriter w(out);
+  original.save(w);
+  // Built from other particles (the restored System's): the saved tracks replace them.
+  MassLedger restored(moved, 1.0, 0.97, 0.06);
+  std::istringstream in(out.str(), std::ios::binary);
+  BinaryReader r(in, "ledger");
+  restored.restore(r);
+
+  ParticleStore back;
+  add(back, 2, {0.9, 0, 0.1});  // back over the crest; 1 removed upstream
+  const MassBalance a = original.update(back), b = restored.update(back);
+  EXPECT_EQ(a.crossed, b.crossed);
+  EXPECT_EQ(a.crossed_total, b.crossed_total);
+  EXPECT_EQ(a.in, b.in);
+  EXPECT_EQ(a.removed_downstream, b.removed_downstream);
+  EXPECT_EQ(a.removed_elsewhere, b.removed_elsewhere);
+  EXPECT_EQ(a.removed_count, b.removed_count);
+  EXPECT_EQ(a.overflow, b.overflow);
+  EXPECT_EQ(b.removed_count, 2u);
+  EXPECT_EQ(restored.unaccounted(), original.unaccounted());
 }
 
 TEST(Deadzone, SurfaceOfStaticGrainsFromTheBarrierUpstream) {

@@ -11,3 +11,12 @@ expect_line() {
   local text=$1 regex=$2 what=$3
   grep -Eq -- "$regex" <<<"$text" || fail "$what: no line matching /$regex/ in:"$'\n'"$text"
 }
+
+# The reduced flume case of the flume script tests (200 particles, a few seconds): every stage,
+# an impact, a deadzone and VTK snapshots.
+# shellcheck disable=SC2034
+FLUME_REDUCED=(--set flume.particles=200 --set flume.hopper_length=0.12 --set flume.gate_to_barrier=0.4
+  --set flume.channel_after_barrier=0.3 --set flume.barrier_height=0.04 --set flume.deflector_length=0.02
+  --set flume.tilt_duration=0.05 --set flume.tilt_hold=0.02 --set flume.run_after_impact=0.15
+  --set flume.max_flow_time=1.0 --set flume.settle_max_time=0.5 --set flume.deadzone_times=[0.3]
+  --set output.vtk_interval=0.1 --set output.interval=0.01)

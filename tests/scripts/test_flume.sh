@@ -47,11 +47,7 @@ done
 ok "scripts/make_flume_examples.py reproduces examples/ng2017 ($n cases)"
 
 # ---- a reduced run and all its outputs -------------------------------------------------------------------
-small=(--set flume.particles=200 --set flume.hopper_length=0.12 --set flume.gate_to_barrier=0.4
-  --set flume.channel_after_barrier=0.3 --set flume.barrier_height=0.04 --set flume.deflector_length=0.02
-  --set flume.tilt_duration=0.05 --set flume.tilt_hold=0.02 --set flume.run_after_impact=0.15
-  --set flume.max_flow_time=1.0 --set flume.settle_max_time=0.5 --set flume.deadzone_times=[0.3]
-  --set flume.picture_times=[0.2] --set output.vtk_interval=0.1 --set output.interval=0.01)
+small=("${FLUME_REDUCED[@]}" --set flume.picture_times=[0.2])
 "$TALUS" -q run "${small[@]}" --out "$TMP/run" --threads 2 || fail "reduced flume run"
 for f in config.resolved.toml timeseries.csv wall_forces.csv deadzone_0.300.csv summary.json settled_state.csv \
   settled_state.json final_state.csv particles.pvd walls.pvd; do
