@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Checkpoint and resume of a flume run (the reduced case of test_flume.sh): stopped by SIGINT in
-# the fill, settle and after_impact stages, and killed with SIGKILL in the flow stage after a
-# periodic checkpoint, each time continued with `talus run --resume DIR`, it writes the same bytes
-# as the uninterrupted run (timeseries.csv, wall_forces.csv, settled_state.csv, final_state.csv,
-# deadzone_*.csv, particles.pvd, walls.pvd, vtk/*.vtp) and the same summary.json but for
-# wall-clock timings.
+# the fill, settle and after_impact stages, killed with SIGKILL in the flow stage after a periodic
+# checkpoint, and, from a given settled state, stopped by SIGINT in the tilt stage; each time
+# continued with `talus run --resume DIR`, it writes the same bytes as the uninterrupted run
+# (timeseries.csv, wall_forces.csv, settled_state.csv, final_state.csv, deadzone_*.csv,
+# particles.pvd, walls.pvd, vtk/*.vtp) and the same summary.json but for wall-clock timings.
 #
 # Usage (ctest does this): bash test_flume_resume.sh <talus binary> <source dir>
 set -euo pipefail
@@ -21,16 +21,17 @@ source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 # The reduced case of test_flume.sh; no pictures (not compared, and slow).
 small=("${FLUME_REDUCED[@]}" --set flume.picture_times=[] --set flume.plots=false)
 
-same_outputs() {  # dir what
-  local f
+same_outputs() {  # dir what [uninterrupted run's dir]
+  local f whole=${3:-$TMP/whole}
   for f in timeseries.csv wall_forces.csv settled_state.csv final_state.csv deadzone_0.300.csv particles.pvd walls.pvd; do
-    cmp -s "$TMP/whole/$f" "$1/$f" || fail "$2: $f differs from the uninterrupted run"
+    [[ -e $whole/$f ]] || continue  # settled_state.csv: not when reusing one
+    cmp -s "$whole/$f" "$1/$f" || fail "$2: $f differs from the uninterrupted run"
   done
-  for f in "$TMP"/whole/vtk/*.vtp; do
+  for f in "$whole"/vtk/*.vtp; do
     cmp -s "$f" "$1/vtk/$(basename "$f")" || fail "$2: vtk/$(basename "$f") differs"
   done
   [[ ! -e $1/checkpoint.bin ]] || fail "$2: the completed run left its checkpoint behind"
-  python3 - "$TMP/whole/summary.json" "$1/summary.json" <<'PY' || fail "$2: summary.json differs"
+  python3 - "$whole/summary.json" "$1/summary.json" <<'PY' || fail "$2: summary.json differs"
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:])
 # Wall-clock timings and where the files are differ; the rest is the run's.
@@ -112,7 +113,19 @@ n=$(rows "$dir/timeseries.csv")
 same_outputs "$dir" "SIGKILL at row $n"
 ok "killed (SIGKILL) in the flow stage at row $n, resumed from the last periodic checkpoint: identical bytes"
 
-# 3. a completed flume run has nothing to resume
+# 3. From a given settled state (no fill phase), SIGINT in the tilt stage
+reuse=("${small[@]}" --set "flume.settled_state=\"$TMP/whole/settled_state.csv\"")
+"$TALUS" -q run "${reuse[@]}" --out "$TMP/reuse_whole" --threads 2 || fail "uninterrupted run from a settled state"
+dir=$TMP/reuse
+launch "$dir" "${reuse[@]}" --out "$dir" --threads 2
+wait_for_stage "$dir" tilt
+interrupt "$dir" "SIGINT in the tilt stage from a settled state"
+n=$(rows "$dir/timeseries.csv")
+"$TALUS" -q run --resume "$dir" --threads 2 || fail "resume in the tilt stage from a settled state"
+same_outputs "$dir" "SIGINT in the tilt stage from a settled state at row $n" "$TMP/reuse_whole"
+ok "from a given settled state, stopped by SIGINT in the tilt stage at row $n, resumed: identical bytes"
+
+# 4. a completed flume run has nothing to resume
 rc=0
 out=$("$TALUS" -q run --resume "$TMP/whole" 2>&1) || rc=$?
 [[ $rc == 2 ]] || fail "--resume of a completed flume run: exit $rc (expected 2)"
