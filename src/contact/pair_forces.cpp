@@ -128,7 +128,7 @@ std::size_t pair_loop(ParticleStore& ps, PairList& pl, const ContactTable& table
       }
     }
   };
-  if (!threaded(n) || contacts < parallel_min_items()) {
+  if (!threaded(n)) {  // even a few closed pairs: applying them on the partner's own core is cheaper than moving its lines
     apply(0, n, n, n + ghosts);
   } else {
 #pragma omp parallel

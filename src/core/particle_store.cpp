@@ -1,5 +1,7 @@
 #include "core/particle_store.hpp"
 
+#include <algorithm>
+
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
@@ -93,23 +95,42 @@ void ParticleStore::index_ghosts() {
     if (images_offset[i + 1] > images_offset[i]) imaged.push_back(static_cast<std::uint32_t>(i));
 }
 
+// Both ghost loops run over the owners that have images, each thread taking the owners of its own
+// share of [0, n_owned) (the split of every per-particle loop): an owner's data stay with the
+// core that integrates it, and its images are written by that same core.
+template <class Body>
+void ParticleStore::for_imaged_owners(Body&& body) {
+  const std::uint32_t* const first = imaged.data();
+  const std::uint32_t* const last = first + imaged.size();
+  parallel_ranges(n_owned_, [&](std::size_t b, std::size_t e) {
+    const std::uint32_t* q = std::lower_bound(first, last, static_cast<std::uint32_t>(b));
+    const std::uint32_t* const q_end = std::lower_bound(q, last, static_cast<std::uint32_t>(e));
+    for (; q != q_end; ++q) body(*q);
+  });
+}
+
 void ParticleStore::update_ghosts() {
   const std::size_t n = n_owned_;
+  if (images_offset.size() != n + 1) index_ghosts();
   // Raw pointers: through the vectors each store would force the data pointers to be reloaded.
   Vec3* __restrict const px = x.data();
   Vec3* __restrict const pv = v.data();
   Vec3* __restrict const pw = omega.data();
   Vec3* __restrict const pf = f.data();
   Vec3* __restrict const pt = torque.data();
-  const std::uint32_t* __restrict const owner = ghost_owner.data();
+  const std::uint32_t* __restrict const offset = images_offset.data();
+  const std::uint32_t* __restrict const img = images.data();
   const Vec3* __restrict const shift = ghost_shift.data();
-  parallel_for(ghost_owner.size(), [=](std::size_t g) {
-    const std::uint32_t o = owner[g];
-    px[n + g] = px[o] + shift[g];
-    pv[n + g] = pv[o];
-    pw[n + g] = pw[o];
-    pf[n + g] = Vec3{};
-    pt[n + g] = Vec3{};
+  for_imaged_owners([=](std::uint32_t o) {
+    const Vec3 xo = px[o], vo = pv[o], wo = pw[o];
+    for (std::uint32_t k = offset[o]; k < offset[o + 1]; ++k) {
+      const std::size_t g = img[k];
+      px[n + g] = xo + shift[g];
+      pv[n + g] = vo;
+      pw[n + g] = wo;
+      pf[n + g] = Vec3{};
+      pt[n + g] = Vec3{};
+    }
   });
 }
 
@@ -120,10 +141,7 @@ void ParticleStore::reverse_forces() {
   Vec3* __restrict const pt = torque.data();
   const std::uint32_t* __restrict const offset = images_offset.data();
   const std::uint32_t* __restrict const img = images.data();
-  const std::uint32_t* __restrict const owners = imaged.data();
-  // Only the owners that have images (a boundary layer: most particles have none).
-  parallel_for(imaged.size(), [=](std::size_t q) {
-    const std::uint32_t o = owners[q];
+  for_imaged_owners([=](std::uint32_t o) {
     Vec3 fo = pf[o], to = pt[o];
     for (std::uint32_t k = offset[o]; k < offset[o + 1]; ++k) {
       fo += pf[n + img[k]];

@@ -85,6 +85,8 @@ class ParticleStore {
   void for_each_array(Fn&& fn);
   template <typename Fn>
   void for_each_array(Fn&& fn) const;
+  template <class Body>
+  void for_imaged_owners(Body&& body);
 };
 
 }  // namespace talus
