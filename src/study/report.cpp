@@ -228,7 +228,7 @@ ReportResult write_report(const fs::path& study_dir) {
       Series s{fmt::format("{} ({}, R_c = {} mm)", c.name, alpha_label(c.geo("alpha_deg")), show(1000 * c.geo("Rc_m")))};
       double before_sum = 0, after_peak = kNaN, at_impact_min = kNaN;
       int before_n = 0;
-      const double impact = c.val("impact_time_s"), overflow_t = c.val("peak_overflow_time_s");
+      const double impact = c.val("impact_time_s");
       for (std::size_t i = 0; i < t.size(); ++i) {
         if (!(t[i] >= 0)) continue;
         const double control_e = interpolate(tc, ec, t[i]);
@@ -242,7 +242,6 @@ ReportResult write_report(const fs::path& study_dir) {
         if (std::isfinite(impact) && t[i] > impact + 0.1)
           after_peak = std::isfinite(after_peak) ? std::max(after_peak, r) : r;
       }
-      (void)overflow_t;
       const double before = before_n ? before_sum / before_n : kNaN;
       f.ours.push_back(fmt::format(
           "{}: mean E/E_c before impact {} ({}), lowest within 0.1 s of impact (t = {} s) {}, highest afterwards {} ({}).",
@@ -465,8 +464,8 @@ ReportResult write_report(const fs::path& study_dir) {
     }
     if (drawn) {
       md += fmt::format("![{}]({}.png)\n\n", f.title, f.name);
-      html_body += "<div class=\"fig\">" + io::read_file(res.dir / (f.name + ".svg")).substr(
-                       io::read_file(res.dir / (f.name + ".svg")).find("<svg")) + "</div>\n";
+      const std::string svg = io::read_file(res.dir / (f.name + ".svg"));
+      html_body += "<div class=\"fig\">" + svg.substr(svg.find("<svg")) + "</div>\n";  // without the XML prolog
     }
     md += "**Paper**: " + f.paper + "\n\n**This study**:\n\n";
     html_body += "<p><b>Paper</b>: " + f.paper + "</p>\n<p><b>This study</b>:</p>\n<ul>\n";
