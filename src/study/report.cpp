@@ -15,6 +15,7 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "io/atomic_file.hpp"
+#include "study/case_files.hpp"
 
 namespace talus::study {
 
@@ -85,14 +86,6 @@ struct CaseData {
   }
   bool deflector() const { return flume() && summary["geometry"].value("deflector", false); }
 };
-
-json read_json_file(const fs::path& p) {
-  try {
-    return json::parse(io::read_file(p));
-  } catch (const std::exception&) {
-    return json();
-  }
-}
 
 // ---- small numerics ---------------------------------------------------------------------------
 
@@ -173,7 +166,7 @@ std::string alpha_label(double a) { return fmt::format("alpha = {:g} deg", a); }
 }  // namespace
 
 ReportResult write_report(const fs::path& study_dir) {
-  const json plan = read_json_file(study_dir / "study.json");
+  const json plan = read_json_or_null(study_dir / "study.json");
   if (!plan.is_object() || !plan.contains("cases"))
     throw Error(fmt::format("{} holds no sweep (expected the study.json that `talus sweep` writes there)",
                             study_dir.string()));
@@ -190,7 +183,7 @@ ReportResult write_report(const fs::path& study_dir) {
     d.role = c.value("role", "case");
     d.control_of = c.value("control_of", "");
     d.dir = study_dir / "cases" / d.name;
-    d.summary = read_json_file(d.dir / "summary.json");
+    d.summary = read_json_or_null(d.dir / "summary.json");
     d.completed = d.summary.is_object() && d.summary.value("status", "") == "completed";
     if (d.completed) d.ts = read_csv(d.dir / "timeseries.csv");
     else res.missing.push_back(d.name + (d.summary.is_object() ? " (" + d.summary.value("status", "?") + ")" : " (no results)"));

@@ -19,6 +19,9 @@
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "scenario/checkpoint.hpp"
+#include "scenario/progress.hpp"
+#include "study/case_files.hpp"
 
 namespace talus::study {
 
@@ -27,8 +30,6 @@ using json = nlohmann::json;
 
 namespace {
 
-volatile std::sig_atomic_t g_stop = 0;
-extern "C" void on_stop_signal(int) { g_stop = 1; }
 
 std::string read_or_empty(const fs::path& p) {
   std::error_code ec;
@@ -40,11 +41,6 @@ std::string read_or_empty(const fs::path& p) {
   }
 }
 
-json read_json(const fs::path& p) {
-  const std::string text = read_or_empty(p);
-  if (text.empty()) return json();
-  return json::parse(text, nullptr, /*allow_exceptions=*/false);
-}
 
 struct Job {
   std::size_t index;
@@ -65,15 +61,12 @@ const char* state_name(CaseState s) {
 
 // Progress of a running case from the progress.json its runner keeps (simulated time, end, ETA).
 std::string progress_of(const fs::path& dir) {
-  const json p = read_json(dir / "progress.json");
+  const json p = read_json_or_null(dir / "progress.json");
   if (!p.is_object() || !p.contains("time_s") || !p.contains("end_time_s")) return "";
   const double t = p["time_s"].get<double>(), end = p["end_time_s"].get<double>();
   std::string out = fmt::format("t = {:.3f}/{:.3f} s", t, end);
   if (p.contains("stage")) out += fmt::format(" [{}]", p["stage"].get<std::string>());
-  if (p.contains("eta_s")) {
-    const auto s = static_cast<long>(p["eta_s"].get<double>());
-    out += fmt::format(" ETA {}:{:02d}:{:02d}", s / 3600, (s / 60) % 60, s % 60);
-  }
+  if (p.contains("eta_s")) out += " ETA " + format_eta(p["eta_s"].get<double>());
   return out;
 }
 
@@ -126,7 +119,7 @@ pid_t spawn_case(const fs::path& talus, const std::vector<std::string>& args, co
 
 CaseState case_state(const fs::path& dir, const std::string& case_toml) {
   if (read_or_empty(dir / "case.toml") != case_toml) return CaseState::pending;  // new or changed
-  const json summary = read_json(dir / "summary.json");
+  const json summary = read_json_or_null(dir / "summary.json");
   if (summary.is_object() && summary.value("status", "") == "completed") return CaseState::done;
   if (summary.is_object() && summary.value("status", "") == "failed") return CaseState::failed;
   if (fs::exists(dir / "failed.json")) return CaseState::failed;
@@ -221,13 +214,7 @@ SweepResult run_sweep(Study study, const SweepOptions& opt) {
                              {"base", study.base.string()}, {"cases", plan}}
                             .dump(2) + "\n");
 
-  struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  struct sigaction old_int {}, old_term {};
-  sigaction(SIGINT, &sa, &old_int);
-  sigaction(SIGTERM, &sa, &old_term);
-  g_stop = 0;
+  const StopRequest stop_request;  // SIGINT/SIGTERM: stop starting cases, ask the running ones to checkpoint
 
   std::deque<std::size_t> queue;
   for (std::size_t i = 0; i < n; ++i)
@@ -252,10 +239,10 @@ SweepResult run_sweep(Study study, const SweepOptions& opt) {
     fmt::print(stderr, "study {}: {} cases ({} already done), {} at a time, {} thread(s) each\n", study.name, n,
                result.skipped, jobs, threads);
 
-  while ((!queue.empty() && !g_stop) || !running.empty()) {
+  while ((!queue.empty() && !StopRequest::requested()) || !running.empty()) {
     // Start what can start: a case that reuses a settled hopper waits for it (or fails with its
     // leader).
-    for (auto q = queue.begin(); !g_stop && static_cast<int>(running.size()) < jobs && q != queue.end();) {
+    for (auto q = queue.begin(); !StopRequest::requested() && static_cast<int>(running.size()) < jobs && q != queue.end();) {
       const std::size_t i = *q;
       if (wait_for[i] && !settled(*wait_for[i])) {
         const CaseState ls = state[*wait_for[i]];
@@ -298,7 +285,7 @@ SweepResult run_sweep(Study study, const SweepOptions& opt) {
         if (code == 0 && state[i] == CaseState::done) {
           ++result.done;
           note[i] = fmt::format("{:.0f} s", secs);
-        } else if (state[i] == CaseState::stopped && g_stop) {
+        } else if (state[i] == CaseState::stopped && StopRequest::requested()) {
           ++result.stopped;
           note[i] = "stopped (checkpoint kept)";
         } else {
@@ -315,7 +302,7 @@ SweepResult run_sweep(Study study, const SweepOptions& opt) {
       }
       continue;
     }
-    if (g_stop && !signalled) {
+    if (StopRequest::requested() && !signalled) {
       // Ask every case to checkpoint and stop (the runner does on SIGTERM), then wait for them.
       for (const Job& j : running) kill(j.pid, SIGTERM);
       signalled = true;
@@ -329,8 +316,6 @@ SweepResult run_sweep(Study study, const SweepOptions& opt) {
       note[i] = "failed in an earlier sweep (--retry-failed runs it again)";
     }
   print_table(true);
-  sigaction(SIGINT, &old_int, nullptr);
-  sigaction(SIGTERM, &old_term, nullptr);
   return result;
 }
 
