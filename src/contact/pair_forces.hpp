@@ -10,8 +10,21 @@ namespace talus {
 
 /// Adds pair forces and torques to ps.f / ps.torque of owned particles and ghosts (call
 /// Comm::reverse_forces afterwards). The sub-models are the same for every particle material pair
-/// (checked at set-up): `model` names them. Returns the number of closed contacts.
+/// (checked at set-up): `normal` and `rolling` name them. Returns the number of closed contacts.
+/// It runs the two stages below over all threads.
 std::size_t compute_pair_forces(ParticleStore& ps, PairList& pairs, const ContactTable& table,
                                 NormalKind normal, RollingKind rolling, Real dt);
+
+/// The pair loop in two stages, for callers that run them inside passes of their own (System
+/// fuses the wall forces into the first and the ghost reduction into the second). Before the
+/// first stage, pairs.prepare_j_sides(T) for a team of T; between the stages, a barrier.
+/// 1. The closed pairs of rows [begin, end), on thread t of the team (thread t takes the t-th
+///    share of the rows): i sides added to f / torque, j sides queued in pairs.jside[t].
+///    Returns the number of closed pairs of those rows.
+std::size_t pair_i_sides(ParticleStore& ps, PairList& pairs, const ContactTable& table, NormalKind normal,
+                         RollingKind rolling, Real dt, std::size_t begin, std::size_t end, int t);
+/// 2. The j-side terms of the owned particles [begin, end) and of the ghosts whose owners are in
+///    [begin, end), each particle's in pair order (the queues read in thread order).
+void pair_j_sides(ParticleStore& ps, const PairList& pairs, std::size_t begin, std::size_t end);
 
 }  // namespace talus

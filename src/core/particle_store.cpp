@@ -83,6 +83,21 @@ void ParticleStore::add_ghost(std::uint32_t owner, const Vec3& shift) {
 }
 
 void ParticleStore::index_ghosts() {
+  const std::size_t ng = ghost_owner.size();
+  if (!std::is_sorted(ghost_owner.begin(), ghost_owner.end())) {
+    std::vector<std::uint32_t> order(ng);
+    for (std::size_t g = 0; g < ng; ++g) order[g] = static_cast<std::uint32_t>(g);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::uint32_t a, std::uint32_t b) { return ghost_owner[a] < ghost_owner[b]; });
+    const std::size_t n = n_owned_;
+    auto permute_tail = [&](auto& a, std::size_t base) {
+      const auto old = a;
+      for (std::size_t g = 0; g < ng; ++g) a[base + g] = old[base + order[g]];
+    };
+    for_each_array([&](auto& a) { permute_tail(a, n); });
+    permute_tail(ghost_owner, 0);
+    permute_tail(ghost_shift, 0);
+  }
   images_offset.assign(n_owned_ + 1, 0);
   for (const std::uint32_t o : ghost_owner) ++images_offset[o + 1];
   for (std::size_t i = 0; i < n_owned_; ++i) images_offset[i + 1] += images_offset[i];
@@ -99,19 +114,26 @@ void ParticleStore::index_ghosts() {
 // share of [0, n_owned) (the split of every per-particle loop): an owner's data stay with the
 // core that integrates it, and its images are written by that same core.
 template <class Body>
-void ParticleStore::for_imaged_owners(Body&& body) {
+void ParticleStore::for_imaged_owners(std::size_t begin, std::size_t end, Body&& body) {
   const std::uint32_t* const first = imaged.data();
   const std::uint32_t* const last = first + imaged.size();
-  parallel_ranges(n_owned_, [&](std::size_t b, std::size_t e) {
-    const std::uint32_t* q = std::lower_bound(first, last, static_cast<std::uint32_t>(b));
-    const std::uint32_t* const q_end = std::lower_bound(q, last, static_cast<std::uint32_t>(e));
-    for (; q != q_end; ++q) body(*q);
-  });
+  const std::uint32_t* q = std::lower_bound(first, last, static_cast<std::uint32_t>(begin));
+  const std::uint32_t* const q_end = std::lower_bound(q, last, static_cast<std::uint32_t>(end));
+  for (; q != q_end; ++q) body(*q);
 }
 
 void ParticleStore::update_ghosts() {
+  ensure_indexed();
+  parallel_ranges(n_owned_, [&](std::size_t b, std::size_t e) { update_ghosts(b, e); });
+}
+
+void ParticleStore::reverse_forces() {
+  ensure_indexed();
+  parallel_ranges(n_owned_, [&](std::size_t b, std::size_t e) { reverse_forces(b, e); });
+}
+
+void ParticleStore::update_ghosts(std::size_t begin, std::size_t end) {
   const std::size_t n = n_owned_;
-  if (images_offset.size() != n + 1) index_ghosts();
   // Raw pointers: through the vectors each store would force the data pointers to be reloaded.
   Vec3* __restrict const px = x.data();
   Vec3* __restrict const pv = v.data();
@@ -121,7 +143,7 @@ void ParticleStore::update_ghosts() {
   const std::uint32_t* __restrict const offset = images_offset.data();
   const std::uint32_t* __restrict const img = images.data();
   const Vec3* __restrict const shift = ghost_shift.data();
-  for_imaged_owners([=](std::uint32_t o) {
+  for_imaged_owners(begin, end, [=](std::uint32_t o) {
     const Vec3 xo = px[o], vo = pv[o], wo = pw[o];
     for (std::uint32_t k = offset[o]; k < offset[o + 1]; ++k) {
       const std::size_t g = img[k];
@@ -134,14 +156,13 @@ void ParticleStore::update_ghosts() {
   });
 }
 
-void ParticleStore::reverse_forces() {
+void ParticleStore::reverse_forces(std::size_t begin, std::size_t end) {
   const std::size_t n = n_owned_;
-  if (images_offset.size() != n + 1) index_ghosts();
   Vec3* __restrict const pf = f.data();
   Vec3* __restrict const pt = torque.data();
   const std::uint32_t* __restrict const offset = images_offset.data();
   const std::uint32_t* __restrict const img = images.data();
-  for_imaged_owners([=](std::uint32_t o) {
+  for_imaged_owners(begin, end, [=](std::uint32_t o) {
     Vec3 fo = pf[o], to = pt[o];
     for (std::uint32_t k = offset[o]; k < offset[o + 1]; ++k) {
       fo += pf[n + img[k]];

@@ -61,13 +61,25 @@ class ParticleStore {
   void clear_ghosts();
   /// Appends a ghost image of owned particle `owner`, displaced by `shift`.
   void add_ghost(std::uint32_t owner, const Vec3& shift);
-  /// Indexes the ghosts by owner; call once all ghosts are made (Comm::build_ghosts).
+  /// Reorders the ghosts by owner index, each owner's in creation order, and indexes them by
+  /// owner; call once all ghosts are made (Comm::build_ghosts). The images of one thread's share
+  /// of the owners are then one stretch of memory, which only that thread writes (interleaved,
+  /// two cores writing neighbouring images would pass cache lines back and forth every step).
   void index_ghosts();
-  /// Copies state (x, v, omega) from owners into their ghosts, keeping the shifts.
+  /// Copies state (x, v, omega) from owners into their ghosts, keeping the shifts, and zeroes the
+  /// ghosts' forces.
   void update_ghosts();
   /// Adds ghost forces and torques back onto their owners, each owner summing its images in
   /// creation order (deterministic; threaded over owners like every other per-particle loop).
   void reverse_forces();
+  /// The same two for the owners in [begin, end) only: called by the thread that owns that share
+  /// inside a pass of its own (System fuses them into the integration and force passes). Call
+  /// ensure_indexed() first, outside the threads.
+  void update_ghosts(std::size_t begin, std::size_t end);
+  void reverse_forces(std::size_t begin, std::size_t end);
+  void ensure_indexed() {
+    if (images_offset.size() != n_owned_ + 1) index_ghosts();
+  }
   /// Reorders owned particles: new index k holds old index perm[k]. Ghosts must be cleared.
   void permute_owned(std::span<const std::uint32_t> perm);
   /// Removes owned particles whose flag is set, keeping the order of the rest. Ghosts must be
@@ -86,7 +98,7 @@ class ParticleStore {
   template <typename Fn>
   void for_each_array(Fn&& fn) const;
   template <class Body>
-  void for_imaged_owners(Body&& body);
+  void for_imaged_owners(std::size_t begin, std::size_t end, Body&& body);
 };
 
 }  // namespace talus

@@ -1,6 +1,9 @@
 #include "core/system.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -10,6 +13,7 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/parallel.hpp"
+#include "geometry/wall_contacts.hpp"
 
 namespace talus {
 
@@ -144,17 +148,44 @@ void System::init_forces(const Vec3& g) {
 
 void System::compute_forces() {
   // Owned forces start at the weight (set in the first half-kick or init_forces); ghosts at zero
-  // (ParticleStore::add_ghost / update_ghosts).
-  {
-    ScopedTimer timer(timers_, Phase::pair_forces);
-    pair_contacts_ = compute_pair_forces(ps_, pairs_, table_, pp_normal_, pp_rolling_, settings_.dt);
-    comm_->reverse_forces(ps_);
-  }
-  {
-    ScopedTimer timer(timers_, Phase::wall_forces);
-    wall_contacts_count_ = compute_wall_forces(ps_, wall_list_, walls_, table_, pw_normal_, pw_rolling_,
-                                               settings_.dt, wall_force_);
-  }
+  // (ParticleStore::add_ghost / update_ghosts). Two passes, each thread on its own share of the
+  // particles: (1) the i sides of its rows' pairs and its particles' wall contacts; (2) after the
+  // barrier, the j sides of its particles and of their images, then (images held locally) each
+  // image's sum onto its owner. Every particle sums in the same order for any thread count:
+  // weight, i sides in row order, walls, j sides in pair order, images in creation order.
+  const auto start = std::chrono::steady_clock::now();
+  const std::size_t n = ps_.n_owned();
+  const bool local = comm_->local_images();
+  if (local) ps_.ensure_indexed();
+  pairs_.prepare_j_sides(threaded(n) ? omp_get_max_threads() : 1);
+  std::size_t pair_count = 0, wall_count = 0;
+  double wall_seconds = 0;  // thread 0's, as the phase split of a threaded pass
+  parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
+    const int t = threaded(n) ? omp_get_thread_num() : 0;
+    const std::size_t pc = pair_i_sides(ps_, pairs_, table_, pp_normal_, pp_rolling_, settings_.dt, begin, end, t);
+    const auto walls_start = std::chrono::steady_clock::now();
+    const std::size_t wc =
+        wall_forces_of(ps_, wall_list_, walls_, table_, pw_normal_, pw_rolling_, settings_.dt, begin, end);
+    if (t == 0) wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - walls_start).count();
+#pragma omp atomic
+    pair_count += pc;
+#pragma omp atomic
+    wall_count += wc;
+  });
+  parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
+    pair_j_sides(ps_, pairs_, begin, end);
+    if (local) ps_.reverse_forces(begin, end);
+  });
+  if (!local) comm_->reverse_forces(ps_);
+  pair_contacts_ = pair_count;
+  wall_contacts_count_ = wall_count;
+  const auto sum_start = std::chrono::steady_clock::now();
+  wall_force_.resize(walls_.size());
+  sum_wall_forces(wall_list_, wall_force_);
+  const auto finish = std::chrono::steady_clock::now();
+  wall_seconds += std::chrono::duration<double>(finish - sum_start).count();
+  timers_.add(Phase::wall_forces, wall_seconds);
+  timers_.add(Phase::pair_forces, std::chrono::duration<double>(finish - start).count() - wall_seconds);
 }
 
 namespace {
@@ -163,7 +194,7 @@ constexpr Real kInfinity = std::numeric_limits<Real>::infinity();
 // NaN fails every comparison: !(|v|^2 <= max) catches it with the runaway; positions only ever
 // change by v dt, so a finite v keeps them finite.
 inline bool unstable(const Vec3& v, const Vec3& w, Real vmax2) {
-  return !(norm2(v) <= vmax2) || !(norm2(w) < kInfinity);
+  return !(norm2(v) <= vmax2) | !(norm2(w) < kInfinity);  // | rather than ||: no branch
 }
 
 // One half-kick, v + a h, as explicit fused multiply-adds: the fused pass of System::advance and
@@ -188,7 +219,7 @@ void System::advance(std::int64_t steps) {
     if (walls_changed(t_old, time_)) rebuild_requested_ = true;
     if (rebuild_requested_ || moved) {
       rebuild();
-    } else {
+    } else if (!comm_->local_images()) {  // local images were refreshed in first_half
       ScopedTimer timer(timers_, Phase::neighbor);
       comm_->update_ghosts(ps_);
     }
@@ -197,6 +228,59 @@ void System::advance(std::int64_t steps) {
   if (steps > 0) second_half();
 }
 
+namespace {
+/// The arrays of the fused half-kick pass, as restrict pointers passed by value (held in
+/// registers: through the vectors every store might alias a data pointer).
+struct KickArrays {
+  Vec3* __restrict x;
+  Vec3* __restrict v;
+  Vec3* __restrict omega;
+  Vec3* __restrict f;
+  Vec3* __restrict torque;
+  const Real* __restrict inv_mass;
+  const Real* __restrict inv_inertia;
+  const Real* __restrict mass;
+  const Vec3* __restrict x0;
+};
+
+struct KickResult {
+  int moved = 0, bad = 0;
+};
+
+/// Particles [begin, end): with FinishPrevious, the previous step's second half-kick and its
+/// instability test first; then the first half-kick and drift, with the skin test and the weight
+/// that starts the next force sum. No branch in the body (selects instead), so GCC vectorises it.
+template <bool FinishPrevious>
+KickResult kick_drift(std::size_t begin, std::size_t end, const KickArrays a, Real dt, Vec3 g,
+                      Real limit2, Real vmax2) {
+  int moved = 0, bad = 0;
+  for (std::size_t i = begin; i < end; ++i) {
+    const Real hm = 0.5 * dt * a.inv_mass[i];
+    const Real hi = 0.5 * dt * a.inv_inertia[i];
+    Vec3 vi = a.v[i], wi = a.omega[i];
+    int bad_i = 0;
+    if constexpr (FinishPrevious) {
+      // An unstable particle is left at the end of the previous step, for the report.
+      vi = kick(vi, a.f[i], hm);
+      wi = kick(wi, a.torque[i], hi);
+      bad_i = unstable(vi, wi, vmax2);
+    }
+    const Vec3 v1 = kick(vi, a.f[i], hm);
+    const Vec3 x1 = kick(a.x[i], v1, dt);
+    const Vec3 w1 = kick(wi, a.torque[i], hi);
+    a.x[i] = select(bad_i, a.x[i], x1);
+    a.v[i] = select(bad_i, vi, v1);
+    a.omega[i] = select(bad_i, wi, w1);
+    // a glued particle has inv_mass 0 (ParticleStore::add) and carries no weight
+    a.f[i] = select(bad_i, a.f[i], select(a.inv_mass[i] == 0, Vec3{}, g * a.mass[i]));
+    a.torque[i] = select(bad_i, a.torque[i], Vec3{});
+    moved |= (norm2(x1 - a.x0[i]) > limit2) & !bad_i;
+    bad |= bad_i;
+  }
+  return {moved, bad};
+}
+}  // namespace
+
 bool System::first_half(bool finish_previous) {
   ScopedTimer timer(timers_, Phase::integrate);
   const Real dt = settings_.dt;
@@ -204,51 +288,22 @@ bool System::first_half(bool finish_previous) {
   const Vec3 g = gravity_.at(static_cast<Real>(step_ + 1) * dt);
   const Real limit2 = 0.25 * settings_.skin * settings_.skin;
   const Real vmax2 = settings_.max_velocity * settings_.max_velocity;
+  const KickArrays a{ps_.x.data(),        ps_.v.data(),           ps_.omega.data(),
+                     ps_.f.data(),        ps_.torque.data(),      ps_.inv_mass.data(),
+                     ps_.inv_inertia.data(), ps_.mass.data(),     x_at_build_.data()};
+  // Images held locally are refreshed here, by the thread that has just moved their owners
+  // (wasted on a step that rebuilds, which makes new ones: one step in hundreds).
+  const bool local = comm_->local_images();
+  if (local) ps_.ensure_indexed();
   int moved = 0, bad = 0;
-  // Raw restrict pointers: through the vectors every store might alias a data pointer, and the
-  // reloads cost more than this loop's arithmetic.
-  Vec3* __restrict const x = ps_.x.data();
-  Vec3* __restrict const v = ps_.v.data();
-  Vec3* __restrict const omega = ps_.omega.data();
-  Vec3* __restrict const f = ps_.f.data();
-  Vec3* __restrict const torque = ps_.torque.data();
-  const Real* __restrict const inv_mass = ps_.inv_mass.data();
-  const Real* __restrict const inv_inertia = ps_.inv_inertia.data();
-  const Real* __restrict const mass = ps_.mass.data();
-  const std::uint8_t* __restrict const fixed = ps_.fixed.data();
-  const Vec3* __restrict const x0 = x_at_build_.data();
   parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
-    int my_moved = 0, my_bad = 0;
-    for (std::size_t i = begin; i < end; ++i) {
-      const Real hm = 0.5 * dt * inv_mass[i];
-      const Real hi = 0.5 * dt * inv_inertia[i];
-      Vec3 vi = v[i], wi = omega[i];
-      if (finish_previous) {
-        // the previous step's second half-kick and its instability test
-        vi = kick(vi, f[i], hm);
-        wi = kick(wi, torque[i], hi);
-        if (unstable(vi, wi, vmax2)) {
-          v[i] = vi;  // leave it at the end of the previous step, for the report
-          omega[i] = wi;
-          my_bad = 1;
-          continue;
-        }
-      }
-      // first half-kick and drift, with the skin test and the weight that starts the next sum
-      vi = kick(vi, f[i], hm);
-      const Vec3 xi = kick(x[i], vi, dt);
-      wi = kick(wi, torque[i], hi);
-      x[i] = xi;
-      v[i] = vi;
-      omega[i] = wi;
-      f[i] = fixed[i] ? Vec3{} : g * mass[i];
-      torque[i] = Vec3{};
-      my_moved |= norm2(xi - x0[i]) > limit2 ? 1 : 0;
-    }
+    const KickResult r = finish_previous ? kick_drift<true>(begin, end, a, dt, g, limit2, vmax2)
+                                         : kick_drift<false>(begin, end, a, dt, g, limit2, vmax2);
+    if (local) ps_.update_ghosts(begin, end);
 #pragma omp atomic
-    moved |= my_moved;
+    moved |= r.moved;
 #pragma omp atomic
-    bad |= my_bad;
+    bad |= r.bad;
   });
   if (bad) report_instability();
   return moved != 0;

@@ -29,6 +29,11 @@ constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
 }
 constexpr Real norm2(const Vec3& a) { return dot(a, a); }
 inline Real norm(const Vec3& a) { return std::sqrt(norm2(a)); }
+/// c ? a : b, written so that a loop over lanes of contacts if-converts it into a blend (both sides
+/// are computed; only the chosen one is kept).
+constexpr Vec3 select(bool c, const Vec3& a, const Vec3& b) {
+  return {c ? a.x : b.x, c ? a.y : b.y, c ? a.z : b.z};
+}
 inline bool is_finite(const Vec3& a) {
   return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z);
 }

@@ -27,6 +27,11 @@ class Comm {
   virtual void update_ghosts(ParticleStore& ps) = 0;
   /// Adds forces and torques accumulated on ghosts to their owners.
   virtual void reverse_forces(ParticleStore& ps) = 0;
+  /// Whether every ghost is an image of an owned particle of this process. Then no message is
+  /// needed: System refreshes and reduces the images owner by owner inside its own integration
+  /// and force passes (ParticleStore::update_ghosts / reverse_forces over a share of owners),
+  /// which saves two passes over the particles, and their thread barriers, every step.
+  virtual bool local_images() const { return false; }
 };
 
 /// Single-process communication: ghosts are periodic images of this process's own particles.
@@ -36,6 +41,7 @@ class SerialComm final : public Comm {
   void build_ghosts(ParticleStore& ps, const Box& box, Real cutoff) override;
   void update_ghosts(ParticleStore& ps) override { ps.update_ghosts(); }
   void reverse_forces(ParticleStore& ps) override { ps.reverse_forces(); }
+  bool local_images() const override { return true; }
 };
 
 }  // namespace talus

@@ -120,7 +120,7 @@ bool shadowed(const Wall& w, const Vec3& x, Real r, const WallContactList& wc, s
 
 template <class Normal, class Rolling>
 std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<Wall>& walls,
-                      const ContactTable& table, Real dt) {
+                      const ContactTable& table, Real dt, std::size_t begin, std::size_t end) {
   auto wall_contacts_of = [&](std::size_t i) -> std::size_t {
     const std::uint32_t e0 = wc.offset[i], e1 = wc.offset[i + 1];
     std::size_t closed_count = 0;
@@ -160,32 +160,43 @@ std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<
     ps.torque[i] += ti;
     return closed_count;
   };
-  // Only particles near a wall have entries: visit those (a bed on a floor: one layer in many),
-  // each thread the near particles within its own share of the particles.
+  // Only particles near a wall have entries: visit those (a bed on a floor: one layer in many).
+  const auto first = std::lower_bound(wc.near.begin(), wc.near.end(), begin);
+  const auto last = std::lower_bound(first, wc.near.end(), end);
   std::size_t contacts = 0;
-  parallel_ranges(ps.n_owned(), [&](std::size_t begin, std::size_t end) {
-    const auto first = std::lower_bound(wc.near.begin(), wc.near.end(), begin);
-    const auto last = std::lower_bound(first, wc.near.end(), end);
-    std::size_t mine = 0;
-    for (auto it = first; it != last; ++it) mine += wall_contacts_of(*it);
-#pragma omp atomic
-    contacts += mine;
-  });
+  for (auto it = first; it != last; ++it) contacts += wall_contacts_of(*it);
   return contacts;
 }
 
 }  // namespace
 
+std::size_t wall_forces_of(ParticleStore& ps, WallContactList& wc, const std::vector<Wall>& walls,
+                           const ContactTable& table, NormalKind normal, RollingKind rolling, Real dt,
+                           std::size_t begin, std::size_t end) {
+  if (wc.size() == 0) return 0;
+  return dispatch_contact_model(normal, rolling, [&]<class N, class R>() {
+    return wall_loop<N, R>(ps, wc, walls, table, dt, begin, end);
+  });
+}
+
+void sum_wall_forces(const WallContactList& wc, std::vector<Vec3>& wall_force) {
+  std::fill(wall_force.begin(), wall_force.end(), Vec3{});
+  for (std::size_t e = 0; e < wc.size(); ++e) wall_force[wc.wall[e]] -= wc.force[e];
+}
+
 std::size_t compute_wall_forces(ParticleStore& ps, WallContactList& wc, const std::vector<Wall>& walls,
                                 const ContactTable& table, NormalKind normal, RollingKind rolling,
                                 Real dt, std::vector<Vec3>& wall_force) {
-  wall_force.assign(walls.size(), Vec3{});
-  if (wc.size() == 0) return 0;
-  const std::size_t c = dispatch_contact_model(normal, rolling, [&]<class N, class R>() {
-    return wall_loop<N, R>(ps, wc, walls, table, dt);
+  // Each thread the near particles within its own share of the particles.
+  std::size_t contacts = 0;
+  parallel_ranges(ps.n_owned(), [&](std::size_t begin, std::size_t end) {
+    const std::size_t mine = wall_forces_of(ps, wc, walls, table, normal, rolling, dt, begin, end);
+#pragma omp atomic
+    contacts += mine;
   });
-  for (std::size_t e = 0; e < wc.size(); ++e) wall_force[wc.wall[e]] -= wc.force[e];
-  return c;
+  wall_force.assign(walls.size(), Vec3{});
+  sum_wall_forces(wc, wall_force);
+  return contacts;
 }
 
 }  // namespace talus

@@ -44,5 +44,13 @@ class WallContactList {
 std::size_t compute_wall_forces(ParticleStore& ps, WallContactList& wc, const std::vector<Wall>& walls,
                                 const ContactTable& table, NormalKind normal, RollingKind rolling,
                                 Real dt, std::vector<Vec3>& wall_force);
+/// compute_wall_forces in two pieces, for callers that run the first inside a pass of their own:
+/// the forces on the owned particles [begin, end) (called by the thread that owns that share;
+/// returns the closed contacts among them), then, once every share is done, the total on each
+/// wall (`wall_force` sized to the walls).
+std::size_t wall_forces_of(ParticleStore& ps, WallContactList& wc, const std::vector<Wall>& walls,
+                           const ContactTable& table, NormalKind normal, RollingKind rolling, Real dt,
+                           std::size_t begin, std::size_t end);
+void sum_wall_forces(const WallContactList& wc, std::vector<Vec3>& wall_force);
 
 }  // namespace talus

@@ -49,6 +49,12 @@ class PairList {
     void clear() { k.clear(); force.clear(); torque.clear(); }
   };
   std::vector<JSide> jside;
+  /// One empty queue for each of `threads` threads (a thread the team may not start leaves
+  /// nothing behind).
+  void prepare_j_sides(int threads) {
+    if (jside.size() < static_cast<std::size_t>(threads)) jside.resize(threads);
+    for (auto& b : jside) b.clear();
+  }
 
  private:
   std::vector<std::vector<std::uint32_t>> scratch_;  // per-thread partner lists of a build
