@@ -14,8 +14,10 @@ namespace {
 
 template <class Normal, class Rolling>
 std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, Real dt, std::size_t begin,
-                    std::size_t end, PairList::JSide& out_j) {
+                    std::size_t end, std::vector<PairList::JSide>& queues, int nt) {
   const std::size_t nmat = table.n_materials();
+  const std::size_t n = ps.n_owned();
+  const std::uint32_t* __restrict const ghost_owner = ps.ghost_owner.data();
   // Raw restrict pointers, copied into the loop's own locals: through vectors or lambda captures
   // the compiler must reload every data pointer after each byte store (a char store may alias
   // anything), which costs more than the distance test of an open pair.
@@ -88,9 +90,12 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
       const ContactOutput out = contact_kernel<Normal, Rolling>(cp, in, dt, state[p]);
       fi += out.force_i;
       ti += out.torque_i;
-      out_j.k.push_back(k);
-      out_j.force.push_back(-out.force_i);
-      out_j.torque.push_back(out.torque_j);
+      // queued for the share that owns k (or owns the particle k images)
+      const std::size_t home = k < n ? k : ghost_owner[k - n];
+      PairList::JSide& to = queues[static_cast<std::size_t>(detail::share_of(home, n, nt))];
+      to.k.push_back(k);
+      to.force.push_back(-out.force_i);
+      to.torque.push_back(out.torque_j);
       ++closed;
     }
     if (any) {
@@ -104,34 +109,29 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
 }  // namespace
 
 std::size_t pair_i_sides(ParticleStore& ps, PairList& pairs, const ContactTable& table, NormalKind normal,
-                         RollingKind rolling, Real dt, std::size_t begin, std::size_t end, int t) {
+                         RollingKind rolling, Real dt, std::size_t begin, std::size_t end, int t, int nt) {
   return dispatch_contact_model(normal, rolling, [&]<class N, class R>() {
-    return i_sides<N, R>(ps, pairs, table, dt, begin, end, pairs.jside[static_cast<std::size_t>(t)]);
+    return i_sides<N, R>(ps, pairs, table, dt, begin, end, pairs.jside[static_cast<std::size_t>(t)], nt);
   });
 }
 
-// The j sides. The queues, read in thread order, hold the closed pairs in increasing pair order
-// whatever the thread count, and every particle adds its terms in that order: the same sum for
-// any thread count. Each thread applies the terms of the particles it owns in every other loop
-// (its share of the owned particles, and the ghosts of those), so no two threads write one
-// particle and a particle's data stay with one core.
-void pair_j_sides(ParticleStore& ps, const PairList& pairs, std::size_t begin, std::size_t end) {
-  const std::size_t n = ps.n_owned();
+// The j sides. Share d's queues, read in thread order, hold the closed pairs in increasing pair
+// order whatever the thread count, and every particle adds its terms in that order: the same sum
+// for any thread count. Each thread applies the terms of the particles it owns in every other
+// loop (its share of the owned particles, and the images of those), so no two threads write one
+// particle and a particle's data stay with one core; it reads only the queues addressed to it.
+void pair_j_sides(ParticleStore& ps, const PairList& pairs, int d, int nt) {
   Vec3* __restrict const f = ps.f.data();
   Vec3* __restrict const torque = ps.torque.data();
-  const std::uint32_t* __restrict const ghost_owner = ps.ghost_owner.data();
-  for (const PairList::JSide& q : pairs.jside) {
+  for (int t = 0; t < nt; ++t) {
+    const PairList::JSide& q = pairs.jside[static_cast<std::size_t>(t)][static_cast<std::size_t>(d)];
     const std::uint32_t* __restrict const ks = q.k.data();
     const Vec3* __restrict const fs = q.force.data();
     const Vec3* __restrict const ts = q.torque.data();
     const std::size_t m = q.k.size();
     for (std::size_t e = 0; e < m; ++e) {
-      const std::size_t k = ks[e];
-      const std::size_t home = k < n ? k : ghost_owner[k - n];
-      if (home >= begin && home < end) {
-        f[k] += fs[e];
-        torque[k] += ts[e];
-      }
+      f[ks[e]] += fs[e];
+      torque[ks[e]] += ts[e];
     }
   }
 }
@@ -142,12 +142,14 @@ std::size_t compute_pair_forces(ParticleStore& ps, PairList& pairs, const Contac
   pairs.prepare_j_sides(threaded(n) ? omp_get_max_threads() : 1);
   std::size_t contacts = 0;
   parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
-    const int t = threaded(n) ? omp_get_thread_num() : 0;
-    const std::size_t c = pair_i_sides(ps, pairs, table, normal, rolling, dt, begin, end, t);
+    const int t = threaded(n) ? omp_get_thread_num() : 0, nt = threaded(n) ? omp_get_num_threads() : 1;
+    const std::size_t c = pair_i_sides(ps, pairs, table, normal, rolling, dt, begin, end, t, nt);
 #pragma omp atomic
     contacts += c;
   });
-  parallel_ranges(n, [&](std::size_t begin, std::size_t end) { pair_j_sides(ps, pairs, begin, end); });
+  parallel_ranges(n, [&](std::size_t, std::size_t) {
+    pair_j_sides(ps, pairs, threaded(n) ? omp_get_thread_num() : 0, threaded(n) ? omp_get_num_threads() : 1);
+  });
   return contacts;
 }
 

@@ -18,13 +18,14 @@ std::size_t compute_pair_forces(ParticleStore& ps, PairList& pairs, const Contac
 /// The pair loop in two stages, for callers that run them inside passes of their own (System
 /// fuses the wall forces into the first and the ghost reduction into the second). Before the
 /// first stage, pairs.prepare_j_sides(T) for a team of T; between the stages, a barrier.
-/// 1. The closed pairs of rows [begin, end), on thread t of the team (thread t takes the t-th
-///    share of the rows): i sides added to f / torque, j sides queued in pairs.jside[t].
-///    Returns the number of closed pairs of those rows.
+/// 1. The closed pairs of rows [begin, end), the t-th share of the rows in a team of nt
+///    (detail::share_begin): i sides added to f / torque, j sides queued in pairs.jside[t][d]
+///    for the share d that owns the partner (or the partner's owner, for a ghost). Returns the
+///    number of closed pairs of those rows.
 std::size_t pair_i_sides(ParticleStore& ps, PairList& pairs, const ContactTable& table, NormalKind normal,
-                         RollingKind rolling, Real dt, std::size_t begin, std::size_t end, int t);
-/// 2. The j-side terms of the owned particles [begin, end) and of the ghosts whose owners are in
-///    [begin, end), each particle's in pair order (the queues read in thread order).
-void pair_j_sides(ParticleStore& ps, const PairList& pairs, std::size_t begin, std::size_t end);
+                         RollingKind rolling, Real dt, std::size_t begin, std::size_t end, int t, int nt);
+/// 2. The j-side terms queued for share d (its owned particles and their images), each
+///    particle's in pair order (the queues read in thread order).
+void pair_j_sides(ParticleStore& ps, const PairList& pairs, int d, int nt);
 
 }  // namespace talus

@@ -155,37 +155,42 @@ void System::compute_forces() {
   // weight, i sides in row order, walls, j sides in pair order, images in creation order.
   const auto start = std::chrono::steady_clock::now();
   const std::size_t n = ps_.n_owned();
-  const bool local = comm_->local_images();
-  if (local) ps_.ensure_indexed();
+  if (comm_->local_images()) ps_.ensure_indexed();
   pairs_.prepare_j_sides(threaded(n) ? omp_get_max_threads() : 1);
   std::size_t pair_count = 0, wall_count = 0;
   double wall_seconds = 0;  // thread 0's, as the phase split of a threaded pass
   parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
-    const int t = threaded(n) ? omp_get_thread_num() : 0;
-    const std::size_t pc = pair_i_sides(ps_, pairs_, table_, pp_normal_, pp_rolling_, settings_.dt, begin, end, t);
-    const auto walls_start = std::chrono::steady_clock::now();
-    const std::size_t wc =
-        wall_forces_of(ps_, wall_list_, walls_, table_, pw_normal_, pw_rolling_, settings_.dt, begin, end);
-    if (t == 0) wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - walls_start).count();
+    const int t = threaded(n) ? omp_get_thread_num() : 0, nt = threaded(n) ? omp_get_num_threads() : 1;
+    const ShareCounts c = force_share_i(begin, end, t, nt, wall_seconds);
 #pragma omp atomic
-    pair_count += pc;
+    pair_count += c.pairs;
 #pragma omp atomic
-    wall_count += wc;
+    wall_count += c.walls;
   });
   parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
-    pair_j_sides(ps_, pairs_, begin, end);
-    if (local) ps_.reverse_forces(begin, end);
+    force_share_j(begin, end, threaded(n) ? omp_get_thread_num() : 0, threaded(n) ? omp_get_num_threads() : 1);
   });
-  if (!local) comm_->reverse_forces(ps_);
+  if (!comm_->local_images()) comm_->reverse_forces(ps_);
   pair_contacts_ = pair_count;
   wall_contacts_count_ = wall_count;
-  const auto sum_start = std::chrono::steady_clock::now();
-  wall_force_.resize(walls_.size());
-  sum_wall_forces(wall_list_, wall_force_);
   const auto finish = std::chrono::steady_clock::now();
-  wall_seconds += std::chrono::duration<double>(finish - sum_start).count();
   timers_.add(Phase::wall_forces, wall_seconds);
   timers_.add(Phase::pair_forces, std::chrono::duration<double>(finish - start).count() - wall_seconds);
+}
+
+System::ShareCounts System::force_share_i(std::size_t begin, std::size_t end, int t, int nt, double& wall_seconds) {
+  for (auto& q : pairs_.jside[static_cast<std::size_t>(t)]) q.clear();
+  ShareCounts c;
+  c.pairs = pair_i_sides(ps_, pairs_, table_, pp_normal_, pp_rolling_, settings_.dt, begin, end, t, nt);
+  const auto walls_start = std::chrono::steady_clock::now();
+  c.walls = wall_forces_of(ps_, wall_list_, walls_, table_, pw_normal_, pw_rolling_, settings_.dt, begin, end);
+  if (t == 0) wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - walls_start).count();
+  return c;
+}
+
+void System::force_share_j(std::size_t begin, std::size_t end, int t, int nt) {
+  pair_j_sides(ps_, pairs_, t, nt);
+  if (comm_->local_images()) ps_.reverse_forces(begin, end);
 }
 
 namespace {
@@ -208,24 +213,107 @@ inline Vec3 kick(const Vec3& v, const Vec3& a, Real h) {
 void System::step() { advance(1); }
 
 void System::advance(std::int64_t steps) {
-  for (std::int64_t s = 0; s < steps; ++s) {
-    // Between two steps of one call the second half-kick of the step before and the first
-    // half-kick of this one run as one pass over the particles: the same operations in the same
-    // order (bitwise the same trajectory as step() after step()), a third less memory traffic.
-    const bool moved = first_half(/*finish_previous=*/s > 0);
+  // Between two steps of one call the second half-kick of the step before and the first
+  // half-kick of this one run as one pass over the particles: the same operations in the same
+  // order (bitwise the same trajectory as step() after step()), a third less memory traffic.
+  // With a thread team and local images, the steps between rebuilds run in one parallel region
+  // (run_fused); the step that rebuilds, and every step otherwise, run pass by pass below. Both
+  // ways run the same per-share pieces in the same order: the same results.
+  const bool fusable = threaded(ps_.n_owned()) && comm_->local_images();
+  std::int64_t s = 0;
+  while (s < steps) {
+    bool moved = false, half_done = false;
+    if (fusable && !rebuild_requested_) {
+      const FusedResult r = run_fused(steps - s, /*finish_previous=*/s > 0);
+      s += r.steps;
+      if (r.bad) report_instability();
+      if (!r.half) continue;  // the steps ran out
+      half_done = true;
+      moved = r.moved;
+    }
+    if (!half_done) moved = first_half(/*finish_previous=*/s > 0);
     const Real t_old = time_;
     ++step_;
     time_ = static_cast<Real>(step_) * settings_.dt;  // no drift from repeated addition
     if (walls_changed(t_old, time_)) rebuild_requested_ = true;
     if (rebuild_requested_ || moved) {
       rebuild();
-    } else if (!comm_->local_images()) {  // local images were refreshed in first_half
+    } else if (!comm_->local_images()) {  // local images were refreshed with their owners
       ScopedTimer timer(timers_, Phase::neighbor);
       comm_->update_ghosts(ps_);
     }
     compute_forces();
+    ++s;
   }
   if (steps > 0) second_half();
+}
+
+System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previous) {
+  const std::size_t n = ps_.n_owned();
+  ps_.ensure_indexed();
+  const int team = omp_get_max_threads();
+  pairs_.prepare_j_sides(team);
+  // Per-thread results, a cache line each; every thread reads them all after a barrier and so
+  // takes the same decision.
+  struct alignas(64) Slot {
+    KickResult kick;
+    ShareCounts counts;
+  };
+  std::vector<Slot> slots(static_cast<std::size_t>(team));
+  const std::int64_t step0 = step_;
+  FusedResult result;
+  double integrate_s = 0, pair_s = 0, wall_s = 0;  // thread 0's
+  using Clock = std::chrono::steady_clock;
+#pragma omp parallel
+  {
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+    const std::size_t begin = detail::share_begin(n, t, nt), end = detail::share_begin(n, t + 1, nt);
+    Slot& mine = slots[static_cast<std::size_t>(t)];
+    std::int64_t k = 0;
+    while (k < max_steps) {
+      const auto t0 = Clock::now();
+      mine.kick = kick_share(finish_previous || k > 0, step0 + k + 1, begin, end);
+#pragma omp barrier
+      KickResult all;
+      for (int u = 0; u < nt; ++u) {
+        all.moved |= slots[static_cast<std::size_t>(u)].kick.moved;
+        all.bad |= slots[static_cast<std::size_t>(u)].kick.bad;
+      }
+      const Real t_old = static_cast<Real>(step0 + k) * settings_.dt;
+      const Real t_new = static_cast<Real>(step0 + k + 1) * settings_.dt;
+      const auto t1 = Clock::now();
+      if (t == 0) integrate_s += std::chrono::duration<double>(t1 - t0).count();
+      if (all.bad || all.moved || walls_changed(t_old, t_new)) {
+        if (t == 0) {
+          result.bad = all.bad != 0;
+          result.half = !result.bad;
+          result.moved = all.moved != 0;
+        }
+        break;
+      }
+      mine.counts = force_share_i(begin, end, t, nt, wall_s);
+#pragma omp barrier
+      force_share_j(begin, end, t, nt);
+      // No barrier here: the next pass of this thread reads and writes only its own share
+      // until the barrier that follows it, which every thread reaches after its j sides.
+      if (t == 0) pair_s += std::chrono::duration<double>(Clock::now() - t1).count();
+      ++k;
+    }
+    if (t == 0) result.steps = k;
+  }
+  step_ = step0 + result.steps;
+  time_ = static_cast<Real>(step_) * settings_.dt;
+  if (result.steps > 0) {
+    pair_contacts_ = wall_contacts_count_ = 0;
+    for (const Slot& slot : slots) {
+      pair_contacts_ += slot.counts.pairs;
+      wall_contacts_count_ += slot.counts.walls;
+    }
+  }
+  timers_.add(Phase::integrate, integrate_s);
+  timers_.add(Phase::wall_forces, wall_s);
+  timers_.add(Phase::pair_forces, pair_s - wall_s);
+  return result;
 }
 
 namespace {
@@ -243,15 +331,15 @@ struct KickArrays {
   const Vec3* __restrict x0;
 };
 
-struct KickResult {
-  int moved = 0, bad = 0;
-};
-
 /// Particles [begin, end): with FinishPrevious, the previous step's second half-kick and its
 /// instability test first; then the first half-kick and drift, with the skin test and the weight
 /// that starts the next force sum. No branch in the body (selects instead), so GCC vectorises it.
+struct KickFlags {
+  int moved = 0, bad = 0;
+};
+
 template <bool FinishPrevious>
-KickResult kick_drift(std::size_t begin, std::size_t end, const KickArrays a, Real dt, Vec3 g,
+KickFlags kick_drift(std::size_t begin, std::size_t end, const KickArrays a, Real dt, Vec3 g,
                       Real limit2, Real vmax2) {
   int moved = 0, bad = 0;
   for (std::size_t i = begin; i < end; ++i) {
@@ -281,25 +369,29 @@ KickResult kick_drift(std::size_t begin, std::size_t end, const KickArrays a, Re
 }
 }  // namespace
 
-bool System::first_half(bool finish_previous) {
-  ScopedTimer timer(timers_, Phase::integrate);
+System::KickResult System::kick_share(bool finish_previous, std::int64_t next_step, std::size_t begin,
+                                      std::size_t end) {
   const Real dt = settings_.dt;
-  const std::size_t n = ps_.n_owned();
-  const Vec3 g = gravity_.at(static_cast<Real>(step_ + 1) * dt);
+  const Vec3 g = gravity_.at(static_cast<Real>(next_step) * dt);
   const Real limit2 = 0.25 * settings_.skin * settings_.skin;
   const Real vmax2 = settings_.max_velocity * settings_.max_velocity;
   const KickArrays a{ps_.x.data(),        ps_.v.data(),           ps_.omega.data(),
                      ps_.f.data(),        ps_.torque.data(),      ps_.inv_mass.data(),
                      ps_.inv_inertia.data(), ps_.mass.data(),     x_at_build_.data()};
+  const KickFlags r = finish_previous ? kick_drift<true>(begin, end, a, dt, g, limit2, vmax2)
+                                      : kick_drift<false>(begin, end, a, dt, g, limit2, vmax2);
   // Images held locally are refreshed here, by the thread that has just moved their owners
   // (wasted on a step that rebuilds, which makes new ones: one step in hundreds).
-  const bool local = comm_->local_images();
-  if (local) ps_.ensure_indexed();
+  if (comm_->local_images()) ps_.update_ghosts(begin, end);
+  return {r.moved, r.bad};
+}
+
+bool System::first_half(bool finish_previous) {
+  ScopedTimer timer(timers_, Phase::integrate);
+  if (comm_->local_images()) ps_.ensure_indexed();
   int moved = 0, bad = 0;
-  parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
-    const KickResult r = finish_previous ? kick_drift<true>(begin, end, a, dt, g, limit2, vmax2)
-                                         : kick_drift<false>(begin, end, a, dt, g, limit2, vmax2);
-    if (local) ps_.update_ghosts(begin, end);
+  parallel_ranges(ps_.n_owned(), [&](std::size_t begin, std::size_t end) {
+    const KickResult r = kick_share(finish_previous, step_ + 1, begin, end);
 #pragma omp atomic
     moved |= r.moved;
 #pragma omp atomic
@@ -346,6 +438,12 @@ void System::report_instability() const {
     }
   }
   throw InstabilityError(fmt::format("unstable state at step {} (no particle found on rescan)", step_));
+}
+
+std::vector<Vec3> System::wall_force() const {
+  std::vector<Vec3> total(walls_.size());
+  sum_wall_forces(wall_list_, total);
+  return total;
 }
 
 Energy System::kinetic_energy() const {

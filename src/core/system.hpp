@@ -70,8 +70,10 @@ class System {
   std::size_t pair_contacts() const { return pair_contacts_; }
   std::size_t wall_contacts() const { return wall_contacts_count_; }
   std::size_t n_builds() const { return n_builds_; }
-  /// Force taken by each wall at the last evaluation, N.
-  const std::vector<Vec3>& wall_force() const { return wall_force_; }
+  /// Force taken by each wall at the last evaluation, N: minus the sum of its contacts' forces on
+  /// the particles, in entry order (summed when asked for, not every step: it is a serial pass
+  /// over entries that the threads wrote).
+  std::vector<Vec3> wall_force() const;
 
   ParticleStore& particles() { return ps_; }
   const ParticleStore& particles() const { return ps_; }
@@ -108,6 +110,31 @@ class System {
   bool first_half(bool finish_previous);
   void second_half();
   void compute_forces();
+  // The per-share pieces of the step, run by the thread that owns the share [begin, end)
+  // (thread t of a team of nt): by first_half and compute_forces, one parallel pass each, or by
+  // run_fused, which keeps one team over many steps.
+  struct KickResult {
+    int moved = 0, bad = 0;
+  };
+  struct ShareCounts {
+    std::size_t pairs = 0, walls = 0;
+  };
+  /// first_half's work on one share, with the refresh of its owners' local images, towards step
+  /// `next_step` (its gravity).
+  KickResult kick_share(bool finish_previous, std::int64_t next_step, std::size_t begin, std::size_t end);
+  /// compute_forces' first pass on one share (wall_seconds: thread 0 adds its wall time).
+  ShareCounts force_share_i(std::size_t begin, std::size_t end, int t, int nt, double& wall_seconds);
+  /// compute_forces' second pass on one share.
+  void force_share_j(std::size_t begin, std::size_t end, int t, int nt);
+  struct FusedResult {
+    std::int64_t steps = 0;  // steps completed
+    bool half = false;       // and one more whose first half is done, which needs a rebuild
+    bool moved = false;      // (that step's skin test)
+    bool bad = false;        // the last first half found an unstable particle
+  };
+  /// Up to max_steps steps in one parallel region, two barriers a step, until a step needs a
+  /// rebuild (the caller finishes that one) or the steps run out. Needs local images.
+  FusedResult run_fused(std::int64_t max_steps, bool finish_previous);
   [[noreturn]] void report_instability() const;
   bool walls_changed(Real t_old, Real t_new) const;
 
@@ -125,7 +152,6 @@ class System {
   PairList pairs_;
   WallContactList wall_list_;
   std::vector<Vec3> x_at_build_;
-  std::vector<Vec3> wall_force_;
   Real cutoff_ = 0;
   Real time_ = 0;
   std::int64_t step_ = 0;

@@ -7,7 +7,7 @@ namespace talus {
 
 namespace {
 constexpr std::uint64_t kMagic = 0x31544B4353554C54ull;  // "TLUSCKT1"
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  // 2: no stored wall totals (System::wall_force sums the entries)
 }  // namespace
 
 void System::save_state(BinaryWriter& w) const {
@@ -36,7 +36,6 @@ void System::save_state(BinaryWriter& w) const {
   pairs_.save(w);
   wall_list_.save(w);
   w.vector(x_at_build_);
-  w.vector(wall_force_);
 }
 
 void System::resume(BinaryReader& r) {
@@ -74,7 +73,6 @@ void System::resume(BinaryReader& r) {
   pairs_.load(r);
   wall_list_.load(r);
   r.vector(x_at_build_);
-  r.vector(wall_force_);
   if (x_at_build_.size() != ps_.n_owned() || pairs_.n_rows() != ps_.n_owned())
     r.fail("neighbour lists do not match the particles");
   // The models and the cutoff follow from the configuration and the particles, as in setup().

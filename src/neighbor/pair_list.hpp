@@ -40,20 +40,28 @@ class PairList {
   std::vector<ContactState> state;     // contact history of each pair
   std::vector<std::uint8_t> touching;  // closed at the last force evaluation
 
-  /// The j sides of the closed pairs of one thread's rows, in pair order (scratch of the force
-  /// loop, kept to reuse its memory). Open pairs cost nothing here: most list entries are apart.
-  struct JSide {
+  /// The j sides of the closed pairs of one thread's rows, in pair order, queued by the share of
+  /// the particle that takes them (scratch of the force loop, kept to reuse its memory). Open
+  /// pairs cost nothing here: most list entries are apart. One cache line or more per queue:
+  /// each thread appends only to its own, and neighbouring vector headers written by two cores
+  /// would pass a line back and forth on every append.
+  struct alignas(64) JSide {
     std::vector<std::uint32_t> k;  // the partner index
     std::vector<Vec3> force;       // on k, N
     std::vector<Vec3> torque;      // on k, N m
     void clear() { k.clear(); force.clear(); torque.clear(); }
   };
-  std::vector<JSide> jside;
-  /// One empty queue for each of `threads` threads (a thread the team may not start leaves
-  /// nothing behind).
+  /// jside[t][d]: from the rows of thread t's share to the particles of share d.
+  std::vector<std::vector<JSide>> jside;
+  /// Empty queues for a team of `threads` (a thread the team may not start leaves nothing
+  /// behind).
   void prepare_j_sides(int threads) {
-    if (jside.size() < static_cast<std::size_t>(threads)) jside.resize(threads);
-    for (auto& b : jside) b.clear();
+    const auto nt = static_cast<std::size_t>(threads);
+    if (jside.size() < nt) jside.resize(nt);
+    for (auto& from : jside) {
+      if (from.size() < nt) from.resize(nt);
+      for (auto& q : from) q.clear();
+    }
   }
 
  private:

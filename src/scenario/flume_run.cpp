@@ -245,7 +245,7 @@ class FlumeRun {
     s.front = analysis::flow_front(ps, plan_.geometry.foot.x, f_.front_fraction);
     s.depth_u = analysis::flow_depth(ps, plan_.region_u, f_.width, plan_.delta, f_.depth_solid_fraction);
     s.mass = ledger.update(ps);
-    const auto& forces = sys.wall_force();
+    const std::vector<Vec3> forces = sys.wall_force();
     const std::size_t b = wall_index(sys, "barrier"), d = wall_index(sys, "deflector");
     if (b < forces.size()) s.barrier_force = forces[b];
     if (d < forces.size()) s.deflector_force = forces[d];
