@@ -14,7 +14,7 @@ namespace {
 
 template <class Normal, class Rolling>
 std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, Real dt, std::size_t begin,
-                    std::size_t end, std::vector<PairList::JSide>& queues, int nt) {
+                    std::size_t end, std::vector<PairList::JSide>& queues, const Split& split) {
   const std::size_t nmat = table.n_materials();
   const std::size_t n = ps.n_owned();
   const std::uint32_t* __restrict const ghost_owner = ps.ghost_owner.data();
@@ -92,7 +92,7 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
       ti += out.torque_i;
       // queued for the share that owns k (or owns the particle k images)
       const std::size_t home = k < n ? k : ghost_owner[k - n];
-      PairList::JSide& to = queues[static_cast<std::size_t>(detail::share_of(home, n, nt))];
+      PairList::JSide& to = queues[static_cast<std::size_t>(split.share_of(home))];
       to.k.push_back(k);
       to.force.push_back(-out.force_i);
       to.torque.push_back(out.torque_j);
@@ -109,9 +109,10 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
 }  // namespace
 
 std::size_t pair_i_sides(ParticleStore& ps, PairList& pairs, const ContactTable& table, NormalKind normal,
-                         RollingKind rolling, Real dt, std::size_t begin, std::size_t end, int t, int nt) {
+                         RollingKind rolling, Real dt, const Split& split, int t) {
   return dispatch_contact_model(normal, rolling, [&]<class N, class R>() {
-    return i_sides<N, R>(ps, pairs, table, dt, begin, end, pairs.jside[static_cast<std::size_t>(t)], nt);
+    return i_sides<N, R>(ps, pairs, table, dt, split.begin(t), split.end(t),
+                         pairs.jside[static_cast<std::size_t>(t)], split);
   });
 }
 
@@ -139,16 +140,15 @@ void pair_j_sides(ParticleStore& ps, const PairList& pairs, int d, int nt) {
 std::size_t compute_pair_forces(ParticleStore& ps, PairList& pairs, const ContactTable& table,
                                 NormalKind normal, RollingKind rolling, Real dt) {
   const std::size_t n = pairs.n_rows();
-  pairs.prepare_j_sides(threaded(n) ? omp_get_max_threads() : 1);
+  const Split split = even_split(n, threaded(n) ? omp_get_max_threads() : 1);
+  pairs.prepare_j_sides(split.shares());
   std::size_t contacts = 0;
-  parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
-    const int t = threaded(n) ? omp_get_thread_num() : 0, nt = threaded(n) ? omp_get_num_threads() : 1;
-    const std::size_t c = pair_i_sides(ps, pairs, table, normal, rolling, dt, begin, end, t, nt);
+  parallel_shares(split, [&](std::size_t, std::size_t, int t, int nt) {
+    const std::size_t c = pair_i_sides(ps, pairs, table, normal, rolling, dt, split, t);
 #pragma omp atomic
     contacts += c;
-  });
-  parallel_ranges(n, [&](std::size_t, std::size_t) {
-    pair_j_sides(ps, pairs, threaded(n) ? omp_get_thread_num() : 0, threaded(n) ? omp_get_num_threads() : 1);
+#pragma omp barrier
+    pair_j_sides(ps, pairs, t, nt);
   });
   return contacts;
 }

@@ -3,6 +3,7 @@
 #include <cstddef>
 
 #include "contact/contact_table.hpp"
+#include "core/parallel.hpp"
 #include "core/particle_store.hpp"
 #include "neighbor/pair_list.hpp"
 
@@ -18,12 +19,11 @@ std::size_t compute_pair_forces(ParticleStore& ps, PairList& pairs, const Contac
 /// The pair loop in two stages, for callers that run them inside passes of their own (System
 /// fuses the wall forces into the first and the ghost reduction into the second). Before the
 /// first stage, pairs.prepare_j_sides(T) for a team of T; between the stages, a barrier.
-/// 1. The closed pairs of rows [begin, end), the t-th share of the rows in a team of nt
-///    (detail::share_begin): i sides added to f / torque, j sides queued in pairs.jside[t][d]
-///    for the share d that owns the partner (or the partner's owner, for a ghost). Returns the
-///    number of closed pairs of those rows.
+/// 1. The closed pairs of share t's rows: i sides added to f / torque, j sides queued in
+///    pairs.jside[t][d] for the share d that owns the partner (or the partner's owner, for a
+///    ghost). Returns the number of closed pairs of those rows.
 std::size_t pair_i_sides(ParticleStore& ps, PairList& pairs, const ContactTable& table, NormalKind normal,
-                         RollingKind rolling, Real dt, std::size_t begin, std::size_t end, int t, int nt);
+                         RollingKind rolling, Real dt, const Split& split, int t);
 /// 2. The j-side terms queued for share d (its owned particles and their images), each
 ///    particle's in pair order (the queues read in thread order).
 void pair_j_sides(ParticleStore& ps, const PairList& pairs, int d, int nt);

@@ -8,7 +8,10 @@
 /// per-item results, and the only reductions are integer sums and logical ORs.
 #include <omp.h>
 
+#include <algorithm>
 #include <cstddef>
+#include <cstdint>
+#include <vector>
 
 namespace talus {
 
@@ -80,6 +83,42 @@ bool parallel_any(std::size_t n, Body&& body) {
     for (std::size_t i = detail::share_begin(n, t, nt); i < e; ++i) any = body(i) || any;
   }
   return any;
+}
+
+/// The shares of a team as explicit boundaries: share t is [bounds[t], bounds[t+1]). The step's
+/// loops use a split weighted by each particle's work (System), so that a dense pile and a dilute
+/// front on two threads take equal time, not equal counts; each share is still one contiguous
+/// stretch, the same for every loop of the step.
+struct Split {
+  std::vector<std::size_t> bounds{0, 0};
+  int shares() const { return static_cast<int>(bounds.size()) - 1; }
+  std::size_t begin(int t) const { return bounds[static_cast<std::size_t>(t)]; }
+  std::size_t end(int t) const { return bounds[static_cast<std::size_t>(t) + 1]; }
+  /// The share that holds item i.
+  int share_of(std::size_t i) const {
+    return static_cast<int>(std::upper_bound(bounds.begin() + 1, bounds.end() - 1, i) - (bounds.begin() + 1));
+  }
+};
+
+/// nt shares of [0, n) of equal count (those of parallel_ranges).
+Split even_split(std::size_t n, int nt);
+/// nt shares of [0, weight.size()) of about equal total weight.
+Split weighted_split(const std::vector<std::uint32_t>& weight, int nt);
+
+/// body(begin, end, t, nt) once per share of `split`, on thread t of a team of split.shares()
+/// (plainly, on this thread, for a single share).
+template <class Body>
+void parallel_shares(const Split& split, Body&& body) {
+  const int nt = split.shares();
+  if (nt == 1) {
+    body(split.begin(0), split.end(0), 0, 1);
+    return;
+  }
+#pragma omp parallel num_threads(nt)
+  {
+    const int t = omp_get_thread_num();
+    body(split.begin(t), split.end(t), t, nt);
+  }
 }
 
 }  // namespace talus

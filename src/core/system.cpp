@@ -128,8 +128,28 @@ void System::rebuild() {
   wall_list_.build(ps_, walls_, time_, settings_.skin);
   wall_list_.restore_history(ps_, saved_walls);
   x_at_build_.assign(ps_.x.begin(), ps_.x.begin() + static_cast<std::ptrdiff_t>(ps_.n_owned()));
+  update_split();
   ++n_builds_;
   rebuild_requested_ = false;
+}
+
+void System::update_split() {
+  // A particle's weight: its pass through the kick and the list scan, its list entries, and its
+  // closed pairs and wall contacts (a closed contact costs about ten open entries).
+  const std::size_t n = ps_.n_owned();
+  const int nt = threaded(n) ? omp_get_max_threads() : 1;
+  if (nt == 1 || pairs_.n_rows() != n || wall_list_.offset.size() != n + 1) {  // lists not (yet) built: by count
+    split_ = even_split(n, nt);
+    return;
+  }
+  std::vector<std::uint32_t> weight(n);
+  parallel_for(n, [&](std::size_t i) {
+    std::uint32_t w = 4;
+    for (std::uint32_t p = pairs_.offset[i]; p < pairs_.offset[i + 1]; ++p) w += pairs_.touching[p] ? 10 : 1;
+    w += 10 * (wall_list_.offset[i + 1] - wall_list_.offset[i]);
+    weight[i] = w;
+  });
+  split_ = weighted_split(weight, nt);
 }
 
 bool System::walls_changed(Real t_old, Real t_new) const {
@@ -154,21 +174,18 @@ void System::compute_forces() {
   // image's sum onto its owner. Every particle sums in the same order for any thread count:
   // weight, i sides in row order, walls, j sides in pair order, images in creation order.
   const auto start = std::chrono::steady_clock::now();
-  const std::size_t n = ps_.n_owned();
   if (comm_->local_images()) ps_.ensure_indexed();
-  pairs_.prepare_j_sides(threaded(n) ? omp_get_max_threads() : 1);
+  pairs_.prepare_j_sides(split_.shares());
   std::size_t pair_count = 0, wall_count = 0;
   double wall_seconds = 0;  // thread 0's, as the phase split of a threaded pass
-  parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
-    const int t = threaded(n) ? omp_get_thread_num() : 0, nt = threaded(n) ? omp_get_num_threads() : 1;
-    const ShareCounts c = force_share_i(begin, end, t, nt, wall_seconds);
+  parallel_shares(split_, [&](std::size_t begin, std::size_t end, int t, int nt) {
+    const ShareCounts c = force_share_i(t, wall_seconds);
 #pragma omp atomic
     pair_count += c.pairs;
 #pragma omp atomic
     wall_count += c.walls;
-  });
-  parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
-    force_share_j(begin, end, threaded(n) ? omp_get_thread_num() : 0, threaded(n) ? omp_get_num_threads() : 1);
+#pragma omp barrier
+    force_share_j(begin, end, t, nt);
   });
   if (!comm_->local_images()) comm_->reverse_forces(ps_);
   pair_contacts_ = pair_count;
@@ -178,12 +195,13 @@ void System::compute_forces() {
   timers_.add(Phase::pair_forces, std::chrono::duration<double>(finish - start).count() - wall_seconds);
 }
 
-System::ShareCounts System::force_share_i(std::size_t begin, std::size_t end, int t, int nt, double& wall_seconds) {
+System::ShareCounts System::force_share_i(int t, double& wall_seconds) {
   for (auto& q : pairs_.jside[static_cast<std::size_t>(t)]) q.clear();
   ShareCounts c;
-  c.pairs = pair_i_sides(ps_, pairs_, table_, pp_normal_, pp_rolling_, settings_.dt, begin, end, t, nt);
+  c.pairs = pair_i_sides(ps_, pairs_, table_, pp_normal_, pp_rolling_, settings_.dt, split_, t);
   const auto walls_start = std::chrono::steady_clock::now();
-  c.walls = wall_forces_of(ps_, wall_list_, walls_, table_, pw_normal_, pw_rolling_, settings_.dt, begin, end);
+  c.walls = wall_forces_of(ps_, wall_list_, walls_, table_, pw_normal_, pw_rolling_, settings_.dt,
+                           split_.begin(t), split_.end(t));
   if (t == 0) wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - walls_start).count();
   return c;
 }
@@ -213,13 +231,14 @@ inline Vec3 kick(const Vec3& v, const Vec3& a, Real h) {
 void System::step() { advance(1); }
 
 void System::advance(std::int64_t steps) {
+  if (split_.bounds.back() != ps_.n_owned()) update_split();  // particles added since the last build
   // Between two steps of one call the second half-kick of the step before and the first
   // half-kick of this one run as one pass over the particles: the same operations in the same
   // order (bitwise the same trajectory as step() after step()), a third less memory traffic.
   // With a thread team and local images, the steps between rebuilds run in one parallel region
   // (run_fused); the step that rebuilds, and every step otherwise, run pass by pass below. Both
   // ways run the same per-share pieces in the same order: the same results.
-  const bool fusable = threaded(ps_.n_owned()) && comm_->local_images();
+  const bool fusable = split_.shares() > 1 && comm_->local_images();
   std::int64_t s = 0;
   while (s < steps) {
     bool moved = false, half_done = false;
@@ -249,9 +268,8 @@ void System::advance(std::int64_t steps) {
 }
 
 System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previous) {
-  const std::size_t n = ps_.n_owned();
   ps_.ensure_indexed();
-  const int team = omp_get_max_threads();
+  const int team = split_.shares();
   pairs_.prepare_j_sides(team);
   // Per-thread results, a cache line each; every thread reads them all after a barrier and so
   // takes the same decision.
@@ -264,10 +282,10 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
   FusedResult result;
   double integrate_s = 0, pair_s = 0, wall_s = 0;  // thread 0's
   using Clock = std::chrono::steady_clock;
-#pragma omp parallel
+#pragma omp parallel num_threads(team)
   {
-    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-    const std::size_t begin = detail::share_begin(n, t, nt), end = detail::share_begin(n, t + 1, nt);
+    const int t = omp_get_thread_num(), nt = team;
+    const std::size_t begin = split_.begin(t), end = split_.end(t);
     Slot& mine = slots[static_cast<std::size_t>(t)];
     std::int64_t k = 0;
     while (k < max_steps) {
@@ -291,7 +309,7 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
         }
         break;
       }
-      mine.counts = force_share_i(begin, end, t, nt, wall_s);
+      mine.counts = force_share_i(t, wall_s);
 #pragma omp barrier
       force_share_j(begin, end, t, nt);
       // No barrier here: the next pass of this thread reads and writes only its own share
@@ -390,7 +408,7 @@ bool System::first_half(bool finish_previous) {
   ScopedTimer timer(timers_, Phase::integrate);
   if (comm_->local_images()) ps_.ensure_indexed();
   int moved = 0, bad = 0;
-  parallel_ranges(ps_.n_owned(), [&](std::size_t begin, std::size_t end) {
+  parallel_shares(split_, [&](std::size_t begin, std::size_t end, int, int) {
     const KickResult r = kick_share(finish_previous, step_ + 1, begin, end);
 #pragma omp atomic
     moved |= r.moved;

@@ -13,6 +13,7 @@
 
 #include "contact/contact_table.hpp"
 #include "core/gravity.hpp"
+#include "core/parallel.hpp"
 #include "core/particle_store.hpp"
 #include "core/timers.hpp"
 #include "domain/box.hpp"
@@ -104,6 +105,8 @@ class System {
  private:
   void choose_models();
   void rebuild();
+  /// The thread shares of the step's loops, by the work of each particle (after each rebuild).
+  void update_split();
   void init_forces(const Vec3& g);
   /// First half-kick and drift; with finish_previous, the previous step's second half-kick too.
   /// Returns whether a particle moved more than half the skin since the last build.
@@ -122,8 +125,8 @@ class System {
   /// first_half's work on one share, with the refresh of its owners' local images, towards step
   /// `next_step` (its gravity).
   KickResult kick_share(bool finish_previous, std::int64_t next_step, std::size_t begin, std::size_t end);
-  /// compute_forces' first pass on one share (wall_seconds: thread 0 adds its wall time).
-  ShareCounts force_share_i(std::size_t begin, std::size_t end, int t, int nt, double& wall_seconds);
+  /// compute_forces' first pass on share t (wall_seconds: thread 0 adds its wall time).
+  ShareCounts force_share_i(int t, double& wall_seconds);
   /// compute_forces' second pass on one share.
   void force_share_j(std::size_t begin, std::size_t end, int t, int nt);
   struct FusedResult {
@@ -160,6 +163,7 @@ class System {
   std::size_t removed_count_ = 0;
   Real removed_mass_ = 0;
   bool rebuild_requested_ = true;
+  Split split_;
   Timers timers_;
 };
 

@@ -1,0 +1,63 @@
+// The thread shares of core/parallel.hpp: contiguous, covering [0, n) once, balanced by weight,
+// and share_of inverting them.
+#include <gtest/gtest.h>
+
+#include <numeric>
+#include <vector>
+
+#include "core/parallel.hpp"
+
+namespace talus {
+namespace {
+
+void expect_cover(const Split& s, std::size_t n, int nt) {
+  ASSERT_EQ(s.shares(), nt);
+  EXPECT_EQ(s.begin(0), 0u);
+  EXPECT_EQ(s.end(nt - 1), n);
+  for (int t = 0; t < nt; ++t) {
+    EXPECT_LE(s.begin(t), s.end(t));
+    for (std::size_t i = s.begin(t); i < s.end(t); ++i) ASSERT_EQ(s.share_of(i), t) << "item " << i;
+  }
+}
+
+TEST(Split, EvenSplitIsTheSplitOfParallelRanges) {
+  for (const int nt : {1, 2, 3, 7}) {
+    const Split s = even_split(1001, nt);
+    expect_cover(s, 1001, nt);
+    for (int t = 0; t <= nt; ++t) EXPECT_EQ(s.bounds[static_cast<std::size_t>(t)], detail::share_begin(1001, t, nt));
+  }
+}
+
+TEST(Split, WeightedSplitBalancesADensePileAgainstADiluteFront) {
+  // 1000 particles: the first 200 weigh 10 (a dense pile), the rest 1. Half the total, 1400, is
+  // reached at particle 140, so two shares are [0, 140) and [140, 1000).
+  std::vector<std::uint32_t> w(1000, 1);
+  for (std::size_t i = 0; i < 200; ++i) w[i] = 10;
+  const Split s = weighted_split(w, 2);
+  expect_cover(s, 1000, 2);
+  EXPECT_EQ(s.end(0), 140u);
+  // Three shares: a third of 2800 (933.3) is first reached at 94 particles (940), two thirds
+  // (1866.7) at 187 (1870), both inside the pile.
+  const Split s3 = weighted_split(w, 3);
+  expect_cover(s3, 1000, 3);
+  EXPECT_EQ(s3.end(0), 94u);
+  EXPECT_EQ(s3.end(1), 187u);
+}
+
+TEST(Split, WeightedSplitOfUniformWeightsIsEven) {
+  const std::vector<std::uint32_t> w(999, 5);
+  const Split s = weighted_split(w, 3);
+  expect_cover(s, 999, 3);
+  EXPECT_EQ(s.end(0), 333u);
+  EXPECT_EQ(s.end(1), 666u);
+}
+
+TEST(Split, MoreSharesThanItemsLeavesEmptySharesAtTheEnd) {
+  const Split s = weighted_split(std::vector<std::uint32_t>(2, 1), 4);
+  expect_cover(s, 2, 4);
+  const Split e = weighted_split({}, 2);
+  expect_cover(e, 0, 2);
+}
+
+}  // namespace
+}  // namespace talus
