@@ -33,7 +33,9 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
   Vec3* __restrict const torque = ps.torque.data();
   const std::uint32_t* __restrict const offset = pl.offset.data();
   const std::uint32_t* __restrict const partner = pl.j.data();
-  ContactState* __restrict const state = pl.state.data();
+  Vec3* __restrict const shear = pl.shear.data();
+  Vec3* __restrict const rolling = pl.rolling.data();
+  constexpr bool kSpring = std::is_same_v<Rolling, EpsdRolling>;
   std::uint8_t* __restrict const touching = pl.touching.data();
 
   std::size_t closed = 0;
@@ -53,7 +55,8 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
         // Most entries are apart; clear a pair's history only on the step it opens.
         if (touching[p]) {
           touching[p] = 0;
-          state[p] = ContactState{};
+          shear[p] = Vec3{};
+          if constexpr (kSpring) rolling[p] = Vec3{};
         }
         continue;
       }
@@ -87,7 +90,10 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
       }
       const ContactParams& cp = params[material[i] * nmat + material[k]];
       in.rolling_lever = cp.lever_factor * in.rstar;
-      const ContactOutput out = contact_kernel<Normal, Rolling>(cp, in, dt, state[p]);
+      ContactState st{shear[p], kSpring ? rolling[p] : Vec3{}};
+      const ContactOutput out = contact_kernel<Normal, Rolling>(cp, in, dt, st);
+      shear[p] = st.shear;
+      if constexpr (kSpring) rolling[p] = st.rolling;
       fi += out.force_i;
       ti += out.torque_i;
       // queued for the share that owns k (or owns the particle k images)

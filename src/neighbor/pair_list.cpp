@@ -65,23 +65,26 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
     std::copy(scratch_[t].begin(), scratch_[t].end(), j.begin() + static_cast<std::ptrdiff_t>(start[t]));
     for (std::size_t i = begin; i < end; ++i) offset[i + 1] += static_cast<std::uint32_t>(start[t]);
   });
-  state.assign(base, ContactState{});
+  shear.assign(base, Vec3{});
+  rolling.assign(base, Vec3{});
   touching.assign(base, 0);
 }
 
 void PairList::save(BinaryWriter& w) const {
   w.vector(offset);
   w.vector(j);
-  w.vector(state);
+  w.vector(shear);
+  w.vector(rolling);
   w.vector(touching);
 }
 
 void PairList::load(BinaryReader& r) {
   r.vector(offset);
   r.vector(j);
-  r.vector(state);
+  r.vector(shear);
+  r.vector(rolling);
   r.vector(touching);
-  if (state.size() != j.size() || touching.size() != j.size() || (!offset.empty() && offset.back() != j.size()))
+  if (shear.size() != j.size() || rolling.size() != j.size() || touching.size() != j.size() || (!offset.empty() && offset.back() != j.size()))
     r.fail("neighbour list arrays of different lengths");
 }
 
@@ -89,7 +92,7 @@ std::vector<SavedContact> PairList::save_history(const ParticleStore& ps) const 
   std::vector<SavedContact> saved;
   for (std::size_t i = 0; i < n_rows(); ++i)
     for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p)
-      if (state[p].active()) saved.push_back({ps.id[i], ps.id[j[p]], state[p]});
+      if (state(p).active()) saved.push_back({ps.id[i], ps.id[j[p]], state(p)});
   std::sort(saved.begin(), saved.end(), [](const SavedContact& x, const SavedContact& y) {
     return x.a != y.a ? x.a < y.a : x.b < y.b;
   });
@@ -111,7 +114,7 @@ void PairList::restore_history(const ParticleStore& ps, const std::vector<SavedC
       auto it = std::lower_bound(first, last, b,
                                  [](const SavedContact& s, ParticleId v) { return s.b < v; });
       if (it != last && it->b == b) {
-        state[p] = it->state;
+        set_state(p, it->state);
         touching[p] = 1;  // so that the force loop clears it if the pair has opened
       }
     }

@@ -37,7 +37,15 @@ class PairList {
 
   std::vector<std::uint32_t> offset;   // row i: pairs [offset[i], offset[i+1])
   std::vector<std::uint32_t> j;        // partner index of each pair
-  std::vector<ContactState> state;     // contact history of each pair
+  // Contact history of each pair, one array per part: the force loop streams only the parts its
+  // model uses (the rolling springs only under EPSD), half the bytes of whole ContactStates.
+  std::vector<Vec3> shear;             // tangential spring displacement, m
+  std::vector<Vec3> rolling;           // EPSD rolling spring torque, N m
+  ContactState state(std::size_t p) const { return {shear[p], rolling[p]}; }
+  void set_state(std::size_t p, const ContactState& s) {
+    shear[p] = s.shear;
+    rolling[p] = s.rolling;
+  }
   std::vector<std::uint8_t> touching;  // closed at the last force evaluation
 
   /// The j sides of the closed pairs of one thread's rows, in pair order, queued by the share of

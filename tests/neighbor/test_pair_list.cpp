@@ -52,7 +52,7 @@ TEST(PairList, OneEntryPerPairInIdOrder) {
 TEST(PairList, HistoryFollowsIdsThroughARebuild) {
   Pair p(-1e-5, {0, 0.1, 0});  // overlapping and sliding along y
   p.force_on_smaller_id();
-  const Vec3 shear = p.pl.state[0].shear;
+  const Vec3 shear = p.pl.shear[0];
   ASSERT_GT(norm(shear), 0);
   // As System::rebuild does: save by id, reorder the particles, rebuild, restore.
   const auto saved = p.pl.save_history(p.ps);
@@ -63,7 +63,7 @@ TEST(PairList, HistoryFollowsIdsThroughARebuild) {
   p.pl.build(p.ps, p.grid, kSkin);
   p.pl.restore_history(p.ps, saved);
   ASSERT_EQ(p.pl.n_pairs(), 1u);
-  EXPECT_EQ(p.pl.state[0].shear, shear);
+  EXPECT_EQ(p.pl.shear[0], shear);
 }
 
 TEST(PairList, RestoredContactThatOpensStartsAfreshWhenItClosesAgain) {
@@ -74,10 +74,10 @@ TEST(PairList, RestoredContactThatOpensStartsAfreshWhenItClosesAgain) {
   Pair p(-1e-5, {0, 0.1, 0});
   for (int s = 0; s < 5; ++s) p.force_on_smaller_id();  // a spring builds up
   p.rebuild();                                           // and is restored
-  ASSERT_GT(norm(p.pl.state[0].shear), 0);
+  ASSERT_GT(norm(p.pl.shear[0]), 0);
   p.ps.x[1].x += 2e-5;  // apart, still within the skin: the entry stays
   p.force_on_smaller_id();
-  EXPECT_EQ(norm(p.pl.state[0].shear), 0) << "an opened contact keeps no history";
+  EXPECT_EQ(norm(p.pl.shear[0]), 0) << "an opened contact keeps no history";
   p.ps.x[1].x -= 2e-5;  // touching again, exactly as the fresh contact
   const Vec3 f = p.force_on_smaller_id();
   EXPECT_EQ(f, f_first);
