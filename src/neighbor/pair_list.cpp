@@ -14,12 +14,28 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
   const Real* __restrict const radius = ps.radius.data();
   const ParticleId* __restrict const id = ps.id.data();
   const std::span<const std::uint32_t> sorted = grid.order();
+  // The candidates' positions, radii and ids copied into cell order: the scan of a cell run then
+  // reads one contiguous stretch instead of jumping through the particle arrays (ghosts, which
+  // follow the owned particles unsorted, most of all).
+  const std::size_t m = sorted.size();
+  cell_x_.resize(m);
+  cell_reach_.resize(m);
+  cell_id_.resize(m);
+  Vec3* __restrict const gx = cell_x_.data();
+  Real* __restrict const gr = cell_reach_.data();
+  std::uint32_t* __restrict const gid = cell_id_.data();
+  parallel_for(m, [&](std::size_t q) {
+    const std::uint32_t k = sorted[q];
+    gx[q] = x[k];
+    gr[q] = radius[k];
+    gid[q] = id[k].value;
+  });
   // Cells are numbered z fastest (CellGrid::linear), so the three cells (cx, cy, cz-1..cz+1) are
   // one contiguous run of the sorted particles: nine runs cover the 27 neighbouring cells.
   auto candidates = [&](std::size_t i, std::vector<std::uint32_t>& out) {
     const Vec3 xi = x[i];
     const Real reach_i = radius[i] + skin;
-    const ParticleId idi = id[i];
+    const std::uint32_t idi = id[i].value;
     const auto c = grid.coords_of(xi);
     const int z0 = std::max(c[2] - 1, 0), z1 = std::min(c[2] + 1, dims[2] - 1);
     for (int dx = -1; dx <= 1; ++dx) {
@@ -30,11 +46,11 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
         if (cy < 0 || cy >= dims[1]) continue;
         const auto first = grid.cell(grid.linear(cx, cy, z0));
         const auto last = grid.cell(grid.linear(cx, cy, z1));
-        for (const std::uint32_t* q = first.data(); q != last.data() + last.size(); ++q) {
-          const std::uint32_t k = *q;
-          if (!(idi < id[k])) continue;
-          const Real reach = reach_i + radius[k];
-          if (norm2(x[k] - xi) < reach * reach) out.push_back(k);
+        const std::size_t q_end = static_cast<std::size_t>(last.data() + last.size() - sorted.data());
+        for (std::size_t q = static_cast<std::size_t>(first.data() - sorted.data()); q < q_end; ++q) {
+          if (!(idi < gid[q])) continue;
+          const Real reach = reach_i + gr[q];
+          if (norm2(gx[q] - xi) < reach * reach) out.push_back(sorted[q]);
         }
       }
     }

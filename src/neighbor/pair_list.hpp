@@ -74,6 +74,9 @@ class PairList {
 
  private:
   std::vector<std::vector<std::uint32_t>> scratch_;  // per-thread partner lists of a build
+  std::vector<Vec3> cell_x_;             // a build's candidates in cell order: positions,
+  std::vector<Real> cell_reach_;         // radii
+  std::vector<std::uint32_t> cell_id_;   // and ids
 };
 
 }  // namespace talus
