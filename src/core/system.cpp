@@ -279,6 +279,7 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
   };
   std::vector<Slot> slots(static_cast<std::size_t>(team));
   const std::int64_t step0 = step_;
+  const Real time0 = time_;
   FusedResult result;
   double integrate_s = 0, pair_s = 0, wall_s = 0;  // thread 0's
   using Clock = std::chrono::steady_clock;
@@ -297,7 +298,7 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
         all.moved |= slots[static_cast<std::size_t>(u)].kick.moved;
         all.bad |= slots[static_cast<std::size_t>(u)].kick.bad;
       }
-      const Real t_old = static_cast<Real>(step0 + k) * settings_.dt;
+      const Real t_old = k == 0 ? time0 : static_cast<Real>(step0 + k) * settings_.dt;  // as advance()
       const Real t_new = static_cast<Real>(step0 + k + 1) * settings_.dt;
       const auto t1 = Clock::now();
       if (t == 0) integrate_s += std::chrono::duration<double>(t1 - t0).count();
