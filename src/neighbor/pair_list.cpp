@@ -104,27 +104,37 @@ void PairList::load(BinaryReader& r) {
     r.fail("neighbour list arrays of different lengths");
 }
 
-std::vector<SavedContact> PairList::save_history(const ParticleStore& ps) const {
-  std::vector<SavedContact> saved;
+SavedHistories PairList::save_history(const ParticleStore& ps) const {
+  // A counting sort by id_a (ids are small integers), then each particle's few contacts by id_b:
+  // linear in the contacts, where a comparison sort of all of them was not.
+  SavedHistories saved;
+  std::uint32_t max_id = 0;
+  for (std::size_t i = 0; i < n_rows(); ++i) max_id = std::max(max_id, ps.id[i].value);
+  saved.first.assign(static_cast<std::size_t>(max_id) + 2, 0);
   for (std::size_t i = 0; i < n_rows(); ++i)
     for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p)
-      if (state(p).active()) saved.push_back({ps.id[i], ps.id[j[p]], state(p)});
-  std::sort(saved.begin(), saved.end(), [](const SavedContact& x, const SavedContact& y) {
-    return x.a != y.a ? x.a < y.a : x.b < y.b;
-  });
+      if (state(p).active()) ++saved.first[ps.id[i].value + 1];
+  for (std::size_t a = 1; a < saved.first.size(); ++a) saved.first[a] += saved.first[a - 1];
+  saved.contacts.resize(saved.first.back());
+  std::vector<std::uint32_t> fill(saved.first.begin(), saved.first.end() - 1);
+  for (std::size_t i = 0; i < n_rows(); ++i)
+    for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p)
+      if (state(p).active()) saved.contacts[fill[ps.id[i].value]++] = {ps.id[i], ps.id[j[p]], state(p)};
+  for (std::size_t a = 0; a + 1 < saved.first.size(); ++a)
+    std::sort(saved.contacts.begin() + saved.first[a], saved.contacts.begin() + saved.first[a + 1],
+              [](const SavedContact& x, const SavedContact& y) { return x.b < y.b; });
   return saved;
 }
 
-void PairList::restore_history(const ParticleStore& ps, const std::vector<SavedContact>& saved) {
+void PairList::restore_history(const ParticleStore& ps, const SavedHistories& saved) {
   if (saved.empty()) return;
   const std::size_t n = n_rows();
   parallel_for(n, [&](std::size_t i) {
-    const ParticleId a = ps.id[i];
-    auto first = std::lower_bound(saved.begin(), saved.end(), a,
-                                  [](const SavedContact& s, ParticleId v) { return s.a < v; });
-    if (first == saved.end() || first->a != a) return;
-    auto last = first;
-    while (last != saved.end() && last->a == a) ++last;
+    const std::size_t a = ps.id[i].value;
+    if (a + 1 >= saved.first.size()) return;
+    const auto first = saved.contacts.begin() + saved.first[a];
+    const auto last = saved.contacts.begin() + saved.first[a + 1];
+    if (first == last) return;
     for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) {
       const ParticleId b = ps.id[j[p]];
       auto it = std::lower_bound(first, last, b,

@@ -20,14 +20,22 @@ struct SavedContact {
   ContactState state;
 };
 
+/// The histories of a list, ordered by (id_a, id_b), with an index by id_a: contacts of particle
+/// a are contacts[first[a] .. first[a + 1]) (ids at or above first.size() - 1 have none).
+struct SavedHistories {
+  std::vector<SavedContact> contacts;
+  std::vector<std::uint32_t> first;
+  bool empty() const { return contacts.empty(); }
+};
+
 class PairList {
  public:
   /// Rebuilds from a grid over all particles (owned and ghosts) with cell edge >= 2 r_max + skin.
   void build(const ParticleStore& ps, const CellGrid& grid, Real skin);
-  /// The active histories, keyed by particle ids, sorted (before particles move between indices).
-  std::vector<SavedContact> save_history(const ParticleStore& ps) const;
+  /// The active histories, keyed by particle ids (before particles move between indices).
+  SavedHistories save_history(const ParticleStore& ps) const;
   /// Puts saved histories back onto the matching pairs of the new list.
-  void restore_history(const ParticleStore& ps, const std::vector<SavedContact>& saved);
+  void restore_history(const ParticleStore& ps, const SavedHistories& saved);
 
   std::size_t n_pairs() const { return j.size(); }
   /// The list and its histories exactly as they are (checkpoints).
