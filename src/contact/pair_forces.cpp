@@ -116,6 +116,7 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
 
 std::size_t pair_i_sides(ParticleStore& ps, PairList& pairs, const ContactTable& table, NormalKind normal,
                          RollingKind rolling, Real dt, const Split& split, int t) {
+  for (auto& q : pairs.jside[static_cast<std::size_t>(t)]) q.clear();  // last pass's, read by then
   return dispatch_contact_model(normal, rolling, [&]<class N, class R>() {
     return i_sides<N, R>(ps, pairs, table, dt, split.begin(t), split.end(t),
                          pairs.jside[static_cast<std::size_t>(t)], split);

@@ -19,8 +19,8 @@ std::size_t compute_pair_forces(ParticleStore& ps, PairList& pairs, const Contac
 /// The pair loop in two stages, for callers that run them inside passes of their own (System
 /// fuses the wall forces into the first and the ghost reduction into the second). Before the
 /// first stage, pairs.prepare_j_sides(T) for a team of T; between the stages, a barrier.
-/// 1. The closed pairs of share t's rows: i sides added to f / torque, j sides queued in
-///    pairs.jside[t][d] for the share d that owns the partner (or the partner's owner, for a
+/// 1. The closed pairs of share t's rows: i sides added to f / torque, j sides queued (after
+///    emptying thread t's queues) in pairs.jside[t][d] for the share d that owns the partner (or the partner's owner, for a
 ///    ghost). Returns the number of closed pairs of those rows.
 std::size_t pair_i_sides(ParticleStore& ps, PairList& pairs, const ContactTable& table, NormalKind normal,
                          RollingKind rolling, Real dt, const Split& split, int t);

@@ -23,10 +23,6 @@ namespace detail {
 inline std::size_t share_begin(std::size_t n, int t, int nt) {
   return n * static_cast<std::size_t>(t) / static_cast<std::size_t>(nt);
 }
-/// The share that holds item i < n: the largest t with share_begin(n, t, nt) <= i.
-inline int share_of(std::size_t i, std::size_t n, int nt) {
-  return static_cast<int>(((i + 1) * static_cast<std::size_t>(nt) + n - 1) / n) - 1;
-}
 }  // namespace detail
 
 /// body(begin, end) once per thread over its share of [0, n).

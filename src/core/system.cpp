@@ -196,7 +196,6 @@ void System::compute_forces() {
 }
 
 System::ShareCounts System::force_share_i(int t, double& wall_seconds) {
-  for (auto& q : pairs_.jside[static_cast<std::size_t>(t)]) q.clear();
   ShareCounts c;
   c.pairs = pair_i_sides(ps_, pairs_, table_, pp_normal_, pp_rolling_, settings_.dt, split_, t);
   const auto walls_start = std::chrono::steady_clock::now();
@@ -274,7 +273,7 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
   // Per-thread results, a cache line each; every thread reads them all after a barrier and so
   // takes the same decision.
   struct alignas(64) Slot {
-    KickResult kick;
+    KickFlags kick;
     ShareCounts counts;
   };
   std::vector<Slot> slots(static_cast<std::size_t>(team));
@@ -293,7 +292,7 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
       const auto t0 = Clock::now();
       mine.kick = kick_share(finish_previous || k > 0, step0 + k + 1, begin, end);
 #pragma omp barrier
-      KickResult all;
+      KickFlags all;
       for (int u = 0; u < nt; ++u) {
         all.moved |= slots[static_cast<std::size_t>(u)].kick.moved;
         all.bad |= slots[static_cast<std::size_t>(u)].kick.bad;
@@ -353,10 +352,6 @@ struct KickArrays {
 /// Particles [begin, end): with FinishPrevious, the previous step's second half-kick and its
 /// instability test first; then the first half-kick and drift, with the skin test and the weight
 /// that starts the next force sum. No branch in the body (selects instead), so GCC vectorises it.
-struct KickFlags {
-  int moved = 0, bad = 0;
-};
-
 template <bool FinishPrevious>
 KickFlags kick_drift(std::size_t begin, std::size_t end, const KickArrays a, Real dt, Vec3 g,
                       Real limit2, Real vmax2) {
@@ -388,7 +383,7 @@ KickFlags kick_drift(std::size_t begin, std::size_t end, const KickArrays a, Rea
 }
 }  // namespace
 
-System::KickResult System::kick_share(bool finish_previous, std::int64_t next_step, std::size_t begin,
+KickFlags System::kick_share(bool finish_previous, std::int64_t next_step, std::size_t begin,
                                       std::size_t end) {
   const Real dt = settings_.dt;
   const Vec3 g = gravity_.at(static_cast<Real>(next_step) * dt);
@@ -402,7 +397,7 @@ System::KickResult System::kick_share(bool finish_previous, std::int64_t next_st
   // Images held locally are refreshed here, by the thread that has just moved their owners
   // (wasted on a step that rebuilds, which makes new ones: one step in hundreds).
   if (comm_->local_images()) ps_.update_ghosts(begin, end);
-  return {r.moved, r.bad};
+  return r;
 }
 
 bool System::first_half(bool finish_previous) {
@@ -410,7 +405,7 @@ bool System::first_half(bool finish_previous) {
   if (comm_->local_images()) ps_.ensure_indexed();
   int moved = 0, bad = 0;
   parallel_shares(split_, [&](std::size_t begin, std::size_t end, int, int) {
-    const KickResult r = kick_share(finish_previous, step_ + 1, begin, end);
+    const KickFlags r = kick_share(finish_previous, step_ + 1, begin, end);
 #pragma omp atomic
     moved |= r.moved;
 #pragma omp atomic

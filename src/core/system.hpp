@@ -37,6 +37,12 @@ struct Energy {
   Real rotational = 0;     // J
 };
 
+/// What a half-kick pass over some particles found: one moved more than half the skin since the
+/// last build, one is unstable (System::kick_share).
+struct KickFlags {
+  int moved = 0, bad = 0;
+};
+
 class System {
  public:
   System(Box box, ContactTable contacts, std::vector<Wall> walls, GravitySchedule gravity,
@@ -116,15 +122,12 @@ class System {
   // The per-share pieces of the step, run by the thread that owns the share [begin, end)
   // (thread t of a team of nt): by first_half and compute_forces, one parallel pass each, or by
   // run_fused, which keeps one team over many steps.
-  struct KickResult {
-    int moved = 0, bad = 0;
-  };
   struct ShareCounts {
     std::size_t pairs = 0, walls = 0;
   };
   /// first_half's work on one share, with the refresh of its owners' local images, towards step
   /// `next_step` (its gravity).
-  KickResult kick_share(bool finish_previous, std::int64_t next_step, std::size_t begin, std::size_t end);
+  KickFlags kick_share(bool finish_previous, std::int64_t next_step, std::size_t begin, std::size_t end);
   /// compute_forces' first pass on share t (wall_seconds: thread 0 adds its wall time).
   ShareCounts force_share_i(int t, double& wall_seconds);
   /// compute_forces' second pass on one share.

@@ -69,15 +69,13 @@ class PairList {
   };
   /// jside[t][d]: from the rows of thread t's share to the particles of share d.
   std::vector<std::vector<JSide>> jside;
-  /// Empty queues for a team of `threads` (a thread the team may not start leaves nothing
-  /// behind).
+  /// Queues for a team of `threads`; each thread empties its own at the start of its i-side pass
+  /// (pair_i_sides).
   void prepare_j_sides(int threads) {
     const auto nt = static_cast<std::size_t>(threads);
     if (jside.size() < nt) jside.resize(nt);
-    for (auto& from : jside) {
+    for (auto& from : jside)
       if (from.size() < nt) from.resize(nt);
-      for (auto& q : from) q.clear();
-    }
   }
 
  private:
