@@ -9,18 +9,69 @@
 #include "core/parallel.hpp"
 
 namespace talus {
-
 namespace {
 
+// Stage 1a: the scan. Finds the closed pairs of rows [begin, end) and lists them, in pair order,
+// as (row, pair); clears the history of pairs that have opened and sets when each open pair
+// checked now needs checking again. A tight loop of its own: most entries are apart, and with
+// the contact law beside it the compiler keeps no registers for the scan.
+void scan_rows(const ParticleStore& ps, PairList& pl, Real travel, bool spring, std::size_t begin,
+               std::size_t end, PairList::ClosedPairs& out) {
+  const Vec3* __restrict const x = ps.x.data();
+  const Real* __restrict const radius = ps.radius.data();
+  const std::uint32_t* __restrict const row_of = pl.row.data();
+  const std::uint32_t* __restrict const partner = pl.j.data();
+  std::uint8_t* __restrict const touching = pl.touching.data();
+  Real* __restrict const recheck = pl.recheck.data();
+  const Real margin = pl.recheck_margin;
+  const std::uint32_t p0 = pl.offset[begin], p1 = pl.offset[end];
+  out.row.clear();
+  out.pair.clear();
+  out.due.resize(p1 - p0);
+  std::uint32_t* __restrict const due = out.due.data();
+  // The pairs that may have closed (PairList::recheck), listed without a branch: which are due
+  // changes from step to step, and a branch on it would be mispredicted on a good share of them.
+  std::size_t n_due = 0;
+  for (std::uint32_t p = p0; p < p1; ++p) {
+    due[n_due] = p;
+    n_due += !(travel < recheck[p]);
+  }
+  for (std::size_t q = 0; q < n_due; ++q) {
+    const std::uint32_t p = due[q], i = row_of[p], k = partner[p];
+    const Real rsum = radius[i] + radius[k];
+    const Real d2 = norm2(x[i] - x[k]);
+    if (d2 >= rsum * rsum || d2 == 0) {
+      // Clear a pair's history only on the step it opens.
+      if (touching[p]) {
+        touching[p] = 0;
+        pl.shear[p] = Vec3{};
+        if (spring) pl.rolling[p] = Vec3{};
+      }
+      // A lower bound of the gap: sqrt in single precision is within 2^-22 of the distance
+      // (both roundings), and (1 - 2^-20) takes it below.
+      const Real d_low = static_cast<Real>(std::sqrt(static_cast<float>(d2))) * (1 - 0x1p-20);
+      recheck[p] = travel + 0.5 * (d_low - rsum) - margin;
+      continue;
+    }
+    touching[p] = 1;
+    out.row.push_back(i);
+    out.pair.push_back(p);
+  }
+}
+
+// Stage 1b: the contact law on the closed pairs of stage 1a. i's side is summed over its row's
+// closed pairs in pair order, then added to f[i]; j's side is queued for the share that owns k.
 template <class Normal, class Rolling>
-std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, Real dt, std::size_t begin,
-                    std::size_t end, std::vector<PairList::JSide>& queues, const Split& split) {
+std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, Real dt, Real travel,
+                    std::size_t begin, std::size_t end, std::vector<PairList::JSide>& queues,
+                    PairList::ClosedPairs& closed, const Split& split) {
+  constexpr bool kSpring = std::is_same_v<Rolling, EpsdRolling>;
+  scan_rows(ps, pl, travel, kSpring, begin, end, closed);
   const std::size_t nmat = table.n_materials();
   const std::size_t n = ps.n_owned();
   const std::uint32_t* __restrict const ghost_owner = ps.ghost_owner.data();
   // Raw restrict pointers, copied into the loop's own locals: through vectors or lambda captures
-  // the compiler must reload every data pointer after each byte store (a char store may alias
-  // anything), which costs more than the distance test of an open pair.
+  // the compiler must reload every data pointer after each store that may alias them.
   const ContactParams* __restrict const params = table.data();
   const Vec3* __restrict const x = ps.x.data();
   const Vec3* __restrict const v = ps.v.data();
@@ -31,95 +82,77 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
   const MaterialIndex* __restrict const material = ps.material.data();
   Vec3* __restrict const f = ps.f.data();
   Vec3* __restrict const torque = ps.torque.data();
-  const std::uint32_t* __restrict const offset = pl.offset.data();
   const std::uint32_t* __restrict const partner = pl.j.data();
   Vec3* __restrict const shear = pl.shear.data();
   Vec3* __restrict const rolling = pl.rolling.data();
-  constexpr bool kSpring = std::is_same_v<Rolling, EpsdRolling>;
-  std::uint8_t* __restrict const touching = pl.touching.data();
+  const std::uint32_t* __restrict const rows = closed.row.data();
+  const std::uint32_t* __restrict const pairs = closed.pair.data();
+  const std::size_t m = closed.pair.size();
 
-  std::size_t closed = 0;
-  for (std::size_t i = begin; i < end; ++i) {
-    const Vec3 xi = x[i];
-    const Real ri = radius[i];
-    const std::uint32_t p_end = offset[i + 1];
-    Vec3 fi{}, ti{};
-    bool any = false;
-    for (std::uint32_t p = offset[i]; p < p_end; ++p) {
-      const std::uint32_t k = partner[p];
-      const Vec3 r = xi - x[k];
-      const Real rk = radius[k];
-      const Real rsum = ri + rk;
-      const Real d2 = norm2(r);
-      if (d2 >= rsum * rsum || d2 == 0) {
-        // Most entries are apart; clear a pair's history only on the step it opens.
-        if (touching[p]) {
-          touching[p] = 0;
-          shear[p] = Vec3{};
-          if constexpr (kSpring) rolling[p] = Vec3{};
-        }
-        continue;
-      }
-      touching[p] = 1;
-      any = true;
-      const Real d = std::sqrt(d2);
-      const Real delta = rsum - d;
-      const Real mi = mass[i], mk = mass[k];
-      ContactInput in;
-      in.n = r * (1.0 / d);
-      in.delta = delta;
-      in.rstar = ri * rk / rsum;
-      // A glued partner is immovable, so the pair is the free sphere against a wall: m* (and
-      // EPSD's I_r) are the free particle's, as LAMMPS/LIGGGHTS do for frozen particles;
-      // otherwise the damping (gamma ~ sqrt(m*)) would give the wrong restitution.
-      const bool fixed_i = fixed[i] != 0, fixed_k = fixed[k] != 0;
-      in.mstar = fixed_k && !fixed_i ? mi : fixed_i && !fixed_k ? mk : mi * mk / (mi + mk);
-      in.cri = ri - 0.5 * delta;
-      in.crj = rk - 0.5 * delta;
-      in.vrel = v[i] - v[k];
-      in.wi = omega[i];
-      in.wj = omega[k];
-      if constexpr (std::is_same_v<Rolling, EpsdRolling>) {
-        // I_r = (1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2))^-1 with I = 2/5 m r^2
-        const Real ii = 1.4 * mi * ri * ri, ik = 1.4 * mk * rk * rk;
-        in.inertia_r = fixed_k && !fixed_i   ? ii
-                       : fixed_i && !fixed_k ? ik
-                                             : 1.0 / (1.0 / ii + 1.0 / ik);
-      } else {
-        in.inertia_r = 0;
-      }
-      const ContactParams& cp = params[material[i] * nmat + material[k]];
-      in.rolling_lever = cp.lever_factor * in.rstar;
-      ContactState st{shear[p], kSpring ? rolling[p] : Vec3{}};
-      const ContactOutput out = contact_kernel<Normal, Rolling>(cp, in, dt, st);
-      shear[p] = st.shear;
-      if constexpr (kSpring) rolling[p] = st.rolling;
-      fi += out.force_i;
-      ti += out.torque_i;
-      // queued for the share that owns k (or owns the particle k images)
-      const std::size_t home = k < n ? k : ghost_owner[k - n];
-      PairList::JSide& to = queues[static_cast<std::size_t>(split.share_of(home))];
-      to.k.push_back(k);
-      to.force.push_back(-out.force_i);
-      to.torque.push_back(out.torque_j);
-      ++closed;
+  Vec3 fi{}, ti{};
+  for (std::size_t c = 0; c < m; ++c) {
+    const std::uint32_t i = rows[c], p = pairs[c], k = partner[p];
+    const Vec3 r = x[i] - x[k];
+    const Real ri = radius[i], rk = radius[k];
+    const Real rsum = ri + rk;
+    const Real d = std::sqrt(norm2(r));
+    const Real delta = rsum - d;
+    const Real mi = mass[i], mk = mass[k];
+    ContactInput in;
+    in.n = r * (1.0 / d);
+    in.delta = delta;
+    in.rstar = ri * rk / rsum;
+    // A glued partner is immovable, so the pair is the free sphere against a wall: m* (and
+    // EPSD's I_r) are the free particle's, as LAMMPS/LIGGGHTS do for frozen particles;
+    // otherwise the damping (gamma ~ sqrt(m*)) would give the wrong restitution.
+    const bool fixed_i = fixed[i] != 0, fixed_k = fixed[k] != 0;
+    in.mstar = fixed_k && !fixed_i ? mi : fixed_i && !fixed_k ? mk : mi * mk / (mi + mk);
+    in.cri = ri - 0.5 * delta;
+    in.crj = rk - 0.5 * delta;
+    in.vrel = v[i] - v[k];
+    in.wi = omega[i];
+    in.wj = omega[k];
+    if constexpr (kSpring) {
+      // I_r = (1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2))^-1 with I = 2/5 m r^2
+      const Real ii = 1.4 * mi * ri * ri, ik = 1.4 * mk * rk * rk;
+      in.inertia_r = fixed_k && !fixed_i   ? ii
+                     : fixed_i && !fixed_k ? ik
+                                           : 1.0 / (1.0 / ii + 1.0 / ik);
+    } else {
+      in.inertia_r = 0;
     }
-    if (any) {
+    const ContactParams& cp = params[material[i] * nmat + material[k]];
+    in.rolling_lever = cp.lever_factor * in.rstar;
+    ContactState st{shear[p], kSpring ? rolling[p] : Vec3{}};
+    const ContactOutput out = contact_kernel<Normal, Rolling>(cp, in, dt, st);
+    shear[p] = st.shear;
+    if constexpr (kSpring) rolling[p] = st.rolling;
+    fi += out.force_i;
+    ti += out.torque_i;
+    if (c + 1 == m || rows[c + 1] != i) {  // the row's last closed pair
       f[i] += fi;
       torque[i] += ti;
+      fi = ti = Vec3{};
     }
+    // queued for the share that owns k (or owns the particle k images)
+    const std::size_t home = k < n ? k : ghost_owner[k - n];
+    PairList::JSide& to = queues[static_cast<std::size_t>(split.share_of(home))];
+    to.k.push_back(k);
+    to.force.push_back(-out.force_i);
+    to.torque.push_back(out.torque_j);
   }
-  return closed;
+  return m;
 }
 
 }  // namespace
 
 std::size_t pair_i_sides(ParticleStore& ps, PairList& pairs, const ContactTable& table, NormalKind normal,
-                         RollingKind rolling, Real dt, const Split& split, int t) {
+                         RollingKind rolling, Real dt, Real travel, const Split& split, int t) {
   for (auto& q : pairs.jside[static_cast<std::size_t>(t)]) q.clear();  // last pass's, read by then
   return dispatch_contact_model(normal, rolling, [&]<class N, class R>() {
-    return i_sides<N, R>(ps, pairs, table, dt, split.begin(t), split.end(t),
-                         pairs.jside[static_cast<std::size_t>(t)], split);
+    return i_sides<N, R>(ps, pairs, table, dt, travel, split.begin(t), split.end(t),
+                         pairs.jside[static_cast<std::size_t>(t)], pairs.closed[static_cast<std::size_t>(t)],
+                         split);
   });
 }
 
@@ -149,9 +182,10 @@ std::size_t compute_pair_forces(ParticleStore& ps, PairList& pairs, const Contac
   const std::size_t n = pairs.n_rows();
   const Split split = even_split(n, threaded(n) ? omp_get_max_threads() : 1);
   pairs.prepare_j_sides(split.shares());
+  pairs.recheck_all();  // the caller may have moved the particles any distance
   std::size_t contacts = 0;
   parallel_shares(split, [&](std::size_t, std::size_t, int t, int nt) {
-    const std::size_t c = pair_i_sides(ps, pairs, table, normal, rolling, dt, split, t);
+    const std::size_t c = pair_i_sides(ps, pairs, table, normal, rolling, dt, 0, split, t);
 #pragma omp atomic
     contacts += c;
 #pragma omp barrier

@@ -10,7 +10,7 @@
 namespace talus {
 
 /// Adds pair forces and torques to ps.f / ps.torque of owned particles and ghosts (call
-/// Comm::reverse_forces afterwards). The sub-models are the same for every particle material pair
+/// Comm::reverse_forces afterwards). Every pair is checked (PairList::recheck_all). The sub-models are the same for every particle material pair
 /// (checked at set-up): `normal` and `rolling` name them. Returns the number of closed contacts.
 /// It runs the two stages below over all threads.
 std::size_t compute_pair_forces(ParticleStore& ps, PairList& pairs, const ContactTable& table,
@@ -21,9 +21,11 @@ std::size_t compute_pair_forces(ParticleStore& ps, PairList& pairs, const Contac
 /// first stage, pairs.prepare_j_sides(T) for a team of T; between the stages, a barrier.
 /// 1. The closed pairs of share t's rows: i sides added to f / torque, j sides queued (after
 ///    emptying thread t's queues) in pairs.jside[t][d] for the share d that owns the partner (or the partner's owner, for a
-///    ghost). Returns the number of closed pairs of those rows.
+///    ghost). Returns the number of closed pairs of those rows. `travel` bounds how far any
+///    particle has moved since the list was built: open pairs that cannot have closed since their
+///    last check are skipped (PairList::recheck).
 std::size_t pair_i_sides(ParticleStore& ps, PairList& pairs, const ContactTable& table, NormalKind normal,
-                         RollingKind rolling, Real dt, const Split& split, int t);
+                         RollingKind rolling, Real dt, Real travel, const Split& split, int t);
 /// 2. The j-side terms queued for share d (its owned particles and their images), each
 ///    particle's in pair order (the queues read in thread order).
 void pair_j_sides(ParticleStore& ps, const PairList& pairs, int d, int nt);

@@ -128,9 +128,48 @@ void System::rebuild() {
   wall_list_.build(ps_, walls_, time_, settings_.skin);
   wall_list_.restore_history(ps_, saved_walls);
   x_at_build_.assign(ps_.x.begin(), ps_.x.begin() + static_cast<std::ptrdiff_t>(ps_.n_owned()));
+  set_travel_margins();
   update_split();
   ++n_builds_;
   rebuild_requested_ = false;
+}
+
+namespace {
+// The travel is a sum of multiples of 2^-50 m (about 9e-16 m): exact in a double up to 2^53 of
+// them (8 m); it restarts at 1 m, long before.
+constexpr Real kTravelQuantum = 0x1p-50;
+constexpr Real kTravelLimit = 1.0;
+}  // namespace
+
+void System::set_travel_margins() {
+  // Positions within L of the origin round by at most half an ulp, <= 1.2e-16 L, per coordinate:
+  // a drift x + v dt may move a sphere by up to sqrt(3) of that beyond |v| dt; a gap computed
+  // from two positions (one an image, shifted afresh every step) is off by a few such units and
+  // a few ulps of the pair's distance. Margins of 4e-16 L a step and 1e-14 (L + cutoff) on a gap
+  // cover this twice over. L: the farthest coordinate at the build, plus the skin (no sphere
+  // moves farther than about half of it before the next build).
+  Real extent = 0;
+  for (const Vec3& x : ps_.x) extent = std::max({extent, std::abs(x.x), std::abs(x.y), std::abs(x.z)});
+  extent += settings_.skin;
+  drift_margin_ = 4e-16 * extent;
+  pairs_.recheck_margin = 1e-14 * (extent + cutoff_) + kTravelQuantum;
+  travel_ = 0;  // the list's pairs all start unchecked (PairList::build)
+}
+
+Real System::next_travel(Real travel, const KickFlags& k) const {
+  // Two spheres approach at |v_i - v_j| <= |v_i - c| + |v_j - c| for any c: with c the centre of
+  // the box that holds every velocity of the drift, at most twice its half-diagonal. The step's
+  // bound is half-diagonal * dt, rounded up: sqrt and the products are within a few ulps, far
+  // inside 1e-12. (The bulk motion of a flow does not count, only the spread of velocities.)
+  if (!(k.vlo.x <= k.vhi.x)) return travel;  // no particle
+  const Real step = settings_.dt * 0.5 * norm(k.vhi - k.vlo) * (1 + 1e-12) + drift_margin_;
+  return travel + std::ceil(step / kTravelQuantum) * kTravelQuantum;
+}
+
+Real System::renew_travel(Real travel, std::size_t begin, std::size_t end) {
+  if (travel < kTravelLimit) return travel;
+  std::fill(pairs_.recheck.begin() + pairs_.offset[begin], pairs_.recheck.begin() + pairs_.offset[end], Real{0});
+  return 0;
 }
 
 void System::update_split() {
@@ -179,7 +218,7 @@ void System::compute_forces() {
   std::size_t pair_count = 0, wall_count = 0;
   double wall_seconds = 0;  // thread 0's, as the phase split of a threaded pass
   parallel_shares(split_, [&](std::size_t begin, std::size_t end, int t, int nt) {
-    const ShareCounts c = force_share_i(t, wall_seconds);
+    const ShareCounts c = force_share_i(t, travel_, wall_seconds);
 #pragma omp atomic
     pair_count += c.pairs;
 #pragma omp atomic
@@ -195,9 +234,9 @@ void System::compute_forces() {
   timers_.add(Phase::pair_forces, std::chrono::duration<double>(finish - start).count() - wall_seconds);
 }
 
-System::ShareCounts System::force_share_i(int t, double& wall_seconds) {
+System::ShareCounts System::force_share_i(int t, Real travel, double& wall_seconds) {
   ShareCounts c;
-  c.pairs = pair_i_sides(ps_, pairs_, table_, pp_normal_, pp_rolling_, settings_.dt, split_, t);
+  c.pairs = pair_i_sides(ps_, pairs_, table_, pp_normal_, pp_rolling_, settings_.dt, travel, split_, t);
   const auto walls_start = std::chrono::steady_clock::now();
   c.walls = wall_forces_of(ps_, wall_list_, walls_, table_, pw_normal_, pw_rolling_, settings_.dt,
                            split_.begin(t), split_.end(t));
@@ -287,16 +326,15 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
     const int t = omp_get_thread_num(), nt = team;
     const std::size_t begin = split_.begin(t), end = split_.end(t);
     Slot& mine = slots[static_cast<std::size_t>(t)];
+    Real travel = travel_;  // each thread's copy: all take the same values
     std::int64_t k = 0;
     while (k < max_steps) {
       const auto t0 = Clock::now();
       mine.kick = kick_share(finish_previous || k > 0, step0 + k + 1, begin, end);
 #pragma omp barrier
       KickFlags all;
-      for (int u = 0; u < nt; ++u) {
-        all.moved |= slots[static_cast<std::size_t>(u)].kick.moved;
-        all.bad |= slots[static_cast<std::size_t>(u)].kick.bad;
-      }
+      for (int u = 0; u < nt; ++u) all.widen(slots[static_cast<std::size_t>(u)].kick);
+      travel = renew_travel(next_travel(travel, all), begin, end);
       const Real t_old = k == 0 ? time0 : static_cast<Real>(step0 + k) * settings_.dt;  // as advance()
       const Real t_new = static_cast<Real>(step0 + k + 1) * settings_.dt;
       const auto t1 = Clock::now();
@@ -309,7 +347,7 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
         }
         break;
       }
-      mine.counts = force_share_i(t, wall_s);
+      mine.counts = force_share_i(t, travel, wall_s);
 #pragma omp barrier
       force_share_j(begin, end, t, nt);
       // No barrier here: the next pass of this thread reads and writes only its own share
@@ -317,7 +355,10 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
       if (t == 0) pair_s += std::chrono::duration<double>(Clock::now() - t1).count();
       ++k;
     }
-    if (t == 0) result.steps = k;
+    if (t == 0) {
+      result.steps = k;
+      travel_ = travel;
+    }
   }
   step_ = step0 + result.steps;
   time_ = static_cast<Real>(step_) * settings_.dt;
@@ -356,6 +397,7 @@ template <bool FinishPrevious>
 KickFlags kick_drift(std::size_t begin, std::size_t end, const KickArrays a, Real dt, Vec3 g,
                       Real limit2, Real vmax2) {
   int moved = 0, bad = 0;
+  Vec3 vlo = KickFlags{}.vlo, vhi = KickFlags{}.vhi;
   for (std::size_t i = begin; i < end; ++i) {
     const Real hm = 0.5 * dt * a.inv_mass[i];
     const Real hi = 0.5 * dt * a.inv_inertia[i];
@@ -378,8 +420,10 @@ KickFlags kick_drift(std::size_t begin, std::size_t end, const KickArrays a, Rea
     a.torque[i] = select(bad_i, a.torque[i], Vec3{});
     moved |= (norm2(x1 - a.x0[i]) > limit2) & !bad_i;
     bad |= bad_i;
+    vlo = {std::min(vlo.x, v1.x), std::min(vlo.y, v1.y), std::min(vlo.z, v1.z)};
+    vhi = {std::max(vhi.x, v1.x), std::max(vhi.y, v1.y), std::max(vhi.z, v1.z)};
   }
-  return {moved, bad};
+  return {moved, bad, vlo, vhi};
 }
 }  // namespace
 
@@ -403,16 +447,15 @@ KickFlags System::kick_share(bool finish_previous, std::int64_t next_step, std::
 bool System::first_half(bool finish_previous) {
   ScopedTimer timer(timers_, Phase::integrate);
   if (comm_->local_images()) ps_.ensure_indexed();
-  int moved = 0, bad = 0;
+  KickFlags all;
   parallel_shares(split_, [&](std::size_t begin, std::size_t end, int, int) {
     const KickFlags r = kick_share(finish_previous, step_ + 1, begin, end);
-#pragma omp atomic
-    moved |= r.moved;
-#pragma omp atomic
-    bad |= r.bad;
+#pragma omp critical(talus_kick_flags)
+    all.widen(r);
   });
-  if (bad) report_instability();
-  return moved != 0;
+  if (all.bad) report_instability();
+  travel_ = renew_travel(next_travel(travel_, all), 0, ps_.n_owned());
+  return all.moved != 0;
 }
 
 void System::second_half() {

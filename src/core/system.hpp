@@ -8,6 +8,8 @@
 ///   else: update ghosts
 ///   zero forces; gravity; pair forces; ghost forces back to owners; wall forces
 ///   integrate second half; check for NaN / runaway velocity
+#include <algorithm>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -38,9 +40,18 @@ struct Energy {
 };
 
 /// What a half-kick pass over some particles found: one moved more than half the skin since the
-/// last build, one is unstable (System::kick_share).
+/// last build, one is unstable (System::kick_share); and the box that holds the velocities of
+/// the drift, m/s (empty: lo > hi).
 struct KickFlags {
   int moved = 0, bad = 0;
+  Vec3 vlo{kHuge, kHuge, kHuge}, vhi{-kHuge, -kHuge, -kHuge};
+  void widen(const KickFlags& o) {
+    moved |= o.moved;
+    bad |= o.bad;
+    vlo = {std::min(vlo.x, o.vlo.x), std::min(vlo.y, o.vlo.y), std::min(vlo.z, o.vlo.z)};
+    vhi = {std::max(vhi.x, o.vhi.x), std::max(vhi.y, o.vhi.y), std::max(vhi.z, o.vhi.z)};
+  }
+  static constexpr Real kHuge = std::numeric_limits<Real>::max();
 };
 
 class System {
@@ -77,6 +88,9 @@ class System {
   std::size_t pair_contacts() const { return pair_contacts_; }
   std::size_t wall_contacts() const { return wall_contacts_count_; }
   std::size_t n_builds() const { return n_builds_; }
+  /// The bound on how far any particle has moved since the last build that the pair loop's skip
+  /// of open pairs uses (PairList::recheck), m.
+  Real pair_travel() const { return travel_; }
   /// Force taken by each wall at the last evaluation, N: minus the sum of its contacts' forces on
   /// the particles, in entry order (summed when asked for, not every step: it is a serial pass
   /// over entries that the threads wrote).
@@ -128,8 +142,9 @@ class System {
   /// first_half's work on one share, with the refresh of its owners' local images, towards step
   /// `next_step` (its gravity).
   KickFlags kick_share(bool finish_previous, std::int64_t next_step, std::size_t begin, std::size_t end);
-  /// compute_forces' first pass on share t (wall_seconds: thread 0 adds its wall time).
-  ShareCounts force_share_i(int t, double& wall_seconds);
+  /// compute_forces' first pass on share t at the given travel bound (wall_seconds: thread 0 adds
+  /// its wall time).
+  ShareCounts force_share_i(int t, Real travel, double& wall_seconds);
   /// compute_forces' second pass on one share.
   void force_share_j(std::size_t begin, std::size_t end, int t, int nt);
   struct FusedResult {
@@ -141,6 +156,13 @@ class System {
   /// Up to max_steps steps in one parallel region, two barriers a step, until a step needs a
   /// rebuild (the caller finishes that one) or the steps run out. Needs local images.
   FusedResult run_fused(std::int64_t max_steps, bool finish_previous);
+  /// The travel bound (PairList::recheck) after a drift with the velocities of `k`.
+  Real next_travel(Real travel, const KickFlags& k) const;
+  /// Pairs [offset[begin], offset[end]) are checked again and the travel restarts, once the travel
+  /// is so long that its sum would round (returns the travel to go on with).
+  Real renew_travel(Real travel, std::size_t begin, std::size_t end);
+  /// The rounding margins of the travel bound, from the extent of the particles at a build.
+  void set_travel_margins();
   [[noreturn]] void report_instability() const;
   bool walls_changed(Real t_old, Real t_new) const;
 
@@ -158,6 +180,10 @@ class System {
   PairList pairs_;
   WallContactList wall_list_;
   std::vector<Vec3> x_at_build_;
+  // Bound on the distance any particle has moved since the last build, m: the sum over steps of
+  // max |v| dt, each term rounded up to whole kTravelQuantum so that the sum is exact.
+  Real travel_ = 0;
+  Real drift_margin_ = 0;  // m per step: rounding of x + v dt
   Real cutoff_ = 0;
   Real time_ = 0;
   std::int64_t step_ = 0;

@@ -77,6 +77,7 @@ void System::resume(BinaryReader& r) {
     r.fail("neighbour lists do not match the particles");
   // The models and the cutoff follow from the configuration and the particles, as in setup().
   choose_models();
+  set_travel_margins();  // the loaded list checks every pair first (PairList::load)
   update_split();
   rebuild_requested_ = rebuild_requested;
 }

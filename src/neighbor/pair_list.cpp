@@ -84,6 +84,8 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
   shear.assign(base, Vec3{});
   rolling.assign(base, Vec3{});
   touching.assign(base, 0);
+  recheck.assign(base, 0);
+  set_rows();
 }
 
 void PairList::save(BinaryWriter& w) const {
@@ -102,6 +104,15 @@ void PairList::load(BinaryReader& r) {
   r.vector(touching);
   if (shear.size() != j.size() || rolling.size() != j.size() || touching.size() != j.size() || (!offset.empty() && offset.back() != j.size()))
     r.fail("neighbour list arrays of different lengths");
+  recheck.assign(j.size(), 0);  // not stored: the first evaluation checks every pair again
+  set_rows();
+}
+
+void PairList::set_rows() {
+  row.resize(j.size());
+  parallel_for(n_rows(), [&](std::size_t i) {
+    std::fill(row.begin() + offset[i], row.begin() + offset[i + 1], static_cast<std::uint32_t>(i));
+  });
 }
 
 SavedHistories PairList::save_history(const ParticleStore& ps) const {

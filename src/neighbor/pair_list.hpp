@@ -5,6 +5,7 @@
 /// its row order; j's side is recorded, for closed pairs only, in per-thread buffers that together
 /// hold the closed pairs in increasing pair order, and every particle adds its j-side terms in that
 /// order (contact/pair_forces.cpp).
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -45,6 +46,7 @@ class PairList {
 
   std::vector<std::uint32_t> offset;   // row i: pairs [offset[i], offset[i+1])
   std::vector<std::uint32_t> j;        // partner index of each pair
+  std::vector<std::uint32_t> row;      // and its row (the owned particle i)
   // Contact history of each pair, one array per part: the force loop streams only the parts its
   // model uses (the rolling springs only under EPSD), half the bytes of whole ContactStates.
   std::vector<Vec3> shear;             // tangential spring displacement, m
@@ -55,6 +57,18 @@ class PairList {
     rolling[p] = s.rolling;
   }
   std::vector<std::uint8_t> touching;  // closed at the last force evaluation
+  /// Open pairs that cannot have closed are skipped by the force loop without reading their
+  /// particles. The caller keeps a travel T, a bound on how far any particle can have moved since
+  /// the build (System: the sum over steps of max |v| dt, with rounding margins). A pair found
+  /// open with gap g = |x_i - x_j| - (r_i + r_j) at travel T_c cannot touch while
+  /// 2 (T - T_c) < g, since each sphere has moved at most T - T_c: recheck[p] = T_c + g/2, less a
+  /// margin for the rounding of g (recheck_margin). Zero after a build (T starts at zero): every
+  /// pair is checked at the first evaluation. Skipping only pairs that are provably apart changes
+  /// no result, to the bit.
+  std::vector<Real> recheck;
+  Real recheck_margin = 0;  // m, set by the owner of the positions (System: from the box size)
+  /// Checks every pair at the next evaluation (for callers that move particles without a travel).
+  void recheck_all() { std::fill(recheck.begin(), recheck.end(), Real{0}); }
 
   /// The j sides of the closed pairs of one thread's rows, in pair order, queued by the share of
   /// the particle that takes them (scratch of the force loop, kept to reuse its memory). Open
@@ -69,16 +83,25 @@ class PairList {
   };
   /// jside[t][d]: from the rows of thread t's share to the particles of share d.
   std::vector<std::vector<JSide>> jside;
+  /// The closed pairs of thread t's rows, found by the scan of the force loop, as (row, pair) in
+  /// pair order (scratch, kept to reuse its memory; a cache line or more each, as JSide).
+  struct alignas(64) ClosedPairs {
+    std::vector<std::uint32_t> row, pair;
+    std::vector<std::uint32_t> due;  // the pairs to check this time
+  };
+  std::vector<ClosedPairs> closed;
   /// Queues for a team of `threads`; each thread empties its own at the start of its i-side pass
   /// (pair_i_sides).
   void prepare_j_sides(int threads) {
     const auto nt = static_cast<std::size_t>(threads);
     if (jside.size() < nt) jside.resize(nt);
+    if (closed.size() < nt) closed.resize(nt);
     for (auto& from : jside)
       if (from.size() < nt) from.resize(nt);
   }
 
  private:
+  void set_rows();
   std::vector<std::vector<std::uint32_t>> scratch_;  // per-thread partner lists of a build
   std::vector<Vec3> cell_x_;             // a build's candidates in cell order: positions,
   std::vector<Real> cell_reach_;         // radii
