@@ -249,23 +249,6 @@ void System::force_share_j(std::size_t begin, std::size_t end, int t, int nt) {
   if (comm_->local_images()) ps_.reverse_forces(begin, end);
 }
 
-namespace {
-constexpr Real kInfinity = std::numeric_limits<Real>::infinity();
-
-// NaN fails every comparison: !(|v|^2 <= max) catches it with the runaway; positions only ever
-// change by v dt, so a finite v keeps them finite.
-inline bool unstable(const Vec3& v, const Vec3& w, Real vmax2) {
-  return !(norm2(v) <= vmax2) | !(norm2(w) < kInfinity);  // | rather than ||: no branch
-}
-
-// One half-kick, v + a h, as explicit fused multiply-adds: the fused pass of System::advance and
-// the separate second_half() must round alike, and with implicit contraction the compiler may
-// share a product between two kicks and round it on its own.
-inline Vec3 kick(const Vec3& v, const Vec3& a, Real h) {
-  return {std::fma(a.x, h, v.x), std::fma(a.y, h, v.y), std::fma(a.z, h, v.z)};
-}
-}  // namespace
-
 void System::step() { advance(1); }
 
 void System::advance(std::int64_t steps) {
@@ -375,69 +358,15 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
   return result;
 }
 
-namespace {
-/// The arrays of the fused half-kick pass, as restrict pointers passed by value (held in
-/// registers: through the vectors every store might alias a data pointer).
-struct KickArrays {
-  Vec3* __restrict x;
-  Vec3* __restrict v;
-  Vec3* __restrict omega;
-  Vec3* __restrict f;
-  Vec3* __restrict torque;
-  const Real* __restrict inv_mass;
-  const Real* __restrict inv_inertia;
-  const Real* __restrict mass;
-  const Vec3* __restrict x0;
-};
-
-/// Particles [begin, end): with FinishPrevious, the previous step's second half-kick and its
-/// instability test first; then the first half-kick and drift, with the skin test and the weight
-/// that starts the next force sum. No branch in the body (selects instead), so GCC vectorises it.
-template <bool FinishPrevious>
-KickFlags kick_drift(std::size_t begin, std::size_t end, const KickArrays a, Real dt, Vec3 g,
-                      Real limit2, Real vmax2) {
-  int moved = 0, bad = 0;
-  Vec3 vlo = KickFlags{}.vlo, vhi = KickFlags{}.vhi;
-  for (std::size_t i = begin; i < end; ++i) {
-    const Real hm = 0.5 * dt * a.inv_mass[i];
-    const Real hi = 0.5 * dt * a.inv_inertia[i];
-    Vec3 vi = a.v[i], wi = a.omega[i];
-    int bad_i = 0;
-    if constexpr (FinishPrevious) {
-      // An unstable particle is left at the end of the previous step, for the report.
-      vi = kick(vi, a.f[i], hm);
-      wi = kick(wi, a.torque[i], hi);
-      bad_i = unstable(vi, wi, vmax2);
-    }
-    const Vec3 v1 = kick(vi, a.f[i], hm);
-    const Vec3 x1 = kick(a.x[i], v1, dt);
-    const Vec3 w1 = kick(wi, a.torque[i], hi);
-    a.x[i] = select(bad_i, a.x[i], x1);
-    a.v[i] = select(bad_i, vi, v1);
-    a.omega[i] = select(bad_i, wi, w1);
-    // a glued particle has inv_mass 0 (ParticleStore::add) and carries no weight
-    a.f[i] = select(bad_i, a.f[i], select(a.inv_mass[i] == 0, Vec3{}, g * a.mass[i]));
-    a.torque[i] = select(bad_i, a.torque[i], Vec3{});
-    moved |= (norm2(x1 - a.x0[i]) > limit2) & !bad_i;
-    bad |= bad_i;
-    vlo = {std::min(vlo.x, v1.x), std::min(vlo.y, v1.y), std::min(vlo.z, v1.z)};
-    vhi = {std::max(vhi.x, v1.x), std::max(vhi.y, v1.y), std::max(vhi.z, v1.z)};
-  }
-  return {moved, bad, vlo, vhi};
-}
-}  // namespace
-
 KickFlags System::kick_share(bool finish_previous, std::int64_t next_step, std::size_t begin,
                                       std::size_t end) {
   const Real dt = settings_.dt;
-  const Vec3 g = gravity_.at(static_cast<Real>(next_step) * dt);
-  const Real limit2 = 0.25 * settings_.skin * settings_.skin;
-  const Real vmax2 = settings_.max_velocity * settings_.max_velocity;
+  const KickParams p{dt, gravity_.at(static_cast<Real>(next_step) * dt), 0.25 * settings_.skin * settings_.skin,
+                     settings_.max_velocity * settings_.max_velocity};
   const KickArrays a{ps_.x.data(),        ps_.v.data(),           ps_.omega.data(),
                      ps_.f.data(),        ps_.torque.data(),      ps_.inv_mass.data(),
                      ps_.inv_inertia.data(), ps_.mass.data(),     x_at_build_.data()};
-  const KickFlags r = finish_previous ? kick_drift<true>(begin, end, a, dt, g, limit2, vmax2)
-                                      : kick_drift<false>(begin, end, a, dt, g, limit2, vmax2);
+  const KickFlags r = kick_drift(finish_previous, begin, end, a, p);
   // Images held locally are refreshed here, by the thread that has just moved their owners
   // (wasted on a step that rebuilds, which makes new ones: one step in hundreds).
   if (comm_->local_images()) ps_.update_ghosts(begin, end);

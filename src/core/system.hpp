@@ -15,6 +15,7 @@
 
 #include "contact/contact_table.hpp"
 #include "core/gravity.hpp"
+#include "core/kick.hpp"
 #include "core/parallel.hpp"
 #include "core/particle_store.hpp"
 #include "core/timers.hpp"
@@ -37,21 +38,6 @@ struct SystemSettings {
 struct Energy {
   Real translational = 0;  // J, owned particles
   Real rotational = 0;     // J
-};
-
-/// What a half-kick pass over some particles found: one moved more than half the skin since the
-/// last build, one is unstable (System::kick_share); and the box that holds the velocities of
-/// the drift, m/s (empty: lo > hi).
-struct KickFlags {
-  int moved = 0, bad = 0;
-  Vec3 vlo{kHuge, kHuge, kHuge}, vhi{-kHuge, -kHuge, -kHuge};
-  void widen(const KickFlags& o) {
-    moved |= o.moved;
-    bad |= o.bad;
-    vlo = {std::min(vlo.x, o.vlo.x), std::min(vlo.y, o.vlo.y), std::min(vlo.z, o.vlo.z)};
-    vhi = {std::max(vhi.x, o.vhi.x), std::max(vhi.y, o.vhi.y), std::max(vhi.z, o.vhi.z)};
-  }
-  static constexpr Real kHuge = std::numeric_limits<Real>::max();
 };
 
 class System {
