@@ -27,8 +27,6 @@ void ParticleStore::save(BinaryWriter& w) const {
   w.vector(ghost_owner);
   w.vector(ghost_shift);
   w.vector(images_offset);
-  w.vector(images);
-  w.vector(imaged);
 }
 
 void ParticleStore::load(BinaryReader& r) {
@@ -37,10 +35,12 @@ void ParticleStore::load(BinaryReader& r) {
   r.vector(ghost_owner);
   r.vector(ghost_shift);
   r.vector(images_offset);
-  r.vector(images);
-  r.vector(imaged);
   bool ok = n <= id.size() && ghost_owner.size() == id.size() - n && ghost_shift.size() == ghost_owner.size();
   for_each_array([&](const auto& a) { ok = ok && a.size() == id.size(); });
+  if (ok && !images_offset.empty())  // indexed: a run of ghosts per owner, covering them all
+    ok = images_offset.size() == n + 1 && images_offset.front() == 0 &&
+         images_offset.back() == ghost_owner.size() &&
+         std::is_sorted(images_offset.begin(), images_offset.end());
   if (!ok) r.fail("particle arrays of different lengths");
   n_owned_ = n;
 }
@@ -69,8 +69,6 @@ void ParticleStore::clear_ghosts() {
   ghost_owner.clear();
   ghost_shift.clear();
   images_offset.clear();
-  images.clear();
-  imaged.clear();
 }
 
 void ParticleStore::add_ghost(std::uint32_t owner, const Vec3& shift) {
@@ -101,26 +99,13 @@ void ParticleStore::index_ghosts() {
   images_offset.assign(n_owned_ + 1, 0);
   for (const std::uint32_t o : ghost_owner) ++images_offset[o + 1];
   for (std::size_t i = 0; i < n_owned_; ++i) images_offset[i + 1] += images_offset[i];
-  images.resize(ghost_owner.size());
-  std::vector<std::uint32_t> fill(images_offset.begin(), images_offset.end() - 1);
-  for (std::size_t g = 0; g < ghost_owner.size(); ++g)
-    images[fill[ghost_owner[g]]++] = static_cast<std::uint32_t>(g);
-  imaged.clear();
-  for (std::size_t i = 0; i < n_owned_; ++i)
-    if (images_offset[i + 1] > images_offset[i]) imaged.push_back(static_cast<std::uint32_t>(i));
 }
 
-// Both ghost loops run over the owners that have images, each thread taking the owners of its own
-// share of [0, n_owned) (the split of every per-particle loop): an owner's data stay with the
-// core that integrates it, and its images are written by that same core.
-template <class Body>
-void ParticleStore::for_imaged_owners(std::size_t begin, std::size_t end, Body&& body) {
-  const std::uint32_t* const first = imaged.data();
-  const std::uint32_t* const last = first + imaged.size();
-  const std::uint32_t* q = std::lower_bound(first, last, static_cast<std::uint32_t>(begin));
-  const std::uint32_t* const q_end = std::lower_bound(q, last, static_cast<std::uint32_t>(end));
-  for (; q != q_end; ++q) body(*q);
-}
+// Both ghost loops take the images of the owners [begin, end), one contiguous run of ghosts: each
+// thread the images of its own share of [0, n_owned) (the split of every per-particle loop), so
+// an owner's data stay with the core that integrates it and its images are written by that core.
+// One flat loop over the run: no inner loop per owner, whose varying length a branch predictor
+// misses.
 
 void ParticleStore::update_ghosts() {
   ensure_indexed();
@@ -140,37 +125,28 @@ void ParticleStore::update_ghosts(std::size_t begin, std::size_t end) {
   Vec3* __restrict const pw = omega.data();
   Vec3* __restrict const pf = f.data();
   Vec3* __restrict const pt = torque.data();
-  const std::uint32_t* __restrict const offset = images_offset.data();
-  const std::uint32_t* __restrict const img = images.data();
+  const std::uint32_t* __restrict const owner = ghost_owner.data();
   const Vec3* __restrict const shift = ghost_shift.data();
-  for_imaged_owners(begin, end, [=](std::uint32_t o) {
-    const Vec3 xo = px[o], vo = pv[o], wo = pw[o];
-    for (std::uint32_t k = offset[o]; k < offset[o + 1]; ++k) {
-      const std::size_t g = img[k];
-      px[n + g] = xo + shift[g];
-      pv[n + g] = vo;
-      pw[n + g] = wo;
-      pf[n + g] = Vec3{};
-      pt[n + g] = Vec3{};
-    }
-  });
+  for (std::size_t g = images_offset[begin], g_end = images_offset[end]; g < g_end; ++g) {
+    const std::uint32_t o = owner[g];
+    px[n + g] = px[o] + shift[g];
+    pv[n + g] = pv[o];
+    pw[n + g] = pw[o];
+    pf[n + g] = Vec3{};
+    pt[n + g] = Vec3{};
+  }
 }
 
 void ParticleStore::reverse_forces(std::size_t begin, std::size_t end) {
+  // Each owner adds its images' terms in ghost order: the order of the owner-by-owner sum.
   const std::size_t n = n_owned_;
   Vec3* __restrict const pf = f.data();
   Vec3* __restrict const pt = torque.data();
-  const std::uint32_t* __restrict const offset = images_offset.data();
-  const std::uint32_t* __restrict const img = images.data();
-  for_imaged_owners(begin, end, [=](std::uint32_t o) {
-    Vec3 fo = pf[o], to = pt[o];
-    for (std::uint32_t k = offset[o]; k < offset[o + 1]; ++k) {
-      fo += pf[n + img[k]];
-      to += pt[n + img[k]];
-    }
-    pf[o] = fo;
-    pt[o] = to;
-  });
+  const std::uint32_t* __restrict const owner = ghost_owner.data();
+  for (std::size_t g = images_offset[begin], g_end = images_offset[end]; g < g_end; ++g) {
+    pf[owner[g]] += pf[n + g];
+    pt[owner[g]] += pt[n + g];
+  }
 }
 
 void ParticleStore::permute_owned(std::span<const std::uint32_t> perm) {

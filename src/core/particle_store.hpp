@@ -46,10 +46,9 @@ class ParticleStore {
   // Ghost bookkeeping, indexed by ghost number g = index - n_owned.
   std::vector<std::uint32_t> ghost_owner;  // index of the owned particle it images
   std::vector<Vec3> ghost_shift;           // x_ghost = x_owner + shift
-  // Owner -> its ghosts (ghost numbers in creation order), built by index_ghosts().
-  std::vector<std::uint32_t> images_offset;  // owned i: images[images_offset[i] .. [i+1])
-  std::vector<std::uint32_t> images;
-  std::vector<std::uint32_t> imaged;  // owned particles with at least one image, ascending
+  // Owner -> its ghosts, built by index_ghosts(), which orders the ghosts by owner (creation
+  // order among one owner's): owned i's are ghost numbers [images_offset[i], images_offset[i+1]).
+  std::vector<std::uint32_t> images_offset;
 
   std::size_t n_owned() const { return n_owned_; }
   std::size_t n_ghost() const { return id.size() - n_owned_; }
@@ -97,8 +96,6 @@ class ParticleStore {
   void for_each_array(Fn&& fn);
   template <typename Fn>
   void for_each_array(Fn&& fn) const;
-  template <class Body>
-  void for_imaged_owners(std::size_t begin, std::size_t end, Body&& body);
 };
 
 }  // namespace talus
