@@ -2,6 +2,10 @@
 
 #include <omp.h>
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 #include <cmath>
 #include <type_traits>
 
@@ -27,12 +31,26 @@ void scan_rows(const ParticleStore& ps, PairList& pl, Real travel, bool spring, 
   const std::uint32_t p0 = pl.offset[begin], p1 = pl.offset[end];
   out.row.clear();
   out.pair.clear();
-  out.due.resize(p1 - p0);
+  out.due.resize(p1 - p0 + 16);  // room for the last vector's full store
   std::uint32_t* __restrict const due = out.due.data();
   // The pairs that may have closed (PairList::recheck), listed without a branch: which are due
   // changes from step to step, and a branch on it would be mispredicted on a good share of them.
   std::size_t n_due = 0;
-  for (std::uint32_t p = p0; p < p1; ++p) {
+  std::uint32_t q0 = p0;
+#if defined(__AVX512F__)
+  // Sixteen pairs at a time, the due pairs' numbers packed to the front of the vector.
+  const __m512i lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m512d t = _mm512_set1_pd(travel);
+  for (; q0 + 16 <= p1; q0 += 16) {
+    const __mmask16 m = static_cast<__mmask16>(
+        _mm512_cmp_pd_mask(t, _mm512_loadu_pd(recheck + q0), _CMP_NLT_UQ) |
+        (_mm512_cmp_pd_mask(t, _mm512_loadu_pd(recheck + q0 + 8), _CMP_NLT_UQ) << 8));
+    const __m512i numbers = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(q0)), lanes);
+    _mm512_storeu_si512(due + n_due, _mm512_maskz_compress_epi32(m, numbers));
+    n_due += static_cast<std::size_t>(__builtin_popcount(m));
+  }
+#endif
+  for (std::uint32_t p = q0; p < p1; ++p) {
     due[n_due] = p;
     n_due += !(travel < recheck[p]);
   }
