@@ -81,7 +81,7 @@ void scan_rows(const ParticleStore& ps, PairList& pl, Real travel, bool spring, 
 // closed pairs in pair order, then added to f[i]; j's side is queued for the share that owns k.
 template <class Normal, class Rolling>
 std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, Real dt, Real travel,
-                    std::size_t begin, std::size_t end, std::vector<PairList::JSide>& queues,
+                    bool fold_images, std::size_t begin, std::size_t end, std::vector<PairList::JSide>& queues,
                     PairList::ClosedPairs& closed, const Split& split) {
   constexpr bool kSpring = std::is_same_v<Rolling, EpsdRolling>;
   scan_rows(ps, pl, travel, kSpring, begin, end, closed);
@@ -152,10 +152,11 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
       torque[i] += ti;
       fi = ti = Vec3{};
     }
-    // queued for the share that owns k (or owns the particle k images)
-    const std::size_t home = k < n ? k : ghost_owner[k - n];
+    // queued for the share that owns k (or owns the particle k images), and with fold_images for
+    // that particle itself: an image's force and torque are its owner's (a shifted copy)
+    const std::uint32_t home = k < n ? k : ghost_owner[k - n];
     PairList::JSide& to = queues[static_cast<std::size_t>(split.share_of(home))];
-    to.k.push_back(k);
+    to.k.push_back(fold_images ? home : k);
     to.force.push_back(-out.force_i);
     to.torque.push_back(out.torque_j);
   }
@@ -165,20 +166,22 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
 }  // namespace
 
 std::size_t pair_i_sides(ParticleStore& ps, PairList& pairs, const ContactTable& table, NormalKind normal,
-                         RollingKind rolling, Real dt, Real travel, const Split& split, int t) {
+                         RollingKind rolling, Real dt, Real travel, bool fold_images, const Split& split,
+                         int t) {
   for (auto& q : pairs.jside[static_cast<std::size_t>(t)]) q.clear();  // last pass's, read by then
   return dispatch_contact_model(normal, rolling, [&]<class N, class R>() {
-    return i_sides<N, R>(ps, pairs, table, dt, travel, split.begin(t), split.end(t),
+    return i_sides<N, R>(ps, pairs, table, dt, travel, fold_images, split.begin(t), split.end(t),
                          pairs.jside[static_cast<std::size_t>(t)], pairs.closed[static_cast<std::size_t>(t)],
                          split);
   });
 }
 
 // The j sides. Share d's queues, read in thread order, hold the closed pairs in increasing pair
-// order whatever the thread count, and every particle adds its terms in that order: the same sum
-// for any thread count. Each thread applies the terms of the particles it owns in every other
-// loop (its share of the owned particles, and the images of those), so no two threads write one
-// particle and a particle's data stay with one core; it reads only the queues addressed to it.
+// order whatever the thread count, and every particle adds its terms in that order (its images'
+// among them, when folded): the same sum for any thread count. Each thread applies the terms of
+// the particles it owns in every other loop (its share of the owned particles, and the images of
+// those), so no two threads write one particle and a particle's data stay with one core; it reads
+// only the queues addressed to it.
 void pair_j_sides(ParticleStore& ps, const PairList& pairs, int d, int nt) {
   Vec3* __restrict const f = ps.f.data();
   Vec3* __restrict const torque = ps.torque.data();
@@ -203,7 +206,7 @@ std::size_t compute_pair_forces(ParticleStore& ps, PairList& pairs, const Contac
   pairs.recheck_all();  // the caller may have moved the particles any distance
   std::size_t contacts = 0;
   parallel_shares(split, [&](std::size_t, std::size_t, int t, int nt) {
-    const std::size_t c = pair_i_sides(ps, pairs, table, normal, rolling, dt, 0, split, t);
+    const std::size_t c = pair_i_sides(ps, pairs, table, normal, rolling, dt, 0, false, split, t);
 #pragma omp atomic
     contacts += c;
 #pragma omp barrier

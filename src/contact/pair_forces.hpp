@@ -24,8 +24,11 @@ std::size_t compute_pair_forces(ParticleStore& ps, PairList& pairs, const Contac
 ///    ghost). Returns the number of closed pairs of those rows. `travel` bounds how far any
 ///    particle has moved since the list was built: open pairs that cannot have closed since their
 ///    last check are skipped (PairList::recheck).
+///    With fold_images (the images are periodic copies held here), a term on an image is queued
+///    for its owner: images take no force, and need no reduction afterwards.
 std::size_t pair_i_sides(ParticleStore& ps, PairList& pairs, const ContactTable& table, NormalKind normal,
-                         RollingKind rolling, Real dt, Real travel, const Split& split, int t);
+                         RollingKind rolling, Real dt, Real travel, bool fold_images, const Split& split,
+                         int t);
 /// 2. The j-side terms queued for share d (its owned particles and their images), each
 ///    particle's in pair order (the queues read in thread order).
 void pair_j_sides(ParticleStore& ps, const PairList& pairs, int d, int nt);

@@ -101,7 +101,7 @@ void ParticleStore::index_ghosts() {
   for (std::size_t i = 0; i < n_owned_; ++i) images_offset[i + 1] += images_offset[i];
 }
 
-// Both ghost loops take the images of the owners [begin, end), one contiguous run of ghosts: each
+// The refresh takes the images of the owners [begin, end), one contiguous run of ghosts: each
 // thread the images of its own share of [0, n_owned) (the split of every per-particle loop), so
 // an owner's data stay with the core that integrates it and its images are written by that core.
 // One flat loop over the run: no inner loop per owner, whose varying length a branch predictor
@@ -112,19 +112,12 @@ void ParticleStore::update_ghosts() {
   parallel_ranges(n_owned_, [&](std::size_t b, std::size_t e) { update_ghosts(b, e); });
 }
 
-void ParticleStore::reverse_forces() {
-  ensure_indexed();
-  parallel_ranges(n_owned_, [&](std::size_t b, std::size_t e) { reverse_forces(b, e); });
-}
-
 void ParticleStore::update_ghosts(std::size_t begin, std::size_t end) {
   const std::size_t n = n_owned_;
   // Raw pointers: through the vectors each store would force the data pointers to be reloaded.
   Vec3* __restrict const px = x.data();
   Vec3* __restrict const pv = v.data();
   Vec3* __restrict const pw = omega.data();
-  Vec3* __restrict const pf = f.data();
-  Vec3* __restrict const pt = torque.data();
   const std::uint32_t* __restrict const owner = ghost_owner.data();
   const Vec3* __restrict const shift = ghost_shift.data();
   for (std::size_t g = images_offset[begin], g_end = images_offset[end]; g < g_end; ++g) {
@@ -132,20 +125,6 @@ void ParticleStore::update_ghosts(std::size_t begin, std::size_t end) {
     px[n + g] = px[o] + shift[g];
     pv[n + g] = pv[o];
     pw[n + g] = pw[o];
-    pf[n + g] = Vec3{};
-    pt[n + g] = Vec3{};
-  }
-}
-
-void ParticleStore::reverse_forces(std::size_t begin, std::size_t end) {
-  // Each owner adds its images' terms in ghost order: the order of the owner-by-owner sum.
-  const std::size_t n = n_owned_;
-  Vec3* __restrict const pf = f.data();
-  Vec3* __restrict const pt = torque.data();
-  const std::uint32_t* __restrict const owner = ghost_owner.data();
-  for (std::size_t g = images_offset[begin], g_end = images_offset[end]; g < g_end; ++g) {
-    pf[owner[g]] += pf[n + g];
-    pt[owner[g]] += pt[n + g];
   }
 }
 

@@ -65,17 +65,14 @@ class ParticleStore {
   /// of the owners are then one stretch of memory, which only that thread writes (interleaved,
   /// two cores writing neighbouring images would pass cache lines back and forth every step).
   void index_ghosts();
-  /// Copies state (x, v, omega) from owners into their ghosts, keeping the shifts, and zeroes the
-  /// ghosts' forces.
+  /// Copies state (x, v, omega) from owners into their ghosts, keeping the shifts (threaded over
+  /// owners like every other per-particle loop). Images take no force: the pair loop adds their
+  /// terms to their owners (pair_i_sides, fold_images), so their forces stay zero.
   void update_ghosts();
-  /// Adds ghost forces and torques back onto their owners, each owner summing its images in
-  /// creation order (deterministic; threaded over owners like every other per-particle loop).
-  void reverse_forces();
-  /// The same two for the owners in [begin, end) only: called by the thread that owns that share
-  /// inside a pass of its own (System fuses them into the integration and force passes). Call
-  /// ensure_indexed() first, outside the threads.
+  /// The same for the owners in [begin, end) only: called by the thread that owns that share
+  /// inside a pass of its own (System fuses it into the integration pass). Call ensure_indexed()
+  /// first, outside the threads.
   void update_ghosts(std::size_t begin, std::size_t end);
-  void reverse_forces(std::size_t begin, std::size_t end);
   void ensure_indexed() {
     if (images_offset.size() != n_owned_ + 1) index_ghosts();
   }

@@ -207,24 +207,25 @@ void System::init_forces(const Vec3& g) {
 
 void System::compute_forces() {
   // Owned forces start at the weight (set in the first half-kick or init_forces); ghosts at zero
-  // (ParticleStore::add_ghost / update_ghosts). Two passes, each thread on its own share of the
-  // particles: (1) the i sides of its rows' pairs and its particles' wall contacts; (2) after the
-  // barrier, the j sides of its particles and of their images, then (images held locally) each
-  // image's sum onto its owner. Every particle sums in the same order for any thread count:
-  // weight, i sides in row order, walls, j sides in pair order, images in creation order.
+  // (ParticleStore::add_ghost). Two passes, each thread on its own share of the particles: (1)
+  // the i sides of its rows' pairs and its particles' wall contacts; (2) after the barrier, the j
+  // sides of its particles, their images' folded onto them when the images are held locally
+  // (otherwise each image's sum goes to its owner through the Comm afterwards). Every particle
+  // sums in the same order for any thread count: weight, i sides in row order, walls, j sides in
+  // pair order.
   const auto start = std::chrono::steady_clock::now();
   if (comm_->local_images()) ps_.ensure_indexed();
   pairs_.prepare_j_sides(split_.shares());
   std::size_t pair_count = 0, wall_count = 0;
   double wall_seconds = 0;  // thread 0's, as the phase split of a threaded pass
-  parallel_shares(split_, [&](std::size_t begin, std::size_t end, int t, int nt) {
+  parallel_shares(split_, [&](std::size_t, std::size_t, int t, int nt) {
     const ShareCounts c = force_share_i(t, travel_, wall_seconds);
 #pragma omp atomic
     pair_count += c.pairs;
 #pragma omp atomic
     wall_count += c.walls;
 #pragma omp barrier
-    force_share_j(begin, end, t, nt);
+    force_share_j(t, nt);
   });
   if (!comm_->local_images()) comm_->reverse_forces(ps_);
   pair_contacts_ = pair_count;
@@ -236,7 +237,8 @@ void System::compute_forces() {
 
 System::ShareCounts System::force_share_i(int t, Real travel, double& wall_seconds) {
   ShareCounts c;
-  c.pairs = pair_i_sides(ps_, pairs_, table_, pp_normal_, pp_rolling_, settings_.dt, travel, split_, t);
+  c.pairs = pair_i_sides(ps_, pairs_, table_, pp_normal_, pp_rolling_, settings_.dt, travel, comm_->local_images(),
+                         split_, t);
   const auto walls_start = std::chrono::steady_clock::now();
   c.walls = wall_forces_of(ps_, wall_list_, walls_, table_, pw_normal_, pw_rolling_, settings_.dt,
                            split_.begin(t), split_.end(t));
@@ -244,10 +246,7 @@ System::ShareCounts System::force_share_i(int t, Real travel, double& wall_secon
   return c;
 }
 
-void System::force_share_j(std::size_t begin, std::size_t end, int t, int nt) {
-  pair_j_sides(ps_, pairs_, t, nt);
-  if (comm_->local_images()) ps_.reverse_forces(begin, end);
-}
+void System::force_share_j(int t, int nt) { pair_j_sides(ps_, pairs_, t, nt); }
 
 void System::step() { advance(1); }
 
@@ -332,7 +331,7 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
       }
       mine.counts = force_share_i(t, travel, wall_s);
 #pragma omp barrier
-      force_share_j(begin, end, t, nt);
+      force_share_j(t, nt);
       // No barrier here: the next pass of this thread reads and writes only its own share
       // until the barrier that follows it, which every thread reaches after its j sides.
       if (t == 0) pair_s += std::chrono::duration<double>(Clock::now() - t1).count();

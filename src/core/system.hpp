@@ -132,7 +132,7 @@ class System {
   /// its wall time).
   ShareCounts force_share_i(int t, Real travel, double& wall_seconds);
   /// compute_forces' second pass on one share.
-  void force_share_j(std::size_t begin, std::size_t end, int t, int nt);
+  void force_share_j(int t, int nt);
   struct FusedResult {
     std::int64_t steps = 0;  // steps completed
     bool half = false;       // and one more whose first half is done, which needs a rebuild

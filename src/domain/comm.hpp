@@ -28,9 +28,10 @@ class Comm {
   /// Adds forces and torques accumulated on ghosts to their owners.
   virtual void reverse_forces(ParticleStore& ps) = 0;
   /// Whether every ghost is an image of an owned particle of this process. Then no message is
-  /// needed: System refreshes and reduces the images owner by owner inside its own integration
-  /// and force passes (ParticleStore::update_ghosts / reverse_forces over a share of owners),
-  /// which saves two passes over the particles, and their thread barriers, every step.
+  /// needed: System refreshes the images owner by owner inside its integration pass
+  /// (ParticleStore::update_ghosts over a share of owners) and the pair loop adds the images'
+  /// terms to their owners directly, which saves two passes over the particles, and their thread
+  /// barriers, every step.
   virtual bool local_images() const { return false; }
 };
 
@@ -40,7 +41,8 @@ class SerialComm final : public Comm {
   ExchangeResult exchange(ParticleStore& ps, const Box& box) override;
   void build_ghosts(ParticleStore& ps, const Box& box, Real cutoff) override;
   void update_ghosts(ParticleStore& ps) override { ps.update_ghosts(); }
-  void reverse_forces(ParticleStore& ps) override { ps.reverse_forces(); }
+  /// Nothing to add: the images hold no force (their terms went to their owners, local_images).
+  void reverse_forces(ParticleStore&) override {}
   bool local_images() const override { return true; }
 };
 
