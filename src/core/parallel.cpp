@@ -21,18 +21,27 @@ Split even_split(std::size_t n, int nt) {
 }
 
 Split weighted_split(const std::vector<std::uint32_t>& weight, int nt) {
-  const std::size_t n = weight.size();
-  double total = 0;
+  return weighted_split(weight, std::vector<double>(static_cast<std::size_t>(nt), 1.0));
+}
+
+Split weighted_split(const std::vector<std::uint32_t>& weight, const std::vector<double>& capacity) {
+  const std::size_t n = weight.size(), nt = capacity.size();
+  double total = 0, total_capacity = 0;
   for (const std::uint32_t w : weight) total += w;
+  for (const double c : capacity) total_capacity += c;
+  // the running sum of weight at which share t ends: the total times shares 0..t's capacity
+  std::vector<double> ends(nt);
+  double c = 0;
+  for (std::size_t t = 0; t < nt; ++t) ends[t] = total * ((c += capacity[t]) / total_capacity);
   Split s;
-  s.bounds.assign(static_cast<std::size_t>(nt) + 1, n);
+  s.bounds.assign(nt + 1, n);
   s.bounds[0] = 0;
-  // Share t ends where the running sum first reaches t+1 nt-ths of the total.
+  // Share t ends where the running sum first reaches its end.
   double sum = 0;
-  int t = 1;
-  for (std::size_t i = 0; i < n && t < nt; ++i) {
+  std::size_t t = 0;
+  for (std::size_t i = 0; i < n && t + 1 < nt; ++i) {
     sum += weight[i];
-    while (t < nt && sum >= total * t / nt) s.bounds[static_cast<std::size_t>(t++)] = i + 1;
+    while (t + 1 < nt && sum >= ends[t]) s.bounds[++t] = i + 1;
   }
   return s;
 }

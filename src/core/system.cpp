@@ -182,13 +182,39 @@ void System::update_split() {
     return;
   }
   std::vector<std::uint32_t> weight(n);
+  update_capacity(nt);
   parallel_for(n, [&](std::size_t i) {
     std::uint32_t w = 4;
     for (std::uint32_t p = pairs_.offset[i]; p < pairs_.offset[i + 1]; ++p) w += pairs_.touching[p] ? 10 : 1;
     w += 10 * (wall_list_.offset[i + 1] - wall_list_.offset[i]);
     weight[i] = w;
   });
-  split_ = weighted_split(weight, nt);
+  split_ = weighted_split(weight, capacity_);
+  share_weight_.assign(static_cast<std::size_t>(nt), 0);
+  for (int t = 0; t < nt; ++t)
+    for (std::size_t i = split_.begin(t); i < split_.end(t); ++i) share_weight_[static_cast<std::size_t>(t)] += weight[i];
+  busy_.assign(static_cast<std::size_t>(nt), 0);
+}
+
+void System::update_capacity(int nt) {
+  // The cores of a shared machine do not run equally fast (a host's other work lands on one
+  // more than the other): each thread's speed, in weight per second of its own work over the
+  // steps since the last split, sets its part of the next one. Results do not depend on the
+  // split (the sums are in the same order for any), only the waits at the barriers do.
+  const auto team = static_cast<std::size_t>(nt);
+  if (capacity_.size() != team) capacity_.assign(team, 1.0);
+  if (busy_.size() != team || share_weight_.size() != team) return;
+  std::vector<double> speed(team);
+  double mean = 0;
+  for (std::size_t t = 0; t < team; ++t) {
+    if (!(busy_[t] > 1e-4) || !(share_weight_[t] > 0)) return;  // too little measured
+    speed[t] = share_weight_[t] / busy_[t];
+    mean += speed[t] / static_cast<double>(team);
+  }
+  // halfway to the measured speeds, within a factor of three of the mean: one noisy interval
+  // moves the split only so far
+  for (std::size_t t = 0; t < team; ++t)
+    capacity_[t] = std::clamp(0.5 * capacity_[t] + 0.5 * speed[t] / mean, 1.0 / 3.0, 3.0);
 }
 
 bool System::walls_changed(Real t_old, Real t_new) const {
@@ -310,9 +336,11 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
     Slot& mine = slots[static_cast<std::size_t>(t)];
     Real travel = travel_;  // each thread's copy: all take the same values
     std::int64_t k = 0;
+    double busy = 0;  // this thread's own work, without the waits at barriers
     while (k < max_steps) {
       const auto t0 = Clock::now();
       mine.kick = kick_share(finish_previous || k > 0, step0 + k + 1, begin, end);
+      busy += std::chrono::duration<double>(Clock::now() - t0).count();
 #pragma omp barrier
       KickFlags all;
       for (int u = 0; u < nt; ++u) all.widen(slots[static_cast<std::size_t>(u)].kick);
@@ -330,13 +358,18 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
         break;
       }
       mine.counts = force_share_i(t, travel, wall_s);
+      const auto t2 = Clock::now();
+      busy += std::chrono::duration<double>(t2 - t1).count();
 #pragma omp barrier
+      const auto t3 = Clock::now();
       force_share_j(t, nt);
+      busy += std::chrono::duration<double>(Clock::now() - t3).count();
       // No barrier here: the next pass of this thread reads and writes only its own share
       // until the barrier that follows it, which every thread reaches after its j sides.
       if (t == 0) pair_s += std::chrono::duration<double>(Clock::now() - t1).count();
       ++k;
     }
+    if (static_cast<std::size_t>(t) < busy_.size()) busy_[static_cast<std::size_t>(t)] += busy;
     if (t == 0) {
       result.steps = k;
       travel_ = travel;

@@ -111,8 +111,11 @@ class System {
  private:
   void choose_models();
   void rebuild();
-  /// The thread shares of the step's loops, by the work of each particle (after each rebuild).
+  /// The thread shares of the step's loops, by the work of each particle and the speed of each
+  /// thread (after each rebuild).
   void update_split();
+  /// Each thread's part of the next split from its measured speed (update_split).
+  void update_capacity(int nt);
   void init_forces(const Vec3& g);
   /// First half-kick and drift; with finish_previous, the previous step's second half-kick too.
   /// Returns whether a particle moved more than half the skin since the last build.
@@ -179,6 +182,9 @@ class System {
   Real removed_mass_ = 0;
   bool rebuild_requested_ = true;
   Split split_;
+  std::vector<double> capacity_;      // relative speed of each thread (update_capacity)
+  std::vector<double> share_weight_;  // the weight each share of split_ was given
+  std::vector<double> busy_;          // seconds each thread has worked on its share since
   Timers timers_;
 };
 
