@@ -52,6 +52,19 @@ TEST(Split, WeightedSplitOfUniformWeightsIsEven) {
   EXPECT_EQ(s.end(1), 666u);
 }
 
+TEST(Split, AFasterThreadTakesAProportionalPart) {
+  // Uniform weights; the second of two threads runs three times as fast: a quarter and three
+  // quarters. Three threads of capacity 2, 1, 1: a half and two quarters.
+  const std::vector<std::uint32_t> w(1000, 3);
+  const Split s = weighted_split(w, std::vector<double>{1.0, 3.0});
+  expect_cover(s, 1000, 2);
+  EXPECT_EQ(s.end(0), 250u);
+  const Split s3 = weighted_split(w, std::vector<double>{2.0, 1.0, 1.0});
+  expect_cover(s3, 1000, 3);
+  EXPECT_EQ(s3.end(0), 500u);
+  EXPECT_EQ(s3.end(1), 750u);
+}
+
 TEST(Split, MoreSharesThanItemsLeavesEmptySharesAtTheEnd) {
   const Split s = weighted_split(std::vector<std::uint32_t>(2, 1), 4);
   expect_cover(s, 2, 4);
