@@ -240,7 +240,13 @@ void System::compute_forces() {
   // sums in the same order for any thread count: weight, i sides in row order, walls, j sides in
   // pair order.
   const auto start = std::chrono::steady_clock::now();
-  if (comm_->local_images()) ps_.ensure_indexed();
+  if (comm_->local_images()) {
+    ps_.ensure_indexed();
+  } else {
+    // Ghosts from elsewhere move with velocities this process's travel bound has not seen: check
+    // every pair (a distributed Comm would have to share the bound to keep the skip).
+    pairs_.recheck_all();
+  }
   pairs_.prepare_j_sides(split_.shares());
   std::size_t pair_count = 0, wall_count = 0;
   double wall_seconds = 0;  // thread 0's, as the phase split of a threaded pass
