@@ -14,6 +14,9 @@
 
 namespace talus {
 namespace {
+// Closed pairs ahead of the one in hand whose partner's velocity, spin, mass and history are
+// fetched early: the contact law waits on those loads otherwise (chute: pair phase -3 %).
+constexpr std::size_t kPrefetchAhead = 4;
 
 // Stage 1a: the scan. Finds the closed pairs of rows [begin, end) and lists them, in pair order,
 // as (row, pair); clears the history of pairs that have opened and sets when each open pair
@@ -110,6 +113,13 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
   Vec3 fi{}, ti{};
   for (std::size_t c = 0; c < m; ++c) {
     const std::uint32_t i = rows[c], p = pairs[c], k = partner[p];
+    if (c + kPrefetchAhead < m) {
+      const std::uint32_t pn = pairs[c + kPrefetchAhead], kn = partner[pn];
+      __builtin_prefetch(&v[kn]);
+      __builtin_prefetch(&omega[kn]);
+      __builtin_prefetch(&shear[pn]);
+      __builtin_prefetch(&mass[kn]);
+    }
     const Vec3 r = x[i] - x[k];
     const Real ri = radius[i], rk = radius[k];
     const Real rsum = ri + rk;
