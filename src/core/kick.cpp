@@ -34,7 +34,8 @@ KickFlags scalar_pass(std::size_t begin, std::size_t end, const KickArrays& a, c
     // a glued particle has inv_mass 0 (ParticleStore::add) and carries no weight
     a.f[i] = select(bad_i, a.f[i], select(a.inv_mass[i] == 0, Vec3{}, p.g * a.mass[i]));
     a.torque[i] = select(bad_i, a.torque[i], Vec3{});
-    r.moved |= (norm2_fma(x1 - a.x0[i]) > p.limit2) & !bad_i;
+    const Vec3 x0{a.x0[i].x, a.x0[i].y, a.x0[i].z};
+    r.moved |= (norm2_fma(x1 - x0) > p.limit2) & !bad_i;
     r.bad |= bad_i;
     r.vlo = {std::min(r.vlo.x, v1.x), std::min(r.vlo.y, v1.y), std::min(r.vlo.z, v1.z)};
     r.vhi = {std::max(r.vhi.x, v1.x), std::max(r.vhi.y, v1.y), std::max(r.vhi.z, v1.z)};
@@ -44,6 +45,7 @@ KickFlags scalar_pass(std::size_t begin, std::size_t end, const KickArrays& a, c
 
 #if defined(__AVX512F__)
 static_assert(sizeof(Vec3) == 3 * sizeof(Real), "eight Vec3s are three vectors of eight doubles");
+static_assert(sizeof(Vec3f) == 3 * sizeof(float), "eight Vec3fs are three vectors of eight floats");
 
 // Eight consecutive Vec3s as three registers: x0 y0 z0 x1 y1 z1 x2 y2 | z2 x3 ... | ... y7 z7.
 // The arithmetic of a kick is the same on every lane, so it runs on this layout as it is; only
@@ -55,6 +57,11 @@ struct Lanes {
 inline Lanes load(const Vec3* p) {
   const double* d = &p->x;
   return {_mm512_loadu_pd(d), _mm512_loadu_pd(d + 8), _mm512_loadu_pd(d + 16)};
+}
+inline Lanes load(const Vec3f* p) {
+  const float* f = &p->x;
+  return {_mm512_cvtps_pd(_mm256_loadu_ps(f)), _mm512_cvtps_pd(_mm256_loadu_ps(f + 8)),
+          _mm512_cvtps_pd(_mm256_loadu_ps(f + 16))};
 }
 inline void store(double* d, const Lanes& l) {
   _mm512_storeu_pd(d, l.a);

@@ -28,6 +28,13 @@ struct KickFlags {
   static constexpr Real kHuge = std::numeric_limits<Real>::max();
 };
 
+/// A position in single precision: the positions at the last build, read by every kick for the
+/// skin test only (half the bytes of the pass's largest read-only array; the test allows for the
+/// rounding, System::set_travel_margins).
+struct Vec3f {
+  float x = 0, y = 0, z = 0;
+};
+
 /// The arrays of the pass, as restrict pointers (held in registers: through the vectors every
 /// store might alias a data pointer).
 struct KickArrays {
@@ -39,13 +46,13 @@ struct KickArrays {
   const Real* __restrict inv_mass;
   const Real* __restrict inv_inertia;
   const Real* __restrict mass;
-  const Vec3* __restrict x0;  // positions at the last build
+  const Vec3f* __restrict x0;  // positions at the last build
 };
 
 struct KickParams {
   Real dt;      // s
   Vec3 g;       // gravity for the next force sum, m/s^2
-  Real limit2;  // (skin / 2)^2, m^2
+  Real limit2;  // (skin / 2 - the rounding of x0)^2, m^2: moved past it, rebuild
   Real vmax2;   // runaway speed squared, m^2/s^2
 };
 

@@ -127,7 +127,9 @@ void System::rebuild() {
   pairs_.restore_history(ps_, saved_pairs);
   wall_list_.build(ps_, walls_, time_, settings_.skin);
   wall_list_.restore_history(ps_, saved_walls);
-  x_at_build_.assign(ps_.x.begin(), ps_.x.begin() + static_cast<std::ptrdiff_t>(ps_.n_owned()));
+  x_at_build_.resize(ps_.n_owned());
+  for (std::size_t i = 0; i < ps_.n_owned(); ++i)
+    x_at_build_[i] = {static_cast<float>(ps_.x[i].x), static_cast<float>(ps_.x[i].y), static_cast<float>(ps_.x[i].z)};
   set_travel_margins();
   update_split();
   ++n_builds_;
@@ -152,6 +154,11 @@ void System::set_travel_margins() {
   for (const Vec3& x : ps_.x) extent = std::max({extent, std::abs(x.x), std::abs(x.y), std::abs(x.z)});
   extent += settings_.skin;
   drift_margin_ = 4e-16 * extent;
+  // The skin test reads the build's positions in single precision, each coordinate within
+  // 2^-24 of its value: the sphere's true displacement is within 2^-23 sqrt(3) L of the one
+  // tested, so the test stops that much short of skin / 2 (1e-7 m at L = 1 m, against 5e-4).
+  const Real limit = std::max(Real{0}, 0.5 * settings_.skin - 0x1p-23 * std::sqrt(3.0) * extent);
+  skin_limit2_ = limit * limit;
   pairs_.recheck_margin = 1e-14 * (extent + cutoff_) + kTravelQuantum;
   travel_ = 0;  // the list's pairs all start unchecked (PairList::build)
 }
@@ -399,7 +406,7 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
 KickFlags System::kick_share(bool finish_previous, std::int64_t next_step, std::size_t begin,
                                       std::size_t end) {
   const Real dt = settings_.dt;
-  const KickParams p{dt, gravity_.at(static_cast<Real>(next_step) * dt), 0.25 * settings_.skin * settings_.skin,
+  const KickParams p{dt, gravity_.at(static_cast<Real>(next_step) * dt), skin_limit2_,
                      settings_.max_velocity * settings_.max_velocity};
   const KickArrays a{ps_.x.data(),        ps_.v.data(),           ps_.omega.data(),
                      ps_.f.data(),        ps_.torque.data(),      ps_.inv_mass.data(),

@@ -168,7 +168,8 @@ class System {
   CellGrid grid_;
   PairList pairs_;
   WallContactList wall_list_;
-  std::vector<Vec3> x_at_build_;
+  std::vector<Vec3f> x_at_build_;  // positions at the last build (KickArrays::x0)
+  Real skin_limit2_ = 0;           // KickParams::limit2
   // Bound on the distance any particle has moved since the last build, m: the sum over steps of
   // max |v| dt, each term rounded up to whole kTravelQuantum so that the sum is exact.
   Real travel_ = 0;

@@ -8,8 +8,8 @@ namespace talus {
 namespace {
 constexpr std::uint64_t kMagic = 0x31544B4353554C54ull;  // "TLUSCKT1"
 // 2: no stored wall totals (System::wall_force sums the entries); 3: no owner-to-image lists (the
-// images of an owner are a run of ghosts)
-constexpr std::uint32_t kVersion = 3;
+// images of an owner are a run of ghosts); 4: the build's positions in single precision
+constexpr std::uint32_t kVersion = 4;
 }  // namespace
 
 void System::save_state(BinaryWriter& w) const {

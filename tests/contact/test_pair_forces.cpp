@@ -16,7 +16,7 @@ using test_support::material;
 using test_support::sphere;
 
 TEST(PairForces, SkippedPairsAreApartAndNoContactIsMissed) {
-  constexpr Real kR = 0.004, kRho = 2650, kSpacing = 2 * kR + 1e-4;
+  constexpr Real kR = 0.004, kRho = 2650, kSpacing = 2 * kR + 2e-3;  // gaps wider than the skin
   constexpr int kSide = 6;
   test_support::Scene scene;
   scene.materials = {material("m", kRho)};
@@ -33,8 +33,8 @@ TEST(PairForces, SkippedPairsAreApartAndNoContactIsMissed) {
     for (int b = 0; b < kSide; ++b)
       for (int c = 0; c < kSide; ++c) {
         const Vec3 x{(a + 0.5) * kSpacing, (b + 0.5) * kSpacing, (c + 0.5) * kSpacing};
-        // a bulk drift, which the bound must not count, and a spread of 1 m/s, which it must
-        const Vec3 v{2.0 + u(rng), u(rng), u(rng)};
+        // a bulk drift, which the bound must not count, and a spread of 6 m/s, which it must
+        const Vec3 v{2.0 + 6 * u(rng), 6 * u(rng), 6 * u(rng)};
         scene.particles.push_back(sphere(id++, x, kR, kRho, 0, v));
       }
   auto sys = scene.build();
@@ -62,6 +62,17 @@ TEST(PairForces, SkippedPairsAreApartAndNoContactIsMissed) {
       }
     entries += pl.n_pairs();
     ASSERT_EQ(sys->pair_contacts(), overlapping) << "step " << s;
+    // and the list holds every touching pair (owned or image partner, smaller id first): a
+    // rebuild that came late, or a list built short, would miss some
+    std::size_t touching_pairs = 0;
+    for (std::size_t i = 0; i < ps.n_owned(); ++i)
+      for (std::size_t k = 0; k < ps.size(); ++k) {
+        if (!(ps.id[i] < ps.id[k])) continue;
+        const Real rsum = ps.radius[i] + ps.radius[k];
+        const Real d2 = norm2(ps.x[i] - ps.x[k]);
+        touching_pairs += d2 < rsum * rsum && d2 != 0;
+      }
+    ASSERT_EQ(overlapping, touching_pairs) << "step " << s;
     contact_steps += overlapping;
   }
   EXPECT_GT(contact_steps, 3000u) << "the gas should collide";

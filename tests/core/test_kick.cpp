@@ -15,7 +15,8 @@ namespace talus {
 namespace {
 
 struct State {
-  std::vector<Vec3> x, v, omega, f, torque, x0;
+  std::vector<Vec3> x, v, omega, f, torque;
+  std::vector<Vec3f> x0;
   std::vector<Real> inv_mass, inv_inertia, mass;
   KickArrays arrays() {
     return {x.data(), v.data(), omega.data(), f.data(), torque.data(), inv_mass.data(), inv_inertia.data(),
@@ -36,7 +37,8 @@ State random_state(std::size_t n, unsigned seed, Real limit, bool with_unstable)
     s.inv_inertia.push_back(glued ? 0 : 1 / (0.4 * m * 1.6e-5));
     s.x.push_back(vec(0.5));
     // displaced from the build by up to twice the skin limit: the test falls either way
-    s.x0.push_back(s.x.back() + vec(1.2 * limit));
+    const Vec3 x0 = s.x.back() + vec(1.2 * limit);
+    s.x0.push_back({static_cast<float>(x0.x), static_cast<float>(x0.y), static_cast<float>(x0.z)});
     s.v.push_back(glued ? Vec3{} : vec(2));
     s.omega.push_back(glued ? Vec3{} : vec(50));
     s.f.push_back(vec(0.05));
