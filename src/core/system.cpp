@@ -156,7 +156,7 @@ void System::set_travel_margins() {
   drift_margin_ = 4e-16 * extent;
   // The skin test reads the build's positions in single precision, each coordinate within
   // 2^-24 of its value: the sphere's true displacement is within 2^-23 sqrt(3) L of the one
-  // tested, so the test stops that much short of skin / 2 (1e-7 m at L = 1 m, against 5e-4).
+  // tested, so the test stops that much short of skin / 2 (2e-7 m at L = 1 m, against 5e-4).
   const Real limit = std::max(Real{0}, 0.5 * settings_.skin - 0x1p-23 * std::sqrt(3.0) * extent);
   skin_limit2_ = limit * limit;
   pairs_.recheck_margin = 1e-14 * (extent + cutoff_) + kTravelQuantum;

@@ -170,8 +170,9 @@ class System {
   WallContactList wall_list_;
   std::vector<Vec3f> x_at_build_;  // positions at the last build (KickArrays::x0)
   Real skin_limit2_ = 0;           // KickParams::limit2
-  // Bound on the distance any particle has moved since the last build, m: the sum over steps of
-  // max |v| dt, each term rounded up to whole kTravelQuantum so that the sum is exact.
+  // Bound on the distance any particle has moved since the last build relative to the centre of
+  // each step's velocity box, m: the sum over steps of the box's half-diagonal times dt, each term
+  // rounded up to whole kTravelQuantum so that the sum is exact (PairList::recheck).
   Real travel_ = 0;
   Real drift_margin_ = 0;  // m per step: rounding of x + v dt
   Real cutoff_ = 0;
