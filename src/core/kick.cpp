@@ -1,5 +1,7 @@
 #include "core/kick.hpp"
 
+#include <algorithm>
+
 #if defined(__AVX512F__)
 #include <immintrin.h>
 // GCC 12's permute intrinsics pass _mm512_undefined_pd() as the unused merge source, which its
@@ -37,8 +39,8 @@ KickFlags scalar_pass(std::size_t begin, std::size_t end, const KickArrays& a, c
     const Vec3 x0{a.x0[i].x, a.x0[i].y, a.x0[i].z};
     r.moved |= (norm2_fma(x1 - x0) > p.limit2) & !bad_i;
     r.bad |= bad_i;
-    r.vlo = {std::min(r.vlo.x, v1.x), std::min(r.vlo.y, v1.y), std::min(r.vlo.z, v1.z)};
-    r.vhi = {std::max(r.vhi.x, v1.x), std::max(r.vhi.y, v1.y), std::max(r.vhi.z, v1.z)};
+    r.vlo = min3(r.vlo, v1);
+    r.vhi = max3(r.vhi, v1);
   }
   return r;
 }

@@ -4,7 +4,6 @@
 /// test and the weight that starts the next force sum. One pass over the particle arrays instead
 /// of two (System::advance). Where the build targets AVX-512, eight particles at a time; the
 /// result is the same to the bit as the scalar pass, which the tests check.
-#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -22,8 +21,8 @@ struct KickFlags {
   void widen(const KickFlags& o) {
     moved |= o.moved;
     bad |= o.bad;
-    vlo = {std::min(vlo.x, o.vlo.x), std::min(vlo.y, o.vlo.y), std::min(vlo.z, o.vlo.z)};
-    vhi = {std::max(vhi.x, o.vhi.x), std::max(vhi.y, o.vhi.y), std::max(vhi.z, o.vhi.z)};
+    vlo = min3(vlo, o.vlo);
+    vhi = max3(vhi, o.vhi);
   }
   static constexpr Real kHuge = std::numeric_limits<Real>::max();
 };

@@ -34,6 +34,13 @@ inline Real norm(const Vec3& a) { return std::sqrt(norm2(a)); }
 constexpr Vec3 select(bool c, const Vec3& a, const Vec3& b) {
   return {c ? a.x : b.x, c ? a.y : b.y, c ? a.z : b.z};
 }
+/// Component-wise minimum and maximum (bounding boxes), each component as std::min / std::max.
+constexpr Vec3 min3(const Vec3& a, const Vec3& b) {
+  return {b.x < a.x ? b.x : a.x, b.y < a.y ? b.y : a.y, b.z < a.z ? b.z : a.z};
+}
+constexpr Vec3 max3(const Vec3& a, const Vec3& b) {
+  return {a.x < b.x ? b.x : a.x, a.y < b.y ? b.y : a.y, a.z < b.z ? b.z : a.z};
+}
 inline bool is_finite(const Vec3& a) {
   return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z);
 }

@@ -11,13 +11,6 @@
 namespace talus::geometry {
 namespace {
 
-Vec3 min3(const Vec3& a, const Vec3& b) {
-  return {std::min(a.x, b.x), std::min(a.y, b.y), std::min(a.z, b.z)};
-}
-Vec3 max3(const Vec3& a, const Vec3& b) {
-  return {std::max(a.x, b.x), std::max(a.y, b.y), std::max(a.z, b.z)};
-}
-
 bool overlaps(const Vec3& lo0, const Vec3& hi0, const Vec3& lo1, const Vec3& hi1) {
   return lo0.x <= hi1.x && lo1.x <= hi0.x && lo0.y <= hi1.y && lo1.y <= hi0.y && lo0.z <= hi1.z &&
          lo1.z <= hi0.z;
