@@ -1,5 +1,5 @@
-// Micro-benchmarks of the hot loops (Google Benchmark): pair forces, wall forces, neighbour build
-// and a whole step,
+// Micro-benchmarks of the hot loops (Google Benchmark): pair forces, wall forces, neighbour build,
+// a whole step, and steps as a run advances them,
 // at 1e4, 1e5 and 1e6 particles of the chute benchmark's physics (Hooke 1e8 N/m, history, CDT).
 // Run: build/release/bench/talus_bench [--benchmark_filter=Pair]
 // Items per second = particles per second of one pass.
@@ -20,10 +20,11 @@
 namespace {
 
 // A periodic, dense lattice bed on a plane, with a small random velocity field, advanced a few
-// steps so that contacts (and histories) exist.
-talus::System& bed(std::int64_t n) {
-  static std::map<std::int64_t, std::unique_ptr<talus::System>> cache;
-  auto& slot = cache[n];
+// steps so that contacts (and histories) exist. The benchmarks that advance the bed each have
+// their own (use), so that each size starts from the same state whatever ran before.
+talus::System& bed(std::int64_t n, const std::string& use = "passes") {
+  static std::map<std::pair<std::string, std::int64_t>, std::unique_ptr<talus::System>> cache;
+  auto& slot = cache[{use, n}];
   if (slot) return *slot;
   const double r = 0.004, phi = 0.6;
   const double volume = static_cast<double>(n) * 4.0 / 3.0 * M_PI * r * r * r / phi;
@@ -107,10 +108,36 @@ void BM_WallForces(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations() * st.range(0));
 }
 
+// The stepping benchmarks run the same steps at every size (fixed iterations and repetitions):
+// the bed settles as it is stepped, and sizes compared at different stages of that would not do
+// the same work per particle.
+constexpr int kWindowSteps = 200, kWindows = 5;
+
 void BM_Step(benchmark::State& st) {
-  auto& sys = bed(st.range(0));
+  auto& sys = bed(st.range(0), "step");
   for (auto _ : st) sys.step();
   st.SetItemsProcessed(st.iterations() * st.range(0));
+}
+
+// Steps as a run takes them (System::advance over many steps: the second half-kick of one step
+// and the first of the next are one pass, and with threads the steps between rebuilds run in one
+// parallel region). BM_Step above is one step per call, with both half-kicks as separate passes.
+void BM_Advance(benchmark::State& st) {
+  auto& sys = bed(st.range(0), "advance");
+  constexpr std::int64_t kSteps = 20;
+  sys.timers().reset();
+  for (auto _ : st) sys.advance(kSteps);
+  const double particle_steps = static_cast<double>(st.iterations() * kSteps * st.range(0));
+  st.SetItemsProcessed(static_cast<std::int64_t>(particle_steps));
+  // Each phase in nanoseconds per particle-step: the one that grows with n is the one to look at.
+  for (int p = 0; p < static_cast<int>(talus::Phase::output); ++p)
+    st.counters[std::string(talus::kPhaseNames[static_cast<std::size_t>(p)]) + "_ns"] =
+        1e9 * sys.timers().get(static_cast<talus::Phase>(p)) / particle_steps;
+  // the work per particle, which should not depend on n
+  const double n = static_cast<double>(st.range(0));
+  st.counters["pair_contacts"] = static_cast<double>(sys.pair_contacts()) / n;
+  st.counters["wall_contacts"] = static_cast<double>(sys.wall_contacts()) / n;
+  st.counters["list_entries"] = static_cast<double>(sys.pair_list().n_pairs()) / n;
 }
 
 void BM_NeighborBuild(benchmark::State& st) {
@@ -135,4 +162,11 @@ void BM_NeighborBuild(benchmark::State& st) {
 BENCHMARK(BM_PairForces)->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_WallForces)->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NeighborBuild)->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Step)->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Step)
+    ->Arg(10'000)->Arg(100'000)->Arg(1'000'000)
+    ->Iterations(kWindowSteps)->Repetitions(kWindows)->ReportAggregatesOnly(true)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Advance)
+    ->Arg(10'000)->Arg(100'000)->Arg(1'000'000)
+    ->Iterations(kWindowSteps / 20)->Repetitions(kWindows)->ReportAggregatesOnly(true)
+    ->Unit(benchmark::kMillisecond);

@@ -125,7 +125,7 @@ std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<
     const std::uint32_t e0 = wc.offset[i], e1 = wc.offset[i + 1];
     std::size_t closed_count = 0;
     const Vec3 xi = ps.x[i];
-    const Real ri = ps.radius[i], mi = ps.mass[i];
+    const Real ri = ps.radius[i];
     Vec3 fi{}, ti{};
     for (std::uint32_t e = e0; e < e1; ++e) {
       const Wall& w = walls[wc.wall[e]];
@@ -137,6 +137,7 @@ std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<
         wc.force[e] = Vec3{};
         continue;
       }
+      const Real mi = ps.mass[i];  // read only for a closed contact (a miss for most near particles)
       ContactInput in;
       in.n = t.n;
       in.delta = t.delta;
@@ -156,15 +157,27 @@ std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<
       wc.force[e] = out.force_i;
       ++closed_count;
     }
+    if (closed_count == 0) return 0;  // most near particles touch nothing: f and torque stay unread
     ps.f[i] += fi;
     ps.torque[i] += ti;
     return closed_count;
   };
   // Only particles near a wall have entries: visit those (a bed on a floor: one layer in many).
+  // They lie apart in memory (one in each column of cells), so each visit would wait on memory for
+  // its position: fetch those some particles ahead.
+  constexpr std::ptrdiff_t kAhead = 32;
   const auto first = std::lower_bound(wc.near.begin(), wc.near.end(), begin);
   const auto last = std::lower_bound(first, wc.near.end(), end);
   std::size_t contacts = 0;
-  for (auto it = first; it != last; ++it) contacts += wall_contacts_of(*it);
+  for (auto it = first; it != last; ++it) {
+    if (last - it > kAhead) {
+      const std::uint32_t ahead = it[kAhead];
+      __builtin_prefetch(&ps.x[ahead]);
+      __builtin_prefetch(&ps.radius[ahead]);
+      __builtin_prefetch(&wc.offset[ahead]);
+    }
+    contacts += wall_contacts_of(*it);
+  }
   return contacts;
 }
 
