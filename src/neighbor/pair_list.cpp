@@ -3,9 +3,58 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cmath>
+
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 #include "core/parallel.hpp"
 
 namespace talus {
+
+namespace {
+
+// The candidates q in [q0, q1) of a run of cells that are partners of particle i: a higher id
+// (each pair once) and centres closer than r_i + skin + r_k (reach_i + reach[q]). Their numbers
+// (sorted[q]) go to out, in q order; returns how many. out has room for q1 - q0 + 8 more.
+// The distance is fma(dz, dz, fma(dy, dy, dx dx)) in both versions, so they list the same pairs.
+std::size_t partners_in_run(const Real* __restrict px, const Real* __restrict py, const Real* __restrict pz,
+                            const Real* __restrict reach, const std::uint32_t* __restrict id,
+                            const std::uint32_t* __restrict sorted, std::size_t q0, std::size_t q1,
+                            const Vec3& xi, Real reach_i, std::uint32_t idi, std::uint32_t* __restrict out) {
+  std::size_t found = 0;
+#if defined(__AVX512F__) && defined(__AVX512VL__)
+  // Eight at a time, the last eight masked: no branch on a candidate (which half of them pass
+  // the id test is a coin toss for the predictor).
+  const __m512d x = _mm512_set1_pd(xi.x), y = _mm512_set1_pd(xi.y), z = _mm512_set1_pd(xi.z);
+  const __m512d ri = _mm512_set1_pd(reach_i);
+  const __m256i idv = _mm256_set1_epi32(static_cast<int>(idi));
+  for (std::size_t q = q0; q < q1; q += 8) {
+    const __mmask8 in = q1 - q >= 8 ? __mmask8(0xff) : static_cast<__mmask8>((1u << (q1 - q)) - 1);
+    const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(in, px + q), x);
+    const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(in, py + q), y);
+    const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(in, pz + q), z);
+    const __m512d d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
+    const __m512d r = _mm512_add_pd(ri, _mm512_maskz_loadu_pd(in, reach + q));
+    const __mmask8 higher = _mm256_mask_cmp_epu32_mask(in, idv, _mm256_maskz_loadu_epi32(in, id + q), _MM_CMPINT_LT);
+    const __mmask8 m = _mm512_mask_cmp_pd_mask(higher, d2, _mm512_mul_pd(r, r), _CMP_LT_OQ);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + found),
+                        _mm256_maskz_compress_epi32(m, _mm256_maskz_loadu_epi32(in, sorted + q)));
+    found += static_cast<std::size_t>(__builtin_popcount(m));
+  }
+#else
+  for (std::size_t q = q0; q < q1; ++q) {
+    const Real dx = px[q] - xi.x, dy = py[q] - xi.y, dz = pz[q] - xi.z;
+    const Real d2 = std::fma(dz, dz, std::fma(dy, dy, dx * dx));
+    const Real r = reach_i + reach[q];
+    out[found] = sorted[q];
+    found += (idi < id[q]) & (d2 < r * r);
+  }
+#endif
+  return found;
+}
+
+}  // namespace
 
 void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
   const std::size_t n = ps.n_owned();
@@ -18,21 +67,24 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
   // reads one contiguous stretch instead of jumping through the particle arrays (ghosts, which
   // follow the owned particles unsorted, most of all).
   const std::size_t m = sorted.size();
-  cell_x_.resize(m);
-  cell_reach_.resize(m);
+  for (auto* a : {&cell_px_, &cell_py_, &cell_pz_, &cell_reach_}) a->resize(m);
   cell_id_.resize(m);
-  Vec3* __restrict const gx = cell_x_.data();
+  Real* __restrict const gx = cell_px_.data();
+  Real* __restrict const gy = cell_py_.data();
+  Real* __restrict const gz = cell_pz_.data();
   Real* __restrict const gr = cell_reach_.data();
   std::uint32_t* __restrict const gid = cell_id_.data();
   parallel_for(m, [&](std::size_t q) {
     const std::uint32_t k = sorted[q];
-    gx[q] = x[k];
+    gx[q] = x[k].x;
+    gy[q] = x[k].y;
+    gz[q] = x[k].z;
     gr[q] = radius[k];
     gid[q] = id[k].value;
   });
   // Cells are numbered z fastest (CellGrid::linear), so the three cells (cx, cy, cz-1..cz+1) are
   // one contiguous run of the sorted particles: nine runs cover the 27 neighbouring cells.
-  auto candidates = [&](std::size_t i, std::vector<std::uint32_t>& out) {
+  auto candidates = [&](std::size_t i, std::vector<std::uint32_t>& out, std::size_t used) {
     const Vec3 xi = x[i];
     const Real reach_i = radius[i] + skin;
     const std::uint32_t idi = id[i].value;
@@ -46,39 +98,39 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
         if (cy < 0 || cy >= dims[1]) continue;
         const auto first = grid.cell(grid.linear(cx, cy, z0));
         const auto last = grid.cell(grid.linear(cx, cy, z1));
-        const std::size_t q_end = static_cast<std::size_t>(last.data() + last.size() - sorted.data());
-        for (std::size_t q = static_cast<std::size_t>(first.data() - sorted.data()); q < q_end; ++q) {
-          if (!(idi < gid[q])) continue;
-          const Real reach = reach_i + gr[q];
-          if (norm2(gx[q] - xi) < reach * reach) out.push_back(sorted[q]);
-        }
+        const auto q0 = static_cast<std::size_t>(first.data() - sorted.data());
+        const auto q1 = static_cast<std::size_t>(last.data() + last.size() - sorted.data());
+        if (out.size() < used + (q1 - q0) + 8) out.resize(2 * (used + (q1 - q0) + 8));
+        used += partners_in_run(gx, gy, gz, gr, gid, sorted.data(), q0, q1, xi, reach_i, idi, out.data() + used);
       }
     }
+    return used;
   };
   // One pass: each thread lists its contiguous share of rows into its own buffer, in row order;
   // the buffers are then copied one after the other, so the list is the same for any thread count.
   offset.assign(n + 1, 0);
   const int nt = threaded(n) ? omp_get_max_threads() : 1;
   if (scratch_.size() < static_cast<std::size_t>(nt)) scratch_.resize(nt);
-  for (auto& s : scratch_) s.clear();  // a thread the team may not start leaves nothing behind
+  std::vector<std::size_t> used(static_cast<std::size_t>(nt), 0);  // a thread the team may not start lists none
   parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
     const int t = threaded(n) ? omp_get_thread_num() : 0;
-    std::vector<std::uint32_t>& out = scratch_[t];
+    std::size_t count = 0;
     for (std::size_t i = begin; i < end; ++i) {
-      candidates(i, out);
-      offset[i + 1] = static_cast<std::uint32_t>(out.size());  // within the thread, for now
+      count = candidates(i, scratch_[t], count);
+      offset[i + 1] = static_cast<std::uint32_t>(count);  // within the thread, for now
     }
+    used[static_cast<std::size_t>(t)] = count;
   });
   std::size_t base = 0;
   std::vector<std::size_t> start(nt, 0);
   for (int t = 0; t < nt; ++t) {
     start[t] = base;
-    base += scratch_[t].size();
+    base += used[static_cast<std::size_t>(t)];
   }
   j.resize(base);
   parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
     const int t = threaded(n) ? omp_get_thread_num() : 0;
-    std::copy(scratch_[t].begin(), scratch_[t].end(), j.begin() + static_cast<std::ptrdiff_t>(start[t]));
+    std::copy_n(scratch_[t].begin(), used[static_cast<std::size_t>(t)], j.begin() + static_cast<std::ptrdiff_t>(start[t]));
     for (std::size_t i = begin; i < end; ++i) offset[i + 1] += static_cast<std::uint32_t>(start[t]);
   });
   shear.assign(base, Vec3{});

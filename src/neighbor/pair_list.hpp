@@ -103,9 +103,11 @@ class PairList {
  private:
   void set_rows();
   std::vector<std::vector<std::uint32_t>> scratch_;  // per-thread partner lists of a build
-  std::vector<Vec3> cell_x_;             // a build's candidates in cell order: positions,
-  std::vector<Real> cell_reach_;         // radii
-  std::vector<std::uint32_t> cell_id_;   // and ids
+  // A build's candidates in cell order, one array per coordinate (so that eight load as one
+  // vector): positions, radii and ids.
+  std::vector<Real> cell_px_, cell_py_, cell_pz_;
+  std::vector<Real> cell_reach_;
+  std::vector<std::uint32_t> cell_id_;
 };
 
 }  // namespace talus
