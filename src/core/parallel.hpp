@@ -9,9 +9,15 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <thread>
 #include <vector>
+
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace talus {
 
@@ -119,5 +125,45 @@ void parallel_shares(const Split& split, Body&& body) {
     body(split.begin(t), split.end(t), t, nt);
   }
 }
+
+/// A barrier for a team that meets many times in one parallel region (System::run_fused, two
+/// meetings a step): the threads spin on a generation count. Two threads pass it in about 0.05 µs
+/// on this machine, against 1.2 µs for `omp barrier` (a small OpenMP program, 2e5 meetings each),
+/// which is 4 % of a two-thread chute step. After a while of spinning a waiter yields its core, so
+/// that a team larger than the machine still moves (and such a team yields without spinning). Everything a thread wrote before wait() is
+/// seen by every thread after it: the arrivals are a release sequence on one counter, which the
+/// last arrival reads (acquire) before it publishes the next generation (release), which the
+/// waiters read (acquire).
+class SpinBarrier {
+ public:
+  // A team larger than the machine yields at once: its threads share cores, and a spinning one
+  // would hold up the one it waits for.
+  explicit SpinBarrier(int threads)
+      : threads_(threads),
+        spins_before_yield_(static_cast<unsigned>(threads) <= std::thread::hardware_concurrency() ? 1 << 10 : 0) {}
+  void wait() {
+    const int generation = generation_.load(std::memory_order_relaxed);
+    if (arrived_.fetch_add(1, std::memory_order_acq_rel) == threads_ - 1) {
+      arrived_.store(0, std::memory_order_relaxed);  // before the release below: ready for the next
+      generation_.store(generation + 1, std::memory_order_release);
+      return;
+    }
+    for (int spins = 0; generation_.load(std::memory_order_acquire) == generation; ++spins) {
+      if (spins < spins_before_yield_) {
+#if defined(__x86_64__)
+        _mm_pause();
+#endif
+      } else {
+        std::this_thread::yield();
+      }
+    }
+  }
+
+ private:
+  alignas(64) std::atomic<int> arrived_{0};
+  alignas(64) std::atomic<int> generation_{0};
+  int threads_;
+  int spins_before_yield_;  // about 15 µs of pauses
+};
 
 }  // namespace talus

@@ -342,6 +342,7 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
   FusedResult result;
   double integrate_s = 0, pair_s = 0, wall_s = 0;  // thread 0's
   using Clock = std::chrono::steady_clock;
+  SpinBarrier barrier(team);
 #pragma omp parallel num_threads(team)
   {
     const int t = omp_get_thread_num(), nt = team;
@@ -354,7 +355,7 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
       const auto t0 = Clock::now();
       mine.kick = kick_share(finish_previous || k > 0, step0 + k + 1, begin, end);
       busy += std::chrono::duration<double>(Clock::now() - t0).count();
-#pragma omp barrier
+      barrier.wait();
       KickFlags all;
       for (int u = 0; u < nt; ++u) all.widen(slots[static_cast<std::size_t>(u)].kick);
       travel = renew_travel(next_travel(travel, all), begin, end);
@@ -373,7 +374,7 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
       mine.counts = force_share_i(t, travel, wall_s);
       const auto t2 = Clock::now();
       busy += std::chrono::duration<double>(t2 - t1).count();
-#pragma omp barrier
+      barrier.wait();
       const auto t3 = Clock::now();
       force_share_j(t, nt);
       busy += std::chrono::duration<double>(Clock::now() - t3).count();

@@ -127,17 +127,29 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
     start[t] = base;
     base += used[static_cast<std::size_t>(t)];
   }
+  // Sized first (a list of the same length or shorter than the last one is not touched), then
+  // each thread copies its rows' partners and clears their entries.
   j.resize(base);
+  shear.resize(base);
+  rolling.resize(base);
+  touching.resize(base);
+  recheck.resize(base);
+  row.resize(base);
   parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
     const int t = threaded(n) ? omp_get_thread_num() : 0;
-    std::copy_n(scratch_[t].begin(), used[static_cast<std::size_t>(t)], j.begin() + static_cast<std::ptrdiff_t>(start[t]));
-    for (std::size_t i = begin; i < end; ++i) offset[i + 1] += static_cast<std::uint32_t>(start[t]);
+    const std::size_t p0 = start[t], p1 = p0 + used[static_cast<std::size_t>(t)];
+    std::copy_n(scratch_[t].begin(), p1 - p0, j.begin() + static_cast<std::ptrdiff_t>(p0));
+    std::fill(shear.begin() + p0, shear.begin() + p1, Vec3{});
+    std::fill(rolling.begin() + p0, rolling.begin() + p1, Vec3{});
+    std::fill(touching.begin() + p0, touching.begin() + p1, 0);
+    std::fill(recheck.begin() + p0, recheck.begin() + p1, 0);
+    std::uint32_t lo = static_cast<std::uint32_t>(p0);  // offset[begin], which the thread before sets
+    for (std::size_t i = begin; i < end; ++i) {
+      offset[i + 1] += static_cast<std::uint32_t>(p0);
+      std::fill(row.begin() + lo, row.begin() + offset[i + 1], static_cast<std::uint32_t>(i));
+      lo = offset[i + 1];
+    }
   });
-  shear.assign(base, Vec3{});
-  rolling.assign(base, Vec3{});
-  touching.assign(base, 0);
-  recheck.assign(base, 0);
-  set_rows();
 }
 
 void PairList::save(BinaryWriter& w) const {

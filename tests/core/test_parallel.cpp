@@ -1,5 +1,5 @@
 // The thread shares of core/parallel.hpp: contiguous, covering [0, n) once, balanced by weight,
-// and share_of inverting them.
+// and share_of inverting them; the spin barrier of the fused step loop.
 #include <gtest/gtest.h>
 
 #include <numeric>
@@ -74,3 +74,26 @@ TEST(Split, MoreSharesThanItemsLeavesEmptySharesAtTheEnd) {
 
 }  // namespace
 }  // namespace talus
+
+// Every thread publishes a value, meets the others, and must then see every thread's value of
+// this round (none of the last): with the barrier's wait removed, or its orderings relaxed on a
+// machine that reorders, the readers see stale slots. Four threads on two cores also run through
+// the yield after the spin.
+TEST(SpinBarrier, EveryThreadSeesTheOthersWritesOfTheRound) {
+  constexpr int kThreads = 4, kRounds = 3000;
+  talus::SpinBarrier barrier(kThreads);
+  std::vector<long> slot(kThreads * 16, -1);  // a cache line apart
+  std::vector<int> stale(kThreads, 0);
+#pragma omp parallel num_threads(kThreads)
+  {
+    const int t = omp_get_thread_num();
+    for (int r = 0; r < kRounds; ++r) {
+      slot[static_cast<std::size_t>(t) * 16] = static_cast<long>(r) * kThreads + t;
+      barrier.wait();
+      for (int u = 0; u < kThreads; ++u)
+        if (slot[static_cast<std::size_t>(u) * 16] != static_cast<long>(r) * kThreads + u) ++stale[t];
+      barrier.wait();  // nobody writes the next round before everyone has read this one
+    }
+  }
+  for (int t = 0; t < kThreads; ++t) EXPECT_EQ(stale[t], 0) << "thread " << t;
+}
