@@ -180,24 +180,33 @@ void PairList::set_rows() {
 }
 
 SavedHistories PairList::save_history(const ParticleStore& ps) const {
-  // A counting sort by id_a (ids are small integers), then each particle's few contacts by id_b:
-  // linear in the contacts, where a comparison sort of all of them was not.
+  // Each row's contacts are one particle's (id_a): counted per row, placed row after row, sorted
+  // by id_b within the row, all threaded; the index by id is one write per row. A pair that is
+  // not touching has no history (the force loop clears it as the pair opens), so the one-byte
+  // flags are read first.
   SavedHistories saved;
+  const std::size_t n = n_rows();
   std::uint32_t max_id = 0;
-  for (std::size_t i = 0; i < n_rows(); ++i) max_id = std::max(max_id, ps.id[i].value);
-  saved.first.assign(static_cast<std::size_t>(max_id) + 2, 0);
-  for (std::size_t i = 0; i < n_rows(); ++i)
+  for (std::size_t i = 0; i < n; ++i) max_id = std::max(max_id, ps.id[i].value);
+  std::vector<std::uint32_t> begin(n + 1, 0);
+  parallel_for(n, [&](std::size_t i) {
+    std::uint32_t c = 0;
+    for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) c += touching[p] && state(p).active();
+    begin[i + 1] = c;
+  });
+  for (std::size_t i = 0; i < n; ++i) begin[i + 1] += begin[i];
+  saved.contacts.resize(begin[n]);
+  saved.start.assign(static_cast<std::size_t>(max_id) + 1, 0);
+  saved.count.assign(static_cast<std::size_t>(max_id) + 1, 0);
+  parallel_for(n, [&](std::size_t i) {
+    std::uint32_t q = begin[i];
     for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p)
-      if (state(p).active()) ++saved.first[ps.id[i].value + 1];
-  for (std::size_t a = 1; a < saved.first.size(); ++a) saved.first[a] += saved.first[a - 1];
-  saved.contacts.resize(saved.first.back());
-  std::vector<std::uint32_t> fill(saved.first.begin(), saved.first.end() - 1);
-  for (std::size_t i = 0; i < n_rows(); ++i)
-    for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p)
-      if (state(p).active()) saved.contacts[fill[ps.id[i].value]++] = {ps.id[i], ps.id[j[p]], state(p)};
-  for (std::size_t a = 0; a + 1 < saved.first.size(); ++a)
-    std::sort(saved.contacts.begin() + saved.first[a], saved.contacts.begin() + saved.first[a + 1],
+      if (touching[p] && state(p).active()) saved.contacts[q++] = {ps.id[i], ps.id[j[p]], state(p)};
+    std::sort(saved.contacts.begin() + begin[i], saved.contacts.begin() + q,
               [](const SavedContact& x, const SavedContact& y) { return x.b < y.b; });
+    saved.start[ps.id[i].value] = begin[i];
+    saved.count[ps.id[i].value] = q - begin[i];
+  });
   return saved;
 }
 
@@ -206,10 +215,9 @@ void PairList::restore_history(const ParticleStore& ps, const SavedHistories& sa
   const std::size_t n = n_rows();
   parallel_for(n, [&](std::size_t i) {
     const std::size_t a = ps.id[i].value;
-    if (a + 1 >= saved.first.size()) return;
-    const auto first = saved.contacts.begin() + saved.first[a];
-    const auto last = saved.contacts.begin() + saved.first[a + 1];
-    if (first == last) return;
+    if (a >= saved.start.size() || saved.count[a] == 0) return;
+    const auto first = saved.contacts.begin() + saved.start[a];
+    const auto last = first + saved.count[a];
     for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) {
       const ParticleId b = ps.id[j[p]];
       auto it = std::lower_bound(first, last, b,

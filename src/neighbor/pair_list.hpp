@@ -21,11 +21,12 @@ struct SavedContact {
   ContactState state;
 };
 
-/// The histories of a list, ordered by (id_a, id_b), with an index by id_a: contacts of particle
-/// a are contacts[first[a] .. first[a + 1]) (ids at or above first.size() - 1 have none).
+/// The histories of a list, row by row, each row's ordered by id_b, with an index by id_a: the
+/// contacts of particle a are contacts[start[a] .. start[a] + count[a]) (ids at or above
+/// start.size() have none).
 struct SavedHistories {
   std::vector<SavedContact> contacts;
-  std::vector<std::uint32_t> first;
+  std::vector<std::uint32_t> start, count;
   bool empty() const { return contacts.empty(); }
 };
 
