@@ -80,6 +80,34 @@ void ParticleStore::add_ghost(std::uint32_t owner, const Vec3& shift) {
   ghost_shift.push_back(shift);
 }
 
+void ParticleStore::add_ghosts(std::span<const std::uint32_t> owner, std::span<const Vec3> shift) {
+  if (n_ghost() != 0) throw Error("ParticleStore::add_ghosts called while ghosts are present");
+  // By owner, each owner's in creation order (a counting sort: the order index_ghosts makes).
+  const std::size_t n = n_owned_, ng = owner.size();
+  images_offset.assign(n + 1, 0);
+  for (const std::uint32_t o : owner) ++images_offset[o + 1];
+  for (std::size_t i = 0; i < n; ++i) images_offset[i + 1] += images_offset[i];
+  std::vector<std::uint32_t> fill(images_offset.begin(), images_offset.end() - 1);
+  ghost_owner.resize(ng);
+  ghost_shift.resize(ng);
+  for (std::size_t c = 0; c < ng; ++c) {
+    const std::uint32_t g = fill[owner[c]]++;
+    ghost_owner[g] = owner[c];
+    ghost_shift[g] = shift[c];
+  }
+  for_each_array([&](auto& a) { a.resize(n + ng); });
+  parallel_ranges(ng, [&](std::size_t begin, std::size_t end) {
+    for_each_array([&](auto& a) {
+      for (std::size_t g = begin; g < end; ++g) a[n + g] = a[ghost_owner[g]];
+    });
+    for (std::size_t g = begin; g < end; ++g) {
+      x[n + g] += ghost_shift[g];
+      f[n + g] = Vec3{};  // a ghost gathers only the forces its pairs give it
+      torque[n + g] = Vec3{};
+    }
+  });
+}
+
 void ParticleStore::index_ghosts() {
   const std::size_t ng = ghost_owner.size();
   if (!std::is_sorted(ghost_owner.begin(), ghost_owner.end())) {

@@ -60,6 +60,9 @@ class ParticleStore {
   void clear_ghosts();
   /// Appends a ghost image of owned particle `owner`, displaced by `shift`.
   void add_ghost(std::uint32_t owner, const Vec3& shift);
+  /// The same for many at once, given in creation order, then indexed: the result of add_ghost
+  /// for each and index_ghosts(), the arrays filled by the threads.
+  void add_ghosts(std::span<const std::uint32_t> owner, std::span<const Vec3> shift);
   /// Reorders the ghosts by owner index, each owner's in creation order, and indexes them by
   /// owner; call once all ghosts are made (Comm::build_ghosts). The images of one thread's share
   /// of the owners are then one stretch of memory, which only that thread writes (interleaved,

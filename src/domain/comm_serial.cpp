@@ -34,29 +34,33 @@ ExchangeResult SerialComm::exchange(ParticleStore& ps, const Box& box) {
 
 void SerialComm::build_ghosts(ParticleStore& ps, const Box& box, Real cutoff) {
   ps.clear_ghosts();
-  // Axis by axis, over owned particles and the ghosts made so far, so edge and corner images
-  // appear too (an image of an image carries the summed shift and the original owner).
+  // Axis by axis, over owned particles and the images listed so far, so edge and corner images
+  // appear too (an image of an image carries the summed shift and the original owner). Listed
+  // first, then made at once: an image's position is its owner's plus its shift either way.
+  const std::size_t n = ps.n_owned();
+  std::vector<std::uint32_t> owners;
+  std::vector<Vec3> shifts;
   for (int a = 0; a < 3; ++a) {
     if (!box.periodic[a]) continue;
     const Real len = box.length(a);
-    const std::size_t upto = ps.size();
+    const std::size_t upto = n + owners.size();
     for (std::size_t k = 0; k < upto; ++k) {
-      const bool is_ghost = k >= ps.n_owned();
-      const std::uint32_t owner =
-          is_ghost ? ps.ghost_owner[k - ps.n_owned()] : static_cast<std::uint32_t>(k);
-      const Vec3 base_shift = is_ghost ? ps.ghost_shift[k - ps.n_owned()] : Vec3{};
-      const Real xa = ps.x[k][a];
+      const bool is_image = k >= n;
+      const std::uint32_t owner = is_image ? owners[k - n] : static_cast<std::uint32_t>(k);
+      const Vec3 base_shift = is_image ? shifts[k - n] : Vec3{};
+      const Real xa = is_image ? (ps.x[owner] + base_shift)[a] : ps.x[k][a];
       for (const Real s : {len, -len}) {
         const Real image = xa + s;
         if (image >= box.lo[a] - cutoff && image <= box.hi[a] + cutoff) {
           Vec3 shift = base_shift;
           shift[a] += s;
-          ps.add_ghost(owner, shift);
+          owners.push_back(owner);
+          shifts.push_back(shift);
         }
       }
     }
   }
-  ps.index_ghosts();
+  ps.add_ghosts(owners, shifts);
 }
 
 }  // namespace talus

@@ -1,0 +1,66 @@
+// ParticleStore's ghosts: made at once (add_ghosts, the periodic Comm's way) they are the ghosts
+// that add_ghost one by one and index_ghosts make, array for array, in any thread count.
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "core/parallel.hpp"
+#include "core/particle_store.hpp"
+
+namespace talus {
+namespace {
+
+ParticleStore owned(std::size_t n) {
+  ParticleStore s;
+  for (std::size_t i = 0; i < n; ++i) {
+    ParticleInit p;
+    p.id = ParticleId{static_cast<std::uint32_t>(1000 + 7 * i)};
+    p.position = {0.01 * static_cast<double>(i), 1.0 / static_cast<double>(i + 3), 0.5};
+    p.velocity = {0.1 * static_cast<double>(i), -1.0, 0.25};
+    p.angular_velocity = {1.0, 2.0 / static_cast<double>(i + 1), -3.0};
+    p.radius = 0.004 + 1e-5 * static_cast<double>(i % 5);
+    p.density = 2650;
+    p.fixed = i % 7 == 3;
+    s.add(p);
+  }
+  return s;
+}
+
+TEST(ParticleStore, GhostsMadeAtOnceEqualThoseMadeOneByOne) {
+  constexpr std::size_t kOwned = 5000;
+  // Owners out of order and repeated (edge and corner images: one owner, several shifts).
+  std::vector<std::uint32_t> owner;
+  std::vector<Vec3> shift;
+  for (std::size_t c = 0; c < 9000; ++c) {
+    owner.push_back(static_cast<std::uint32_t>((c * 7919) % kOwned));
+    shift.push_back({c % 3 == 0 ? 0.3 : -0.3, c % 2 ? 0.0 : 0.2, 0.0});
+  }
+  ParticleStore one = owned(kOwned);
+  for (std::size_t c = 0; c < owner.size(); ++c) one.add_ghost(owner[c], shift[c]);
+  one.index_ghosts();
+  const std::size_t saved = parallel_min_items();
+  parallel_min_items() = 0;  // thread the fill
+  ParticleStore all = owned(kOwned);
+  all.add_ghosts(owner, shift);
+  parallel_min_items() = saved;
+
+  ASSERT_EQ(all.size(), one.size());
+  EXPECT_EQ(all.ghost_owner, one.ghost_owner);
+  EXPECT_EQ(all.ghost_shift, one.ghost_shift);
+  EXPECT_EQ(all.images_offset, one.images_offset);
+  EXPECT_EQ(all.id, one.id);
+  EXPECT_EQ(all.x, one.x);
+  EXPECT_EQ(all.v, one.v);
+  EXPECT_EQ(all.omega, one.omega);
+  EXPECT_EQ(all.f, one.f);
+  EXPECT_EQ(all.torque, one.torque);
+  EXPECT_EQ(all.radius, one.radius);
+  EXPECT_EQ(all.mass, one.mass);
+  EXPECT_EQ(all.inv_mass, one.inv_mass);
+  EXPECT_EQ(all.inv_inertia, one.inv_inertia);
+  EXPECT_EQ(all.material, one.material);
+  EXPECT_EQ(all.fixed, one.fixed);
+}
+
+}  // namespace
+}  // namespace talus
