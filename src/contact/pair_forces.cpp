@@ -29,8 +29,12 @@ void scan_rows(const ParticleStore& ps, PairList& pl, Real travel, bool spring, 
   const std::uint32_t* __restrict const row_of = pl.row.data();
   const std::uint32_t* __restrict const partner = pl.j.data();
   std::uint8_t* __restrict const touching = pl.touching.data();
-  Real* __restrict const recheck = pl.recheck.data();
+  float* __restrict const recheck = pl.recheck.data();
   const Real margin = pl.recheck_margin;
+  // The travel in single precision, above its value (rounding to nearest moves a normal value by
+  // at most 2^-24 of itself, so one 2^-23 up stays above; a subnormal by 1e-45 m, far inside
+  // recheck_margin): a pair is skipped only while T <= t_up < recheck.
+  const float t_up = static_cast<float>(travel + travel * 0x1p-23);
   const std::uint32_t p0 = pl.offset[begin], p1 = pl.offset[end];
   out.row.clear();
   out.pair.clear();
@@ -43,11 +47,9 @@ void scan_rows(const ParticleStore& ps, PairList& pl, Real travel, bool spring, 
 #if defined(__AVX512F__)
   // Sixteen pairs at a time, the due pairs' numbers packed to the front of the vector.
   const __m512i lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-  const __m512d t = _mm512_set1_pd(travel);
+  const __m512 t = _mm512_set1_ps(t_up);
   for (; q0 + 16 <= p1; q0 += 16) {
-    const __mmask16 m = static_cast<__mmask16>(
-        _mm512_cmp_pd_mask(t, _mm512_loadu_pd(recheck + q0), _CMP_NLT_UQ) |
-        (_mm512_cmp_pd_mask(t, _mm512_loadu_pd(recheck + q0 + 8), _CMP_NLT_UQ) << 8));
+    const __mmask16 m = _mm512_cmp_ps_mask(t, _mm512_loadu_ps(recheck + q0), _CMP_NLT_UQ);
     const __m512i numbers = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(q0)), lanes);
     _mm512_storeu_si512(due + n_due, _mm512_maskz_compress_epi32(m, numbers));
     n_due += static_cast<std::size_t>(__builtin_popcount(m));
@@ -55,7 +57,7 @@ void scan_rows(const ParticleStore& ps, PairList& pl, Real travel, bool spring, 
 #endif
   for (std::uint32_t p = q0; p < p1; ++p) {
     due[n_due] = p;
-    n_due += !(travel < recheck[p]);
+    n_due += !(t_up < recheck[p]);
   }
   for (std::size_t q = 0; q < n_due; ++q) {
     const std::uint32_t p = due[q], i = row_of[p], k = partner[p];
@@ -71,7 +73,8 @@ void scan_rows(const ParticleStore& ps, PairList& pl, Real travel, bool spring, 
       // A lower bound of the gap: sqrt in single precision is within 2^-22 of the distance
       // (both roundings), and (1 - 2^-20) takes it below.
       const Real d_low = static_cast<Real>(std::sqrt(static_cast<float>(d2))) * (1 - 0x1p-20);
-      recheck[p] = travel + 0.5 * (d_low - rsum) - margin;
+      const Real next = travel + 0.5 * (d_low - rsum) - margin;
+      recheck[p] = static_cast<float>(next - std::abs(next) * 0x1p-23);  // at or below next (as t_up)
       continue;
     }
     touching[p] = 1;

@@ -175,7 +175,7 @@ Real System::next_travel(Real travel, const KickFlags& k) const {
 
 Real System::renew_travel(Real travel, std::size_t begin, std::size_t end) {
   if (travel < kTravelLimit) return travel;
-  std::fill(pairs_.recheck.begin() + pairs_.offset[begin], pairs_.recheck.begin() + pairs_.offset[end], Real{0});
+  std::fill(pairs_.recheck.begin() + pairs_.offset[begin], pairs_.recheck.begin() + pairs_.offset[end], 0.0f);
   return 0;
 }
 

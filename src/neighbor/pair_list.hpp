@@ -65,11 +65,13 @@ class PairList {
   /// 2 (T - T_c) < g, since each sphere has moved at most T - T_c: recheck[p] = T_c + g/2, less a
   /// margin for the rounding of g (recheck_margin). Zero after a build (T starts at zero): every
   /// pair is checked at the first evaluation. Skipping only pairs that are provably apart changes
-  /// no result, to the bit.
-  std::vector<Real> recheck;
+  /// no result, to the bit. Single precision, rounded down (and T rounded up where it is
+  /// compared), so a pair is only ever checked early, by at most an ulp (1.2e-7 m below T = 1 m,
+  /// against gaps of 1e-4 m): half the bytes the scan streams per entry.
+  std::vector<float> recheck;
   Real recheck_margin = 0;  // m, set by the owner of the positions (System: from the box size)
   /// Checks every pair at the next evaluation (for callers that move particles without a travel).
-  void recheck_all() { std::fill(recheck.begin(), recheck.end(), Real{0}); }
+  void recheck_all() { std::fill(recheck.begin(), recheck.end(), 0.0f); }
 
   /// The j sides of the closed pairs of one thread's rows, in pair order, queued by the share of
   /// the particle that takes them (scratch of the force loop, kept to reuse its memory). Open
