@@ -130,10 +130,10 @@ void parallel_shares(const Split& split, Body&& body) {
 /// meetings a step): the threads spin on a generation count. Two threads pass it in about 0.05 µs
 /// on this machine, against 1.2 µs for `omp barrier` (a small OpenMP program, 2e5 meetings each),
 /// which is 4 % of a two-thread chute step. After a while of spinning a waiter yields its core, so
-/// that a team larger than the machine still moves (and such a team yields without spinning). Everything a thread wrote before wait() is
-/// seen by every thread after it: the arrivals are a release sequence on one counter, which the
-/// last arrival reads (acquire) before it publishes the next generation (release), which the
-/// waiters read (acquire).
+/// that a team larger than the machine still moves (and such a team yields without spinning).
+/// Everything a thread wrote before wait() is seen by every thread after it: the arrivals are a
+/// release sequence on one counter, which the last arrival reads (acquire) before it publishes
+/// the next generation (release), which the waiters read (acquire).
 class SpinBarrier {
  public:
   // A team larger than the machine yields at once: its threads share cores, and a spinning one

@@ -188,10 +188,11 @@ SavedHistories PairList::save_history(const ParticleStore& ps) const {
   const std::size_t n = n_rows();
   std::uint32_t max_id = 0;
   for (std::size_t i = 0; i < n; ++i) max_id = std::max(max_id, ps.id[i].value);
+  auto has_history = [&](std::uint32_t p) { return touching[p] && state(p).active(); };
   std::vector<std::uint32_t> begin(n + 1, 0);
   parallel_for(n, [&](std::size_t i) {
     std::uint32_t c = 0;
-    for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) c += touching[p] && state(p).active();
+    for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) c += has_history(p);
     begin[i + 1] = c;
   });
   for (std::size_t i = 0; i < n; ++i) begin[i + 1] += begin[i];
@@ -201,7 +202,7 @@ SavedHistories PairList::save_history(const ParticleStore& ps) const {
   parallel_for(n, [&](std::size_t i) {
     std::uint32_t q = begin[i];
     for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p)
-      if (touching[p] && state(p).active()) saved.contacts[q++] = {ps.id[i], ps.id[j[p]], state(p)};
+      if (has_history(p)) saved.contacts[q++] = {ps.id[i], ps.id[j[p]], state(p)};
     std::sort(saved.contacts.begin() + begin[i], saved.contacts.begin() + q,
               [](const SavedContact& x, const SavedContact& y) { return x.b < y.b; });
     saved.start[ps.id[i].value] = begin[i];
