@@ -84,9 +84,7 @@ void ParticleStore::add_ghosts(std::span<const std::uint32_t> owner, std::span<c
   if (n_ghost() != 0) throw Error("ParticleStore::add_ghosts called while ghosts are present");
   // By owner, each owner's in creation order (a counting sort: the order index_ghosts makes).
   const std::size_t n = n_owned_, ng = owner.size();
-  images_offset.assign(n + 1, 0);
-  for (const std::uint32_t o : owner) ++images_offset[o + 1];
-  for (std::size_t i = 0; i < n; ++i) images_offset[i + 1] += images_offset[i];
+  count_images(owner);
   std::vector<std::uint32_t> fill(images_offset.begin(), images_offset.end() - 1);
   ghost_owner.resize(ng);
   ghost_shift.resize(ng);
@@ -124,9 +122,18 @@ void ParticleStore::index_ghosts() {
     permute_tail(ghost_owner, 0);
     permute_tail(ghost_shift, 0);
   }
+  count_images(ghost_owner);
+}
+
+void ParticleStore::count_images(std::span<const std::uint32_t> owners) {
   images_offset.assign(n_owned_ + 1, 0);
-  for (const std::uint32_t o : ghost_owner) ++images_offset[o + 1];
+  for (const std::uint32_t o : owners) ++images_offset[o + 1];
   for (std::size_t i = 0; i < n_owned_; ++i) images_offset[i + 1] += images_offset[i];
+}
+
+void ParticleStore::update_ghosts() {
+  ensure_indexed();
+  parallel_ranges(n_owned_, [&](std::size_t b, std::size_t e) { update_ghosts(b, e); });
 }
 
 // The refresh takes the images of the owners [begin, end), one contiguous run of ghosts: each
@@ -134,12 +141,6 @@ void ParticleStore::index_ghosts() {
 // an owner's data stay with the core that integrates it and its images are written by that core.
 // One flat loop over the run: no inner loop per owner, whose varying length a branch predictor
 // misses.
-
-void ParticleStore::update_ghosts() {
-  ensure_indexed();
-  parallel_ranges(n_owned_, [&](std::size_t b, std::size_t e) { update_ghosts(b, e); });
-}
-
 void ParticleStore::update_ghosts(std::size_t begin, std::size_t end) {
   const std::size_t n = n_owned_;
   // Raw pointers: through the vectors each store would force the data pointers to be reloaded.

@@ -91,6 +91,8 @@ class ParticleStore {
   void load(BinaryReader& r);
 
  private:
+  /// images_offset from the owners of the ghosts (in any order): each owner's count, summed.
+  void count_images(std::span<const std::uint32_t> owners);
   std::size_t n_owned_ = 0;
   template <typename Fn>
   void for_each_array(Fn&& fn);

@@ -186,7 +186,7 @@ class System {
   Split split_;
   std::vector<double> capacity_;      // relative speed of each thread (update_capacity)
   std::vector<double> share_weight_;  // the weight each share of split_ was given
-  std::vector<double> busy_;          // seconds each thread has worked on its share since
+  std::vector<double> busy_;          // seconds each thread has worked on its share since the split
   Timers timers_;
 };
 
