@@ -1,13 +1,15 @@
 // Micro-benchmarks of the hot loops (Google Benchmark): pair forces, wall forces, neighbour build,
-// a whole step, and steps as a run advances them,
-// at 1e4, 1e5 and 1e6 particles of the chute benchmark's physics (Hooke 1e8 N/m, history, CDT).
-// Run: build/release/bench/talus_bench [--benchmark_filter=Pair]
+// a whole step, and steps as a run advances them, at 1e4, 1e5 and 1e6 particles of the chute
+// benchmark's physics (Hooke 1e8 N/m, history, CDT), on two beds (below: bed=0 a lattice that
+// hardly touches, bed=1 a packing in contact).
+// Run: build/release/bench/talus_bench [--benchmark_filter=Advance]
 // Items per second = particles per second of one pass.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <map>
 #include <memory>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -19,16 +21,35 @@
 
 namespace {
 
-// A periodic, dense lattice bed on a plane, with a small random velocity field, advanced a few
-// steps so that contacts (and histories) exist. The benchmarks that advance the bed each have
+// The two beds, on a plane, periodic in x and y, of the chute benchmark's physics:
+// - lattice: spheres 2 % of a diameter apart on a face-centred cubic lattice (the insertion's), all
+//   moving alike at (0.5, 0, -0.05) m/s. They fall together and hardly touch (no closed pair, a
+//   few wall contacts per 1e4 particles): the cost is the kick, the due checks and memory.
+// - packed: spheres on a face-centred cubic packing, touching their twelve neighbours (the box
+//   holds a whole number of cells, so there is no seam), about 0.08 m deep, sliding at 0.5 m/s over
+//   the floor with up to 1e-5 m/s a component of noise on top (by id, the same at every size).
+//   Gravity closes the contacts that carry the weight and the floor's friction shears the bed:
+//   some 4.4 closed pairs per particle (8.8 contacts each); the contact law is the cost, as in a
+//   pile at rest.
+// Each is advanced 200 steps before it is measured. The benchmarks that advance a bed each have
 // their own (use), so that each size starts from the same state whatever ran before.
-talus::System& bed(std::int64_t n, const std::string& use = "passes") {
-  static std::map<std::pair<std::string, std::int64_t>, std::unique_ptr<talus::System>> cache;
-  auto& slot = cache[{use, n}];
+enum class Bed { lattice = 0, packed = 1 };
+
+talus::System& bed(std::int64_t n, Bed kind, const std::string& use = "passes") {
+  static std::map<std::tuple<std::string, std::int64_t, Bed>, std::unique_ptr<talus::System>> cache;
+  auto& slot = cache[{use, n, kind}];
   if (slot) return *slot;
-  const double r = 0.004, phi = 0.6;
-  const double volume = static_cast<double>(n) * 4.0 / 3.0 * M_PI * r * r * r / phi;
-  const double depth = 0.1, side = std::sqrt(volume / depth);
+  const double r = 0.004;
+  // packed: the packing's cell edge (nearest neighbours at a / sqrt(2)) and a box side of whole cells
+  const double depth = 0.08, noise_amplitude = 1e-5;  // m, m/s
+  const double a = std::sqrt(2.0) * 2 * r;
+  const auto cells =
+      static_cast<std::int64_t>(std::llround(std::sqrt(static_cast<double>(n) * a / (4 * depth))));
+  double side = static_cast<double>(cells) * a;
+  if (kind == Bed::lattice) {
+    const double phi = 0.6, lattice_depth = 0.1;
+    side = std::sqrt(static_cast<double>(n) * 4.0 / 3.0 * M_PI * r * r * r / phi / lattice_depth);
+  }
   const std::string toml = fmt::format(R"(
 [simulation]
 time_step = 5e-7
@@ -79,13 +100,41 @@ skin = 0.001
                                        fmt::arg("side", side), fmt::arg("n", n), fmt::arg("r", r));
   auto built = talus::build_system(talus::config::load_config_string(toml, "<bench>"));
   slot = std::move(built.system);
+  if (kind == Bed::packed) {
+    // The insertion's lattice gives the particles (ids, masses); they are moved onto the packing.
+    // splitmix64 of (id, component): a uniform number in [-1, 1)
+    auto noise = [](std::uint64_t id, int c) {
+      std::uint64_t h = (3 * id + static_cast<std::uint64_t>(c) + 1) * 0x9E3779B97F4A7C15ull;
+      h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+      h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+      h ^= h >> 31;
+      return static_cast<double>(h >> 11) * 0x1.0p-52 - 1.0;
+    };
+    talus::ParticleStore& ps = slot->particles();
+    const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+    std::size_t q = 0;
+    for (std::int64_t k = 0; q < ps.n_owned(); ++k)  // half-cell layers from the floor up
+      for (std::int64_t j = 0; j < cells; ++j)
+        for (std::int64_t i = 0; i < cells; ++i)
+          for (const auto& b : basis) {
+            if (q == ps.n_owned() || std::llround(2 * b[2]) != k % 2) continue;
+            ps.x[q] = {(static_cast<double>(i) + b[0]) * a, (static_cast<double>(j) + b[1]) * a,
+                       r + static_cast<double>(k / 2) * a + b[2] * a};
+            const std::uint64_t id = ps.id[q].value;
+            ps.v[q] = {0.5 + noise_amplitude * noise(id, 0), noise_amplitude * noise(id, 1),
+                       noise_amplitude * noise(id, 2)};
+            ++q;
+          }
+  }
   slot->setup();
-  for (int s = 0; s < 200; ++s) slot->step();  // let the bed settle into contact
+  for (int s = 0; s < 200; ++s) slot->step();  // packed: gravity closes the contacts
   return *slot;
 }
 
+Bed bed_of(const benchmark::State& st) { return static_cast<Bed>(st.range(1)); }
+
 void BM_PairForces(benchmark::State& st) {
-  auto& sys = bed(st.range(0));
+  auto& sys = bed(st.range(0), bed_of(st));
   auto& pl = const_cast<talus::PairList&>(sys.pair_list());
   for (auto _ : st) {
     const auto c = talus::compute_pair_forces(sys.particles(), pl, sys.contacts(), talus::NormalKind::hooke,
@@ -96,7 +145,7 @@ void BM_PairForces(benchmark::State& st) {
 }
 
 void BM_WallForces(benchmark::State& st) {
-  auto& sys = bed(st.range(0));
+  auto& sys = bed(st.range(0), bed_of(st));
   auto& wl = const_cast<talus::WallContactList&>(sys.wall_contact_list());
   std::vector<talus::Vec3> per_wall;
   for (auto _ : st) {
@@ -114,7 +163,7 @@ void BM_WallForces(benchmark::State& st) {
 constexpr int kWindowSteps = 200, kWindows = 5;
 
 void BM_Step(benchmark::State& st) {
-  auto& sys = bed(st.range(0), "step");
+  auto& sys = bed(st.range(0), bed_of(st), "step");
   for (auto _ : st) sys.step();
   st.SetItemsProcessed(st.iterations() * st.range(0));
 }
@@ -123,7 +172,7 @@ void BM_Step(benchmark::State& st) {
 // and the first of the next are one pass, and with threads the steps between rebuilds run in one
 // parallel region). BM_Step above is one step per call, with both half-kicks as separate passes.
 void BM_Advance(benchmark::State& st) {
-  auto& sys = bed(st.range(0), "advance");
+  auto& sys = bed(st.range(0), bed_of(st), "advance");
   constexpr std::int64_t kSteps = 20;
   sys.timers().reset();
   for (auto _ : st) sys.advance(kSteps);
@@ -141,7 +190,7 @@ void BM_Advance(benchmark::State& st) {
 }
 
 void BM_NeighborBuild(benchmark::State& st) {
-  auto& sys = bed(st.range(0));
+  auto& sys = bed(st.range(0), bed_of(st));
   talus::CellGrid grid;
   talus::PairList pl;
   const double cutoff = 2 * sys.max_radius() + sys.settings().skin;
@@ -159,14 +208,21 @@ void BM_NeighborBuild(benchmark::State& st) {
 
 }  // namespace
 
-BENCHMARK(BM_PairForces)->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_WallForces)->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_NeighborBuild)->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
+// Arguments: particles, bed (0 lattice, 1 packed).
+void sizes(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"n", "bed"});
+  for (const std::int64_t kind : {0, 1})
+    for (const std::int64_t n : {10'000, 100'000, 1'000'000}) b->Args({n, kind});
+}
+
+BENCHMARK(BM_PairForces)->Apply(sizes)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WallForces)->Apply(sizes)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NeighborBuild)->Apply(sizes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Step)
-    ->Arg(10'000)->Arg(100'000)->Arg(1'000'000)
+    ->Apply(sizes)
     ->Iterations(kWindowSteps)->Repetitions(kWindows)->ReportAggregatesOnly(true)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Advance)
-    ->Arg(10'000)->Arg(100'000)->Arg(1'000'000)
+    ->Apply(sizes)
     ->Iterations(kWindowSteps / 20)->Repetitions(kWindows)->ReportAggregatesOnly(true)
     ->Unit(benchmark::kMillisecond);
