@@ -17,6 +17,11 @@ namespace {
 // Closed pairs ahead of the one in hand whose partner's velocity, spin, mass and history are
 // fetched early: the contact law waits on those loads otherwise (chute: pair phase -3 %).
 constexpr std::size_t kPrefetchAhead = 4;
+// Due pairs ahead of the one in hand whose partner's position and radius the scan fetches early:
+// where neighbours are a few um apart every pair is due at every step, and at 1e6 particles the
+// partners one layer of cells along x are a plane of cells away in memory (a bed of 1e6 with
+// neighbours 2 um apart: pair phase 22.6 -> 20.8 ns a particle-step; the chute's -3 %).
+constexpr std::size_t kScanAhead = 16;
 
 // Stage 1a: the scan. Finds the closed pairs of rows [begin, end) and lists them, in pair order,
 // as (row, pair); clears the history of pairs that have opened and sets when each open pair
@@ -60,6 +65,11 @@ void scan_rows(const ParticleStore& ps, PairList& pl, Real travel, bool spring, 
     n_due += !(t_up < recheck[p]);
   }
   for (std::size_t q = 0; q < n_due; ++q) {
+    if (q + kScanAhead < n_due) {
+      const std::uint32_t kn = partner[due[q + kScanAhead]];
+      __builtin_prefetch(&x[kn]);
+      __builtin_prefetch(&radius[kn]);
+    }
     const std::uint32_t p = due[q], i = row_of[p], k = partner[p];
     const Real rsum = radius[i] + radius[k];
     const Real d2 = norm2(x[i] - x[k]);

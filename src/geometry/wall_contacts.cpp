@@ -165,7 +165,11 @@ std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<
   // Only particles near a wall have entries: visit those (a bed on a floor: one layer in many).
   // They lie apart in memory (one in each column of cells), so each visit would wait on memory for
   // its position: fetch those some particles ahead.
-  constexpr std::ptrdiff_t kAhead = 32;
+  // A particle that touched a wall at the last evaluation (its first entry's force is not zero)
+  // most likely touches it again: its velocity, spin, force, torque and mass are fetched too,
+  // nearer (the micro-benchmarks' packed bed at 1e6, whose bottom layer sits on the floor: a wall
+  // pass 10.2-15.3 -> 8.0-8.3 ms on 1 thread; the chute's wall phase -4 %).
+  constexpr std::ptrdiff_t kAhead = 32, kTouchingAhead = 16;
   const auto first = std::lower_bound(wc.near.begin(), wc.near.end(), begin);
   const auto last = std::lower_bound(first, wc.near.end(), end);
   std::size_t contacts = 0;
@@ -175,6 +179,17 @@ std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<
       __builtin_prefetch(&ps.x[ahead]);
       __builtin_prefetch(&ps.radius[ahead]);
       __builtin_prefetch(&wc.offset[ahead]);
+    }
+    if (last - it > kTouchingAhead) {
+      const std::uint32_t soon = it[kTouchingAhead];
+      if (!(wc.force[wc.offset[soon]] == Vec3{})) {
+        __builtin_prefetch(&ps.v[soon]);
+        __builtin_prefetch(&ps.omega[soon]);
+        __builtin_prefetch(&ps.f[soon]);
+        __builtin_prefetch(&ps.torque[soon]);
+        __builtin_prefetch(&ps.mass[soon]);
+        __builtin_prefetch(&ps.material[soon]);
+      }
     }
     contacts += wall_contacts_of(*it);
   }
