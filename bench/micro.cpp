@@ -40,15 +40,17 @@ talus::System& bed(std::int64_t n, Bed kind, const std::string& use = "passes") 
   auto& slot = cache[{use, n, kind}];
   if (slot) return *slot;
   const double r = 0.004;
-  // packed: the packing's cell edge (nearest neighbours at a / sqrt(2)) and a box side of whole cells
-  const double depth = 0.08, noise_amplitude = 1e-5;  // m, m/s
-  const double a = std::sqrt(2.0) * 2 * r;
-  const auto cells =
-      static_cast<std::int64_t>(std::llround(std::sqrt(static_cast<double>(n) * a / (4 * depth))));
-  double side = static_cast<double>(cells) * a;
-  if (kind == Bed::lattice) {
-    const double phi = 0.6, lattice_depth = 0.1;
-    side = std::sqrt(static_cast<double>(n) * 4.0 / 3.0 * M_PI * r * r * r / phi / lattice_depth);
+  // packed: the packing's cell edge (nearest neighbours at a / sqrt(2)), a box side of whole cells
+  const double a = std::sqrt(2.0) * 2 * r, noise_amplitude = 1e-5;  // m, m/s
+  std::int64_t cells = 0;
+  double side = 0;
+  if (kind == Bed::packed) {
+    const double depth = 0.08;
+    cells = std::llround(std::sqrt(static_cast<double>(n) * a / (4 * depth)));
+    side = static_cast<double>(cells) * a;
+  } else {
+    const double phi = 0.6, depth = 0.1;
+    side = std::sqrt(static_cast<double>(n) * 4.0 / 3.0 * M_PI * r * r * r / phi / depth);
   }
   const std::string toml = fmt::format(R"(
 [simulation]
