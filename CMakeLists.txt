@@ -30,6 +30,10 @@ file(GLOB_RECURSE TALUS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
 add_library(talus_lib STATIC ${TALUS_SOURCES})
 target_include_directories(talus_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(talus_lib PRIVATE ${TALUS_WARNINGS})
+# The pair loop's one-pair-at-a-time and eight-lane paths give the same bits
+# (contact/hooke_lanes.hpp) only if neither contracts a multiply and an add into one rounding:
+# GCC does so by default, even in ISO mode, and chooses where differently for the two.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/contact/pair_forces.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_compile_definitions(talus_lib PUBLIC TALUS_VERSION="${PROJECT_VERSION}")
 if(TALUS_NATIVE)
   target_compile_options(talus_lib PUBLIC -march=native)

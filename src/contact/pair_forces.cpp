@@ -10,9 +10,16 @@
 #include <type_traits>
 
 #include "contact/contact_kernel.hpp"
+#include "contact/hooke_lanes.hpp"
 #include "core/parallel.hpp"
 
 namespace talus {
+
+bool& pair_lanes_enabled() {
+  static bool enabled = true;
+  return enabled;
+}
+
 namespace {
 // Closed pairs ahead of the one in hand whose partner's velocity, spin, mass and history are
 // fetched early: the contact law waits on those loads otherwise (chute: pair phase -3 %).
@@ -123,7 +130,69 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
   const std::uint32_t* __restrict const pairs = closed.pair.data();
   const std::size_t m = closed.pair.size();
 
+  // A closed pair's result, in pair order: i's side summed over its row, j's side queued for
+  // the share that owns k (or owns the particle k images), and with fold_images for that
+  // particle itself: an image's force and torque are its owner's (a shifted copy).
   Vec3 fi{}, ti{};
+  auto take = [&](std::size_t c, const Vec3& force_i, const Vec3& torque_i, const Vec3& torque_j) {
+    const std::uint32_t i = rows[c], k = partner[pairs[c]];
+    fi += force_i;
+    ti += torque_i;
+    if (c + 1 == m || rows[c + 1] != i) {  // the row's last closed pair
+      f[i] += fi;
+      torque[i] += ti;
+      fi = ti = Vec3{};
+    }
+    const std::uint32_t home = k < n ? k : ghost_owner[k - n];
+    PairList::JSide& to = queues[static_cast<std::size_t>(split.share_of(home))];
+    to.k.push_back(fold_images ? home : k);
+    to.force.push_back(-force_i);
+    to.torque.push_back(torque_j);
+  };
+
+#if defined(__AVX512F__)
+  constexpr bool kLanes = std::is_same_v<Normal, HookeNormal> &&
+                          (std::is_same_v<Rolling, CdtRolling> || std::is_same_v<Rolling, NoRolling>);
+  // (the lanes address Vec3 components by 32-bit index: 3 times the largest particle or pair)
+  constexpr std::size_t kLaneIndexLimit = 0x7fffffff / 3;
+  if (kLanes && pair_lanes_enabled() && ps.size() < kLaneIndexLimit && pl.n_pairs() < kLaneIndexLimit) {
+    // Eight closed pairs at a time (contact/hooke_lanes.hpp), the same results to the bit; the
+    // sums and queues then take them one by one in pair order.
+    const lanes::Arrays arrays{x, v, omega, radius, mass, params, shear};
+    lanes::Batch b;
+    lanes::Out out;
+    for (std::size_t c0 = 0; c0 < m; c0 += 8) {
+      const unsigned lanes_used = static_cast<unsigned>(std::min<std::size_t>(8, m - c0));
+      b.live = static_cast<lanes::M>((1u << lanes_used) - 1);
+      b.tensile = b.rotate = b.only_i_fixed = b.only_k_fixed = 0;
+      for (unsigned l = 0; l < lanes_used; ++l) {
+        const std::uint32_t i = rows[c0 + l], p = pairs[c0 + l], k = partner[p];
+        const std::uint32_t q = material[i] * static_cast<std::uint32_t>(nmat) + material[k];
+        b.i[l] = static_cast<std::int32_t>(i);
+        b.k[l] = static_cast<std::int32_t>(k);
+        b.pair[l] = static_cast<std::int32_t>(p);
+        b.param[l] = static_cast<std::int32_t>(q);
+        const auto bit = static_cast<lanes::M>(1u << l);
+        if (params[q].tensile) b.tensile |= bit;
+        if (params[q].rotate_history) b.rotate |= bit;
+        if (fixed[i] && !fixed[k]) b.only_i_fixed |= bit;
+        if (fixed[k] && !fixed[i]) b.only_k_fixed |= bit;
+        if (c0 + 8 + l < m) {  // the next batch's partners, as kPrefetchAhead below
+          const std::uint32_t pn = pairs[c0 + 8 + l], kn = partner[pn];
+          __builtin_prefetch(&v[kn]);
+          __builtin_prefetch(&omega[kn]);
+          __builtin_prefetch(&shear[pn]);
+          __builtin_prefetch(&mass[kn]);
+        }
+      }
+      lanes::hooke_pairs<std::is_same_v<Rolling, CdtRolling>>(b, arrays, dt, out);
+      for (unsigned l = 0; l < lanes_used; ++l)
+        take(c0 + l, {out.fx[l], out.fy[l], out.fz[l]}, {out.tix[l], out.tiy[l], out.tiz[l]},
+             {out.tjx[l], out.tjy[l], out.tjz[l]});
+    }
+    return m;
+  }
+#endif
   for (std::size_t c = 0; c < m; ++c) {
     const std::uint32_t i = rows[c], p = pairs[c], k = partner[p];
     if (c + kPrefetchAhead < m) {
@@ -168,20 +237,7 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
     const ContactOutput out = contact_kernel<Normal, Rolling>(cp, in, dt, st);
     shear[p] = st.shear;
     if constexpr (kSpring) rolling[p] = st.rolling;
-    fi += out.force_i;
-    ti += out.torque_i;
-    if (c + 1 == m || rows[c + 1] != i) {  // the row's last closed pair
-      f[i] += fi;
-      torque[i] += ti;
-      fi = ti = Vec3{};
-    }
-    // queued for the share that owns k (or owns the particle k images), and with fold_images for
-    // that particle itself: an image's force and torque are its owner's (a shifted copy)
-    const std::uint32_t home = k < n ? k : ghost_owner[k - n];
-    PairList::JSide& to = queues[static_cast<std::size_t>(split.share_of(home))];
-    to.k.push_back(fold_images ? home : k);
-    to.force.push_back(-out.force_i);
-    to.torque.push_back(out.torque_j);
+    take(c, out.force_i, out.torque_i, out.torque_j);
   }
   return m;
 }

@@ -9,6 +9,11 @@
 
 namespace talus {
 
+/// Whether the Hooke pair loop (with CDT or no rolling resistance) takes eight closed pairs at a
+/// time where the build has AVX-512 (contact/hooke_lanes.hpp; default true). The results are the
+/// same either way, to the bit: tests turn it off for the one-pair-at-a-time reference.
+bool& pair_lanes_enabled();
+
 /// Adds pair forces and torques to ps.f / ps.torque of owned particles and ghosts (call
 /// Comm::reverse_forces afterwards). Every pair is checked (PairList::recheck_all). The sub-models are the same for every particle material pair
 /// (checked at set-up): `normal` and `rolling` name them. Returns the number of closed contacts.
