@@ -64,14 +64,15 @@ inline void scatter3(M live, __m256i index3, Vec3* base, const V3& a) {
   _mm512_mask_i32scatter_pd(b + 1, live, index3, a.y, 8);
   _mm512_mask_i32scatter_pd(b + 2, live, index3, a.z, 8);
 }
-/// Field `field` of params[index[l]] in lane l.
-inline V gather_param(M live, __m256i param_index, const ContactParams* params,
-                      std::size_t field_offset) {
-  const Real* b =
-      reinterpret_cast<const Real*>(reinterpret_cast<const char*>(params) + field_offset);
-  const __m256i scaled =
-      _mm256_mullo_epi32(param_index, _mm256_set1_epi32(sizeof(ContactParams) / sizeof(Real)));
-  return gather(live, scaled, b);
+/// params[row[l]] as an index in Reals from params, for param().
+inline __m256i param_rows(__m256i row) {
+  return _mm256_mullo_epi32(row, _mm256_set1_epi32(sizeof(ContactParams) / sizeof(Real)));
+}
+/// The field at field_offset of params[row[l]] in lane l (rows = param_rows(row)).
+inline V param(M live, __m256i rows, const ContactParams* params, std::size_t field_offset) {
+  return gather(
+      live, rows,
+      reinterpret_cast<const Real*>(reinterpret_cast<const char*>(params) + field_offset));
 }
 
 /// The lanes of one batch, set by the caller's scalar pass over its (up to) eight pairs.
@@ -112,7 +113,7 @@ inline void hooke_pairs(const Batch& b, const Arrays& a, Real dt, Out& out) {
   const __m256i i3 = _mm256_mullo_epi32(i, three), k3 = _mm256_mullo_epi32(k, three);
   const __m256i p3 =
       _mm256_mullo_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.pair)), three);
-  const __m256i q = _mm256_load_si256(reinterpret_cast<const __m256i*>(b.param));
+  const __m256i q = param_rows(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.param)));
   const V zero = _mm512_setzero_pd();
 
   // i_sides: the contact's geometry
@@ -128,11 +129,11 @@ inline void hooke_pairs(const Batch& b, const Arrays& a, Real dt, Out& out) {
   const V cri = ri - splat(0.5) * delta, crj = rk - splat(0.5) * delta;
   const V3 vrel = gather3(live, i3, a.v) - gather3(live, k3, a.v);
   const V3 wi = gather3(live, i3, a.omega), wj = gather3(live, k3, a.omega);
-  const V kn = gather_param(live, q, a.params, offsetof(ContactParams, kn));
-  const V kt = gather_param(live, q, a.params, offsetof(ContactParams, kt));
-  const V damp_n = gather_param(live, q, a.params, offsetof(ContactParams, damp_n));
-  const V damp_t = gather_param(live, q, a.params, offsetof(ContactParams, damp_t));
-  const V mu = gather_param(live, q, a.params, offsetof(ContactParams, mu));
+  const V kn = param(live, q, a.params, offsetof(ContactParams, kn));
+  const V kt = param(live, q, a.params, offsetof(ContactParams, kt));
+  const V damp_n = param(live, q, a.params, offsetof(ContactParams, damp_n));
+  const V damp_t = param(live, q, a.params, offsetof(ContactParams, damp_t));
+  const V mu = param(live, q, a.params, offsetof(ContactParams, mu));
 
   // contact_kernel: relative motion
   const V vn = dot(vrel, n);
@@ -171,8 +172,8 @@ inline void hooke_pairs(const Batch& b, const Arrays& a, Real dt, Out& out) {
   const V3 force = n * fn + ft;
   V3 ti = nxf * -cri, tj = nxf * -crj;
   if constexpr (kCdt) {
-    const V mu_r = gather_param(live, q, a.params, offsetof(ContactParams, mu_r));
-    const V lever = gather_param(live, q, a.params, offsetof(ContactParams, lever_factor)) * rstar;
+    const V mu_r = param(live, q, a.params, offsetof(ContactParams, mu_r));
+    const V lever = param(live, q, a.params, offsetof(ContactParams, lever_factor)) * rstar;
     const V3 w = wi - wj;
     const V wmag = root(dot(w, w));
     const V3 wt = w - n * dot(w, n);

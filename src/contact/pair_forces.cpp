@@ -134,6 +134,14 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
   // the share that owns k (or owns the particle k images), and with fold_images for that
   // particle itself: an image's force and torque are its owner's (a shifted copy).
   Vec3 fi{}, ti{};
+  // The partner's velocity, spin and mass and the pair's history of a closed pair ahead (pair pn).
+  auto fetch_ahead = [&](std::uint32_t pn) {
+    const std::uint32_t kn = partner[pn];
+    __builtin_prefetch(&v[kn]);
+    __builtin_prefetch(&omega[kn]);
+    __builtin_prefetch(&shear[pn]);
+    __builtin_prefetch(&mass[kn]);
+  };
   auto take = [&](std::size_t c, const Vec3& force_i, const Vec3& torque_i, const Vec3& torque_j) {
     const std::uint32_t i = rows[c], k = partner[pairs[c]];
     fi += force_i;
@@ -177,13 +185,7 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
         if (params[q].rotate_history) b.rotate |= bit;
         if (fixed[i] && !fixed[k]) b.only_i_fixed |= bit;
         if (fixed[k] && !fixed[i]) b.only_k_fixed |= bit;
-        if (c0 + 8 + l < m) {  // the next batch's partners, as kPrefetchAhead below
-          const std::uint32_t pn = pairs[c0 + 8 + l], kn = partner[pn];
-          __builtin_prefetch(&v[kn]);
-          __builtin_prefetch(&omega[kn]);
-          __builtin_prefetch(&shear[pn]);
-          __builtin_prefetch(&mass[kn]);
-        }
+        if (c0 + 8 + l < m) fetch_ahead(pairs[c0 + 8 + l]);  // the next batch's, as kPrefetchAhead below
       }
       lanes::hooke_pairs<std::is_same_v<Rolling, CdtRolling>>(b, arrays, dt, out);
       for (unsigned l = 0; l < lanes_used; ++l)
@@ -195,13 +197,7 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
 #endif
   for (std::size_t c = 0; c < m; ++c) {
     const std::uint32_t i = rows[c], p = pairs[c], k = partner[p];
-    if (c + kPrefetchAhead < m) {
-      const std::uint32_t pn = pairs[c + kPrefetchAhead], kn = partner[pn];
-      __builtin_prefetch(&v[kn]);
-      __builtin_prefetch(&omega[kn]);
-      __builtin_prefetch(&shear[pn]);
-      __builtin_prefetch(&mass[kn]);
-    }
+    if (c + kPrefetchAhead < m) fetch_ahead(pairs[c + kPrefetchAhead]);
     const Vec3 r = x[i] - x[k];
     const Real ri = radius[i], rk = radius[k];
     const Real rsum = ri + rk;
