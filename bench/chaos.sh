@@ -6,15 +6,10 @@
 # usage: bench/chaos.sh [EPS ...] (default: 1e-12 -1e-12 3e-12 -3e-12 5e-12)
 # Prints, per run, eps, translational KE (J), rotational KE (J), mean vx (m/s); then min, max and
 # the peak-to-peak spread of each relative to their mean.
-set -euo pipefail
-here=$(cd "$(dirname "$0")" && pwd)
-root=$(cd "$here/.." && pwd)
+source "$(dirname "$0")/common.sh"
 talus=${TALUS:-$root/build/release/talus}
-shared=$(cd "$root/../shared" && pwd)
-[[ -x "$talus" ]] || { echo "talus binary not found at $talus (build: cmake --preset release && cmake --build --preset release)" >&2; exit 2; }
+require_talus "$talus"
 (($# > 0)) || set -- 1e-12 -1e-12 3e-12 -3e-12 5e-12
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
 for eps in "$@"; do
   python3 - "$shared/bench/start.csv" "$work/start_$eps.csv" "$eps" <<'PY'
 import csv, sys

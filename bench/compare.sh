@@ -5,15 +5,10 @@
 # usage: bench/compare.sh [REPS] [TALUS_BINARY]
 # Prints a table of median particle-steps/s, peak memory, neighbour settings and, last,
 #   ratio_1core=<talus 1 thread / LIGGGHTS 1 rank> ratio_2core=<talus 2 threads / LIGGGHTS 2 ranks>
-set -euo pipefail
-here=$(cd "$(dirname "$0")" && pwd)
-root=$(cd "$here/.." && pwd)
+source "$(dirname "$0")/common.sh"
 reps=${1:-3}
 talus=${2:-$root/build/release/talus}
-shared=$(cd "$root/../shared" && pwd)
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-[[ -x "$talus" ]] || { echo "talus binary not found at $talus (build: cmake --preset release && cmake --build --preset release)" >&2; exit 2; }
+require_talus "$talus"
 have_liggghts=0
 command -v liggghts >/dev/null && command -v mpirun >/dev/null && have_liggghts=1
 particles=$(($(wc -l < "$shared/bench/start.csv") - 1))
@@ -38,7 +33,6 @@ run_liggghts() {  # ranks rep
   mem[lig_$1]+="$(cat "$out/mem") "
   grep -B1 "Loop time" "$out/log" | tail -2 | head -1 | awk '{print $4, $5, $6}' > "$work/lig_$1.physics"
 }
-median() { python3 -c "import statistics,sys;print(statistics.median(float(x) for x in sys.argv[1:]))" $1; }
 
 for ((r = 1; r <= reps; r++)); do
   run_talus 1 $r

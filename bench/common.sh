@@ -1,0 +1,15 @@
+# Sourced by the bench scripts: where the repository and ../shared are, a scratch folder removed on
+# exit, and the helpers they share.
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+root=$(cd "$here/.." && pwd)
+shared=$(cd "$root/../shared" && pwd)
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+# Stops with a message unless the talus binary $1 is there.
+require_talus() {
+  [[ -x "$1" ]] || { echo "talus binary not found at $1 (build: cmake --preset release && cmake --build --preset release)" >&2; exit 2; }
+}
+# The median of the numbers in $1 (separated by spaces).
+median() { python3 -c "import statistics,sys;print(statistics.median(float(x) for x in sys.argv[1:]))" $1; }
