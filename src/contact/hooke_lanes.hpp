@@ -83,6 +83,8 @@ struct Batch {
   M only_i_fixed = 0;  // fixed i, free k: m* = m_k
   M only_k_fixed = 0;  // fixed k, free i: m* = m_i
   alignas(32) std::int32_t i[8] = {}, k[8] = {}, pair[8] = {}, param[8] = {};
+  // the particle whose velocity and spin are k's: k, or the owner of a local image (pair_i_sides)
+  alignas(32) std::int32_t kv[8] = {};
 };
 
 /// The three results of contact_kernel per lane, for the caller's scalar sums in pair order.
@@ -111,6 +113,7 @@ inline void hooke_pairs(const Batch& b, const Arrays& a, Real dt, Out& out) {
   const __m256i i = _mm256_load_si256(reinterpret_cast<const __m256i*>(b.i));
   const __m256i k = _mm256_load_si256(reinterpret_cast<const __m256i*>(b.k));
   const __m256i i3 = _mm256_mullo_epi32(i, three), k3 = _mm256_mullo_epi32(k, three);
+  const __m256i kv3 = _mm256_mullo_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.kv)), three);
   const __m256i p3 =
       _mm256_mullo_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.pair)), three);
   const __m256i q = param_rows(_mm256_load_si256(reinterpret_cast<const __m256i*>(b.param)));
@@ -127,8 +130,8 @@ inline void hooke_pairs(const Batch& b, const Arrays& a, Real dt, Out& out) {
   const V rstar = ri * rk / rsum;
   const V mstar = pick(b.only_i_fixed, pick(b.only_k_fixed, mi * mk / (mi + mk), mi), mk);
   const V cri = ri - splat(0.5) * delta, crj = rk - splat(0.5) * delta;
-  const V3 vrel = gather3(live, i3, a.v) - gather3(live, k3, a.v);
-  const V3 wi = gather3(live, i3, a.omega), wj = gather3(live, k3, a.omega);
+  const V3 vrel = gather3(live, i3, a.v) - gather3(live, kv3, a.v);
+  const V3 wi = gather3(live, i3, a.omega), wj = gather3(live, kv3, a.omega);
   const V kn = param(live, q, a.params, offsetof(ContactParams, kn));
   const V kt = param(live, q, a.params, offsetof(ContactParams, kt));
   const V damp_n = param(live, q, a.params, offsetof(ContactParams, damp_n));

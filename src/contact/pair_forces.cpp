@@ -134,11 +134,14 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
   // the share that owns k (or owns the particle k images), and with fold_images for that
   // particle itself: an image's force and torque are its owner's (a shifted copy).
   Vec3 fi{}, ti{};
+  // A local image moves with its owner: its velocity and spin are read there (the kick refreshes
+  // only the images' positions, ParticleStore::update_image_positions).
+  auto moving = [&](std::uint32_t k) { return fold_images && k >= n ? ghost_owner[k - n] : k; };
   // The partner's velocity, spin and mass and the pair's history of a closed pair ahead (pair pn).
   auto fetch_ahead = [&](std::uint32_t pn) {
-    const std::uint32_t kn = partner[pn];
-    __builtin_prefetch(&v[kn]);
-    __builtin_prefetch(&omega[kn]);
+    const std::uint32_t kn = partner[pn], kvn = moving(kn);
+    __builtin_prefetch(&v[kvn]);
+    __builtin_prefetch(&omega[kvn]);
     __builtin_prefetch(&shear[pn]);
     __builtin_prefetch(&mass[kn]);
   };
@@ -178,6 +181,7 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
         const std::uint32_t q = material[i] * static_cast<std::uint32_t>(nmat) + material[k];
         b.i[l] = static_cast<std::int32_t>(i);
         b.k[l] = static_cast<std::int32_t>(k);
+        b.kv[l] = static_cast<std::int32_t>(moving(k));
         b.pair[l] = static_cast<std::int32_t>(p);
         b.param[l] = static_cast<std::int32_t>(q);
         const auto bit = static_cast<lanes::M>(1u << l);
@@ -215,9 +219,10 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
     in.mstar = fixed_k && !fixed_i ? mi : fixed_i && !fixed_k ? mk : mi * mk / (mi + mk);
     in.cri = ri - 0.5 * delta;
     in.crj = rk - 0.5 * delta;
-    in.vrel = v[i] - v[k];
+    const std::uint32_t kv = moving(k);
+    in.vrel = v[i] - v[kv];
     in.wi = omega[i];
-    in.wj = omega[k];
+    in.wj = omega[kv];
     if constexpr (kSpring) {
       // I_r = (1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2))^-1 with I = 2/5 m r^2
       const Real ii = 1.4 * mi * ri * ri, ik = 1.4 * mk * rk * rk;

@@ -157,6 +157,14 @@ void ParticleStore::update_ghosts(std::size_t begin, std::size_t end) {
   }
 }
 
+void ParticleStore::update_image_positions(std::size_t begin, std::size_t end) {
+  const std::size_t n = n_owned_;
+  Vec3* __restrict const px = x.data();
+  const std::uint32_t* __restrict const owner = ghost_owner.data();
+  const Vec3* __restrict const shift = ghost_shift.data();
+  for (std::size_t g = images_offset[begin], g_end = images_offset[end]; g < g_end; ++g) px[n + g] = px[owner[g]] + shift[g];
+}
+
 void ParticleStore::permute_owned(std::span<const std::uint32_t> perm) {
   if (n_ghost() != 0) throw Error("ParticleStore::permute_owned called while ghosts are present");
   // Serial: threaded, each thread gathered from a copy the other had just made (measured slower on

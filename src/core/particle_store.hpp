@@ -72,10 +72,14 @@ class ParticleStore {
   /// owners like every other per-particle loop). Images take no force: the pair loop adds their
   /// terms to their owners (pair_i_sides, fold_images), so their forces stay zero.
   void update_ghosts();
-  /// The same for the owners in [begin, end) only: called by the thread that owns that share
-  /// inside a pass of its own (System fuses it into the integration pass). Call ensure_indexed()
-  /// first, outside the threads.
+  /// The same for the owners in [begin, end) only (update_ghosts' share of one thread). Call
+  /// ensure_indexed() first, outside the threads.
   void update_ghosts(std::size_t begin, std::size_t end);
+  /// The positions alone of the images of owners [begin, end): System's kick calls it for its
+  /// share (the thread that has just moved the owners), and its pair loop reads an image's
+  /// velocity and spin from the owner (pair_i_sides with fold_images), so the images' own keep
+  /// the values of their making. Call ensure_indexed() first, outside the threads.
+  void update_image_positions(std::size_t begin, std::size_t end);
   void ensure_indexed() {
     if (images_offset.size() != n_owned_ + 1) index_ghosts();
   }

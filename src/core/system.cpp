@@ -413,9 +413,10 @@ KickFlags System::kick_share(bool finish_previous, std::int64_t next_step, std::
                      ps_.f.data(),        ps_.torque.data(),      ps_.inv_mass.data(),
                      ps_.inv_inertia.data(), ps_.mass.data(),     x_at_build_.data()};
   const KickFlags r = kick_drift(finish_previous, begin, end, a, p);
-  // Images held locally are refreshed here, by the thread that has just moved their owners
-  // (wasted on a step that rebuilds, which makes new ones: one step in hundreds).
-  if (comm_->local_images()) ps_.update_ghosts(begin, end);
+  // Images held locally are moved here, by the thread that has just moved their owners (wasted
+  // on a step that rebuilds, which makes new ones: one step in hundreds); the pair loop reads
+  // their velocities and spins from the owners.
+  if (comm_->local_images()) ps_.update_image_positions(begin, end);
   return r;
 }
 

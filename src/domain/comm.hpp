@@ -28,10 +28,10 @@ class Comm {
   /// Adds forces and torques accumulated on ghosts to their owners.
   virtual void reverse_forces(ParticleStore& ps) = 0;
   /// Whether every ghost is an image of an owned particle of this process. Then no message is
-  /// needed: System refreshes the images owner by owner inside its integration pass
-  /// (ParticleStore::update_ghosts over a share of owners) and the pair loop adds the images'
-  /// terms to their owners directly, which saves two passes over the particles, and their thread
-  /// barriers, every step.
+  /// needed: System moves the images owner by owner inside its integration pass
+  /// (ParticleStore::update_image_positions over a share of owners), and the pair loop reads an
+  /// image's velocity and spin from its owner and adds the image's terms to the owner directly,
+  /// which saves two passes over the particles, and their thread barriers, every step.
   virtual bool local_images() const { return false; }
 };
 
