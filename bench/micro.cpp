@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "contact/pair_forces.hpp"
+#include "core/parallel.hpp"
 #include "core/system.hpp"
 #include "geometry/wall_contacts.hpp"
 #include "io/config.hpp"
@@ -208,6 +209,15 @@ void BM_NeighborBuild(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations() * st.range(0));
 }
 
+// Threads meeting back to back at the fused step loop's barrier (core/parallel.hpp): the time
+// of one meeting, which a step of the fused loop pays twice. Run with two threads:
+// --benchmark_filter=BM_Meeting.
+void BM_Meeting(benchmark::State& st) {
+  static talus::SpinBarrier barrier(2);  // every run gives both threads the same iterations
+  const int t = st.thread_index();
+  for (auto _ : st) barrier.wait(t);
+}
+
 }  // namespace
 
 // Arguments: particles, bed (0 lattice, 1 packed).
@@ -218,6 +228,7 @@ void sizes(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK(BM_PairForces)->Apply(sizes)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Meeting)->Threads(2)->UseRealTime();
 BENCHMARK(BM_WallForces)->Apply(sizes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NeighborBuild)->Apply(sizes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Step)

@@ -127,42 +127,47 @@ void parallel_shares(const Split& split, Body&& body) {
 }
 
 /// A barrier for a team that meets many times in one parallel region (System::run_fused, two
-/// meetings a step): the threads spin on a generation count. Two threads pass it in about 0.05 µs
-/// on this machine, against 1.2 µs for `omp barrier` (a small OpenMP program, 2e5 meetings each),
-/// which is 4 % of a two-thread chute step. After a while of spinning a waiter yields its core, so
-/// that a team larger than the machine still moves (and such a team yields without spinning).
-/// Everything a thread wrote before wait() is seen by every thread after it: the arrivals are a
-/// release sequence on one counter, which the last arrival reads (acquire) before it publishes
-/// the next generation (release), which the waiters read (acquire).
+/// meetings a step): each thread counts its arrivals on a cache line of its own and waits until
+/// every other thread's count has caught up. A meeting then costs one pass of each thread's line
+/// to the others: 288-302 ns for two threads on this machine, against 394-527 ns for a shared
+/// arrival counter and a generation flag, which pass two lines one after the other, and 1.2 µs for
+/// `omp barrier` (`talus_bench --benchmark_filter=BM_Meeting`, and a small OpenMP program
+/// measured in the fourth part). After a while of spinning a waiter yields its core, so that a
+/// team larger than the machine still moves (and such a team yields without spinning).
+/// Everything a thread wrote before wait() is seen by every thread after it: each arrival is a
+/// release store, which every other thread reads (acquire) before it leaves.
 class SpinBarrier {
  public:
   // A team larger than the machine yields at once: its threads share cores, and a spinning one
   // would hold up the one it waits for.
   explicit SpinBarrier(int threads)
-      : threads_(threads),
+      : arrivals_(static_cast<std::size_t>(threads)),
         spins_before_yield_(static_cast<unsigned>(threads) <= std::thread::hardware_concurrency() ? 1 << 10 : 0) {}
-  void wait() {
-    const int generation = generation_.load(std::memory_order_relaxed);
-    if (arrived_.fetch_add(1, std::memory_order_acq_rel) == threads_ - 1) {
-      arrived_.store(0, std::memory_order_relaxed);  // before the release below: ready for the next
-      generation_.store(generation + 1, std::memory_order_release);
-      return;
-    }
-    for (int spins = 0; generation_.load(std::memory_order_acquire) == generation; ++spins) {
-      if (spins < spins_before_yield_) {
+  /// Thread t of the team (0 <= t < threads) arrives; returns once every thread has arrived as
+  /// often.
+  void wait(int t) {
+    const auto me = static_cast<std::size_t>(t);
+    const std::uint64_t round = arrivals_[me].count.load(std::memory_order_relaxed) + 1;
+    arrivals_[me].count.store(round, std::memory_order_release);
+    for (std::size_t u = 0; u < arrivals_.size(); ++u) {
+      if (u == me) continue;
+      for (int spins = 0; arrivals_[u].count.load(std::memory_order_acquire) < round; ++spins) {
+        if (spins < spins_before_yield_) {
 #if defined(__x86_64__)
-        _mm_pause();
+          _mm_pause();
 #endif
-      } else {
-        std::this_thread::yield();
+        } else {
+          std::this_thread::yield();
+        }
       }
     }
   }
 
  private:
-  alignas(64) std::atomic<int> arrived_{0};
-  alignas(64) std::atomic<int> generation_{0};
-  int threads_;
+  struct alignas(64) Arrival {
+    std::atomic<std::uint64_t> count{0};
+  };
+  std::vector<Arrival> arrivals_;
   int spins_before_yield_;  // about 15 µs of pauses
 };
 

@@ -355,7 +355,7 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
       const auto t0 = Clock::now();
       mine.kick = kick_share(finish_previous || k > 0, step0 + k + 1, begin, end);
       busy += std::chrono::duration<double>(Clock::now() - t0).count();
-      barrier.wait();
+      barrier.wait(t);
       KickFlags all;
       for (int u = 0; u < nt; ++u) all.widen(slots[static_cast<std::size_t>(u)].kick);
       travel = renew_travel(next_travel(travel, all), begin, end);
@@ -374,7 +374,7 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
       mine.counts = force_share_i(t, travel, wall_s);
       const auto t2 = Clock::now();
       busy += std::chrono::duration<double>(t2 - t1).count();
-      barrier.wait();
+      barrier.wait(t);
       const auto t3 = Clock::now();
       force_share_j(t, nt);
       busy += std::chrono::duration<double>(Clock::now() - t3).count();

@@ -89,10 +89,10 @@ TEST(SpinBarrier, EveryThreadSeesTheOthersWritesOfTheRound) {
     const int t = omp_get_thread_num();
     for (int r = 0; r < kRounds; ++r) {
       slot[static_cast<std::size_t>(t) * 16] = static_cast<long>(r) * kThreads + t;
-      barrier.wait();
+      barrier.wait(t);
       for (int u = 0; u < kThreads; ++u)
         if (slot[static_cast<std::size_t>(u) * 16] != static_cast<long>(r) * kThreads + u) ++stale[t];
-      barrier.wait();  // nobody writes the next round before everyone has read this one
+      barrier.wait(t);  // nobody writes the next round before everyone has read this one
     }
   }
   for (int t = 0; t < kThreads; ++t) EXPECT_EQ(stale[t], 0) << "thread " << t;
