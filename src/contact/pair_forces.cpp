@@ -134,8 +134,9 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
   // the share that owns k (or owns the particle k images), and with fold_images for that
   // particle itself: an image's force and torque are its owner's (a shifted copy).
   Vec3 fi{}, ti{};
-  // A local image moves with its owner: its velocity and spin are read there (the kick refreshes
-  // only the images' positions, ParticleStore::update_image_positions).
+  // A local image is its owner, shifted: its velocity and spin are read there (the kick refreshes
+  // only the images' positions, ParticleStore::update_image_positions), and its j side is
+  // queued for it.
   auto moving = [&](std::uint32_t k) { return fold_images && k >= n ? ghost_owner[k - n] : k; };
   // The partner's velocity, spin and mass and the pair's history of a closed pair ahead (pair pn).
   auto fetch_ahead = [&](std::uint32_t pn) {
@@ -156,7 +157,7 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
     }
     const std::uint32_t home = k < n ? k : ghost_owner[k - n];
     PairList::JSide& to = queues[static_cast<std::size_t>(split.share_of(home))];
-    to.k.push_back(fold_images ? home : k);
+    to.k.push_back(moving(k));
     to.force.push_back(-force_i);
     to.torque.push_back(torque_j);
   };

@@ -142,18 +142,15 @@ void ParticleStore::update_ghosts() {
 // One flat loop over the run: no inner loop per owner, whose varying length a branch predictor
 // misses.
 void ParticleStore::update_ghosts(std::size_t begin, std::size_t end) {
+  update_image_positions(begin, end);
   const std::size_t n = n_owned_;
   // Raw pointers: through the vectors each store would force the data pointers to be reloaded.
-  Vec3* __restrict const px = x.data();
   Vec3* __restrict const pv = v.data();
   Vec3* __restrict const pw = omega.data();
   const std::uint32_t* __restrict const owner = ghost_owner.data();
-  const Vec3* __restrict const shift = ghost_shift.data();
   for (std::size_t g = images_offset[begin], g_end = images_offset[end]; g < g_end; ++g) {
-    const std::uint32_t o = owner[g];
-    px[n + g] = px[o] + shift[g];
-    pv[n + g] = pv[o];
-    pw[n + g] = pw[o];
+    pv[n + g] = pv[owner[g]];
+    pw[n + g] = pw[owner[g]];
   }
 }
 
