@@ -21,8 +21,8 @@ class BinaryWriter {
     static_assert(std::is_trivially_copyable_v<T>);
     os_.write(reinterpret_cast<const char*>(&v), sizeof(T));
   }
-  template <class T>
-  void vector(const std::vector<T>& v) {
+  template <class T, class Alloc>
+  void vector(const std::vector<T, Alloc>& v) {
     static_assert(std::is_trivially_copyable_v<T>);
     value(static_cast<std::uint64_t>(v.size()));
     if (!v.empty()) os_.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
@@ -47,8 +47,8 @@ class BinaryReader {
     read(reinterpret_cast<char*>(&v), sizeof(T));
     return v;
   }
-  template <class T>
-  void vector(std::vector<T>& v) {
+  template <class T, class Alloc>
+  void vector(std::vector<T, Alloc>& v) {
     static_assert(std::is_trivially_copyable_v<T>);
     const auto n = value<std::uint64_t>();
     if (n > kMaxElements) fail("an array claims " + std::to_string(n) + " elements");

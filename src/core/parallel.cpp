@@ -1,5 +1,6 @@
 #include "core/parallel.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 
 namespace talus {
@@ -24,7 +25,8 @@ Split weighted_split(const std::vector<std::uint32_t>& weight, int nt) {
   return weighted_split(weight, std::vector<double>(static_cast<std::size_t>(nt), 1.0));
 }
 
-Split weighted_split(const std::vector<std::uint32_t>& weight, const std::vector<double>& capacity) {
+Split weighted_split(const std::vector<std::uint32_t>& weight, const std::vector<double>& capacity,
+                     std::size_t grain) {
   const std::size_t n = weight.size(), nt = capacity.size();
   double total = 0, total_capacity = 0;
   for (const std::uint32_t w : weight) total += w;
@@ -43,6 +45,9 @@ Split weighted_split(const std::vector<std::uint32_t>& weight, const std::vector
     sum += weight[i];
     while (t + 1 < nt && sum >= ends[t]) s.bounds[++t] = i + 1;
   }
+  if (grain > 1)
+    for (std::size_t q = 1; q < nt; ++q)
+      s.bounds[q] = std::clamp((s.bounds[q] + grain / 2) / grain * grain, s.bounds[q - 1], n);
   return s;
 }
 

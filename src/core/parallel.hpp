@@ -107,8 +107,11 @@ Split even_split(std::size_t n, int nt);
 /// nt shares of [0, weight.size()) of about equal total weight.
 Split weighted_split(const std::vector<std::uint32_t>& weight, int nt);
 /// capacity.size() shares of [0, weight.size()), share t with about capacity[t] / sum(capacity)
-/// of the total weight (threads that run at different speeds).
-Split weighted_split(const std::vector<std::uint32_t>& weight, const std::vector<double>& capacity);
+/// of the total weight (threads that run at different speeds). With a grain, each bound between
+/// two shares moves to the nearest multiple of it (the end of the range stays): shares that begin
+/// on cache lines (System: 64 particles, LineArray).
+Split weighted_split(const std::vector<std::uint32_t>& weight, const std::vector<double>& capacity,
+                     std::size_t grain = 1);
 
 /// body(begin, end, t, nt) once per share of `split`, on thread t of a team of split.shares()
 /// (plainly, on this thread, for a single share).

@@ -5,6 +5,7 @@
 /// exchange packs and unpacks arrays without touching the physics.
 #include <cstddef>
 #include <cstdint>
+#include <new>
 #include <span>
 #include <vector>
 
@@ -13,6 +14,27 @@
 #include "core/vec3.hpp"
 
 namespace talus {
+
+/// Allocates arrays on cache-line boundaries (64 bytes), for two reasons:
+/// - the kick loads and stores eight particles' Vec3s at a time, 192 bytes: from a line boundary
+///   these are three whole lines, where from anywhere else each of the three vectors spans two;
+/// - with shares of the particles that begin at multiples of 64 (System::update_split), no line of
+///   a per-particle array holds particles of two threads, so none passes between the cores because
+///   both write it.
+template <class T>
+struct LineAligned {
+  using value_type = T;
+  static constexpr std::size_t kLine = 64;
+  LineAligned() = default;
+  template <class U>
+  LineAligned(const LineAligned<U>&) noexcept {}
+  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{kLine})); }
+  void deallocate(T* p, std::size_t) noexcept { ::operator delete(p, std::align_val_t{kLine}); }
+  template <class U>
+  bool operator==(const LineAligned<U>&) const noexcept { return true; }
+};
+template <class T>
+using LineArray = std::vector<T, LineAligned<T>>;
 
 /// What a caller supplies to create one owned particle.
 struct ParticleInit {
@@ -29,19 +51,19 @@ struct ParticleInit {
 class ParticleStore {
  public:
   // Per-particle arrays (owned then ghosts).
-  std::vector<ParticleId> id;
-  std::vector<Vec3> x;       // position, m
-  std::vector<Vec3> v;       // velocity, m/s
-  std::vector<Vec3> omega;   // angular velocity, rad/s
-  std::vector<Vec3> f;       // force, N
-  std::vector<Vec3> torque;  // torque, N m
-  std::vector<Real> radius;  // m
-  std::vector<Real> mass;    // kg (true mass, also for fixed particles; against a fixed
-                             // particle a contact takes the free one's mass as m*)
-  std::vector<Real> inv_mass;     // 1/kg, 0 for fixed particles
-  std::vector<Real> inv_inertia;  // 1/(kg m^2), 0 for fixed particles; I = 2/5 m R^2
-  std::vector<MaterialIndex> material;
-  std::vector<std::uint8_t> fixed;
+  LineArray<ParticleId> id;
+  LineArray<Vec3> x;       // position, m
+  LineArray<Vec3> v;       // velocity, m/s
+  LineArray<Vec3> omega;   // angular velocity, rad/s
+  LineArray<Vec3> f;       // force, N
+  LineArray<Vec3> torque;  // torque, N m
+  LineArray<Real> radius;  // m
+  LineArray<Real> mass;    // kg (true mass, also for fixed particles; against a fixed
+                           // particle a contact takes the free one's mass as m*)
+  LineArray<Real> inv_mass;     // 1/kg, 0 for fixed particles
+  LineArray<Real> inv_inertia;  // 1/(kg m^2), 0 for fixed particles; I = 2/5 m R^2
+  LineArray<MaterialIndex> material;
+  LineArray<std::uint8_t> fixed;
 
   // Ghost bookkeeping, indexed by ghost number g = index - n_owned.
   std::vector<std::uint32_t> ghost_owner;  // index of the owned particle it images

@@ -168,7 +168,7 @@ class System {
   CellGrid grid_;
   PairList pairs_;
   WallContactList wall_list_;
-  std::vector<Vec3f> x_at_build_;  // positions at the last build (KickArrays::x0)
+  LineArray<Vec3f> x_at_build_;  // positions at the last build (KickArrays::x0)
   Real skin_limit2_ = 0;           // KickParams::limit2
   // Bound on the distance any particle has moved since the last build relative to the centre of
   // each step's velocity box, m: the sum over steps of the box's half-diagonal times dt, each term

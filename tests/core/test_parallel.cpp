@@ -65,6 +65,22 @@ TEST(Split, AFasterThreadTakesAProportionalPart) {
   EXPECT_EQ(s3.end(1), 750u);
 }
 
+TEST(Split, AGrainMovesEachInnerBoundToItsNearestMultiple) {
+  // Uniform weights over 1000: even bounds 333 and 666 (three shares), 500 (two). With a grain of
+  // 64 they move to 320, 640 and 512; the end stays at 1000.
+  const std::vector<std::uint32_t> w(999, 5);
+  const Split s = weighted_split(w, std::vector<double>(3, 1.0), 64);
+  expect_cover(s, 999, 3);
+  EXPECT_EQ(s.end(0), 320u);
+  EXPECT_EQ(s.end(1), 640u);
+  const Split s2 = weighted_split(std::vector<std::uint32_t>(1000, 1), std::vector<double>(2, 1.0), 64);
+  expect_cover(s2, 1000, 2);
+  EXPECT_EQ(s2.end(0), 512u);
+  // Fewer items than a grain: the bounds stay in order inside the range.
+  const Split tiny = weighted_split(std::vector<std::uint32_t>(40, 1), std::vector<double>(3, 1.0), 64);
+  expect_cover(tiny, 40, 3);
+}
+
 TEST(Split, MoreSharesThanItemsLeavesEmptySharesAtTheEnd) {
   const Split s = weighted_split(std::vector<std::uint32_t>(2, 1), 4);
   expect_cover(s, 2, 4);

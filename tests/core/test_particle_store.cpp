@@ -2,6 +2,7 @@
 // that add_ghost one by one and index_ghosts make, array for array, in any thread count.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <vector>
 
 #include "core/parallel.hpp"
@@ -24,6 +25,30 @@ ParticleStore owned(std::size_t n) {
     s.add(p);
   }
   return s;
+}
+
+// The arrays start on cache lines (LineArray), whatever their length and however they grew or
+// were copied: the kick's eight-particle loads and the threads' shares rely on it.
+TEST(ParticleStore, EveryArrayStartsOnACacheLine) {
+  auto on_line = [](const void* p) { return reinterpret_cast<std::uintptr_t>(p) % 64 == 0; };
+  for (const std::size_t n : {1u, 3u, 100u, 7166u, 40000u}) {
+    ParticleStore s = owned(n);
+    const ParticleStore copy = s;
+    for (const ParticleStore* p : {static_cast<const ParticleStore*>(&s), &copy}) {
+      EXPECT_TRUE(on_line(p->id.data())) << n;
+      EXPECT_TRUE(on_line(p->x.data())) << n;
+      EXPECT_TRUE(on_line(p->v.data())) << n;
+      EXPECT_TRUE(on_line(p->omega.data())) << n;
+      EXPECT_TRUE(on_line(p->f.data())) << n;
+      EXPECT_TRUE(on_line(p->torque.data())) << n;
+      EXPECT_TRUE(on_line(p->radius.data())) << n;
+      EXPECT_TRUE(on_line(p->mass.data())) << n;
+      EXPECT_TRUE(on_line(p->inv_mass.data())) << n;
+      EXPECT_TRUE(on_line(p->inv_inertia.data())) << n;
+      EXPECT_TRUE(on_line(p->material.data())) << n;
+      EXPECT_TRUE(on_line(p->fixed.data())) << n;
+    }
+  }
 }
 
 TEST(ParticleStore, GhostsMadeAtOnceEqualThoseMadeOneByOne) {
