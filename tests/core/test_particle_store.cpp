@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "core/parallel.hpp"
@@ -35,18 +36,14 @@ TEST(ParticleStore, EveryArrayStartsOnACacheLine) {
     ParticleStore s = owned(n);
     const ParticleStore copy = s;
     for (const ParticleStore* p : {static_cast<const ParticleStore*>(&s), &copy}) {
-      EXPECT_TRUE(on_line(p->id.data())) << n;
-      EXPECT_TRUE(on_line(p->x.data())) << n;
-      EXPECT_TRUE(on_line(p->v.data())) << n;
-      EXPECT_TRUE(on_line(p->omega.data())) << n;
-      EXPECT_TRUE(on_line(p->f.data())) << n;
-      EXPECT_TRUE(on_line(p->torque.data())) << n;
-      EXPECT_TRUE(on_line(p->radius.data())) << n;
-      EXPECT_TRUE(on_line(p->mass.data())) << n;
-      EXPECT_TRUE(on_line(p->inv_mass.data())) << n;
-      EXPECT_TRUE(on_line(p->inv_inertia.data())) << n;
-      EXPECT_TRUE(on_line(p->material.data())) << n;
-      EXPECT_TRUE(on_line(p->fixed.data())) << n;
+      const std::pair<const char*, const void*> arrays[] = {
+          {"id", p->id.data()},         {"x", p->x.data()},
+          {"v", p->v.data()},           {"omega", p->omega.data()},
+          {"f", p->f.data()},           {"torque", p->torque.data()},
+          {"radius", p->radius.data()}, {"mass", p->mass.data()},
+          {"inv_mass", p->inv_mass.data()}, {"inv_inertia", p->inv_inertia.data()},
+          {"material", p->material.data()}, {"fixed", p->fixed.data()}};
+      for (const auto& [name, data] : arrays) EXPECT_TRUE(on_line(data)) << name << ", " << n << " particles";
     }
   }
 }
