@@ -34,7 +34,6 @@ grep -q '^hi = \[0.3,' "$work/half.toml" && grep -q "half.csv" "$work/half.toml"
   { echo "bench/chute.toml no longer has the lines this script edits (domain hi, insert path)" >&2; exit 2; }
 
 declare -A rate
-rate_of() { python3 -c "import json;print(json.load(open('$1/summary.json'))['particle_steps_per_s'])"; }
 for ((r = 1; r <= reps; r++)); do
   "$talus" -q run "$here/chute.toml" --threads 1 --out "$work/one" >/dev/null
   rate[one]+="$(rate_of "$work/one") "

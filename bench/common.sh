@@ -13,3 +13,5 @@ require_talus() {
 }
 # The median of the numbers in $1 (separated by spaces).
 median() { python3 -c "import statistics,sys;print(statistics.median(float(x) for x in sys.argv[1:]))" $1; }
+# particle_steps_per_s of the talus run whose output folder is $1.
+rate_of() { python3 -c "import json;print(json.load(open('$1/summary.json'))['particle_steps_per_s'])"; }

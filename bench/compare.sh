@@ -18,7 +18,7 @@ declare -A rate mem
 run_talus() {  # threads rep
   local out="$work/talus_$1_$2"
   /usr/bin/time -f "%M" -o "$out.mem" "$talus" -q run "$here/chute.toml" --threads "$1" --out "$out" >/dev/null
-  rate[talus_$1]+="$(python3 -c "import json;print(json.load(open('$out/summary.json'))['particle_steps_per_s'])") "
+  rate[talus_$1]+="$(rate_of "$out") "
   mem[talus_$1]+="$(cat "$out.mem") "
   python3 -c "import json;s=json.load(open('$out/summary.json'));print(s['ke_translational_J'],s['ke_rotational_J'],s['mean_vx_m_s'],s['neighbor_builds'])" > "$work/talus_$1.physics"
 }
