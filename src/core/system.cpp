@@ -141,8 +141,9 @@ namespace {
 // them (8 m); it restarts at 1 m, long before.
 constexpr Real kTravelQuantum = 0x1p-50;
 constexpr Real kTravelLimit = 1.0;
-// The particles a share's bounds are multiples of (System::update_split).
-constexpr std::size_t kShareGrain = 64;
+// The particles a share's bounds are multiples of (System::update_split): a line of the one-byte
+// arrays, so also whole lines of every wider LineArray.
+constexpr std::size_t kShareGrain = LineAligned<std::uint8_t>::kLine / sizeof(std::uint8_t);
 }  // namespace
 
 void System::set_travel_margins() {
@@ -198,8 +199,8 @@ void System::update_split() {
     w += 10 * (wall_list_.offset[i + 1] - wall_list_.offset[i]);
     weight[i] = w;
   });
-  // Shares that begin on a cache line of every particle array (LineArray: 64 particles are whole
-  // lines of the one-byte arrays and of all the wider ones), so no line is written by two cores.
+  // Shares that begin on a cache line of every particle array (kShareGrain), so no line is
+  // written by two cores.
   split_ = weighted_split(weight, capacity_, kShareGrain);
   share_weight_.assign(static_cast<std::size_t>(nt), 0);
   for (int t = 0; t < nt; ++t)
