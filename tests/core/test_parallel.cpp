@@ -66,8 +66,8 @@ TEST(Split, AFasterThreadTakesAProportionalPart) {
 }
 
 TEST(Split, AGrainMovesEachInnerBoundToItsNearestMultiple) {
-  // Uniform weights over 1000: even bounds 333 and 666 (three shares), 500 (two). With a grain of
-  // 64 they move to 320, 640 and 512; the end stays at 1000.
+  // Uniform weights: over 999 items the even bounds are 333 and 666 (three shares), over 1000 it
+  // is 500 (two). With a grain of 64 they move to 320, 640 and 512; the ends stay.
   const std::vector<std::uint32_t> w(999, 5);
   const Split s = weighted_split(w, std::vector<double>(3, 1.0), 64);
   expect_cover(s, 999, 3);
