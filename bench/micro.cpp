@@ -209,6 +209,48 @@ void BM_NeighborBuild(benchmark::State& st) {
   st.SetItemsProcessed(st.iterations() * st.range(0));
 }
 
+// The memory floor of the kick: one pass that reads and writes the bytes the kick does and does
+// next to nothing with them (x, v, omega, F, T read and written; the three masses and the build's
+// positions in single precision read: 276 bytes a particle), over arrays laid out as
+// ParticleStore's. Where the arrays sit in cache (1e4) it runs at the caches' speed; at 1e6 it
+// streams from memory, and its rate there is about the most that a step touching those bytes
+// once can reach at that size (the kick itself comes within a few per cent of it).
+void BM_KickBytes(benchmark::State& st) {
+  static_assert(sizeof(talus::Vec3) == 3 * sizeof(double), "the passes below read Vec3s as doubles");
+  const auto n = static_cast<std::size_t>(st.range(0)) / 8 * 8;
+  talus::LineArray<talus::Vec3> x(n, {1, 2, 3}), v(n, {0.5, 0, -0.05}), w(n), f(n, {0, 0, -1}), t(n);
+  talus::LineArray<double> m(n, 1e-3), inv_m(n, 1e3), inv_i(n, 1e8);
+  talus::LineArray<float> x0(3 * n, 1.0f);
+  double* __restrict const px = &x[0].x;
+  double* __restrict const pv = &v[0].x;
+  double* __restrict const pw = &w[0].x;
+  double* __restrict const pf = &f[0].x;
+  double* __restrict const pt = &t[0].x;
+  // 0 * (a value read) is not folded away (it is not 0 for every double), so each value is
+  // loaded, and what is written is what was read: the pass repeats without drift or denormals.
+  const double zero = 0.0;
+  for (auto _ : st) {
+    double sums[8] = {};
+    float sums0[24] = {};
+    for (std::size_t i = 0; i < n; i += 8) {  // eight particles: a line of each scalar array
+      for (std::size_t j = 0; j < 8; ++j) sums[j] += m[i + j] + inv_m[i + j] + inv_i[i + j];
+      for (std::size_t j = 0; j < 24; ++j) sums0[j] += x0[3 * i + j];
+      for (std::size_t j = 3 * i; j < 3 * i + 24; ++j) {  // three lines of each Vec3 array
+        px[j] += pv[j] * zero;
+        pv[j] += pf[j] * zero;
+        pw[j] += pt[j] * zero;
+        pf[j] += pf[j] * zero;
+        pt[j] += pt[j] * zero;
+      }
+    }
+    benchmark::DoNotOptimize(sums);
+    benchmark::DoNotOptimize(sums0);
+    benchmark::ClobberMemory();
+  }
+  st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(n));
+  st.SetBytesProcessed(st.iterations() * static_cast<std::int64_t>(n) * 276);
+}
+
 // Threads meeting back to back at the fused step loop's barrier (core/parallel.hpp): the time
 // of one meeting, which a step of the fused loop pays twice. Run with two threads:
 // --benchmark_filter=BM_Meeting.
@@ -229,6 +271,7 @@ void sizes(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_PairForces)->Apply(sizes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Meeting)->Threads(2)->UseRealTime();
+BENCHMARK(BM_KickBytes)->ArgName("n")->Arg(10'000)->Arg(100'000)->Arg(1'000'000);
 BENCHMARK(BM_WallForces)->Apply(sizes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NeighborBuild)->Apply(sizes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Step)
