@@ -29,9 +29,7 @@ x = rows[0].index("x_m")
 with open(sys.argv[2], "w", newline="") as f:
     csv.writer(f).writerows([rows[0]] + [r for r in rows[1:] if float(r[x]) < 0.3 - 0.0085])
 PY
-sed -e "s#^hi = \[0.6,#hi = [0.3,#" -e "s#^path = .*#path = \"$work/half.csv\"#" "$here/chute.toml" > "$work/half.toml"
-grep -q '^hi = \[0.3,' "$work/half.toml" && grep -q "half.csv" "$work/half.toml" ||
-  { echo "bench/chute.toml no longer has the lines this script edits (domain hi, insert path)" >&2; exit 2; }
+chute_variant 0.3 "$work/half.csv" "$work/half.toml"
 
 declare -A rate
 for ((r = 1; r <= reps; r++)); do

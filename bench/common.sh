@@ -15,3 +15,12 @@ require_talus() {
 median() { python3 -c "import statistics,sys;print(statistics.median(float(x) for x in sys.argv[1:]))" $1; }
 # particle_steps_per_s of the talus run whose output folder is $1.
 rate_of() { python3 -c "import json;print(json.load(open('$1/summary.json'))['particle_steps_per_s'])"; }
+# Writes to $3 the chute benchmark's configuration (bench/chute.toml) with its box ending at
+# x = $1 m and its spheres read from the file $2; stops if chute.toml no longer has the two lines
+# this edits.
+chute_variant() {
+  local hi_x=$1 csv=$2 out=$3
+  sed -e "s#^hi = \[0.6,#hi = [$hi_x,#" -e "s#^path = .*#path = \"$csv\"#" "$here/chute.toml" > "$out"
+  grep -q "^hi = \[$hi_x," "$out" && grep -qF "path = \"$csv\"" "$out" ||
+    { echo "bench/chute.toml no longer has the lines this script edits (domain hi, insert path)" >&2; exit 2; }
+}

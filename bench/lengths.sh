@@ -38,11 +38,9 @@ with open(sys.argv[2], "w", newline="") as f:
             out.writerow(r)
 PY
 long_x=$(python3 -c "print(0.6 * $copies)")
-sed -e "s#^hi = \[0.6,#hi = [$long_x,#" -e "s#^path = .*#path = \"$work/long.csv\"#" "$here/chute.toml" > "$work/long.toml"
-grep -q "^hi = \[$long_x," "$work/long.toml" && grep -q "long.csv" "$work/long.toml" ||
-  { echo "bench/chute.toml no longer has the lines this script edits (domain hi, insert path)" >&2; exit 2; }
+chute_variant "$long_x" "$work/long.csv" "$work/long.toml"
 
-declare -A rate steps
+declare -A rate
 for ((r = 1; r <= reps; r++)); do
   for c in chute long; do
     cfg="$here/chute.toml"
