@@ -7,7 +7,8 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(TALUS_WERROR "Treat warnings as errors" OFF)
-option(TALUS_NATIVE "Tune for the build machine (-march=native)" ON)
+option(TALUS_NATIVE "Tune for the build machine (-march=native): the binary may not start on another CPU" OFF)
+option(TALUS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TALUS_BUILD_TESTS "Build the test suite" ON)
 option(TALUS_BUILD_BENCH "Build Google Benchmark micro-benchmarks" ON)
 
@@ -20,6 +21,10 @@ find_package(fmt REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(hwy REQUIRED)
+# xxHash (checkpoint checksums): Debian libxxhash-dev ships no CMake package
+find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
+find_library(XXHASH_LIBRARY xxhash REQUIRED)
 
 set(TALUS_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 if(TALUS_WERROR)
@@ -29,16 +34,37 @@ endif()
 file(GLOB_RECURSE TALUS_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
 add_library(talus_lib STATIC ${TALUS_SOURCES})
 target_include_directories(talus_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_include_directories(talus_lib SYSTEM PRIVATE ${XXHASH_INCLUDE_DIR})
 target_compile_options(talus_lib PRIVATE ${TALUS_WARNINGS})
-# The pair loop's one-pair-at-a-time and eight-lane paths give the same bits
-# (contact/hooke_lanes.hpp) only if neither contracts a multiply and an add into one rounding:
-# GCC does so by default, even in ISO mode, and chooses where differently for the two.
-set_source_files_properties(${CMAKE_SOURCE_DIR}/src/contact/pair_forces.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
-target_compile_definitions(talus_lib PUBLIC TALUS_VERSION="${PROJECT_VERSION}")
+# One binary for every CPU of its architecture: the vector loops are compiled for each SIMD
+# target (Google Highway: AVX-512, AVX2, NEON and one lane) and the best one the CPU has runs
+# (core/simd.hpp). SSSE3 and SSE4 add nothing over one lane for doubles without FMA; SVE's
+# sizeless vectors cannot be held in the law's structs (NEON serves ARM). Every target is compiled
+# even where the baseline has a better one, so that tests can compare each with one lane.
+target_compile_definitions(talus_lib PUBLIC
+  TALUS_VERSION="${PROJECT_VERSION}"
+  HWY_COMPILE_ALL_ATTAINABLE
+  "HWY_DISABLED_TARGETS=(HWY_SSSE3|HWY_SSE4|HWY_SVE|HWY_SVE2|HWY_SVE_256|HWY_SVE2_128)")
+# The same bits on every CPU: no multiply-add contraction anywhere. The compiler would fuse
+# a * b + c where the target has FMA (not on baseline x86-64, always on ARMv8) and choose where
+# differently for each target; the fused operations talus wants are written out (std::fma,
+# core/simd-inl.hpp's fma).
+target_compile_options(talus_lib PUBLIC -ffp-contract=off)
 if(TALUS_NATIVE)
+  # (Highway 1.0.3 cannot compile its dispatch when the baseline is AVX-512 with VNNI/VBMI2, as
+  # -march=native gives on Ice Lake and Zen 4 or later, unless that target is wanted too)
   target_compile_options(talus_lib PUBLIC -march=native)
+  target_compile_definitions(talus_lib PUBLIC HWY_WANT_AVX3_DL)
 endif()
-target_link_libraries(talus_lib PUBLIC OpenMP::OpenMP_CXX fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+if(TALUS_SANITIZE)
+  # (-Wmaybe-uninitialized: GCC 12 reports false positives inside the standard library once the
+  # sanitizers' checks are inlined)
+  target_compile_options(talus_lib PUBLIC -fsanitize=address,undefined -fno-omit-frame-pointer
+                         -fno-sanitize-recover=undefined -Wno-maybe-uninitialized)
+  target_link_options(talus_lib PUBLIC -fsanitize=address,undefined)
+endif()
+target_link_libraries(talus_lib PUBLIC OpenMP::OpenMP_CXX hwy::hwy fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
+                      PRIVATE ${XXHASH_LIBRARY})
 
 add_executable(talus apps/talus/main.cpp)
 target_compile_options(talus PRIVATE ${TALUS_WARNINGS})

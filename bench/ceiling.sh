@@ -22,7 +22,7 @@ command -v taskset >/dev/null || { echo "taskset not found (Debian package util-
 (($(nproc) >= 2)) || { echo "needs 2 vCPUs (nproc: $(nproc))" >&2; exit 2; }
 
 # The half: its spheres, and the chute's configuration with the box and the file changed.
-python3 - "$shared/bench/start.csv" "$work/half.csv" <<'PY'
+python3 - "$here/start.csv" "$work/half.csv" <<'PY'
 import csv, sys
 rows = list(csv.reader(open(sys.argv[1])))
 x = rows[0].index("x_m")

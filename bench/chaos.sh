@@ -11,7 +11,7 @@ talus=${TALUS:-$root/build/release/talus}
 require_talus "$talus"
 (($# > 0)) || set -- 1e-12 -1e-12 3e-12 -3e-12 5e-12
 for eps in "$@"; do
-  python3 - "$shared/bench/start.csv" "$work/start_$eps.csv" "$eps" <<'PY'
+  python3 - "$here/start.csv" "$work/start_$eps.csv" "$eps" <<'PY'
 import csv, sys
 src, dst, eps = sys.argv[1], sys.argv[2], float(sys.argv[3])
 with open(src) as f, open(dst, "w", newline="") as g:

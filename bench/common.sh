@@ -1,9 +1,8 @@
-# Sourced by the bench scripts: where the repository and ../shared are, a scratch folder removed on
+# Sourced by the bench scripts: where the repository is, a scratch folder removed on
 # exit, and the helpers they share.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$here/.." && pwd)
-shared=$(cd "$root/../shared" && pwd)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 

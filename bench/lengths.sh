@@ -22,7 +22,7 @@ require_talus "$talus"
 [[ "$copies" =~ ^[0-9]+$ ]] && ((copies >= 2)) ||
   { echo "COPIES must be a whole number of at least 2 (got '$copies')" >&2; exit 2; }
 
-python3 - "$shared/bench/start.csv" "$work/long.csv" "$copies" <<'PY'
+python3 - "$here/start.csv" "$work/long.csv" "$copies" <<'PY'
 import csv, sys
 rows = list(csv.reader(open(sys.argv[1])))
 head, body, copies = rows[0], rows[1:], int(sys.argv[3])
@@ -60,7 +60,7 @@ for k in chute1 chute2 long1 long2; do
   esac
   printf '%-34s %16.4g %s\n' "$name" "$(median "${rate[$k]}")" "${rate[$k]}"
 done
-n=$(python3 -c "import csv;print(sum(1 for _ in csv.reader(open('$shared/bench/start.csv'))) - 1)")
+n=$(python3 -c "import csv;print(sum(1 for _ in csv.reader(open('$here/start.csv'))) - 1)")
 python3 - "$n" "$copies" "$(median "${rate[chute1]}")" "$(median "${rate[chute2]}")" \
   "$(median "${rate[long1]}")" "$(median "${rate[long2]}")" <<'PY'
 import sys

@@ -2,11 +2,14 @@
 // a whole step, and steps as a run advances them, at 1e4, 1e5 and 1e6 particles of the chute
 // benchmark's physics (Hooke 1e8 N/m, history, CDT), on two beds (below: bed=0 a lattice that
 // hardly touches, bed=1 a packing in contact).
-// Run: build/release/bench/talus_bench [--benchmark_filter=Advance]
+// Run: build/release/bench/talus_bench [--benchmark_filter=Advance]; TALUS_SIMD=avx2 (or another
+// target of talus --version) runs the vector loops on that target instead of the widest.
 // Items per second = particles per second of one pass.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <tuple>
@@ -14,13 +17,23 @@
 #include <fmt/format.h>
 
 #include "contact/pair_forces.hpp"
+#include "core/kick.hpp"
 #include "core/parallel.hpp"
+#include "core/simd.hpp"
 #include "core/system.hpp"
 #include "geometry/wall_contacts.hpp"
 #include "io/config.hpp"
 #include "scenario/build.hpp"
 
 namespace {
+
+// The SIMD target, chosen before any benchmark runs.
+const bool kTargetChosen = [] {
+  const char* target = std::getenv("TALUS_SIMD");
+  talus::simd::use(target ? target : "best");
+  std::fprintf(stderr, "SIMD target: %s\n", talus::simd::active().c_str());
+  return true;
+}();
 
 // The two beds, on a plane, periodic in x and y, of the chute benchmark's physics:
 // - lattice: spheres 2 % of a diameter apart on a face-centred cubic lattice (the insertion's), all
@@ -251,6 +264,26 @@ void BM_KickBytes(benchmark::State& st) {
   st.SetBytesProcessed(st.iterations() * static_cast<std::int64_t>(n) * 276);
 }
 
+// The half-kick pass itself (core/kick.cpp, both half-kicks fused as a run takes them) over the
+// same arrays as BM_KickBytes, on the vector target chosen (TALUS_SIMD): against BM_KickBytes,
+// what the kick adds to the memory floor.
+void BM_Kick(benchmark::State& st) {
+  const auto n = static_cast<std::size_t>(st.range(0)) / 8 * 8;
+  talus::LineArray<talus::Vec3> x(n, {1, 2, 3}), v(n, {0.5, 0, -0.05}), w(n), f(n, {0, 0, -1}), t(n);
+  talus::LineArray<double> m(n, 1e-3), inv_m(n, 1e3), inv_i(n, 1e8);
+  talus::LineArray<talus::Vec3f> x0(n, talus::Vec3f{1, 2, 3});
+  const talus::KickArrays a{x.data(), v.data(), w.data(), f.data(), t.data(), inv_m.data(), inv_i.data(),
+                            m.data(), x0.data()};
+  // g = 0 and F = m g: velocities and positions stay put to the last bit, pass after pass
+  const talus::KickParams p{1e-7, {0, 0, 0}, 1.0, 1e4};
+  for (auto _ : st) {
+    const talus::KickFlags r = talus::kick_drift(true, 0, n, a, p);
+    benchmark::DoNotOptimize(r);
+    benchmark::ClobberMemory();
+  }
+  st.SetItemsProcessed(st.iterations() * static_cast<std::int64_t>(n));
+}
+
 // Threads meeting back to back at the fused step loop's barrier (core/parallel.hpp): the time
 // of one meeting, which a step of the fused loop pays twice. Run with two threads:
 // --benchmark_filter=BM_Meeting.
@@ -272,6 +305,7 @@ void sizes(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_PairForces)->Apply(sizes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Meeting)->Threads(2)->UseRealTime();
 BENCHMARK(BM_KickBytes)->ArgName("n")->Arg(10'000)->Arg(100'000)->Arg(1'000'000);
+BENCHMARK(BM_Kick)->ArgName("n")->Arg(10'000)->Arg(100'000)->Arg(1'000'000);
 BENCHMARK(BM_WallForces)->Apply(sizes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NeighborBuild)->Apply(sizes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Step)

@@ -14,6 +14,8 @@ packages=(
   libbenchmark-dev                # micro-benchmarks
   python3 python3-vtk9            # tests read VTK output back with VTK's own reader
   gnuplot-nox                     # figures
+  libhwy-dev                      # portable SIMD with run-time dispatch (Google Highway)
+  libxxhash-dev                   # checkpoint checksums
 )
 # Optional, for bench/compare.sh (side-by-side with LIGGGHTS); not needed to build or test.
 if [[ "${TALUS_WITH_LIGGGHTS:-0}" == 1 ]]; then packages+=(liggghts openmpi-bin); fi

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the study files of talus from the paper's run table (shared/study/table3.csv):
+"""Writes the study files of talus from the paper's run table (tests/data/ng2017_table3.csv):
 
   examples/ng2017/study.toml        every run of Table 3 at the paper's resolution (each case's own
                                     config is examples/ng2017/<series>_<run>.toml, written by
@@ -16,9 +16,7 @@ import pathlib
 import sys
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-TABLE = ROOT.parent / "shared" / "study" / "table3.csv"
-if not TABLE.exists():
-    TABLE = ROOT / "tests" / "data" / "ng2017_table3.csv"
+TABLE = ROOT / "tests" / "data" / "ng2017_table3.csv"
 
 HEADER = "# Written by scripts/make_studies.py from the paper's Table 3; do not edit by hand.\n"
 

@@ -6,3 +6,10 @@ scripts/install-deps.sh
 cmake --preset ci >/dev/null
 cmake --build --preset ci
 ctest --preset ci -j2
+# A short part of the suite under AddressSanitizer and UndefinedBehaviorSanitizer: the unit suites
+# of the layers with the hot loops and the readers (the whole suite: ctest --preset asan, about
+# 20 minutes here).
+cmake --preset asan >/dev/null
+cmake --build --preset asan --target talus_tests_core talus_tests_contact talus_tests_neighbor \
+  talus_tests_geometry talus_tests_io
+ctest --preset asan -j2 -R '^(core|contact|neighbor|geometry|io)\.'

@@ -5,12 +5,14 @@
 #include <fmt/core.h>
 #include <fmt/ranges.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 #include "core/error.hpp"
 #include "core/log.hpp"
+#include "core/simd.hpp"
 #include "io/builtin_configs.hpp"
 #include "io/config.hpp"
 #include "scenario/build.hpp"
@@ -49,10 +51,20 @@ void print_check(const talus::config::RunConfig& cfg, const talus::DerivedQuanti
 
 int main(int argc, char** argv) {
   CLI::App app{"talus: discrete element simulation of dry granular flows and the barriers that stop them"};
-  app.set_version_flag("--version", std::string("talus ") + TALUS_VERSION);
+  app.set_version_flag("--version", fmt::format("talus {}\nSIMD target: {} (this CPU runs: {}; compiled: {})",
+                                                TALUS_VERSION, talus::simd::active(),
+                                                fmt::join(talus::simd::available(), " "),
+                                                fmt::join(talus::simd::compiled(), " ")));
   app.require_subcommand(1);
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "print only errors");
+  // The vector loops' target: the widest this CPU has unless asked (benchmarks of a narrower one;
+  // every target gives the same bits). A sweep's cases inherit it through TALUS_SIMD.
+  std::string simd_target = std::getenv("TALUS_SIMD") ? std::getenv("TALUS_SIMD") : "best";
+  app.add_option("--simd", simd_target,
+                 fmt::format("SIMD target of the vector loops: best or one of {} (same results, other speed; "
+                             "default: $TALUS_SIMD or best)",
+                             fmt::join(talus::simd::available(), ", ")));
 
   std::string run_config, run_out = "out";
   std::vector<std::string> run_sets;
@@ -96,6 +108,8 @@ int main(int argc, char** argv) {
   if (quiet) talus::log::set_level(talus::log::Level::warn);
 
   try {
+    talus::simd::use(simd_target);
+    ::setenv("TALUS_SIMD", simd_target.c_str(), 1);
     if (*run) {
       if (!run_resume.empty() && (!run_config.empty() || !run_sets.empty()))
         throw talus::ConfigError("--resume DIR continues the run stored in DIR: give no CONFIG and no --set with it");
@@ -166,7 +180,7 @@ int main(int argc, char** argv) {
         print_check(cfg, built.derived, cfg.walls.size());
       }
     }
-  } catch (const talus::ConfigError& e) {
+  } catch (const talus::InputError& e) {  // a ConfigError too
     fmt::print(stderr, "{}\n", e.what());
     return 2;
   } catch (const talus::StoppedError& e) {

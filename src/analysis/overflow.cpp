@@ -24,6 +24,9 @@ void MassLedger::restore(BinaryReader& r) {
   r.vector(seen_);
   total_ = r.value<MassBalance>();
   unaccounted_ = r.value<std::uint64_t>();
+  if (seen_.size() != tracks_.size()) r.fail("the ledger's tracks and flags differ in length");
+  for (const Track& t : tracks_)
+    if (t.state > 2 || !std::isfinite(t.mass)) r.fail("a ledger track with a state or mass out of range");
 }
 
 Real MassLedger::crossing(Real mass, Real xa, Real za, Real xb, Real zb) const {

@@ -1,25 +1,23 @@
 #include "analysis/pictures.hpp"
 
 #include <algorithm>
-#include <cstdlib>
 
 #include <fmt/format.h>
 
 #include "core/log.hpp"
 #include "io/atomic_file.hpp"
+#include "io/gnuplot.hpp"
 
 namespace talus::analysis {
 
 namespace fs = std::filesystem;
-
-bool gnuplot_available() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
 
 namespace {
 
 /// Runs gnuplot on `script` inside `dir`; on failure says what is left and how to retry.
 bool run_gnuplot(const fs::path& dir, const std::string& script, const std::string& png) {
   static bool warned = false;
-  if (!gnuplot_available()) {
+  if (!io::gnuplot_available()) {
     if (!warned)
       log::warn("gnuplot not found: pictures are not drawn; their data and scripts are in {} (install "
                 "gnuplot-nox, then run `gnuplot {}` there)",
@@ -27,8 +25,7 @@ bool run_gnuplot(const fs::path& dir, const std::string& script, const std::stri
     warned = true;
     return false;
   }
-  const std::string cmd = fmt::format("cd '{}' && gnuplot '{}' >/dev/null 2>&1", dir.string(), script);
-  if (std::system(cmd.c_str()) != 0 || !fs::exists(dir / png)) {
+  if (!io::run_gnuplot(dir, script) || !fs::exists(dir / png)) {
     log::warn("gnuplot failed on {} (the script and its data are kept)", (dir / script).string());
     return false;
   }
@@ -63,14 +60,15 @@ bool side_view(const fs::path& dir, const std::string& stem, const ParticleStore
   const int height = std::clamp(static_cast<int>(700 * z_hi) + 150, 300, 2000);
   const std::string script = fmt::format(
       "set terminal pngcairo size {},{} font ',11'\n"
-      "set output '{}.png'\n"
-      "set title \"{}\"\n"
+      "set output {}\n"
+      "set title {}\n"
       "set xlabel 'x along the channel base (m)'\nset ylabel 'z normal to the base (m)'\n"
       "set size ratio -1\nset xrange [{:.6g}:{:.6g}]\nset yrange [0:{:.6g}]\n"
       "set cblabel 'speed (m/s)'\nset palette rgb 33,13,10\nset style fill solid noborder\n"
       "{}"
-      "plot '{}.dat' using 1:2:3:4 with circles lc palette notitle\n",
-      width, height, stem, title, x_lo, x_hi, z_hi, arrows, stem);
+      "plot {} using 1:2:3:4 with circles lc palette notitle\n",
+      width, height, io::gnuplot_string(stem + ".png"), io::gnuplot_string(title), x_lo, x_hi, z_hi, arrows,
+      io::gnuplot_string(stem + ".dat"));
   io::write_file_atomic(dir / (stem + ".gp"), script);
   return run_gnuplot(dir, stem + ".gp", stem + ".png");
 }
@@ -78,15 +76,16 @@ bool side_view(const fs::path& dir, const std::string& stem, const ParticleStore
 bool timeseries_plot(const fs::path& dir, const std::string& stem, const std::string& csv, int x_column,
                      const std::string& xlabel, const std::vector<Panel>& panels) {
   std::string script = fmt::format(
-      "set terminal pngcairo size 1200,{} font ',10'\nset output '{}.png'\n"
+      "set terminal pngcairo size 1200,{} font ',10'\nset output {}\n"
       "set datafile separator ','\nset key top left\nset grid\n"
-      "set multiplot layout {},1\nset xlabel '{}'\n",
-      300 * panels.size(), stem, panels.size(), xlabel);
+      "set multiplot layout {},1\nset xlabel {}\n",
+      300 * panels.size(), io::gnuplot_string(stem + ".png"), panels.size(), io::gnuplot_string(xlabel));
   for (const auto& p : panels) {
-    script += fmt::format("set ylabel '{}'\nplot ", p.ylabel);
+    script += fmt::format("set ylabel {}\nplot ", io::gnuplot_string(p.ylabel));
     for (std::size_t k = 0; k < p.curves.size(); ++k)
-      script += fmt::format("{}'{}' every ::1 using {}:{} with lines lw 2 title '{}'", k ? ", " : "", csv,
-                            x_column, p.curves[k].first, p.curves[k].second);
+      script += fmt::format("{}{} every ::1 using {}:{} with lines lw 2 title {}", k ? ", " : "",
+                            io::gnuplot_string(csv), x_column, p.curves[k].first,
+                            io::gnuplot_string(p.curves[k].second));
     script += "\n";
   }
   script += "unset multiplot\n";

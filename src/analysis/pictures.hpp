@@ -17,9 +17,6 @@ struct SideSegment {
   Real x0 = 0, z0 = 0, x1 = 0, z1 = 0;
 };
 
-/// Whether a `gnuplot` executable is on the PATH.
-bool gnuplot_available();
-
 /// Writes `<dir>/<stem>.dat` and `<dir>/<stem>.gp`, then, when gnuplot is there, `<stem>.png`.
 /// Returns whether the PNG was made. `title` goes on the picture.
 bool side_view(const std::filesystem::path& dir, const std::string& stem, const ParticleStore& ps,

@@ -5,7 +5,7 @@
 
 #include <fmt/format.h>
 
-#include "contact/normal.hpp"
+#include "contact/contact_kernel.hpp"
 #include "core/error.hpp"
 
 namespace talus {
@@ -120,11 +120,11 @@ ContactEstimate estimate_normal_impact(const ContactParams& p, Real rstar, Real 
   // State: overlap d and its rate u = -v_n; force from the chosen normal law.
   auto accel = [&](Real d, Real u) -> Real {
     if (d <= 0) return 0;
-    NormalResult r{};
+    NormalResult<ScalarLanes> r{};
     switch (p.normal) {
-      case NormalKind::hertz: r = HertzNormal::eval(p, d, -u, rstar, mstar); break;
-      case NormalKind::hooke_moduli: r = HookeModuliNormal::eval(p, d, -u, rstar, mstar); break;
-      default: r = HookeNormal::eval(p, d, -u, rstar, mstar); break;
+      case NormalKind::hertz: r = HertzNormal::eval<ScalarLanes>(p, d, -u, rstar, mstar); break;
+      case NormalKind::hooke_moduli: r = HookeModuliNormal::eval<ScalarLanes>(p, d, -u, rstar, mstar); break;
+      default: r = HookeNormal::eval<ScalarLanes>(p, d, -u, rstar, mstar); break;
     }
     return -r.fn / mstar;
   };

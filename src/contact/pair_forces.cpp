@@ -1,33 +1,41 @@
+// The pair loop, compiled once per SIMD target (Google Highway, core/simd-inl.hpp) and run on the
+// best one the CPU has: the due-pair scan compares and packs a vector of pairs at a time, and the
+// contact law takes one closed pair a lane.
 #include "contact/pair_forces.hpp"
 
 #include <omp.h>
 
-#if defined(__AVX512F__)
-#include <immintrin.h>
-#endif
-
 #include <cmath>
+#include <cstddef>
 #include <type_traits>
 
 #include "contact/contact_kernel.hpp"
-#include "contact/hooke_lanes.hpp"
 #include "core/parallel.hpp"
+#include "core/simd.hpp"
 
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "contact/pair_forces.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+
+#include <hwy/highway.h>
+
+#include "core/simd-inl.hpp"
+
+HWY_BEFORE_NAMESPACE();
 namespace talus {
+namespace HWY_NAMESPACE {
 
-bool& pair_lanes_enabled() {
-  static bool enabled = true;
-  return enabled;
-}
+// The contact law in this target's namespace (contact/contact_kernel-inl.hpp).
+#include "contact/contact_kernel-inl.hpp"
 
 namespace {
+
 // Closed pairs ahead of the one in hand whose partner's velocity, spin, mass and history are
-// fetched early: the contact law waits on those loads otherwise (chute: pair phase -3 %).
+// fetched early: the contact law waits on those loads otherwise. In lanes, the next batch's.
 constexpr std::size_t kPrefetchAhead = 4;
 // Due pairs ahead of the one in hand whose partner's position and radius the scan fetches early:
 // where neighbours are a few um apart every pair is due at every step, and at 1e6 particles the
-// partners one layer of cells along x are a plane of cells away in memory (a bed of 1e6 with
-// neighbours 2 um apart: pair phase 22.6 -> 20.8 ns a particle-step; the chute's -3 %).
+// partners one layer of cells along x are a plane of cells away in memory.
 constexpr std::size_t kScanAhead = 16;
 
 // Stage 1a: the scan. Finds the closed pairs of rows [begin, end) and lists them, in pair order,
@@ -48,29 +56,44 @@ void scan_rows(const ParticleStore& ps, PairList& pl, Real travel, bool spring, 
   // recheck_margin): a pair is skipped only while T <= t_up < recheck.
   const float t_up = static_cast<float>(travel + travel * 0x1p-23);
   const std::uint32_t p0 = pl.offset[begin], p1 = pl.offset[end];
-  out.row.clear();
-  out.pair.clear();
-  out.due.resize(p1 - p0 + 16);  // room for the last vector's full store
+  const hn::ScalableTag<float> df;
+  const hn::RebindToUnsigned<decltype(df)> du;
+  const auto lanes = static_cast<std::uint32_t>(hn::Lanes(df));
+  if (out.due.size() < p1 - p0 + lanes) out.due.resize(p1 - p0 + lanes);  // and the last vector's full store
   std::uint32_t* __restrict const due = out.due.data();
   // The pairs that may have closed (PairList::recheck), listed without a branch: which are due
   // changes from step to step, and a branch on it would be mispredicted on a good share of them.
+  // A vector of pairs at a time, the due pairs' numbers packed to the front (!(t_up < recheck):
+  // a NaN recheck is due, as in the scalar rest).
   std::size_t n_due = 0;
   std::uint32_t q0 = p0;
-#if defined(__AVX512F__)
-  // Sixteen pairs at a time, the due pairs' numbers packed to the front of the vector.
-  const __m512i lanes = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-  const __m512 t = _mm512_set1_ps(t_up);
-  for (; q0 + 16 <= p1; q0 += 16) {
-    const __mmask16 m = _mm512_cmp_ps_mask(t, _mm512_loadu_ps(recheck + q0), _CMP_NLT_UQ);
-    const __m512i numbers = _mm512_add_epi32(_mm512_set1_epi32(static_cast<int>(q0)), lanes);
-    _mm512_storeu_si512(due + n_due, _mm512_maskz_compress_epi32(m, numbers));
-    n_due += static_cast<std::size_t>(__builtin_popcount(m));
+  const auto t_vec = hn::Set(df, t_up);
+  const auto lane = hn::Iota(du, 0);  // once: Iota is a store and a reload, slow inside the loop
+  for (; q0 + lanes <= p1; q0 += lanes) {
+    const auto is_due = hn::Not(t_vec < hn::LoadU(df, recheck + q0));
+    n_due += compress_store(hn::Add(lane, hn::Set(du, q0)), hn::RebindMask(du, is_due), du, due + n_due);
   }
-#endif
   for (std::uint32_t p = q0; p < p1; ++p) {
     due[n_due] = p;
     n_due += !(t_up < recheck[p]);
   }
+  // Each due pair, closed or open, without a branch on which (it changes from pair to pair):
+  // closed pairs go to the closed list, open ones to the open list for their rechecks below.
+  // (grown only: a resize down and up again would clear what is then overwritten)
+  auto room = [](auto& v, std::size_t size) {
+    if (v.size() < size) v.resize(size);
+  };
+  room(out.row, n_due);
+  room(out.pair, n_due);
+  room(out.open, n_due + lanes);
+  room(out.open_d2, n_due + lanes);
+  room(out.open_rsum, n_due + lanes);
+  std::uint32_t* __restrict const closed_row = out.row.data();
+  std::uint32_t* __restrict const closed_pair = out.pair.data();
+  std::uint32_t* __restrict const open = out.open.data();
+  Real* __restrict const open_d2 = out.open_d2.data();
+  Real* __restrict const open_rsum = out.open_rsum.data();
+  std::size_t n_closed = 0, n_open = 0;
   for (std::size_t q = 0; q < n_due; ++q) {
     if (q + kScanAhead < n_due) {
       const std::uint32_t kn = partner[due[q + kScanAhead]];
@@ -80,55 +103,217 @@ void scan_rows(const ParticleStore& ps, PairList& pl, Real travel, bool spring, 
     const std::uint32_t p = due[q], i = row_of[p], k = partner[p];
     const Real rsum = radius[i] + radius[k];
     const Real d2 = norm2(x[i] - x[k]);
-    if (d2 >= rsum * rsum || d2 == 0) {
-      // Clear a pair's history only on the step it opens.
-      if (touching[p]) {
-        touching[p] = 0;
-        pl.shear[p] = Vec3{};
-        if (spring) pl.rolling[p] = Vec3{};
-      }
-      // A lower bound of the gap: sqrt in single precision is within 2^-22 of the distance
-      // (both roundings), and (1 - 2^-20) takes it below.
-      const Real d_low = static_cast<Real>(std::sqrt(static_cast<float>(d2))) * (1 - 0x1p-20);
-      const Real next = travel + 0.5 * (d_low - rsum) - margin;
-      recheck[p] = static_cast<float>(next - std::abs(next) * 0x1p-23);  // at or below next (as t_up)
-      continue;
+    const bool apart = (d2 >= rsum * rsum) | (d2 == 0);  // (| : no branch on either)
+    // Clear a pair's history only on the step it opens (rare: a branch the predictor gets).
+    if (apart & (touching[p] != 0)) {
+      pl.shear[p] = Vec3{};
+      if (spring) pl.rolling[p] = Vec3{};
     }
-    touching[p] = 1;
-    out.row.push_back(i);
-    out.pair.push_back(p);
+    touching[p] = !apart;
+    closed_row[n_closed] = i;
+    closed_pair[n_closed] = p;
+    n_closed += !apart;
+    open[n_open] = p;
+    open_d2[n_open] = d2;
+    open_rsum[n_open] = rsum;
+    n_open += apart;
   }
+  out.count = n_closed;
+  // The open pairs' rechecks, a vector at a time: a lower bound of the gap (sqrt in single
+  // precision is within 2^-22 of the distance, both roundings, and (1 - 2^-20) takes it below),
+  // and half of it added to the travel, less the margin, rounded down to single precision (as
+  // t_up, rounded up above). The lanes past the last open pair compute from leftovers and are not
+  // stored.
+  const DReal d;
+  const hn::Rebind<float, DReal> dfr;
+  const std::size_t width = hn::Lanes(d);
+  const auto below = hn::Set(d, 1 - 0x1p-20), half = hn::Set(d, 0.5), ulp = hn::Set(d, 0x1p-23);
+  const auto t = hn::Set(d, travel), m = hn::Set(d, margin);
+  HWY_ALIGN float next_f[kMaxRealLanes];
+  for (std::size_t o = 0; o < n_open; o += width) {
+    const auto d_low = hn::PromoteTo(d, hn::Sqrt(hn::DemoteTo(dfr, hn::LoadU(d, open_d2 + o)))) * below;
+    const auto next = (t + half * (d_low - hn::LoadU(d, open_rsum + o))) - m;
+    hn::Store(hn::DemoteTo(dfr, next - hn::Abs(next) * ulp), dfr, next_f);
+    const std::size_t used = std::min(width, n_open - o);
+    for (std::size_t l = 0; l < used; ++l) recheck[open[o + l]] = next_f[l];
+  }
+}
+
+/// The arrays a closed pair reads and writes.
+struct PairArrays {
+  const Vec3* __restrict x;
+  const Vec3* __restrict v;
+  const Vec3* __restrict omega;
+  const Real* __restrict radius;
+  const Real* __restrict mass;
+  const ContactParams* __restrict params;
+  Vec3* __restrict shear;
+  Vec3* __restrict rolling;
+};
+
+/// Which particle or pair of a closed pair an array is read at: i, k, the particle whose
+/// velocity and spin are k's (k, or the owner of a local image), the pair itself.
+enum Side { kI, kK, kMoving, kPair, kSides };
+
+/// One closed pair, for ScalarLanes.
+struct OnePair {
+  std::uint32_t at[kSides];
+  const ContactParams* p;
+  bool only_i_fixed, only_k_fixed;
+  Real real(const Real* base, Side s) const { return base[at[s]]; }
+  Vec3 vec3(const Vec3* base, Side s) const { return base[at[s]]; }
+  void put(Vec3* base, Side s, const Vec3& a) const { base[at[s]] = a; }
+  template <class Normal, class Rolling>
+  const ContactParams& params() const {
+    return *p;
+  }
+};
+
+/// A vector of closed pairs, one a lane, for VecLanes: the numbers are filled one lane at a time
+/// by the caller and every array is gathered from them. Lanes past the last pair repeat it, so
+/// that every gather reads a real pair and the scatters write its history twice, alike.
+struct LaneBatch {
+  using L = VecLanes<DReal>;
+  using T = L::T;
+  using V3 = L::V3;
+  static constexpr std::size_t kRow = sizeof(ContactParams) / sizeof(Real);
+  static_assert(sizeof(ContactParams) % sizeof(Real) == 0, "ContactParams rows are read by Real");
+  HWY_ALIGN std::int64_t at[kSides][kMaxRealLanes];   // particle and pair numbers
+  HWY_ALIGN std::int64_t at3[kSides][kMaxRealLanes];  // 3 times those: a Vec3's first Real
+  HWY_ALIGN std::int64_t row[kMaxRealLanes];          // the pair's ContactParams, in Reals
+  // the pair's flags as lanes of all ones or zero (a load is a mask: no bits to expand)
+  HWY_ALIGN std::int64_t tensile[kMaxRealLanes], rotate[kMaxRealLanes];
+  HWY_ALIGN std::int64_t only_i_fixed[kMaxRealLanes], only_k_fixed[kMaxRealLanes];
+
+  static hn::Vec<hn::RebindToSigned<DReal>> index(const std::int64_t* a) {
+    return hn::Load(hn::RebindToSigned<DReal>(), a);
+  }
+  T real(const Real* base, Side s) const { return hn::GatherIndex(DReal(), base, index(at[s])); }
+  V3 vec3(const Vec3* base, Side s) const {
+    const auto i3 = index(at3[s]);
+    const Real* b = &base->x;
+    return {hn::GatherIndex(DReal(), b, i3), hn::GatherIndex(DReal(), b + 1, i3),
+            hn::GatherIndex(DReal(), b + 2, i3)};
+  }
+  void put(Vec3* base, Side s, const V3& a) const {
+    const auto i3 = index(at3[s]);
+    Real* b = &base->x;
+    hn::ScatterIndex(a.x, DReal(), b, i3);
+    hn::ScatterIndex(a.y, DReal(), b + 1, i3);
+    hn::ScatterIndex(a.z, DReal(), b + 2, i3);
+  }
+  /// Whether every lane's pair has the same ContactParams (one material pair: most beds).
+  bool one_row = false;
+  /// The field at `offset` of each lane's ContactParams: one value for all where the rows agree.
+  T field(const ContactParams* params, std::size_t offset) const {
+    const Real* base = reinterpret_cast<const Real*>(reinterpret_cast<const char*>(params) + offset);
+    if (one_row) return hn::Set(DReal(), base[row[0]]);
+    return hn::GatherIndex(DReal(), base, index(row));
+  }
+  static L::M mask(const std::int64_t* flags) { return hn::MaskFromVec(hn::BitCast(DReal(), index(flags))); }
+
+  /// The fields of ContactParams a lane's law reads, one pair a lane (the flags as masks).
+  struct Params {
+    T kn, kt, damp_n, damp_t, sn_coef, mu, mu_r, eta_r, lever_factor;
+    L::M tensile, rotate_history;
+  };
+  /// Only the fields that Normal and Rolling read are gathered: gathers are slow.
+  const ContactParams* table = nullptr;
+  template <class Normal, class Rolling>
+  Params params() const {
+    const T zero = hn::Zero(DReal());
+    Params p{zero, zero, zero, zero, zero, zero, zero, zero, zero, mask(tensile), mask(rotate)};
+    p.kn = field(table, offsetof(ContactParams, kn));
+    p.kt = field(table, offsetof(ContactParams, kt));
+    p.damp_n = field(table, offsetof(ContactParams, damp_n));
+    p.damp_t = field(table, offsetof(ContactParams, damp_t));
+    p.mu = field(table, offsetof(ContactParams, mu));
+    if constexpr (std::is_same_v<Normal, HertzNormal>) p.sn_coef = field(table, offsetof(ContactParams, sn_coef));
+    if constexpr (!std::is_same_v<Rolling, NoRolling>) {
+      p.mu_r = field(table, offsetof(ContactParams, mu_r));
+      p.lever_factor = field(table, offsetof(ContactParams, lever_factor));
+    }
+    if constexpr (std::is_same_v<Rolling, EpsdRolling>) p.eta_r = field(table, offsetof(ContactParams, eta_r));
+    return p;
+  }
+};
+
+/// The contact of one closed pair, or of one a lane (G: OnePair or LaneBatch, with L): its
+/// geometry, the contact law, its histories written back. The same operations in the same order
+/// for either, so a pair gets the same bits in any lane.
+template <class Normal, class Rolling, class L, class G>
+TALUS_INLINE BasicContactOutput<L> closed_pair(const G& g, const PairArrays& a, Real dt, typename L::M only_i_fixed,
+                                  typename L::M only_k_fixed) {
+  using T = typename L::T;
+  using V3 = typename L::V3;
+  const T zero = L::splat(0);
+  const V3 r = g.vec3(a.x, kI) - g.vec3(a.x, kK);
+  const T ri = g.real(a.radius, kI), rk = g.real(a.radius, kK);
+  const T rsum = ri + rk;
+  const T d = L::sqrt(norm2(r));
+  const T delta = rsum - d;
+  const T mi = g.real(a.mass, kI), mk = g.real(a.mass, kK);
+  const T rstar = ri * rk / rsum;
+  T inertia_r = zero;
+  if constexpr (Rolling::kSpring) {
+    // I_r = (1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2))^-1 with I = 2/5 m r^2
+    const T ii = L::splat(1.4) * mi * ri * ri, ik = L::splat(1.4) * mk * rk * rk;
+    const T one = L::splat(1.0);
+    inertia_r = L::select(only_k_fixed, ii, L::select(only_i_fixed, ik, one / (one / ii + one / ik)));
+  }
+  const auto& p = g.template params<Normal, Rolling>();
+  // (aggregate initialisation: a struct of vectors built by a default constructor is compiled
+  // outside the target on some of them)
+  const BasicContactInput<L> in{
+      .n = r * (L::splat(1.0) / d),
+      .delta = delta,
+      .rstar = rstar,
+      // A glued partner is immovable, so the pair is the free sphere against a wall: m* (and
+      // EPSD's I_r) are the free particle's, as LAMMPS/LIGGGHTS do for frozen particles;
+      // otherwise the damping (gamma ~ sqrt(m*)) would give the wrong restitution.
+      .mstar = L::select(only_k_fixed, mi, L::select(only_i_fixed, mk, mi * mk / (mi + mk))),
+      .cri = ri - L::splat(0.5) * delta,
+      .crj = rk - L::splat(0.5) * delta,
+      .vrel = g.vec3(a.v, kI) - g.vec3(a.v, kMoving),
+      .wi = g.vec3(a.omega, kI),
+      .wj = g.vec3(a.omega, kMoving),
+      .inertia_r = inertia_r,
+      .rolling_lever = p.lever_factor * rstar,
+  };
+  V3 shear = g.vec3(a.shear, kPair);
+  V3 rolling{zero, zero, zero};
+  if constexpr (Rolling::kSpring) rolling = g.vec3(a.rolling, kPair);
+  // (qualified: talus has the one-lane copy of the law too, which argument lookup would find)
+  const BasicContactOutput<L> out =
+      HWY_NAMESPACE::contact_kernel<Normal, Rolling, L>(p, in, L::splat(dt), shear, rolling);
+  g.put(a.shear, kPair, shear);
+  if constexpr (Rolling::kSpring) g.put(a.rolling, kPair, rolling);
+  return out;
 }
 
 // Stage 1b: the contact law on the closed pairs of stage 1a. i's side is summed over its row's
 // closed pairs in pair order, then added to f[i]; j's side is queued for the share that owns k.
 template <class Normal, class Rolling>
 std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, Real dt, Real travel,
-                    bool fold_images, std::size_t begin, std::size_t end, std::vector<PairList::JSide>& queues,
-                    PairList::ClosedPairs& closed, const Split& split) {
-  constexpr bool kSpring = std::is_same_v<Rolling, EpsdRolling>;
-  scan_rows(ps, pl, travel, kSpring, begin, end, closed);
+                    bool fold_images, bool lanes, std::size_t begin, std::size_t end,
+                    std::vector<PairList::JSide>& queues, PairList::ClosedPairs& closed, const Split& split) {
+  scan_rows(ps, pl, travel, Rolling::kSpring, begin, end, closed);
   const std::size_t nmat = table.n_materials();
   const std::size_t n = ps.n_owned();
   const std::uint32_t* __restrict const ghost_owner = ps.ghost_owner.data();
   // Raw restrict pointers, copied into the loop's own locals: through vectors or lambda captures
   // the compiler must reload every data pointer after each store that may alias them.
   const ContactParams* __restrict const params = table.data();
-  const Vec3* __restrict const x = ps.x.data();
-  const Vec3* __restrict const v = ps.v.data();
-  const Vec3* __restrict const omega = ps.omega.data();
-  const Real* __restrict const radius = ps.radius.data();
-  const Real* __restrict const mass = ps.mass.data();
+  const PairArrays arrays{ps.x.data(), ps.v.data(),  ps.omega.data(),  ps.radius.data(),
+                          ps.mass.data(), params,    pl.shear.data(),  pl.rolling.data()};
   const std::uint8_t* __restrict const fixed = ps.fixed.data();
   const MaterialIndex* __restrict const material = ps.material.data();
   Vec3* __restrict const f = ps.f.data();
   Vec3* __restrict const torque = ps.torque.data();
   const std::uint32_t* __restrict const partner = pl.j.data();
-  Vec3* __restrict const shear = pl.shear.data();
-  Vec3* __restrict const rolling = pl.rolling.data();
   const std::uint32_t* __restrict const rows = closed.row.data();
   const std::uint32_t* __restrict const pairs = closed.pair.data();
-  const std::size_t m = closed.pair.size();
+  const std::size_t m = closed.count;
 
   // A closed pair's result, in pair order: i's side summed over its row, j's side queued for
   // the share that owns k (or owns the particle k images), and with fold_images for that
@@ -141,10 +326,10 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
   // The partner's velocity, spin and mass and the pair's history of a closed pair ahead (pair pn).
   auto fetch_ahead = [&](std::uint32_t pn) {
     const std::uint32_t kn = partner[pn], kvn = moving(kn);
-    __builtin_prefetch(&v[kvn]);
-    __builtin_prefetch(&omega[kvn]);
-    __builtin_prefetch(&shear[pn]);
-    __builtin_prefetch(&mass[kn]);
+    __builtin_prefetch(&arrays.v[kvn]);
+    __builtin_prefetch(&arrays.omega[kvn]);
+    __builtin_prefetch(&arrays.shear[pn]);
+    __builtin_prefetch(&arrays.mass[kn]);
   };
   auto take = [&](std::size_t c, const Vec3& force_i, const Vec3& torque_i, const Vec3& torque_j) {
     const std::uint32_t i = rows[c], k = partner[pairs[c]];
@@ -161,84 +346,56 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
     to.force.push_back(-force_i);
     to.torque.push_back(torque_j);
   };
+  auto param_row = [&](std::uint32_t i, std::uint32_t k) {
+    return material[i] * static_cast<std::uint32_t>(nmat) + material[k];
+  };
 
-#if defined(__AVX512F__)
-  constexpr bool kLanes = std::is_same_v<Normal, HookeNormal> &&
-                          (std::is_same_v<Rolling, CdtRolling> || std::is_same_v<Rolling, NoRolling>);
-  // (the lanes address Vec3 components by 32-bit index: 3 times the largest particle or pair)
-  constexpr std::size_t kLaneIndexLimit = 0x7fffffff / 3;
-  if (kLanes && pair_lanes_enabled() && ps.size() < kLaneIndexLimit && pl.n_pairs() < kLaneIndexLimit) {
-    // Eight closed pairs at a time (contact/hooke_lanes.hpp), the same results to the bit; the
-    // sums and queues then take them one by one in pair order.
-    const lanes::Arrays arrays{x, v, omega, radius, mass, params, shear};
-    lanes::Batch b;
-    lanes::Out out;
-    for (std::size_t c0 = 0; c0 < m; c0 += 8) {
-      const unsigned lanes_used = static_cast<unsigned>(std::min<std::size_t>(8, m - c0));
-      b.live = static_cast<lanes::M>((1u << lanes_used) - 1);
-      b.tensile = b.rotate = b.only_i_fixed = b.only_k_fixed = 0;
-      for (unsigned l = 0; l < lanes_used; ++l) {
-        const std::uint32_t i = rows[c0 + l], p = pairs[c0 + l], k = partner[p];
-        const std::uint32_t q = material[i] * static_cast<std::uint32_t>(nmat) + material[k];
-        b.i[l] = static_cast<std::int32_t>(i);
-        b.k[l] = static_cast<std::int32_t>(k);
-        b.kv[l] = static_cast<std::int32_t>(moving(k));
-        b.pair[l] = static_cast<std::int32_t>(p);
-        b.param[l] = static_cast<std::int32_t>(q);
-        const auto bit = static_cast<lanes::M>(1u << l);
-        if (params[q].tensile) b.tensile |= bit;
-        if (params[q].rotate_history) b.rotate |= bit;
-        if (fixed[i] && !fixed[k]) b.only_i_fixed |= bit;
-        if (fixed[k] && !fixed[i]) b.only_k_fixed |= bit;
-        if (c0 + 8 + l < m) fetch_ahead(pairs[c0 + 8 + l]);  // the next batch's, as kPrefetchAhead below
+  const std::size_t width = hn::Lanes(DReal());
+  if constexpr (Normal::kLanes) {
+    if (lanes && width > 1) {
+    // A vector of closed pairs at a time; the sums and queues then take them one by one in pair
+    // order.
+    using L = LaneBatch::L;
+    LaneBatch b;
+    b.table = params;
+    HWY_ALIGN Real out[9][kMaxRealLanes];
+    for (std::size_t c0 = 0; c0 < m; c0 += width) {
+      const std::size_t used = std::min(width, m - c0);
+      for (std::size_t l = 0; l < width; ++l) {
+        const std::size_t c = c0 + std::min(l, used - 1);  // past the end: the last pair again
+        const std::uint32_t i = rows[c], p = pairs[c], k = partner[p];
+        const std::uint32_t q = param_row(i, k);
+        const std::uint32_t at[kSides] = {i, k, moving(k), p};
+        for (int s = 0; s < kSides; ++s) {
+          b.at[s][l] = at[s];
+          b.at3[s][l] = 3 * static_cast<std::int64_t>(at[s]);
+        }
+        b.row[l] = static_cast<std::int64_t>(q * LaneBatch::kRow);
+        b.one_row = l == 0 || (b.one_row && b.row[l] == b.row[0]);
+        b.tensile[l] = -std::int64_t{params[q].tensile};
+        b.rotate[l] = -std::int64_t{params[q].rotate_history};
+        b.only_i_fixed[l] = -std::int64_t{fixed[i] && !fixed[k]};
+        b.only_k_fixed[l] = -std::int64_t{fixed[k] && !fixed[i]};
+        if (c0 + width + l < m) fetch_ahead(pairs[c0 + width + l]);  // the next batch's
       }
-      lanes::hooke_pairs<std::is_same_v<Rolling, CdtRolling>>(b, arrays, dt, out);
-      for (unsigned l = 0; l < lanes_used; ++l)
-        take(c0 + l, {out.fx[l], out.fy[l], out.fz[l]}, {out.tix[l], out.tiy[l], out.tiz[l]},
-             {out.tjx[l], out.tjy[l], out.tjz[l]});
+      const BasicContactOutput<L> r = closed_pair<Normal, Rolling, L>(
+          b, arrays, dt, LaneBatch::mask(b.only_i_fixed), LaneBatch::mask(b.only_k_fixed));
+      const L::T parts[9] = {r.force_i.x,  r.force_i.y,  r.force_i.z,  r.torque_i.x, r.torque_i.y,
+                             r.torque_i.z, r.torque_j.x, r.torque_j.y, r.torque_j.z};
+      for (int e = 0; e < 9; ++e) hn::Store(parts[e], DReal(), out[e]);
+      for (std::size_t l = 0; l < used; ++l)
+        take(c0 + l, {out[0][l], out[1][l], out[2][l]}, {out[3][l], out[4][l], out[5][l]},
+             {out[6][l], out[7][l], out[8][l]});
     }
     return m;
+    }
   }
-#endif
   for (std::size_t c = 0; c < m; ++c) {
     const std::uint32_t i = rows[c], p = pairs[c], k = partner[p];
     if (c + kPrefetchAhead < m) fetch_ahead(pairs[c + kPrefetchAhead]);
-    const Vec3 r = x[i] - x[k];
-    const Real ri = radius[i], rk = radius[k];
-    const Real rsum = ri + rk;
-    const Real d = std::sqrt(norm2(r));
-    const Real delta = rsum - d;
-    const Real mi = mass[i], mk = mass[k];
-    ContactInput in;
-    in.n = r * (1.0 / d);
-    in.delta = delta;
-    in.rstar = ri * rk / rsum;
-    // A glued partner is immovable, so the pair is the free sphere against a wall: m* (and
-    // EPSD's I_r) are the free particle's, as LAMMPS/LIGGGHTS do for frozen particles;
-    // otherwise the damping (gamma ~ sqrt(m*)) would give the wrong restitution.
     const bool fixed_i = fixed[i] != 0, fixed_k = fixed[k] != 0;
-    in.mstar = fixed_k && !fixed_i ? mi : fixed_i && !fixed_k ? mk : mi * mk / (mi + mk);
-    in.cri = ri - 0.5 * delta;
-    in.crj = rk - 0.5 * delta;
-    const std::uint32_t kv = moving(k);
-    in.vrel = v[i] - v[kv];
-    in.wi = omega[i];
-    in.wj = omega[kv];
-    if constexpr (kSpring) {
-      // I_r = (1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2))^-1 with I = 2/5 m r^2
-      const Real ii = 1.4 * mi * ri * ri, ik = 1.4 * mk * rk * rk;
-      in.inertia_r = fixed_k && !fixed_i   ? ii
-                     : fixed_i && !fixed_k ? ik
-                                           : 1.0 / (1.0 / ii + 1.0 / ik);
-    } else {
-      in.inertia_r = 0;
-    }
-    const ContactParams& cp = params[material[i] * nmat + material[k]];
-    in.rolling_lever = cp.lever_factor * in.rstar;
-    ContactState st{shear[p], kSpring ? rolling[p] : Vec3{}};
-    const ContactOutput out = contact_kernel<Normal, Rolling>(cp, in, dt, st);
-    shear[p] = st.shear;
-    if constexpr (kSpring) rolling[p] = st.rolling;
+    const OnePair one{{i, k, moving(k), p}, &params[param_row(i, k)], fixed_i && !fixed_k, fixed_k && !fixed_i};
+    const auto out = closed_pair<Normal, Rolling, ScalarLanes>(one, arrays, dt, one.only_i_fixed, one.only_k_fixed);
     take(c, out.force_i, out.torque_i, out.torque_j);
   }
   return m;
@@ -246,15 +403,36 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
 
 }  // namespace
 
+std::size_t PairISides(ParticleStore& ps, PairList& pairs, const ContactTable& table, NormalKind normal,
+                       RollingKind rolling, Real dt, Real travel, bool fold_images, bool lanes,
+                       const Split& split, int t) {
+  return HWY_NAMESPACE::dispatch_contact_model(normal, rolling, [&]<class N, class R>() {
+    return i_sides<N, R>(ps, pairs, table, dt, travel, fold_images, lanes, split.begin(t), split.end(t),
+                         pairs.jside[static_cast<std::size_t>(t)], pairs.closed[static_cast<std::size_t>(t)],
+                         split);
+  });
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace talus
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace talus {
+
+bool& pair_lanes_enabled() {
+  static bool enabled = true;
+  return enabled;
+}
+
+HWY_EXPORT(PairISides);
+
 std::size_t pair_i_sides(ParticleStore& ps, PairList& pairs, const ContactTable& table, NormalKind normal,
                          RollingKind rolling, Real dt, Real travel, bool fold_images, const Split& split,
                          int t) {
   for (auto& q : pairs.jside[static_cast<std::size_t>(t)]) q.clear();  // last pass's, read by then
-  return dispatch_contact_model(normal, rolling, [&]<class N, class R>() {
-    return i_sides<N, R>(ps, pairs, table, dt, travel, fold_images, split.begin(t), split.end(t),
-                         pairs.jside[static_cast<std::size_t>(t)], pairs.closed[static_cast<std::size_t>(t)],
-                         split);
-  });
+  return HWY_DYNAMIC_DISPATCH(PairISides)(ps, pairs, table, normal, rolling, dt, travel, fold_images,
+                                          pair_lanes_enabled(), split, t);
 }
 
 // The j sides. Share d's queues, read in thread order, hold the closed pairs in increasing pair
@@ -297,3 +475,4 @@ std::size_t compute_pair_forces(ParticleStore& ps, PairList& pairs, const Contac
 }
 
 }  // namespace talus
+#endif

@@ -10,9 +10,15 @@ struct Error : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// Bad input: the message names the key, the value and what is allowed.
-struct ConfigError : Error {
-  explicit ConfigError(const std::string& what) : Error("config error: " + what) {}
+/// Bad input (exit code 2): a damaged checkpoint, a malformed particle or STL file, a misused
+/// command. The message names the file or option, what is wrong and what was expected.
+struct InputError : Error {
+  using Error::Error;
+};
+
+/// A bad configuration (exit code 2): the message names the key, the value and what is allowed.
+struct ConfigError : InputError {
+  explicit ConfigError(const std::string& what) : InputError("config error: " + what) {}
 };
 
 /// The simulation became unphysical (NaN, runaway velocity); the message holds the step,

@@ -1,16 +1,22 @@
+// The half-kick pass, compiled once per SIMD target (Google Highway, core/simd-inl.hpp) and run
+// on the best one the CPU has.
 #include "core/kick.hpp"
 
 #include <algorithm>
 
-#if defined(__AVX512F__)
-#include <immintrin.h>
-// GCC 12's permute intrinsics pass _mm512_undefined_pd() as the unused merge source, which its
-// own -Wmaybe-uninitialized then reports once the call is inlined.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#endif
+#include "core/simd.hpp"
 
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "core/kick.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+
+#include <hwy/highway.h>
+
+#include "core/simd-inl.hpp"
+
+HWY_BEFORE_NAMESPACE();
 namespace talus {
-
+namespace HWY_NAMESPACE {
 namespace {
 
 template <bool FinishPrevious>
@@ -45,148 +51,156 @@ KickFlags scalar_pass(std::size_t begin, std::size_t end, const KickArrays& a, c
   return r;
 }
 
-#if defined(__AVX512F__)
-static_assert(sizeof(Vec3) == 3 * sizeof(Real), "eight Vec3s are three vectors of eight doubles");
-static_assert(sizeof(Vec3f) == 3 * sizeof(float), "eight Vec3fs are three vectors of eight floats");
+using V = hn::Vec<DReal>;
+using DFloat = hn::Rebind<float, DReal>;  // as many floats as the doubles of a vector
 
-// Eight consecutive Vec3s as three registers: x0 y0 z0 x1 y1 z1 x2 y2 | z2 x3 ... | ... y7 z7.
-// The arithmetic of a kick is the same on every lane, so it runs on this layout as it is; only
-// the per-particle scalars are spread to their three lanes, and the norms gather components.
-struct Lanes {
-  __m512d a, b, c;
+/// n particles' Vec3s as they lie in memory: 3n Reals, three vectors (lane l of vector q holds
+/// component (q n + l) mod 3 of particle (q n + l) / 3). A kick is the same operation on every
+/// component, so it runs on this layout as it is; only the per-particle scalars are spread onto
+/// their particle's three lanes, and the norms gather each particle's components.
+struct Flat {
+  V a, b, c;
 };
-
-inline Lanes load(const Vec3* p) {
-  const double* d = &p->x;
-  return {_mm512_loadu_pd(d), _mm512_loadu_pd(d + 8), _mm512_loadu_pd(d + 16)};
+inline Flat load(const Vec3* p, std::size_t n) {
+  const DReal d;
+  const Real* r = &p->x;
+  return {hn::LoadU(d, r), hn::LoadU(d, r + n), hn::LoadU(d, r + 2 * n)};
 }
-inline Lanes load(const Vec3f* p) {
-  const float* f = &p->x;
-  return {_mm512_cvtps_pd(_mm256_loadu_ps(f)), _mm512_cvtps_pd(_mm256_loadu_ps(f + 8)),
-          _mm512_cvtps_pd(_mm256_loadu_ps(f + 16))};
+inline void store(const Flat& f, Vec3* p, std::size_t n) {
+  const DReal d;
+  Real* r = &p->x;
+  hn::StoreU(f.a, d, r);
+  hn::StoreU(f.b, d, r + n);
+  hn::StoreU(f.c, d, r + 2 * n);
 }
-inline void store(double* d, const Lanes& l) {
-  _mm512_storeu_pd(d, l.a);
-  _mm512_storeu_pd(d + 8, l.b);
-  _mm512_storeu_pd(d + 16, l.c);
+/// kick() on every component: a h + v, fused.
+inline Flat kick(const Flat& v, const Flat& a, const Flat& h) {
+  const DReal d;
+  return {fma(d, a.a, h.a, v.a), fma(d, a.b, h.b, v.b), fma(d, a.c, h.c, v.c)};
 }
-inline void store(Vec3* p, const Lanes& l) { store(&p->x, l); }
-/// s[k] of particle k onto the lanes of its x, y and z.
-inline Lanes spread(__m512d s) {
-  return {_mm512_permutexvar_pd(_mm512_setr_epi64(0, 0, 0, 1, 1, 1, 2, 2), s),
-          _mm512_permutexvar_pd(_mm512_setr_epi64(2, 3, 3, 3, 4, 4, 4, 5), s),
-          _mm512_permutexvar_pd(_mm512_setr_epi64(5, 5, 6, 6, 6, 7, 7, 7), s)};
-}
-/// a h + v lane by lane: kick() on eight Vec3s.
-inline Lanes kick8(const Lanes& v, const Lanes& acc, const Lanes& h) {
-  return {_mm512_fmadd_pd(acc.a, h.a, v.a), _mm512_fmadd_pd(acc.b, h.b, v.b), _mm512_fmadd_pd(acc.c, h.c, v.c)};
-}
-inline Lanes sub(const Lanes& x, const Lanes& y) {
-  return {_mm512_sub_pd(x.a, y.a), _mm512_sub_pd(x.b, y.b), _mm512_sub_pd(x.c, y.c)};
-}
-/// norm2_fma of each of the eight Vec3s.
-inline __m512d norm2_8(const Lanes& l) {
-  // Lanes 0-15 of a:b hold components 0-15, c holds 16-23. Particle k's x is component 3k.
-  const __m512d x = _mm512_mask_permutexvar_pd(
-      _mm512_permutex2var_pd(l.a, _mm512_setr_epi64(0, 3, 6, 9, 12, 15, 0, 0), l.b), 0xC0,
-      _mm512_setr_epi64(0, 0, 0, 0, 0, 0, 2, 5), l.c);
-  const __m512d y = _mm512_mask_permutexvar_pd(
-      _mm512_permutex2var_pd(l.a, _mm512_setr_epi64(1, 4, 7, 10, 13, 0, 0, 0), l.b), 0xE0,
-      _mm512_setr_epi64(0, 0, 0, 0, 0, 0, 3, 6), l.c);
-  const __m512d z = _mm512_mask_permutexvar_pd(
-      _mm512_permutex2var_pd(l.a, _mm512_setr_epi64(2, 5, 8, 11, 14, 0, 0, 0), l.b), 0xE0,
-      _mm512_setr_epi64(0, 0, 0, 0, 0, 1, 4, 7), l.c);
-  return _mm512_fmadd_pd(z, z, _mm512_fmadd_pd(y, y, _mm512_mul_pd(x, x)));
-}
-inline __m512d and_bits(__m512d x, __m512d mask) {
-  return _mm512_castsi512_pd(_mm512_and_si512(_mm512_castpd_si512(x), _mm512_castpd_si512(mask)));
+/// norm2_fma() of each particle.
+inline V norm2_fma(V x, V y, V z) {
+  const DReal d;
+  return fma(d, z, z, fma(d, y, y, x * x));
 }
 
+/// The scalar pass on a vector of particles at a time (the arithmetic of each particle is the
+/// same in a lane as one at a time), the rest and any vector with an unstable particle one at a
+/// time.
 template <bool FinishPrevious>
 KickFlags vector_pass(std::size_t begin, std::size_t end, const KickArrays& a, const KickParams& p) {
+  const DReal d;
+  const std::size_t n = hn::Lanes(d);
+  if (n == 1) return scalar_pass<FinishPrevious>(begin, end, a, p);
   KickFlags r;
-  const __m512d h = _mm512_set1_pd(0.5 * p.dt), dt = _mm512_set1_pd(p.dt);
-  const __m512d limit2 = _mm512_set1_pd(p.limit2), vmax2 = _mm512_set1_pd(p.vmax2);
-  const __m512d inf = _mm512_set1_pd(std::numeric_limits<Real>::infinity()), zero = _mm512_setzero_pd();
-  // gravity on the lanes: x y z x y z x y | z x y ... (the component of lane l of register q is
-  // (8q + l) mod 3)
-  const Lanes g{_mm512_setr_pd(p.g.x, p.g.y, p.g.z, p.g.x, p.g.y, p.g.z, p.g.x, p.g.y),
-                _mm512_setr_pd(p.g.z, p.g.x, p.g.y, p.g.z, p.g.x, p.g.y, p.g.z, p.g.x),
-                _mm512_setr_pd(p.g.y, p.g.z, p.g.x, p.g.y, p.g.z, p.g.x, p.g.y, p.g.z)};
-  const __m512d huge = _mm512_set1_pd(KickFlags::kHuge);
-  Lanes lo{huge, huge, huge};
-  const __m512d neg_huge = _mm512_set1_pd(-KickFlags::kHuge);
-  Lanes hi{neg_huge, neg_huge, neg_huge};
-  __mmask8 moved = 0;
+  // Which particle and component each lane of a flat block holds.
+  HWY_ALIGN std::int64_t of[3][kMaxRealLanes];
+  HWY_ALIGN Real g_lanes[3][kMaxRealLanes];
+  for (std::size_t q = 0; q < 3; ++q)
+    for (std::size_t l = 0; l < n; ++l) {
+      of[q][l] = static_cast<std::int64_t>((q * n + l) / 3);
+      g_lanes[q][l] = p.g[static_cast<int>((q * n + l) % 3)];
+    }
+  const auto to0 = hn::SetTableIndices(d, of[0]), to1 = hn::SetTableIndices(d, of[1]),
+             to2 = hn::SetTableIndices(d, of[2]);
+  auto spread = [&](V s) -> Flat {
+    return {hn::TableLookupLanes(s, to0), hn::TableLookupLanes(s, to1), hn::TableLookupLanes(s, to2)};
+  };
+  const Flat g{hn::Load(d, g_lanes[0]), hn::Load(d, g_lanes[1]), hn::Load(d, g_lanes[2])};
+  // A flat block's components by particle, through memory (a store forwards to the loads).
+  HWY_ALIGN Real scratch[3 * kMaxRealLanes];
+  auto by_particle = [&](const Flat& f, V& x, V& y, V& z) {
+    hn::Store(f.a, d, scratch);
+    hn::Store(f.b, d, scratch + n);
+    hn::Store(f.c, d, scratch + 2 * n);
+    hn::LoadInterleaved3(d, scratch, x, y, z);
+  };
+  const V h = hn::Set(d, 0.5 * p.dt);
+  const Flat dt{hn::Set(d, p.dt), hn::Set(d, p.dt), hn::Set(d, p.dt)};
+  const V limit2 = hn::Set(d, p.limit2), vmax2 = hn::Set(d, p.vmax2);
+  const V inf = hn::Set(d, std::numeric_limits<Real>::infinity()), zero = hn::Zero(d);
+  const V huge = hn::Set(d, KickFlags::kHuge), neg_huge = hn::Set(d, -KickFlags::kHuge);
+  Flat lo{huge, huge, huge}, hi{neg_huge, neg_huge, neg_huge};
+  auto moved = hn::Lt(zero, zero);  // none
   std::size_t i = begin;
-  for (; i + 8 <= end; i += 8) {
-    const __m512d inv_mass = _mm512_loadu_pd(a.inv_mass + i);
-    const Lanes hm = spread(_mm512_mul_pd(h, inv_mass));
-    const Lanes hi_ = spread(_mm512_mul_pd(h, _mm512_loadu_pd(a.inv_inertia + i)));
-    const Lanes f = load(a.f + i), t = load(a.torque + i);
-    Lanes v = load(a.v + i), w = load(a.omega + i);
+  for (; i + n <= end; i += n) {
+    const V inv_mass = hn::LoadU(d, a.inv_mass + i);
+    const Flat hm = spread(h * inv_mass), hi_ = spread(h * hn::LoadU(d, a.inv_inertia + i));
+    const Flat f = load(a.f + i, n), t = load(a.torque + i, n);
+    Flat v = load(a.v + i, n), w = load(a.omega + i, n);
     if constexpr (FinishPrevious) {
-      v = kick8(v, f, hm);
-      w = kick8(w, t, hi_);
-      const __mmask8 ok = _mm512_cmp_pd_mask(norm2_8(v), vmax2, _CMP_LE_OQ) &
-                          _mm512_cmp_pd_mask(norm2_8(w), inf, _CMP_LT_OQ);
-      if (ok != 0xFF) {  // an unstable particle: the scalar pass leaves it as it was, for the report
-        r.widen(scalar_pass<true>(i, i + 8, a, p));
+      v = kick(v, f, hm);
+      w = kick(w, t, hi_);
+      V vx, vy, vz, wx, wy, wz;
+      by_particle(v, vx, vy, vz);
+      by_particle(w, wx, wy, wz);
+      if (!hn::AllTrue(d, hn::And(norm2_fma(vx, vy, vz) <= vmax2, norm2_fma(wx, wy, wz) < inf))) {
+        // an unstable particle: the scalar pass leaves it as it was, for the report
+        r.widen(scalar_pass<true>(i, i + n, a, p));
         continue;
       }
     }
-    const Lanes v1 = kick8(v, f, hm);
-    const Lanes x1 = kick8(load(a.x + i), v1, Lanes{dt, dt, dt});
-    const Lanes w1 = kick8(w, t, hi_);
-    store(a.x + i, x1);
-    store(a.v + i, v1);
-    store(a.omega + i, w1);
+    const Flat v1 = kick(v, f, hm);
+    const Flat x1 = kick(load(a.x + i, n), v1, dt);
+    store(x1, a.x + i, n);
+    store(v1, a.v + i, n);
+    store(kick(w, t, hi_), a.omega + i, n);
     // the weight, +0 for a glued particle (inv_mass 0) as in the scalar pass
-    const __mmask8 free = _mm512_cmp_pd_mask(inv_mass, zero, _CMP_NEQ_UQ);
-    const Lanes keep = spread(_mm512_castsi512_pd(_mm512_maskz_set1_epi64(free, -1)));
-    const Lanes m = spread(_mm512_loadu_pd(a.mass + i));
-    store(a.f + i, {and_bits(_mm512_mul_pd(g.a, m.a), keep.a), and_bits(_mm512_mul_pd(g.b, m.b), keep.b),
-                    and_bits(_mm512_mul_pd(g.c, m.c), keep.c)});
-    store(a.torque + i, {zero, zero, zero});
-    moved |= _mm512_cmp_pd_mask(norm2_8(sub(x1, load(a.x0 + i))), limit2, _CMP_GT_OQ);
-    lo = {_mm512_min_pd(lo.a, v1.a), _mm512_min_pd(lo.b, v1.b), _mm512_min_pd(lo.c, v1.c)};
-    hi = {_mm512_max_pd(hi.a, v1.a), _mm512_max_pd(hi.b, v1.b), _mm512_max_pd(hi.c, v1.c)};
+    const Flat m = spread(hn::LoadU(d, a.mass + i));
+    const Flat keep = spread(hn::VecFromMask(d, inv_mass != zero));
+    store({hn::And(g.a * m.a, keep.a), hn::And(g.b * m.b, keep.b), hn::And(g.c * m.c, keep.c)}, a.f + i, n);
+    store({zero, zero, zero}, a.torque + i, n);
+    V x, y, z;
+    by_particle(x1, x, y, z);
+    hn::Vec<DFloat> fx, fy, fz;
+    hn::LoadInterleaved3(DFloat(), &a.x0[i].x, fx, fy, fz);
+    moved = hn::Or(moved, norm2_fma(x - hn::PromoteTo(d, fx), y - hn::PromoteTo(d, fy),
+                                    z - hn::PromoteTo(d, fz)) > limit2);
+    lo = {hn::Min(lo.a, v1.a), hn::Min(lo.b, v1.b), hn::Min(lo.c, v1.c)};
+    hi = {hn::Max(hi.a, v1.a), hn::Max(hi.b, v1.b), hn::Max(hi.c, v1.c)};
   }
-  r.moved |= moved != 0;
-  alignas(64) double lanes_lo[24], lanes_hi[24];
-  store(lanes_lo, lo);
-  store(lanes_hi, hi);
-  for (int l = 0; l < 24; ++l) {
-    r.vlo[l % 3] = std::min(r.vlo[l % 3], lanes_lo[l]);
-    r.vhi[l % 3] = std::max(r.vhi[l % 3], lanes_hi[l]);
-  }
+  r.moved |= !hn::AllFalse(d, moved);
+  V lx, ly, lz, hx, hy, hz;
+  by_particle(lo, lx, ly, lz);
+  by_particle(hi, hx, hy, hz);
+  r.vlo = min3(r.vlo, {hn::GetLane(hn::MinOfLanes(d, lx)), hn::GetLane(hn::MinOfLanes(d, ly)),
+                       hn::GetLane(hn::MinOfLanes(d, lz))});
+  r.vhi = max3(r.vhi, {hn::GetLane(hn::MaxOfLanes(d, hx)), hn::GetLane(hn::MaxOfLanes(d, hy)),
+                       hn::GetLane(hn::MaxOfLanes(d, hz))});
   r.widen(scalar_pass<FinishPrevious>(i, end, a, p));
   return r;
 }
-#endif
 
 }  // namespace
 
-KickFlags kick_drift_scalar(bool finish_previous, std::size_t begin, std::size_t end, const KickArrays& a,
-                            const KickParams& p) {
+KickFlags KickDrift(bool finish_previous, std::size_t begin, std::size_t end, const KickArrays& a,
+                    const KickParams& p) {
+  return finish_previous ? vector_pass<true>(begin, end, a, p) : vector_pass<false>(begin, end, a, p);
+}
+KickFlags KickDriftScalar(bool finish_previous, std::size_t begin, std::size_t end, const KickArrays& a,
+                          const KickParams& p) {
   return finish_previous ? scalar_pass<true>(begin, end, a, p) : scalar_pass<false>(begin, end, a, p);
 }
 
+}  // namespace HWY_NAMESPACE
+}  // namespace talus
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace talus {
+
+HWY_EXPORT(KickDrift);
+
 KickFlags kick_drift(bool finish_previous, std::size_t begin, std::size_t end, const KickArrays& a,
                      const KickParams& p) {
-#if defined(__AVX512F__)
-  return finish_previous ? vector_pass<true>(begin, end, a, p) : vector_pass<false>(begin, end, a, p);
-#else
-  return kick_drift_scalar(finish_previous, begin, end, a, p);
-#endif
+  return HWY_DYNAMIC_DISPATCH(KickDrift)(finish_previous, begin, end, a, p);
 }
 
-bool kick_is_vectorised() {
-#if defined(__AVX512F__)
-  return true;
-#else
-  return false;
-#endif
+// The baseline target's copy: compiled for every x86-64 (or ARMv8) CPU, one particle at a time.
+KickFlags kick_drift_scalar(bool finish_previous, std::size_t begin, std::size_t end, const KickArrays& a,
+                            const KickParams& p) {
+  return HWY_NAMESPACE::KickDriftScalar(finish_previous, begin, end, a, p);
 }
 
 }  // namespace talus
+#endif

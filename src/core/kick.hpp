@@ -2,8 +2,8 @@
 /// The half-kick pass of velocity Verlet over a range of particles: the previous step's second
 /// half-kick (and the instability test), then this step's first half-kick and drift, the skin
 /// test and the weight that starts the next force sum. One pass over the particle arrays instead
-/// of two (System::advance). Where the build targets AVX-512, eight particles at a time; the
-/// result is the same to the bit as the scalar pass, which the tests check.
+/// of two (System::advance). A vector of particles at a time, of the CPU's width (core/simd.hpp);
+/// the result is the same to the bit as the scalar pass on every target, which the tests check.
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -78,7 +78,5 @@ KickFlags kick_drift(bool finish_previous, std::size_t begin, std::size_t end, c
 /// The same pass, one particle at a time (the reference the vector pass is tested against).
 KickFlags kick_drift_scalar(bool finish_previous, std::size_t begin, std::size_t end, const KickArrays& a,
                             const KickParams& p);
-/// Whether kick_drift runs eight particles at a time on this build.
-bool kick_is_vectorised();
 
 }  // namespace talus

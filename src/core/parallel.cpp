@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+
 namespace talus {
 
 std::size_t& parallel_min_items() {
@@ -12,6 +16,22 @@ std::size_t& parallel_min_items() {
     return env ? static_cast<std::size_t>(std::strtoull(env, nullptr, 10)) : std::size_t{2048};
   }();
   return n;
+}
+
+int threads_granted(int requested) {
+  int got = 1;
+#pragma omp parallel num_threads(requested)
+  {
+#pragma omp single
+    got = omp_get_num_threads();
+  }
+  return got;
+}
+
+void throw_short_team(int shares, int threads) {
+  throw Error(fmt::format("a parallel region of {} threads got {} (a thread limit such as OMP_THREAD_LIMIT, or "
+                          "threads the machine could not start); run with --threads {}",
+                          shares, threads, threads));
 }
 
 Split even_split(std::size_t n, int nt) {

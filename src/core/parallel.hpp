@@ -113,6 +113,13 @@ Split weighted_split(const std::vector<std::uint32_t>& weight, int nt);
 Split weighted_split(const std::vector<std::uint32_t>& weight, const std::vector<double>& capacity,
                      std::size_t grain = 1);
 
+/// The threads a parallel region of `requested` threads gets (OpenMP may give fewer: a thread
+/// limit, OMP_THREAD_LIMIT, or a machine that cannot start them), found by starting one.
+int threads_granted(int requested);
+/// Thrown where a team of one thread per share got fewer threads than shares: no share is
+/// computed, rather than some left out (or a barrier of the team waiting for ever).
+[[noreturn]] void throw_short_team(int shares, int threads);
+
 /// body(begin, end, t, nt) once per share of `split`, on thread t of a team of split.shares()
 /// (plainly, on this thread, for a single share).
 template <class Body>
@@ -122,11 +129,17 @@ void parallel_shares(const Split& split, Body&& body) {
     body(split.begin(0), split.end(0), 0, 1);
     return;
   }
+  int got = nt;
 #pragma omp parallel num_threads(nt)
   {
     const int t = omp_get_thread_num();
-    body(split.begin(t), split.end(t), t, nt);
+    if (omp_get_num_threads() == nt) {
+      body(split.begin(t), split.end(t), t, nt);
+    } else if (t == 0) {
+      got = omp_get_num_threads();  // every thread sees the same count: none runs the body
+    }
   }
+  if (got != nt) throw_short_team(nt, got);
 }
 
 /// A barrier for a team that meets many times in one parallel region (System::run_fused, two

@@ -1,5 +1,9 @@
 #include "core/particle_store.hpp"
 
+#include <fmt/format.h>
+
+#include <cmath>
+
 #include <algorithm>
 
 
@@ -29,7 +33,7 @@ void ParticleStore::save(BinaryWriter& w) const {
   w.vector(images_offset);
 }
 
-void ParticleStore::load(BinaryReader& r) {
+void ParticleStore::load(BinaryReader& r, std::size_t n_materials) {
   const auto n = r.value<std::uint64_t>();
   for_each_array([&r](auto& a) { r.vector(a); });
   r.vector(ghost_owner);
@@ -42,6 +46,16 @@ void ParticleStore::load(BinaryReader& r) {
          images_offset.back() == ghost_owner.size() &&
          std::is_sorted(images_offset.begin(), images_offset.end());
   if (!ok) r.fail("particle arrays of different lengths");
+  for (std::size_t k = 0; k < ghost_owner.size(); ++k)
+    if (ghost_owner[k] >= n) r.fail(fmt::format("ghost {} images particle {} of {}", k, ghost_owner[k], n));
+  for (std::size_t i = 0; i < id.size(); ++i) {
+    if (material[i] >= n_materials)
+      r.fail(fmt::format("particle id {} has material {} of {}", id[i].value, material[i], n_materials));
+    if (!(radius[i] > 0 && std::isfinite(radius[i]) && mass[i] > 0 && std::isfinite(mass[i])) ||
+        !is_finite(x[i]) || !is_finite(v[i]) || !is_finite(omega[i]) || fixed[i] > 1 ||
+        !(inv_mass[i] >= 0 && std::isfinite(inv_mass[i]) && inv_inertia[i] >= 0 && std::isfinite(inv_inertia[i])))
+      r.fail(fmt::format("particle id {} has a radius, mass, position, velocity or spin that is not finite", id[i].value));
+  }
   n_owned_ = n;
 }
 

@@ -114,7 +114,9 @@ class ParticleStore {
   Real owned_mass() const;
   /// Every array, owned and ghosts, and the ghost bookkeeping, exactly (checkpoints).
   void save(BinaryWriter& w) const;
-  void load(BinaryReader& r);
+  /// Loads what save wrote; refuses (BinaryReader::fail) arrays of unequal lengths, an owner or
+  /// material out of range, and a radius, mass or position that is not a finite positive value.
+  void load(BinaryReader& r, std::size_t n_materials);
 
  private:
   /// images_offset from the owners of the ghosts (in any order): each owner's count, summed.

@@ -348,15 +348,19 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
   double integrate_s = 0, pair_s = 0, wall_s = 0;  // thread 0's
   using Clock = std::chrono::steady_clock;
   SpinBarrier barrier(team);
+  int short_team = 0;
 #pragma omp parallel num_threads(team)
   {
     const int t = omp_get_thread_num(), nt = team;
-    const std::size_t begin = split_.begin(t), end = split_.end(t);
-    Slot& mine = slots[static_cast<std::size_t>(t)];
+    // (a team short of a thread would wait at the first barrier for ever: none starts)
+    const bool whole = omp_get_num_threads() == team;
+    const std::size_t begin = whole ? split_.begin(t) : 0, end = whole ? split_.end(t) : 0;
+    Slot& mine = slots[static_cast<std::size_t>(whole ? t : 0)];
     Real travel = travel_;  // each thread's copy: all take the same values
     std::int64_t k = 0;
     double busy = 0;  // this thread's own work, without the waits at barriers
-    while (k < max_steps) {
+    if (!whole && t == 0) short_team = omp_get_num_threads();
+    while (whole && k < max_steps) {
       const auto t0 = Clock::now();
       mine.kick = kick_share(finish_previous || k > 0, step0 + k + 1, begin, end);
       busy += std::chrono::duration<double>(Clock::now() - t0).count();
@@ -394,6 +398,7 @@ System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previo
       travel_ = travel;
     }
   }
+  if (short_team) throw_short_team(team, short_team);
   step_ = step0 + result.steps;
   time_ = static_cast<Real>(step_) * settings_.dt;
   if (result.steps > 0) {

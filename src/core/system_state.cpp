@@ -5,16 +5,9 @@
 
 namespace talus {
 
-namespace {
-constexpr std::uint64_t kMagic = 0x31544B4353554C54ull;  // "TLUSCKT1"
-// 2: no stored wall totals (System::wall_force sums the entries); 3: no owner-to-image lists (the
-// images of an owner are a run of ghosts); 4: the build's positions in single precision
-constexpr std::uint32_t kVersion = 4;
-}  // namespace
-
+// The file's magic and format version are BinaryWriter's (core/binary_io.cpp): one per file.
 void System::save_state(BinaryWriter& w) const {
-  w.value(kMagic);
-  w.value(kVersion);
+  w.section("system");
   w.value(static_cast<std::uint32_t>(sizeof(Real)));
   w.value(settings_.dt);
   w.value(settings_.skin);
@@ -34,16 +27,18 @@ void System::save_state(BinaryWriter& w) const {
   w.value(static_cast<std::uint64_t>(removed_count_));
   w.value(removed_mass_);
   w.value(static_cast<std::uint8_t>(rebuild_requested_));
+  w.section("particles");
   ps_.save(w);
+  w.section("pair list");
   pairs_.save(w);
+  w.section("wall contacts");
   wall_list_.save(w);
+  w.section("build positions");
   w.vector(x_at_build_);
 }
 
 void System::resume(BinaryReader& r) {
-  if (r.value<std::uint64_t>() != kMagic) r.fail("not a talus checkpoint");
-  if (const auto v = r.value<std::uint32_t>(); v != kVersion)
-    r.fail(fmt::format("format version {} (this build reads version {})", v, kVersion));
+  r.section("system");
   if (r.value<std::uint32_t>() != sizeof(Real)) r.fail("written with another floating-point type");
   const Real dt = r.value<Real>(), skin = r.value<Real>();
   if (dt != settings_.dt || skin != settings_.skin)
@@ -70,13 +65,17 @@ void System::resume(BinaryReader& r) {
   removed_count_ = r.value<std::uint64_t>();
   removed_mass_ = r.value<Real>();
   const bool rebuild_requested = r.value<std::uint8_t>() != 0;
+  if (!(time_ >= 0) || step_ < 0 || !(removed_mass_ >= 0)) r.fail("a negative or undefined clock or counter");
+  r.section("particles");
   ps_ = ParticleStore{};
-  ps_.load(r);
-  pairs_.load(r);
-  wall_list_.load(r);
+  ps_.load(r, table_.n_materials());
+  r.section("pair list");
+  pairs_.load(r, ps_.n_owned(), ps_.size());
+  r.section("wall contacts");
+  wall_list_.load(r, ps_.n_owned(), walls_);
+  r.section("build positions");
   r.vector(x_at_build_);
-  if (x_at_build_.size() != ps_.n_owned() || pairs_.n_rows() != ps_.n_owned())
-    r.fail("neighbour lists do not match the particles");
+  if (x_at_build_.size() != ps_.n_owned()) r.fail("build positions do not match the particles");
   // The models and the cutoff follow from the configuration and the particles, as in setup().
   choose_models();
   set_travel_margins();  // the loaded list checks every pair first (PairList::load)

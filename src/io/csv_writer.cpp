@@ -41,7 +41,7 @@ CsvWriter CsvWriter::resume(const std::filesystem::path& path, std::vector<std::
   std::error_code ec;
   const std::uintmax_t have = std::filesystem::file_size(path, ec);
   if (ec || have < size)
-    throw Error(fmt::format("cannot resume CSV '{}': {} (the checkpoint expects at least {} bytes)", path.string(),
+    throw InputError(fmt::format("cannot resume CSV '{}': {} (the checkpoint expects at least {} bytes)", path.string(),
                             ec ? ec.message() : fmt::format("only {} bytes", have), size));
   std::filesystem::resize_file(path, size);
   CsvWriter w(path, std::move(columns), size);

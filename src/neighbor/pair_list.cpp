@@ -1,64 +1,128 @@
+// The neighbour list. Its candidate scan is compiled once per SIMD target (Google Highway,
+// core/simd-inl.hpp) and runs on the best one the CPU has.
 #include "neighbor/pair_list.hpp"
 
 #include <omp.h>
 
 #include <algorithm>
+
+#include <fmt/format.h>
 #include <cmath>
 
-#if defined(__AVX512F__)
-#include <immintrin.h>
-#endif
 #include "core/parallel.hpp"
+#include "core/simd.hpp"
 
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "neighbor/pair_list.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+
+#include <hwy/highway.h>
+
+#include "core/simd-inl.hpp"
+
+HWY_BEFORE_NAMESPACE();
 namespace talus {
-
+namespace HWY_NAMESPACE {
 namespace {
 
 // The candidates q in [q0, q1) of a run of cells that are partners of particle i: a higher id
 // (each pair once) and centres closer than r_i + skin + r_k (reach_i + reach[q]). Their numbers
-// (sorted[q]) go to out, in q order; returns how many. out has room for q1 - q0 + 8 more.
-// The distance is fma(dz, dz, fma(dy, dy, dx dx)) in both versions, so they list the same pairs.
-std::size_t partners_in_run(const Real* __restrict px, const Real* __restrict py, const Real* __restrict pz,
-                            const Real* __restrict reach, const std::uint32_t* __restrict id,
-                            const std::uint32_t* __restrict sorted, std::size_t q0, std::size_t q1,
-                            const Vec3& xi, Real reach_i, std::uint32_t idi, std::uint32_t* __restrict out) {
+// (sorted[q]) go to out, in q order; returns how many. out has room for q1 - q0 + kMaxRealLanes
+// more. The distance is fma(dz, dz, fma(dy, dy, dx dx)) in every lane and in the one-lane loop,
+// so every target lists the same pairs.
+HWY_INLINE std::size_t partners_in_run(const PairList::CellOrder& c, std::size_t q0, std::size_t q1, const Vec3& xi,
+                            Real reach_i, std::uint32_t idi, std::uint32_t* __restrict out) {
+  const Real* __restrict const px = c.x;
+  const Real* __restrict const py = c.y;
+  const Real* __restrict const pz = c.z;
+  const Real* __restrict const reach = c.reach;
+  const std::uint32_t* __restrict const id = c.id;
+  const std::uint32_t* __restrict const sorted = c.sorted;
   std::size_t found = 0;
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-  // Eight at a time, the last eight masked: no branch on a candidate (which half of them pass
+  const DReal d;
+  const std::size_t lanes = hn::Lanes(d);
+  if (lanes == 1) {
+    for (std::size_t q = q0; q < q1; ++q) {
+      const Real dx = px[q] - xi.x, dy = py[q] - xi.y, dz = pz[q] - xi.z;
+      const Real d2 = std::fma(dz, dz, std::fma(dy, dy, dx * dx));
+      const Real r = reach_i + reach[q];
+      out[found] = sorted[q];
+      found += (idi < id[q]) & (d2 < r * r);
+    }
+    return found;
+  }
+  // A vector at a time, the last one masked: no branch on a candidate (which half of them pass
   // the id test is a coin toss for the predictor).
-  const __m512d x = _mm512_set1_pd(xi.x), y = _mm512_set1_pd(xi.y), z = _mm512_set1_pd(xi.z);
-  const __m512d ri = _mm512_set1_pd(reach_i);
-  const __m256i idv = _mm256_set1_epi32(static_cast<int>(idi));
-  for (std::size_t q = q0; q < q1; q += 8) {
-    const __mmask8 in = q1 - q >= 8 ? __mmask8(0xff) : static_cast<__mmask8>((1u << (q1 - q)) - 1);
-    const __m512d dx = _mm512_sub_pd(_mm512_maskz_loadu_pd(in, px + q), x);
-    const __m512d dy = _mm512_sub_pd(_mm512_maskz_loadu_pd(in, py + q), y);
-    const __m512d dz = _mm512_sub_pd(_mm512_maskz_loadu_pd(in, pz + q), z);
-    const __m512d d2 = _mm512_fmadd_pd(dz, dz, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx)));
-    const __m512d r = _mm512_add_pd(ri, _mm512_maskz_loadu_pd(in, reach + q));
-    const __mmask8 higher = _mm256_mask_cmp_epu32_mask(in, idv, _mm256_maskz_loadu_epi32(in, id + q), _MM_CMPINT_LT);
-    const __mmask8 m = _mm512_mask_cmp_pd_mask(higher, d2, _mm512_mul_pd(r, r), _CMP_LT_OQ);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + found),
-                        _mm256_maskz_compress_epi32(m, _mm256_maskz_loadu_epi32(in, sorted + q)));
-    found += static_cast<std::size_t>(__builtin_popcount(m));
+  const hn::RebindToUnsigned<DReal> du;        // a 64-bit mask's lanes as integers
+  const hn::Rebind<std::uint32_t, DReal> d32;  // the ids and numbers, one a double's lane
+  const hn::RebindToSigned<DReal> di;
+  const auto x = hn::Set(d, xi.x), y = hn::Set(d, xi.y), z = hn::Set(d, xi.z), ri = hn::Set(d, reach_i);
+  const auto idv = hn::Set(d32, idi);
+  const auto lane = hn::Iota(di, 0);  // once: Iota is a store and a reload, slow inside the loop
+  for (std::size_t q = q0; q < q1; q += lanes) {
+    const auto in = hn::RebindMask(d, lane < hn::Set(di, static_cast<std::int64_t>(q1 - q)));
+    const auto dx = hn::MaskedLoad(in, d, px + q) - x;
+    const auto dy = hn::MaskedLoad(in, d, py + q) - y;
+    const auto dz = hn::MaskedLoad(in, d, pz + q) - z;
+    const auto d2 = fma(d, dz, dz, fma(d, dy, dy, dx * dx));
+    const auto r = ri + hn::MaskedLoad(in, d, reach + q);
+    // the distance test's mask, moved to the 32-bit lanes (all ones or zero, narrowed)
+    const auto near = hn::MaskFromVec(hn::TruncateTo(d32, hn::BitCast(du, hn::VecFromMask(d, hn::And(in, d2 < r * r)))));
+    const auto in32 = hn::MaskFromVec(hn::TruncateTo(d32, hn::BitCast(du, hn::VecFromMask(d, in))));
+    const auto m = hn::And(near, idv < hn::MaskedLoad(in32, d32, id + q));
+    found += compress_store(hn::MaskedLoad(in32, d32, sorted + q), m, d32, out + found);
   }
-#else
-  for (std::size_t q = q0; q < q1; ++q) {
-    const Real dx = px[q] - xi.x, dy = py[q] - xi.y, dz = pz[q] - xi.z;
-    const Real d2 = std::fma(dz, dz, std::fma(dy, dy, dx * dx));
-    const Real r = reach_i + reach[q];
-    out[found] = sorted[q];
-    found += (idi < id[q]) & (d2 < r * r);
-  }
-#endif
   return found;
 }
 
 }  // namespace
 
+// Rows [begin, end) listed into out from its start: each row's partners, in candidate order.
+// Cells are numbered z fastest (CellGrid::linear), so the three cells (cx, cy, cz-1..cz+1) are one
+// contiguous run of the sorted particles: nine runs cover the 27 neighbouring cells. Returns the
+// count; offset[i + 1] is the count up to row i.
+std::size_t ListRows(const PairList::CellOrder& c, const CellGrid& grid, const ParticleStore& ps, Real skin,
+                     std::size_t begin, std::size_t end, std::vector<std::uint32_t>& out,
+                     std::uint32_t* offset) {
+  const auto dims = grid.dims();
+  const std::span<const std::uint32_t> sorted = grid.order();
+  std::size_t used = 0;
+  for (std::size_t i = begin; i < end; ++i) {
+    const Vec3 xi = ps.x[i];
+    const Real reach_i = ps.radius[i] + skin;
+    const std::uint32_t idi = ps.id[i].value;
+    const auto cell = grid.coords_of(xi);
+    const int z0 = std::max(cell[2] - 1, 0), z1 = std::min(cell[2] + 1, dims[2] - 1);
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int cx = cell[0] + dx;
+      if (cx < 0 || cx >= dims[0]) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int cy = cell[1] + dy;
+        if (cy < 0 || cy >= dims[1]) continue;
+        const auto first = grid.cell(grid.linear(cx, cy, z0));
+        const auto last = grid.cell(grid.linear(cx, cy, z1));
+        const auto q0 = static_cast<std::size_t>(first.data() - sorted.data());
+        const auto q1 = static_cast<std::size_t>(last.data() + last.size() - sorted.data());
+        if (out.size() < used + (q1 - q0) + kMaxRealLanes) out.resize(2 * (used + (q1 - q0) + kMaxRealLanes));
+        used += partners_in_run(c, q0, q1, xi, reach_i, idi, out.data() + used);
+      }
+    }
+    offset[i + 1] = static_cast<std::uint32_t>(used);  // within the share, for now
+  }
+  return used;
+}
+
+}  // namespace HWY_NAMESPACE
+}  // namespace talus
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace talus {
+
+HWY_EXPORT(ListRows);
+
 void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
   const std::size_t n = ps.n_owned();
-  const auto dims = grid.dims();
   const Vec3* __restrict const x = ps.x.data();
   const Real* __restrict const radius = ps.radius.data();
   const ParticleId* __restrict const id = ps.id.data();
@@ -74,6 +138,7 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
   Real* __restrict const gz = cell_pz_.data();
   Real* __restrict const gr = cell_reach_.data();
   std::uint32_t* __restrict const gid = cell_id_.data();
+  const CellOrder cells{gx, gy, gz, gr, gid, sorted.data()};
   parallel_for(m, [&](std::size_t q) {
     const std::uint32_t k = sorted[q];
     gx[q] = x[k].x;
@@ -82,30 +147,6 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
     gr[q] = radius[k];
     gid[q] = id[k].value;
   });
-  // Cells are numbered z fastest (CellGrid::linear), so the three cells (cx, cy, cz-1..cz+1) are
-  // one contiguous run of the sorted particles: nine runs cover the 27 neighbouring cells.
-  auto candidates = [&](std::size_t i, std::vector<std::uint32_t>& out, std::size_t used) {
-    const Vec3 xi = x[i];
-    const Real reach_i = radius[i] + skin;
-    const std::uint32_t idi = id[i].value;
-    const auto c = grid.coords_of(xi);
-    const int z0 = std::max(c[2] - 1, 0), z1 = std::min(c[2] + 1, dims[2] - 1);
-    for (int dx = -1; dx <= 1; ++dx) {
-      const int cx = c[0] + dx;
-      if (cx < 0 || cx >= dims[0]) continue;
-      for (int dy = -1; dy <= 1; ++dy) {
-        const int cy = c[1] + dy;
-        if (cy < 0 || cy >= dims[1]) continue;
-        const auto first = grid.cell(grid.linear(cx, cy, z0));
-        const auto last = grid.cell(grid.linear(cx, cy, z1));
-        const auto q0 = static_cast<std::size_t>(first.data() - sorted.data());
-        const auto q1 = static_cast<std::size_t>(last.data() + last.size() - sorted.data());
-        if (out.size() < used + (q1 - q0) + 8) out.resize(2 * (used + (q1 - q0) + 8));
-        used += partners_in_run(gx, gy, gz, gr, gid, sorted.data(), q0, q1, xi, reach_i, idi, out.data() + used);
-      }
-    }
-    return used;
-  };
   // One pass: each thread lists its contiguous share of rows into its own buffer, in row order;
   // the buffers are then copied one after the other, so the list is the same for any thread count.
   offset.assign(n + 1, 0);
@@ -114,11 +155,7 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
   std::vector<std::size_t> used(static_cast<std::size_t>(nt), 0);  // a thread the team may not start lists none
   parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
     const int t = threaded(n) ? omp_get_thread_num() : 0;
-    std::size_t count = 0;
-    for (std::size_t i = begin; i < end; ++i) {
-      count = candidates(i, scratch_[t], count);
-      offset[i + 1] = static_cast<std::uint32_t>(count);  // within the thread, for now
-    }
+    const std::size_t count = HWY_DYNAMIC_DISPATCH(ListRows)(cells, grid, ps, skin, begin, end, scratch_[t], offset.data());
     used[static_cast<std::size_t>(t)] = count;
   });
   std::size_t base = 0;
@@ -160,14 +197,21 @@ void PairList::save(BinaryWriter& w) const {
   w.vector(touching);
 }
 
-void PairList::load(BinaryReader& r) {
+void PairList::load(BinaryReader& r, std::size_t n_owned, std::size_t n_particles) {
   r.vector(offset);
   r.vector(j);
   r.vector(shear);
   r.vector(rolling);
   r.vector(touching);
-  if (shear.size() != j.size() || rolling.size() != j.size() || touching.size() != j.size() || (!offset.empty() && offset.back() != j.size()))
+  if (shear.size() != j.size() || rolling.size() != j.size() || touching.size() != j.size())
     r.fail("neighbour list arrays of different lengths");
+  if (offset.size() != n_owned + 1 || offset.front() != 0 || offset.back() != j.size() ||
+      !std::is_sorted(offset.begin(), offset.end()))
+    r.fail(fmt::format("row offsets that do not rise from 0 to the {} entries over {} particles", j.size(), n_owned));
+  for (std::size_t p = 0; p < j.size(); ++p)
+    if (j[p] >= n_particles || touching[p] > 1 || !is_finite(shear[p]) || !is_finite(rolling[p]))
+      r.fail(fmt::format("entry {} has partner {} of {} particles, or a flag or history out of range", p, j[p],
+                         n_particles));
   recheck.assign(j.size(), 0);  // not stored: the first evaluation checks every pair again
   set_rows();
 }
@@ -232,3 +276,4 @@ void PairList::restore_history(const ParticleStore& ps, const SavedHistories& sa
 }
 
 }  // namespace talus
+#endif

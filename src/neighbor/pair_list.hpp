@@ -42,7 +42,9 @@ class PairList {
   std::size_t n_pairs() const { return j.size(); }
   /// The list and its histories exactly as they are (checkpoints).
   void save(BinaryWriter& w) const;
-  void load(BinaryReader& r);
+  /// Loads what save wrote for `n_owned` rows over `n_particles` (owned and ghosts); refuses
+  /// (BinaryReader::fail) offsets that do not rise to the list's end and partners out of range.
+  void load(BinaryReader& r, std::size_t n_owned, std::size_t n_particles);
   std::size_t n_rows() const { return offset.empty() ? 0 : offset.size() - 1; }
 
   std::vector<std::uint32_t> offset;   // row i: pairs [offset[i], offset[i+1])
@@ -89,8 +91,15 @@ class PairList {
   /// The closed pairs of thread t's rows, found by the scan of the force loop, as (row, pair) in
   /// pair order (scratch, kept to reuse its memory; a cache line or more each, as JSide).
   struct alignas(64) ClosedPairs {
+    // the first `count` entries: the closed pairs (the vectors only grow, so that a step does not
+    // clear what the next one overwrites)
     std::vector<std::uint32_t> row, pair;
+    std::size_t count = 0;
     std::vector<std::uint32_t> due;  // the pairs to check this time
+    // the due pairs found open, their squared distances and radius sums: their rechecks are
+    // computed a vector at a time after the scan
+    std::vector<std::uint32_t> open;
+    std::vector<Real> open_d2, open_rsum;
   };
   std::vector<ClosedPairs> closed;
   /// Queues for a team of `threads`; each thread empties its own at the start of its i-side pass
@@ -103,11 +112,22 @@ class PairList {
       if (from.size() < nt) from.resize(nt);
   }
 
+  /// A build's candidates in cell order, one array per coordinate (so that a vector of them loads
+  /// as one): positions and radii, with their
+  /// ids and their particle numbers (CellGrid::order).
+  struct CellOrder {
+    const Real* x;
+    const Real* y;
+    const Real* z;
+    const Real* reach;  // radius, m (the build adds each row's own radius and the skin)
+    const std::uint32_t* id;
+    const std::uint32_t* sorted;
+  };
+
  private:
   void set_rows();
   std::vector<std::vector<std::uint32_t>> scratch_;  // per-thread partner lists of a build
-  // A build's candidates in cell order, one array per coordinate (so that eight load as one
-  // vector): positions, radii and ids.
+  // the arrays of CellOrder
   std::vector<Real> cell_px_, cell_py_, cell_pz_;
   std::vector<Real> cell_reach_;
   std::vector<std::uint32_t> cell_id_;

@@ -1,7 +1,5 @@
 #include "scenario/checkpoint.hpp"
 
-#include <fstream>
-#include <sstream>
 
 #include <fmt/format.h>
 
@@ -12,44 +10,53 @@
 namespace talus {
 
 void write_checkpoint(const std::filesystem::path& file, const System& sys, const nlohmann::json& runner,
-                      const std::string& binary) {
-  std::ostringstream out(std::ios::binary);
-  BinaryWriter w(out);
+                      const std::function<void(BinaryWriter&)>& scenario) {
+  BinaryWriter w;
+  w.section("runner");
   w.string(runner.dump());
-  w.string(binary);
   sys.save_state(w);
-  io::write_file_atomic(file, out.str());
+  if (scenario) scenario(w);
+  // written whole to a temporary, synced and renamed over the last one: the last good checkpoint
+  // stays until this one is complete on disk
+  io::write_file_atomic(file, w.finish());
 }
 
 namespace {
 
 nlohmann::json read_runner(BinaryReader& r) {
+  r.section("runner");
   auto runner = nlohmann::json::parse(r.string(), nullptr, /*allow_exceptions=*/false);
   if (runner.is_discarded() || !runner.is_object()) r.fail("the runner state is not a JSON object");
   return runner;
 }
 
-std::ifstream open_checkpoint(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error("cannot read checkpoint " + file.string() + " (expected the file a stopped run wrote)");
-  return in;
+BinaryReader open_checkpoint(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw InputError("cannot read checkpoint " + file.string() + " (expected the file a stopped run wrote)");
+  std::string bytes;
+  try {
+    bytes = io::read_file(file);
+  } catch (const Error& e) {
+    throw InputError(fmt::format("cannot read checkpoint {}: {}", file.string(), e.what()));
+  }
+  return BinaryReader(std::move(bytes), file.string());
 }
 
 }  // namespace
 
-nlohmann::json read_checkpoint(const std::filesystem::path& file, System& sys, std::string* binary) {
-  std::ifstream in = open_checkpoint(file);
-  BinaryReader r(in, file.string());
+nlohmann::json read_checkpoint(const std::filesystem::path& file, System& sys,
+                               const std::function<void(BinaryReader&)>& scenario) {
+  BinaryReader r = open_checkpoint(file);
   nlohmann::json runner = read_runner(r);
-  std::string section = r.string();
-  if (binary) *binary = std::move(section);
   sys.resume(r);
+  if (scenario) scenario(r);
+  r.finish();
   return runner;
 }
 
 nlohmann::json read_checkpoint_runner(const std::filesystem::path& file) {
-  std::ifstream in = open_checkpoint(file);
-  BinaryReader r(in, file.string());
+  BinaryReader r = open_checkpoint(file);
   return read_runner(r);
 }
 

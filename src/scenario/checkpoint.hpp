@@ -1,32 +1,39 @@
 #pragma once
 /// Checkpoints of a run: the runner's own state as JSON (where each output file stood, snapshot
-/// counters, the scenario's measurements so far), then a binary section for runner state that
-/// JSON does not carry exactly (NaN, per-particle arrays; empty for a plain run), then the
-/// System's whole dynamic state (System::save_state). The runner's JSON comes first so that a
-/// runner with several systems (the flume) can read it and build the right System before
-/// restoring it. Written atomically to <out>/checkpoint.bin at an interval and when the
-/// run is asked to stop (SIGINT, SIGTERM); `talus run --resume <out>` continues from it to the same
-/// bytes an uninterrupted run writes.
+/// counters, the scenario's measurements so far), the System's whole dynamic state
+/// (System::save_state), then the scenario's sections for what JSON does not carry exactly (NaN,
+/// per-particle arrays; none for a plain run). Every section is checksummed and every index
+/// checked on reading (core/binary_io.hpp): a damaged file is refused (InputError, exit code 2)
+/// naming the section. The runner's JSON comes first so that a runner with several systems (the
+/// flume) can read it and build the right System before restoring it. Written whole to a
+/// temporary, synced and renamed onto <out>/checkpoint.bin (the last one stays until then) at an
+/// interval and when the run is asked to stop (SIGINT, SIGTERM); `talus run --resume <out>`
+/// continues from it to the same bytes an uninterrupted run writes.
 #include <chrono>
 #include <csignal>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "core/binary_io.hpp"
 #include "core/system.hpp"
 
 namespace talus {
 
 inline constexpr const char* kCheckpointFile = "checkpoint.bin";
 
+/// Writes the checkpoint; `scenario` (when given) writes the scenario's own sections, after the
+/// System's.
 void write_checkpoint(const std::filesystem::path& file, const System& sys, const nlohmann::json& runner,
-                      const std::string& binary = {});
+                      const std::function<void(BinaryWriter&)>& scenario = {});
 /// Restores `sys` (built from the run's config.resolved.toml, not set up) and returns the runner
-/// state; the binary section goes to `binary` when given. Throws Error naming the file and what
-/// is wrong with it.
-nlohmann::json read_checkpoint(const std::filesystem::path& file, System& sys, std::string* binary = nullptr);
+/// state; `scenario` (when given) reads the scenario's sections, with `sys` restored. Throws
+/// InputError naming the file, the section and what is wrong with it.
+nlohmann::json read_checkpoint(const std::filesystem::path& file, System& sys,
+                               const std::function<void(BinaryReader&)>& scenario = {});
 /// The runner state alone, to learn which System to build before read_checkpoint.
 nlohmann::json read_checkpoint_runner(const std::filesystem::path& file);
 

@@ -169,11 +169,12 @@ class FlumeRun {
   }
 
   void checkpoint(const System& sys, const analysis::MassLedger& ledger) {
-    std::ostringstream bin(std::ios::binary);
-    BinaryWriter w(bin);
-    recorder_->save(w);
-    ledger.save(w);
-    write_checkpoint(checkpoint_file_, sys, runner_state(), bin.str());
+    write_checkpoint(checkpoint_file_, sys, runner_state(), [&](BinaryWriter& w) {
+      w.section("recorder");
+      recorder_->save(w);
+      w.section("mass ledger");
+      ledger.save(w);
+    });
   }
 
   /// Sets `sys` up, or, resuming the phase the checkpoint was taken in, restores it, the
@@ -187,14 +188,15 @@ class FlumeRun {
       if (!recorder_) recorder_.emplace(opt_.out_dir, recorder_setup());
       return ledger();
     }
-    std::string bin;
-    read_checkpoint(checkpoint_file_, sys, &bin);
-    std::istringstream in(bin, std::ios::binary);
-    BinaryReader r(in, checkpoint_file_.string());
-    recorder_.emplace(opt_.out_dir, recorder_setup(), r);
-    analysis::MassLedger restored = ledger();
-    restored.restore(r);
-    return restored;
+    std::optional<analysis::MassLedger> restored;
+    read_checkpoint(checkpoint_file_, sys, [&](BinaryReader& r) {
+      r.section("recorder");
+      recorder_.emplace(opt_.out_dir, recorder_setup(), r);
+      r.section("mass ledger");
+      restored = ledger();
+      restored->restore(r);
+    });
+    return std::move(*restored);
   }
 
   /// summary.json of a run stopped by a signal (what the sweep reads: resumable, not done).

@@ -9,6 +9,8 @@
 
 #include "core/error.hpp"
 #include "core/log.hpp"
+#include "core/parallel.hpp"
+#include "core/simd.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_writer.hpp"
 #include "io/particle_csv.hpp"
@@ -25,7 +27,12 @@ using json = nlohmann::json;
 
 int apply_threads(int threads) {
   if (threads > 0) omp_set_num_threads(threads);
-  return omp_get_max_threads();
+  const int asked = omp_get_max_threads(), got = threads_granted(asked);
+  if (got < asked) {  // a thread limit: shares for threads that never start would be left undone
+    log::warn("OpenMP gives {} threads of the {} asked (OMP_THREAD_LIMIT?): running on {}", got, asked, got);
+    omp_set_num_threads(got);
+  }
+  return got;
 }
 
 std::vector<io::WallPolygon> wall_polygons(const System& sys) {
@@ -68,6 +75,7 @@ json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& 
   const double psteps = static_cast<double>(d.particles) * static_cast<double>(f.timed_steps);
   return {{"status", f.status},
           {"talus_version", TALUS_VERSION},
+          {"simd_target", simd::active()},
           {"particles", ps.n_owned()},
           {"steps", sys.step_count()},
           {"timed_steps", f.timed_steps},

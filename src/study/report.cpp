@@ -15,6 +15,7 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "io/atomic_file.hpp"
+#include "io/gnuplot.hpp"
 #include "study/case_files.hpp"
 
 namespace talus::study {
@@ -124,18 +125,12 @@ struct Figure {
   std::vector<std::string> ours;  // what this study gives, and where it agrees
 };
 
-std::string gp_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
-
 // Writes <name>.dat and <name>.gp and runs gnuplot for the PNG and the SVG. Returns whether both
 // exist afterwards.
 bool draw(const fs::path& dir, const Figure& f) {
   std::string dat;
   for (const Series& s : f.series) {
-    dat += "# " + s.title + "\n";
+    dat += "# " + io::gnuplot_string(s.title) + "\n";  // (one line, whatever the title holds)
     for (const auto& [x, y] : s.points)
       if (std::isfinite(x) && std::isfinite(y)) dat += fmt::format("{:.9g} {:.9g}\n", x, y);
     dat += "\n\n";
@@ -143,18 +138,17 @@ bool draw(const fs::path& dir, const Figure& f) {
   io::write_file_atomic(dir / (f.name + ".dat"), dat);
   std::string plot;
   for (std::size_t i = 0; i < f.series.size(); ++i)
-    plot += fmt::format("{}{} index {} with {} title {}", i ? ", \\\n     " : "", gp_quote(f.name + ".dat"), i,
-                        f.style, gp_quote(f.series[i].title));
+    plot += fmt::format("{}{} index {} with {} title {}", i ? ", \\\n     " : "", io::gnuplot_string(f.name + ".dat"), i,
+                        f.style, io::gnuplot_string(f.series[i].title));
   const std::string body = fmt::format(
       "set title {}\nset xlabel {}\nset ylabel {}\nset grid\nset key below\n{}\nplot {}\n",
-      gp_quote(f.title), gp_quote(f.xlabel), gp_quote(f.ylabel), f.extra, plot);
+      io::gnuplot_string(f.title), io::gnuplot_string(f.xlabel), io::gnuplot_string(f.ylabel), f.extra, plot);
   const std::string script = fmt::format(
       "# {} (talus report); rerun: gnuplot {}.gp\nset terminal pngcairo size 1000,620 font ',11'\nset output {}\n{}"
       "set terminal svg size 1000,620 dynamic font ',11'\nset output {}\nreplot\nunset output\n",
-      f.name, f.name, gp_quote(f.name + ".png"), body, gp_quote(f.name + ".svg"));
+      f.name, f.name, io::gnuplot_string(f.name + ".png"), body, io::gnuplot_string(f.name + ".svg"));
   io::write_file_atomic(dir / (f.name + ".gp"), script);
-  const std::string cmd = fmt::format("cd '{}' && gnuplot '{}.gp' > '{}.log' 2>&1", dir.string(), f.name, f.name);
-  if (std::system(cmd.c_str()) != 0) {
+  if (!io::run_gnuplot(dir, f.name + ".gp", f.name + ".log")) {
     log::warn("gnuplot failed on {} (see {}.log there; the data and script are kept)", (dir / f.name).string(), f.name);
     return false;
   }

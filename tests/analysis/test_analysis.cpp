@@ -141,14 +141,16 @@ TEST(MassLedger, RestoredFromACheckpointGoesOnAsTheOriginal) {
   add(moved, 2, {1.05, 0, 0.09});  // over the crest
   original.update(moved);
 
-  std::ostringstream out(std::ios::binary);
-  BinaryWriter w(out);
+  BinaryWriter w;
+  w.section("ledger");
   original.save(w);
+  const std::string bytes = w.finish();
   // Built from other particles (the restored System's): the saved tracks replace them.
   MassLedger restored(moved, 1.0, 0.97, 0.06);
-  std::istringstream in(out.str(), std::ios::binary);
-  BinaryReader r(in, "ledger");
+  BinaryReader r(bytes, "ledger");
+  r.section("ledger");
   restored.restore(r);
+  r.finish();
 
   ParticleStore back;
   add(back, 2, {0.9, 0, 0.1});  // back over the crest; 1 removed upstream

@@ -1,8 +1,8 @@
-// The half-kick pass runs eight particles at a time where the build targets AVX-512, the rest one
-// at a time; a particle's result must not depend on which path it took (the thread shares, and
-// so the blocks, move with the thread count). Both paths on the same random states, bit for bit:
-// every array and every flag, with glued particles, an unstable one, and skin tests on both sides
-// of the limit.
+// The half-kick pass runs a vector of particles at a time on every SIMD target this CPU has
+// (core/simd.hpp), the rest one at a time; a particle's result must not depend on which path or
+// target it took (the thread shares, and so the blocks, move with the thread count). Each target
+// against the one-particle pass on the same random states, bit for bit: every array and every
+// flag, with glued particles, an unstable one, and skin tests on both sides of the limit.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/kick.hpp"
+#include "core/simd.hpp"
 
 namespace talus {
 namespace {
@@ -53,7 +54,7 @@ void expect_same(const std::vector<Vec3>& a, const std::vector<Vec3>& b, const c
   EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)), 0) << what << " differs";
 }
 
-TEST(Kick, VectorAndScalarPassesAgreeToTheBit) {
+void expect_vector_and_scalar_passes_agree() {
   const Real dt = 5e-7, skin = 1e-3;
   const KickParams p{dt, {4.3, 0, -8.8}, 0.25 * skin * skin, 100.0 * 100.0};
   int moved_seen = 0, still_seen = 0, bad_seen = 0;
@@ -88,7 +89,19 @@ TEST(Kick, VectorAndScalarPassesAgreeToTheBit) {
   EXPECT_GT(moved_seen, 0);
   EXPECT_GT(still_seen, 0);
   EXPECT_GT(bad_seen, 0);
-  if (!kick_is_vectorised()) GTEST_LOG_(INFO) << "this build has no vector pass: scalar compared with itself";
+}
+
+TEST(Kick, VectorAndScalarPassesAgreeToTheBitOnEveryTarget) {
+  const std::vector<std::string> targets = simd::available();
+  ASSERT_GE(simd::compiled().size(), 2u) << "the binary has a vector target and the scalar one";
+  ASSERT_EQ(targets.back(), "scalar");
+  for (const std::string& target : targets) {
+    SCOPED_TRACE("target " + target);
+    simd::use(target);
+    ASSERT_EQ(simd::active(), target);
+    expect_vector_and_scalar_passes_agree();
+  }
+  simd::use("best");
 }
 
 TEST(Kick, UnstableParticleIsLeftAtTheEndOfThePreviousStep) {

@@ -31,9 +31,9 @@ TEST(SystemState, ResumedRunHasTheSameBits) {
   auto a = built_pour();
   a->setup();
   a->advance(150);
-  std::stringstream saved;
-  BinaryWriter w(saved);
+  BinaryWriter w;
   a->save_state(w);
+  const std::string saved = w.finish();
   // The gate of a flume is removed at a time decided while running: the lifetime travels too.
   a->advance(100);
   const std::size_t builds_before = a->n_builds();
@@ -59,9 +59,9 @@ TEST(SystemState, ResumedRunHasTheSameBits) {
 TEST(SystemState, RefusesAnotherTimeStep) {
   auto a = built_pour();
   a->setup();
-  std::stringstream saved;
-  BinaryWriter w(saved);
+  BinaryWriter w;
   a->save_state(w);
+  const std::string saved = w.finish();
   auto b = built_pour({"simulation.time_step=2e-6"});
   BinaryReader r(saved, "ck.bin");
   try {
@@ -76,19 +76,16 @@ TEST(SystemState, RefusesAnotherTimeStep) {
 TEST(SystemState, RefusesTruncatedAndForeignFiles) {
   auto a = built_pour();
   a->setup();
-  std::stringstream saved;
-  BinaryWriter w(saved);
+  BinaryWriter w;
   a->save_state(w);
-  const std::string bytes = saved.str();
-  std::stringstream cut(bytes.substr(0, bytes.size() / 2));
-  BinaryReader r1(cut, "cut.bin");
-  EXPECT_THROW(built_pour()->resume(r1), Error);
-  std::stringstream foreign("time_s,step\n0,0\n");
-  BinaryReader r2(foreign, "foreign.bin");
+  const std::string saved = w.finish();
+  const std::string& bytes = saved;
+  BinaryReader r1(bytes.substr(0, bytes.size() / 2), "cut.bin");
+  EXPECT_THROW(built_pour()->resume(r1), InputError);
   try {
-    built_pour()->resume(r2);
+    BinaryReader r2("time_s,step\n0,0\n", "foreign.bin");
     FAIL() << "a CSV file was accepted as a checkpoint";
-  } catch (const Error& e) {
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("not a talus checkpoint"), std::string::npos) << e.what();
   }
 }

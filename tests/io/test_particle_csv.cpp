@@ -19,7 +19,7 @@ using talus::io::write_particles_csv;
 
 namespace {
 
-const fs::path kStartCsv = fs::path(TALUS_SOURCE_DIR) / ".." / "shared" / "bench" / "start.csv";
+const fs::path kStartCsv = fs::path(TALUS_SOURCE_DIR) / "bench" / "start.csv";
 constexpr const char* kHeader = "id,x_m,y_m,z_m,radius_m,vx_m_s,vy_m_s,vz_m_s\n";
 
 class ParticleCsv : public ::testing::Test {

@@ -224,8 +224,8 @@ radius = 0.002
 
 TEST(Insertion, CsvFileOfTheBenchmarkBed) {
   const std::filesystem::path csv =
-      std::filesystem::path(TALUS_SOURCE_DIR) / ".." / "shared" / "bench" / "start.csv";
-  if (!std::filesystem::exists(csv)) GTEST_SKIP() << csv << " is not in this checkout";
+      std::filesystem::path(TALUS_SOURCE_DIR) / "bench" / "start.csv";
+  ASSERT_TRUE(std::filesystem::exists(csv)) << csv << " is missing from this checkout";
   const std::string text = R"(
 [simulation]
 duration = 0.01

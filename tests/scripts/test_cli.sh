@@ -99,10 +99,11 @@ for f in timeseries.csv summary.json config.resolved.toml final_state.csv partic
          vtk/particles_000000.vtp vtk/walls_000000.vtp; do
   [[ -s "$TMP/run/$f" ]] || fail "talus run did not write $f"
 done
-version=$("$TALUS" --version | awk '{print $2}')
-python3 - "$TMP/run" "$version" <<'EOF' || fail "summary.json / timeseries.csv content"
+version=$("$TALUS" --version | awk 'NR == 1 {print $2}')
+simd=$("$TALUS" --version | awk '/^SIMD target:/ {print $3}')
+python3 - "$TMP/run" "$version" "$simd" <<'EOF' || fail "summary.json / timeseries.csv content"
 import csv, json, math, sys
-run, version = sys.argv[1], sys.argv[2]
+run, version, simd = sys.argv[1], sys.argv[2], sys.argv[3]
 s = json.load(open(f"{run}/summary.json"))
 for key in ["particles", "steps", "simulated_time_s", "wall_time_s", "particle_steps_per_s", "threads",
             "talus_version"]:
@@ -111,6 +112,7 @@ assert s["status"] == "completed", s["status"]
 assert s["particles"] == 20, s["particles"]
 assert s["threads"] == 1, s["threads"]
 assert s["talus_version"] == version, (s["talus_version"], version)
+assert s["simd_target"] == simd and simd in ("avx512", "avx2", "neon", "scalar"), (s["simd_target"], simd)
 assert s["steps"] > 0 and abs(s["simulated_time_s"] - 0.02) < 0.02 * 1e-2, (s["steps"], s["simulated_time_s"])
 assert s["wall_time_s"] > 0 and s["particle_steps_per_s"] > 0
 rows = list(csv.DictReader(open(f"{run}/timeseries.csv")))
@@ -214,5 +216,32 @@ path = "bed.csv"
 EOF
 bad "[insert.bed]" "particle id 7" "wall 'floor'" -- check "$TMP/through.toml"
 bad "[insert.bed]" "particle id 7" "wall 'floor'" -- run "$TMP/through.toml" --out "$TMP/bad2"
+bad "--simd = 'avx1024'" "scalar" -- --simd avx1024 check "$E"
+
+# ---- a thread limit below --threads: the run takes the threads it gets (it used to wait for ever
+# in the threads' shared region, or leave the missing thread's share undone) ------------------------
+CHUTE=(run "$SRC/bench/chute.toml" --set simulation.steps=100 --set simulation.warmup_steps=0
+  --set output.write_final_state=true)
+"$TALUS" -q "${CHUTE[@]}" --threads 1 --out "$TMP/chute1" || fail "the short chute on 1 thread"
+msg=$(OMP_THREAD_LIMIT=1 timeout -s KILL 120 "$TALUS" "${CHUTE[@]}" --threads 2 --out "$TMP/limited" 2>&1) ||
+  fail "OMP_THREAD_LIMIT=1 --threads 2: exit $?: $msg"
+expect_line "$msg" "OpenMP gives 1 threads of the 2 asked" "a thread limit below --threads"
+cmp -s "$TMP/limited/final_state.csv" "$TMP/chute1/final_state.csv" || fail "the thread-limited run's final state differs"
+ok "OMP_THREAD_LIMIT=1 with --threads 2: warned, ran on 1 thread, same final state"
+
+# ---- the SIMD target: any one the CPU runs, the same bits as one lane ------------------------------
+targets=$("$TALUS" --version | sed -n 's/.*this CPU runs: \([^;]*\);.*/\1/p')
+[[ " $targets " == *" scalar "* ]] || fail "talus --version lists no scalar target: $targets"
+for target in $targets; do
+  "$TALUS" -q --simd "$target" run "$TMP/tiny.toml" --threads 1 --out "$TMP/simd_$target" >/dev/null ||
+    fail "talus --simd $target run failed"
+  python3 -c "import json,sys;s=json.load(open(sys.argv[1]));assert s['simd_target']==sys.argv[2],s['simd_target']" \
+    "$TMP/simd_$target/summary.json" "$target" || fail "summary.json of --simd $target names another target"
+done
+for target in $targets; do
+  cmp -s "$TMP/simd_$target/final_state.csv" "$TMP/simd_scalar/final_state.csv" ||
+    fail "--simd $target: final_state.csv differs from the scalar target's"
+  ok "--simd $target: summary.json names it; final state the same as one lane's"
+done
 
 echo "all CLI tests passed"

@@ -74,6 +74,6 @@ while (($(rows "$TMP/damaged/timeseries.csv" 2>/dev/null || echo 0) < 20)); do s
 kill -INT $pid; wait $pid || true
 head -c 1000 "$TMP/damaged/checkpoint.bin" > "$TMP/cut.bin" && mv "$TMP/cut.bin" "$TMP/damaged/checkpoint.bin"
 rc=0; out=$("$TALUS" -q run --resume "$TMP/damaged" 2>&1) || rc=$?
-[[ $rc == 1 ]] || fail "truncated checkpoint: exit $rc (expected 1)"
+[[ $rc == 2 ]] || fail "truncated checkpoint: exit $rc (expected 2: bad input)"
 grep -q "truncated" <<<"$out" || fail "truncated checkpoint: unclear message: $out"
 ok "refused: completed run, CONFIG with --resume, truncated checkpoint"

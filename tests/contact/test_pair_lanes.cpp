@@ -1,15 +1,18 @@
-// The Hooke pair loop takes eight closed pairs at a time (contact/hooke_lanes.hpp) and must give
-// the bits of the one-pair-at-a-time contact_kernel: a dense, agitated bed is run both ways and
-// every position, velocity, spin and force compared exactly. The bed has every branch the lanes
-// turn into selects: two materials whose pairs differ in friction, damping, tensile damping and
-// history frame; free spheres against glued ones (m* of the free one); spinning and still pairs
-// (CDT with zero relative spin); sticking and sliding contacts; and closed-pair counts that leave
-// partial batches.
+// The pair loop takes one closed pair a lane of the CPU's vectors (contact/pair_forces.cpp) and
+// must give the bits of the one-pair-at-a-time contact law, on every SIMD target: a dense,
+// agitated bed is run with lanes on each target and one pair at a time, and every position,
+// velocity, spin and force compared exactly. The bed has every branch the lanes turn into
+// selects: two materials whose pairs differ in friction, damping, tensile damping and history
+// frame; free spheres against glued ones (m* and I_r of the free one); spinning and still pairs
+// (CDT with zero relative spin); sticking and sliding contacts, fully mobilised rolling springs;
+// and closed-pair counts that leave partial batches. Hooke and Hertz, each with no rolling
+// resistance, CDT and EPSD.
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "contact/pair_forces.hpp"
+#include "core/simd.hpp"
 #include "support/dem.hpp"
 
 namespace talus {
@@ -24,7 +27,7 @@ struct Run {
   std::size_t contacts = 0;
 };
 
-Run run_bed(config::RollingModel rolling, bool lanes) {
+Run run_bed(config::NormalModel normal, config::RollingModel rolling, bool lanes) {
   constexpr Real kRho = 2650;
   test_support::Scene scene;
   scene.materials = {material("sand", kRho), material("rock", kRho)};
@@ -34,7 +37,11 @@ Run run_bed(config::RollingModel rolling, bool lanes) {
   sr.tangential_frame = config::TangentialFrame::rotate;
   auto rr = hooke("rock", "rock", 1e6, 0.8, 0.2);
   for (auto* c : {&ss, &sr, &rr}) {
+    c->normal = normal;
+    // Hertz's k_spec: about Hooke's stiffness at the bed's overlaps (k_n = k_spec sqrt(R* delta))
+    if (normal == config::NormalModel::hertz) c->normal_stiffness = *c->normal_stiffness * 2000;
     c->rolling = rolling;
+    c->rolling_damping = 0.3;
     c->rolling_friction = 0.3;
   }
   rr.rolling_lever = config::RollingLever::particle_radius;
@@ -87,28 +94,43 @@ Run run_bed(config::RollingModel rolling, bool lanes) {
   return out;
 }
 
-void expect_same_bits(config::RollingModel rolling) {
-#if !defined(__AVX512F__)
-  GTEST_SKIP() << "built without AVX-512: the pair loop has only the one-pair path";
-#endif
-  const Run lanes = run_bed(rolling, true), single = run_bed(rolling, false);
-  ASSERT_EQ(lanes.x.size(), single.x.size());
-  EXPECT_GT(lanes.contacts, 400u * lanes.x.size())
-      << "the bed should be dense (over one contact a sphere)";
-  EXPECT_EQ(lanes.contacts, single.contacts);
-  for (std::size_t k = 0; k < lanes.x.size(); ++k) {
-    ASSERT_EQ(lanes.x[k], single.x[k]) << "position of id " << k;
-    ASSERT_EQ(lanes.v[k], single.v[k]) << "velocity of id " << k;
-    ASSERT_EQ(lanes.w[k], single.w[k]) << "spin of id " << k;
-    ASSERT_EQ(lanes.f[k], single.f[k]) << "force on id " << k;
+void expect_same(const Run& a, const Run& b) {
+  ASSERT_EQ(a.x.size(), b.x.size());
+  EXPECT_EQ(a.contacts, b.contacts);
+  for (std::size_t k = 0; k < a.x.size(); ++k) {
+    ASSERT_EQ(a.x[k], b.x[k]) << "position of id " << k;
+    ASSERT_EQ(a.v[k], b.v[k]) << "velocity of id " << k;
+    ASSERT_EQ(a.w[k], b.w[k]) << "spin of id " << k;
+    ASSERT_EQ(a.f[k], b.f[k]) << "force on id " << k;
   }
 }
 
-TEST(HookeLanes, SameBitsAsOnePairAtATimeWithCdtRolling) {
-  expect_same_bits(config::RollingModel::cdt);
+void expect_same_bits(config::NormalModel normal, config::RollingModel rolling) {
+  simd::use("scalar");
+  const Run single = run_bed(normal, rolling, false);
+  EXPECT_GT(single.contacts, 400u * single.x.size()) << "the bed should be dense (over one contact a sphere)";
+  for (const std::string& target : simd::available()) {
+    SCOPED_TRACE("target " + target);
+    simd::use(target);
+    expect_same(run_bed(normal, rolling, true), single);
+  }
+  simd::use("best");
 }
-TEST(HookeLanes, SameBitsAsOnePairAtATimeWithoutRolling) {
-  expect_same_bits(config::RollingModel::none);
+
+TEST(PairLanes, HookeWithCdtRollingSameBitsOnEveryTarget) {
+  expect_same_bits(config::NormalModel::hooke, config::RollingModel::cdt);
+}
+TEST(PairLanes, HookeWithoutRollingSameBitsOnEveryTarget) {
+  expect_same_bits(config::NormalModel::hooke, config::RollingModel::none);
+}
+TEST(PairLanes, HookeWithEpsdRollingSameBitsOnEveryTarget) {
+  expect_same_bits(config::NormalModel::hooke, config::RollingModel::epsd);
+}
+TEST(PairLanes, HertzWithCdtRollingSameBitsOnEveryTarget) {
+  expect_same_bits(config::NormalModel::hertz, config::RollingModel::cdt);
+}
+TEST(PairLanes, HertzWithEpsdRollingSameBitsOnEveryTarget) {
+  expect_same_bits(config::NormalModel::hertz, config::RollingModel::epsd);
 }
 
 }  // namespace
