@@ -11,6 +11,7 @@ option(TALUS_NATIVE "Tune for the build machine (-march=native): the binary may 
 option(TALUS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TALUS_BUILD_TESTS "Build the test suite" ON)
 option(TALUS_BUILD_BENCH "Build Google Benchmark micro-benchmarks" ON)
+option(TALUS_FUZZ "Build the libFuzzer targets of fuzz/ (clang; scripts/fuzz.sh runs them)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
@@ -60,7 +61,10 @@ if(TALUS_SANITIZE)
   # (-Wmaybe-uninitialized: GCC 12 reports false positives inside the standard library once the
   # sanitizers' checks are inlined)
   target_compile_options(talus_lib PUBLIC -fsanitize=address,undefined -fno-omit-frame-pointer
-                         -fno-sanitize-recover=undefined -Wno-maybe-uninitialized)
+                         -fno-sanitize-recover=undefined)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(talus_lib PUBLIC -Wno-maybe-uninitialized)  # (clang has no such warning)
+  endif()
   target_link_options(talus_lib PUBLIC -fsanitize=address,undefined)
 endif()
 target_link_libraries(talus_lib PUBLIC OpenMP::OpenMP_CXX hwy::hwy fmt::fmt tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
@@ -76,4 +80,7 @@ if(TALUS_BUILD_TESTS)
 endif()
 if(TALUS_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(TALUS_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -33,6 +33,7 @@ chute_variant 0.3 "$work/half.csv" "$work/half.toml"
 
 declare -A rate
 for ((r = 1; r <= reps; r++)); do
+  rm -rf "$work/one" "$work/two" "$work/h0" "$work/h1"  # talus refuses to overwrite a run
   "$talus" -q run "$here/chute.toml" --threads 1 --out "$work/one" >/dev/null
   rate[one]+="$(rate_of "$work/one") "
   "$talus" -q run "$here/chute.toml" --threads 2 --out "$work/two" >/dev/null

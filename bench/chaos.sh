@@ -23,6 +23,7 @@ with open(src) as f, open(dst, "w", newline="") as g:
         out.writerow(row)
 PY
   sed "s|^path = .*|path = \"$work/start_$eps.csv\"|" "$here/chute.toml" > "$work/chute_$eps.toml"
+  rm -rf "$work/run_$eps"  # talus refuses to overwrite a run
   "$talus" -q run "$work/chute_$eps.toml" --threads 2 --out "$work/run_$eps" >/dev/null
   python3 -c "import json;s=json.load(open('$work/run_$eps/summary.json'));print('$eps',s['ke_translational_J'],s['ke_rotational_J'],s['mean_vx_m_s'])" | tee -a "$work/results"
 done

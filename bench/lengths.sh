@@ -46,6 +46,7 @@ for ((r = 1; r <= reps; r++)); do
     cfg="$here/chute.toml"
     [[ $c == long ]] && cfg="$work/long.toml"
     for n in 1 2; do
+      rm -rf "$work/$c$n"  # talus refuses to overwrite a run
       "$talus" -q run "$cfg" --threads "$n" --out "$work/$c$n" >/dev/null
       rate[$c$n]+="$(rate_of "$work/$c$n") "
     done

@@ -8,4 +8,4 @@ scripts/install-deps.sh
 cmake --preset release >/dev/null
 cmake --build --preset release --target talus
 out="${1:-out/demo}"
-build/release/talus run --out "$out" --threads "${TALUS_THREADS:-0}"
+build/release/talus run --out "$out" --force --threads "${TALUS_THREADS:-0}"  # a rerun replaces it

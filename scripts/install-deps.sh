@@ -16,6 +16,7 @@ packages=(
   gnuplot-nox                     # figures
   libhwy-dev                      # portable SIMD with run-time dispatch (Google Highway)
   libxxhash-dev                   # checkpoint checksums
+  clang libclang-rt-dev llvm      # fuzzing (scripts/fuzz.sh): clang, libFuzzer + sanitizer runtimes, llvm-symbolizer
 )
 # Optional, for bench/compare.sh (side-by-side with LIGGGHTS); not needed to build or test.
 if [[ "${TALUS_WITH_LIGGGHTS:-0}" == 1 ]]; then packages+=(liggghts openmpi-bin); fi

@@ -20,11 +20,21 @@ cmake --build --preset release --target talus
 talus=build/release/talus
 mkdir -p "$out"
 
+# run DIR CONFIG [--set ...]: a rerun of this script goes on where it stopped: an interrupted case
+# resumes from its checkpoint, a completed one is kept, anything else starts over.
+run() {
+  local dir=$1 cfg=$2
+  shift 2
+  if [[ -f $dir/checkpoint.bin ]]; then
+    "$talus" run --resume "$dir" --threads "$threads"
+  elif ! grep -q '"status": *"completed"' "$dir/summary.json" 2>/dev/null; then
+    "$talus" run "$cfg" --out "$dir" --force --threads "$threads" "$@"
+  fi
+}
 main=angle_A90-L07-H07
-"$talus" run "examples/ng2017/$main.toml" --out "$out/$main" --threads "$threads"
+run "$out/$main" "examples/ng2017/$main.toml"
 for c in ${CASES:-}; do
-  "$talus" run "examples/ng2017/$c.toml" --out "$out/$c" --threads "$threads" \
-    --set "flume.settled_state=\"$PWD/$out/$main/settled_state.csv\""
+  run "$out/$c" "examples/ng2017/$c.toml" --set "flume.settled_state=\"$PWD/$out/$main/settled_state.csv\""
 done
 
 python3 - "$out/$main" <<'PY'

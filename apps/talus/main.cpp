@@ -5,8 +5,10 @@
 #include <fmt/core.h>
 #include <fmt/ranges.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <thread>
 #include <string>
 #include <vector>
 
@@ -47,6 +49,63 @@ void print_check(const talus::config::RunConfig& cfg, const talus::DerivedQuanti
   fmt::print("walls: {}\n", walls);
 }
 
+// CLI11's own range checks print the largest double in full (309 digits) and let `nan` through:
+// these say what is allowed, in words.
+CLI::Validator whole_number(long long max, const std::string& what) {
+  return CLI::Validator(
+      [max, what](std::string& text) -> std::string {
+        std::size_t used = 0;
+        long long n = -1;
+        try {
+          n = std::stoll(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != text.size() || text.empty() || n < 0 || n > max)
+          return fmt::format("'{}' is not allowed: {} (a whole number from 0 to {})", text, what, max);
+        return {};
+      },
+      fmt::format("0..{}", max));
+}
+
+CLI::Validator finite_seconds(const std::string& what) {
+  return CLI::Validator(
+      [what](std::string& text) -> std::string {
+        std::size_t used = 0;
+        double x = -1;
+        try {
+          x = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != text.size() || text.empty() || !std::isfinite(x) || x < 0)
+          return fmt::format("'{}' is not allowed: {} (a finite number of seconds, 0 or more)", text, what);
+        return {};
+      },
+      "SECONDS >= 0");
+}
+
+// 0 is all cores; more threads than cores wait on each other at every barrier (docs/performance.md).
+int threads_for(int asked) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (asked == 0) {
+    talus::log::info("--threads 0: all {} cores", cores);
+    return cores;
+  }
+  if (asked > cores)
+    talus::log::warn("--threads {} is more than the {} cores of this machine: the threads will wait on each "
+                     "other (give at most {})",
+                     asked, cores, cores);
+  return asked;
+}
+
+constexpr long long kMaxThreads = 4096;
+
+constexpr const char* kExitCodes =
+    "Exit codes: 0 success; 1 any other error; 2 bad input (the command line, a configuration, a particle, "
+    "STL, checkpoint or study file: the message names the key or part, the value and what is allowed); "
+    "3 the run became unstable (failure.json); 130 stopped by SIGINT/SIGTERM with a checkpoint written.";
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -56,6 +115,7 @@ int main(int argc, char** argv) {
                                                 fmt::join(talus::simd::available(), " "),
                                                 fmt::join(talus::simd::compiled(), " ")));
   app.require_subcommand(1);
+  app.footer(kExitCodes);
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet, "print only errors");
   // The vector loops' target: the widest this CPU has unless asked (benchmarks of a narrower one;
@@ -72,17 +132,22 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run a simulation (no CONFIG: the built-in quick look at flume run A90-L07-H07)");
   run->add_option("config", run_config, "configuration file (TOML)");
   run->add_option("--out", run_out, "output folder")->capture_default_str();
-  run->add_option("--threads", run_threads, "OpenMP threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_option("--threads", run_threads, "OpenMP threads (0: all cores; default: OMP_NUM_THREADS or all cores)")
+      ->check(whole_number(kMaxThreads, "--threads is a count of threads, 0 for all cores"));
   run->add_option("--set", run_sets, "override a config key: --set simulation.duration=0.5");
   std::string run_resume;
   double checkpoint_every = 600;
+  bool run_force = false;
+  run->add_flag("--force", run_force,
+                "--out may hold an earlier run: delete its results (checkpoint, summary, time series, final state, "
+                "snapshots) and start over");
   run->add_option("--resume", run_resume,
                   "continue the stopped run in this output folder from its checkpoint (same results as "
                   "an uninterrupted run)");
   run->add_option("--checkpoint-every", checkpoint_every,
                   "wall-clock seconds between checkpoints (0: only when stopped by SIGINT/SIGTERM)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(finite_seconds("--checkpoint-every is the wall-clock time between checkpoints"));
 
   std::string check_config;
   std::vector<std::string> check_sets;
@@ -97,14 +162,31 @@ int main(int argc, char** argv) {
   sweep->add_option("study", sweep_file, "study file (TOML)")->required();
   sweep->add_option("--out", sweep_out, "study output folder")->capture_default_str();
   sweep->add_option("--jobs", sweep_jobs, "cases at once (0: the study's `jobs`); threads per case fill the cores")
-      ->check(CLI::NonNegativeNumber);
+      ->check(whole_number(kMaxThreads, "--jobs is a count of cases run at once, 0 for the study's `jobs`"));
   sweep->add_flag("--retry-failed", sweep_retry, "run cases that failed in an earlier sweep again");
 
   std::string report_dir;
   auto* report = app.add_subcommand("report", "figures, tables and a report (Markdown, HTML) from a sweep's folder");
   report->add_option("dir", report_dir, "the sweep's output folder (talus sweep --out)")->required();
 
-  CLI11_PARSE(app, argc, argv);
+  // Every command-line mistake is bad input (exit 2), whatever CLI11's own code for it.
+  const auto known = [&](const std::string& name) {
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; }))
+      if (sub->get_name() == name) return true;
+    return false;
+  };
+  if (argc > 1 && argv[1][0] != '-' && !known(argv[1])) {
+    fmt::print(stderr, "unknown command '{}': talus run, check, sweep or report (talus --help)\n", argv[1]);
+    return 2;
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& e) {  // --help, --version
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  }
   if (quiet) talus::log::set_level(talus::log::Level::warn);
 
   try {
@@ -113,15 +195,18 @@ int main(int argc, char** argv) {
     if (*run) {
       if (!run_resume.empty() && (!run_config.empty() || !run_sets.empty()))
         throw talus::ConfigError("--resume DIR continues the run stored in DIR: give no CONFIG and no --set with it");
+      if (!run_resume.empty() && run_force)
+        throw talus::InputError("--force starts the run in --out over, --resume continues it: give one of them");
       if (!run_resume.empty()) run_out = run_resume;
       const auto cfg = run_resume.empty()
                            ? load(run_config, run_sets)
                            : talus::config::load_config_file((std::filesystem::path(run_resume) / "config.resolved.toml").string());
       talus::RunOptions opt;
       opt.resume = !run_resume.empty();
+      opt.replace = run_force;  // without it, an --out holding a run is refused
       opt.checkpoint_every_s = checkpoint_every;
       opt.out_dir = run_out;
-      opt.threads = run_threads;
+      opt.threads = run->count("--threads") ? threads_for(run_threads) : 0;
       opt.progress = !quiet;
       const auto summary = talus::run_simulation(cfg, opt);
       if (!quiet) {

@@ -2,10 +2,8 @@
 
 #include <fmt/format.h>
 
-#include <cmath>
-
 #include <algorithm>
-
+#include <cmath>
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
@@ -48,6 +46,22 @@ void ParticleStore::load(BinaryReader& r, std::size_t n_materials) {
   if (!ok) r.fail("particle arrays of different lengths");
   for (std::size_t k = 0; k < ghost_owner.size(); ++k)
     if (ghost_owner[k] >= n) r.fail(fmt::format("ghost {} images particle {} of {}", k, ghost_owner[k], n));
+  // Ids key per-id arrays downstream (kMaxParticleId) and the pair list's orientation: each owned
+  // particle's at most kMaxParticleId and given once, an image's its owner's. (Found by
+  // fuzz_checkpoint: one bit flipped in an id made the next rebuild fill gigabytes.)
+  std::vector<std::uint32_t> owned_ids(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    owned_ids[i] = id[i].value;
+    if (id[i].value > kMaxParticleId)
+      r.fail(fmt::format("particle {} has id {} (expected at most {})", i, id[i].value, kMaxParticleId));
+  }
+  std::sort(owned_ids.begin(), owned_ids.end());
+  if (const auto twice = std::adjacent_find(owned_ids.begin(), owned_ids.end()); twice != owned_ids.end())
+    r.fail(fmt::format("two particles have id {} (expected each id once)", *twice));
+  for (std::size_t k = 0; k < ghost_owner.size(); ++k)
+    if (id[n + k] != id[ghost_owner[k]])
+      r.fail(fmt::format("ghost {} has id {}, its owner {} (expected an image to carry its owner's id)", k,
+                         id[n + k].value, id[ghost_owner[k]].value));
   for (std::size_t i = 0; i < id.size(); ++i) {
     if (material[i] >= n_materials)
       r.fail(fmt::format("particle id {} has material {} of {}", id[i].value, material[i], n_materials));

@@ -15,6 +15,13 @@
 
 namespace talus {
 
+/// The largest particle id talus accepts from a file or a checkpoint (2^24 - 1). Ids are kept as
+/// given, and some arrays are indexed by id: the contact histories saved at each list rebuild
+/// (PairList::save_history, 8 bytes an id) and the flume's mass ledger (analysis/overflow, 32
+/// bytes an id), so one particle with id 4294967295 would cost tens of GB at the next rebuild.
+/// talus numbers its particles from 1; this is far above any run here.
+inline constexpr std::uint32_t kMaxParticleId = (1u << 24) - 1;
+
 /// Allocates arrays on cache-line boundaries (64 bytes), for two reasons:
 /// - the kick loads and stores eight particles' Vec3s at a time, 192 bytes: from a line boundary
 ///   these are three whole lines, where from anywhere else each of the three vectors spans two;

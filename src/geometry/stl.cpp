@@ -16,6 +16,7 @@
 #include <string_view>
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 
 namespace talus::geometry {
 namespace {
@@ -23,19 +24,7 @@ namespace {
 constexpr std::size_t kBinaryHeader = 84;  // 80-byte header + uint32 triangle count
 constexpr std::size_t kBinaryFacet = 50;   // normal, 3 vertices (12 float32), uint16 attribute
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(fmt::format("cannot open STL file '{}': {}", path, std::strerror(errno)));
-  std::string data;
-  try {
-    // libstdc++ reports read errors (e.g. on a directory) by throwing from the stream buffer.
-    data.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  } catch (const std::exception& e) {
-    throw Error(fmt::format("cannot read STL file '{}': {}", path, e.what()));
-  }
-  if (in.bad()) throw Error(fmt::format("cannot read STL file '{}'", path));
-  return data;
-}
+std::string read_file(const std::string& path) { return read_input_file(path, "STL file", kMaxDataInputBytes); }
 
 bool is_space(char ch) {
   return ch == ' ' || ch == '\t' || ch == '\n' || ch == '\r' || ch == '\f' || ch == '\v';
@@ -59,14 +48,18 @@ bool looks_ascii(std::string_view data) {
 // relative to the longest edge so the test does not depend on the mesh's units.
 void check_triangle(const Triangle& t, const std::string& where) {
   if (!is_finite(t.a) || !is_finite(t.b) || !is_finite(t.c)) {
-    throw Error(fmt::format("{} has a non-finite (NaN or infinite) vertex coordinate", where));
+    throw InputError(fmt::format(
+        "{} has a non-finite (NaN or infinite) vertex coordinate (expected finite numbers)",
+        where));
   }
   const Real longest2 = std::max({norm2(t.b - t.a), norm2(t.c - t.b), norm2(t.a - t.c)});
   const Real twice_area = norm(cross(t.b - t.a, t.c - t.a));
   if (!(twice_area > 1e-12 * longest2)) {
-    throw Error(fmt::format(
-        "{} is degenerate (zero area): vertices ({}, {}, {}), ({}, {}, {}), ({}, {}, {})", where,
-        t.a.x, t.a.y, t.a.z, t.b.x, t.b.y, t.b.z, t.c.x, t.c.y, t.c.z));
+    throw InputError(
+        fmt::format("{} is degenerate (zero area): vertices ({}, {}, {}), ({}, {}, {}), ({}, {}, "
+                    "{}) (expected three "
+                    "vertices that span a triangle)",
+                    where, t.a.x, t.a.y, t.a.z, t.b.x, t.b.y, t.b.z, t.c.x, t.c.y, t.c.z));
   }
 }
 
@@ -78,7 +71,7 @@ class AsciiParser {
     std::vector<Triangle> tris;
     expect("solid");
     skip_line();  // optional solid name
-    int facet = 0;
+    std::size_t facet = 0;
     while (true) {
       const std::string_view tok = next();
       if (iequals(tok, "endsolid")) {
@@ -90,7 +83,7 @@ class AsciiParser {
         continue;
       }
       if (!iequals(tok, "facet")) fail_expected("'facet' or 'endsolid'", tok);
-      const int facet_line = tok_line_;
+      const std::size_t facet_line = tok_line_;
       ++facet;
       expect("normal");
       for (int i = 0; i < 3; ++i) number();  // ignored: recomputed from the vertices
@@ -152,17 +145,25 @@ class AsciiParser {
   }
 
   [[noreturn]] void fail_expected(std::string_view what, std::string_view found) const {
-    const std::string shown =
-        found.empty() ? std::string("end of file") : fmt::format("'{}'", found);
-    throw Error(fmt::format("STL file '{}', line {}: expected {}, found {}", path_, tok_line_, what,
-                            shown));
+    // At most 40 bytes of what was found, control and non-ASCII bytes as \xNN: a damaged file can
+    // hold a token of any length and any bytes.
+    std::string shown = found.empty() ? std::string("end of file") : "'";
+    for (std::size_t k = 0; k < found.size() && k < 40; ++k) {
+      const auto ch = static_cast<unsigned char>(found[k]);
+      shown += ch >= 0x20 && ch < 0x7F ? std::string(1, static_cast<char>(ch))
+                                       : fmt::format("\\x{:02X}", ch);
+    }
+    if (!found.empty())
+      shown += found.size() > 40 ? fmt::format("'... ({} bytes)", found.size()) : "'";
+    throw InputError(fmt::format("STL file '{}', line {}: expected {}, found {}", path_, tok_line_,
+                                 what, shown));
   }
 
   std::string_view text_;
   const std::string& path_;
   std::size_t pos_ = 0;
-  int line_ = 1;
-  int tok_line_ = 1;
+  std::size_t line_ = 1;  // (a file may hold more than 2^31 lines)
+  std::size_t tok_line_ = 1;
 };
 
 std::uint32_t read_u32_le(const char* p) {
@@ -175,7 +176,7 @@ Real read_f32_le(const char* p) { return std::bit_cast<float>(read_u32_le(p)); }
 
 std::vector<Triangle> parse_binary(std::string_view data, const std::string& path) {
   if (data.size() < kBinaryHeader) {
-    throw Error(fmt::format(
+    throw InputError(fmt::format(
         "STL file '{}' is neither ASCII (starting with 'solid', no NUL bytes) nor binary "
         "({} bytes, shorter than the 84-byte binary header)",
         path, data.size()));
@@ -183,7 +184,7 @@ std::vector<Triangle> parse_binary(std::string_view data, const std::string& pat
   const std::uint32_t n = read_u32_le(data.data() + 80);
   const std::uint64_t expected = kBinaryHeader + std::uint64_t{kBinaryFacet} * n;
   if (data.size() != expected) {
-    throw Error(fmt::format(
+    throw InputError(fmt::format(
         "STL file '{}': binary header declares {} triangles, which needs {} bytes (84 + 50 * {}), "
         "but the file has {} bytes (truncated, or not an STL file)",
         path, n, expected, n, data.size()));
@@ -206,12 +207,15 @@ std::vector<Triangle> parse_binary(std::string_view data, const std::string& pat
 
 }  // namespace
 
-std::vector<Triangle> read_stl(const std::string& path) {
-  const std::string data = read_file(path);
-  if (data.empty()) throw Error(fmt::format("STL file '{}' is empty", path));
+std::vector<Triangle> read_stl(const std::string& path) { return parse_stl(read_file(path), path); }
+
+std::vector<Triangle> parse_stl(std::string_view data, const std::string& path) {
+  if (data.empty()) throw InputError(fmt::format("STL file '{}' is empty", path));
   std::vector<Triangle> tris =
       looks_ascii(data) ? AsciiParser(data, path).parse() : parse_binary(data, path);
-  if (tris.empty()) throw Error(fmt::format("STL file '{}' contains no triangles", path));
+  if (tris.empty())
+    throw InputError(
+        fmt::format("STL file '{}' contains no triangles (expected at least one facet)", path));
   return tris;
 }
 

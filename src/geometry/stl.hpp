@@ -1,6 +1,7 @@
 #pragma once
 /// STL triangle meshes (ASCII and binary) for mesh walls.
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/vec3.hpp"
@@ -17,9 +18,11 @@ struct Triangle {
 /// "solid" (binary headers may start with it too): ASCII when the file starts with "solid" and
 /// holds no NUL byte, binary otherwise, whose size must then be 84 + 50 n for the n triangles
 /// declared in the header. Facet normals are ignored (recompute them from the vertices).
-/// Throws talus::Error naming the file and the fault: unreadable or empty file, size mismatch
-/// (binary), syntax error with its line number (ASCII), a non-finite coordinate, a zero-area
-/// triangle, or no triangles at all.
+/// Throws talus::InputError naming the file and the fault: unreadable or empty file, size mismatch
+/// (binary: checked before anything is allocated), syntax error with its line number (ASCII), a
+/// non-finite coordinate, a zero-area triangle, or no triangles at all.
 std::vector<Triangle> read_stl(const std::string& path);
+/// The same from the file's bytes; `path` names it in messages.
+std::vector<Triangle> parse_stl(std::string_view data, const std::string& path);
 
 }  // namespace talus::geometry

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 
 namespace talus::io {
 
@@ -78,25 +79,7 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
 }
 
 std::string read_file(const std::filesystem::path& path) {
-  FdGuard guard{::open(path.c_str(), O_RDONLY | O_CLOEXEC)};
-  if (guard.fd < 0) fail("cannot open", path, errno);
-  struct stat st {};
-  if (::fstat(guard.fd, &st) != 0) fail("cannot stat", path, errno);
-  if (S_ISDIR(st.st_mode)) fail("cannot read", path, EISDIR);
-
-  std::string out;
-  if (st.st_size > 0) out.reserve(static_cast<std::size_t>(st.st_size));
-  char buf[1 << 16];
-  for (;;) {
-    const ssize_t n = ::read(guard.fd, buf, sizeof buf);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      fail("cannot read", path, errno);
-    }
-    if (n == 0) break;
-    out.append(buf, static_cast<std::size_t>(n));
-  }
-  return out;
+  return read_input_file(path, "file", kMaxDataInputBytes);
 }
 
 }  // namespace talus::io

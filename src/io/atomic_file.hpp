@@ -16,7 +16,8 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
 /// The temporary name write_file_atomic uses for `path`: "<path>.tmp.<pid>".
 std::filesystem::path atomic_temp_path(const std::filesystem::path& path);
 
-/// Reads the whole file. Throws talus::Error naming the path and the errno text.
+/// Reads the whole file (read_input_file: a regular file within the data size limit). Throws
+/// talus::InputError naming the path and why.
 std::string read_file(const std::filesystem::path& path);
 
 }  // namespace talus::io

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 #include "io/config_parse.hpp"
 #include "io/config_toml_util.hpp"
 
@@ -246,6 +247,17 @@ std::vector<ContactPair> parse_contacts(const Reader& top, const std::vector<Mat
     set_non_negative(r, "rolling_friction", c.rolling_friction);
     set_non_negative(r, "rolling_damping", c.rolling_damping);
     if (const auto v = r.choice("rolling_lever", kLevers)) c.rolling_lever = *v;
+    // The rolling keys act only through a rolling model: given without one they would be ignored.
+    if (c.rolling == RollingModel::none) {
+      const auto refuse = [&](const char* key) {
+        r.fail(key, fmt::format("rolling = \"cdt\" or \"epsd\" with {} (rolling = \"none\" ignores it; set a "
+                                "rolling model or remove {})",
+                                key, key));
+      };
+      if (r.has("rolling_friction") && c.rolling_friction != 0) refuse("rolling_friction");
+      if (r.has("rolling_damping") && c.rolling_damping != 0) refuse("rolling_damping");
+      if (c.rolling_lever != ContactPair{}.rolling_lever) refuse("rolling_lever");
+    }
     // Without an explicit stiffness both laws derive it from the elastic moduli.
     if (!c.normal_stiffness) {
       for (const std::string& name : {c.material_a, c.material_b}) {
@@ -356,14 +368,25 @@ std::vector<Insert> parse_inserts(const Reader& top, const std::vector<Material>
             "neither count nor solid_fraction is given (expected exactly one of count / "
             "solid_fraction)");
       }
-      if (in.count) expect(r, "count", *in.count > 0, "count > 0");
+      if (in.count)
+        expect(r, "count", *in.count > 0 && *in.count <= kMaxParticles, fmt::format("0 < count <= {}", kMaxParticles));
       if (in.solid_fraction) {
-        const Real phi_max = in.kind == InsertKind::random ? 0.40 : 0.74;
+        const Real phi_max = in.kind == InsertKind::random ? kRandomFillMax : 0.74;
         expect(r, "solid_fraction", *in.solid_fraction > 0 && *in.solid_fraction <= phi_max,
                fmt::format("0 < solid_fraction <= {} for kind = {}", show_real(phi_max),
                            quote(to_string(in.kind))));
       }
       parse_radius(r, in);
+      // A periodic length must hold a particle and its image apart (System::setup checks the
+      // whole bound with the skin); said here, it names the cause instead of an empty region.
+      const Real rmax = in.radius_max.value_or(in.radius);
+      for (int a = 0; a < 3; ++a)
+        if (domain.periodic[a] && domain.hi[a] - domain.lo[a] < 4 * rmax)
+          r.fail("radius", fmt::format("a radius that fits the [domain]'s periodic length along {} ({} m): "
+                                       "a periodic length must be at least 2 * (2 * largest radius + skin), "
+                                       "more than {} m for radius {} m",
+                                       "xyz"[a], show_real(domain.hi[a] - domain.lo[a]), show_real(4 * rmax),
+                                       show_real(rmax)));
       if (const auto v = r.vec3("velocity")) in.velocity = *v;
       in.seed = optional_seed(r);
     }
@@ -628,13 +651,14 @@ RunConfig load_config_string(std::string_view toml_text, std::string_view source
 }
 
 RunConfig load_config_file(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(fmt::format("cannot read config file '{}'", path));
-  std::ostringstream text;
-  text << in.rdbuf();
-  std::string base_dir = fs::path(path).parent_path().string();
-  if (base_dir.empty()) base_dir = ".";
-  return load_config_string(text.str(), path, base_dir, overrides);
+  std::string text;
+  try {
+    text = read_input_file(path, "config file", kMaxTextInputBytes);
+  } catch (const InputError& e) {
+    throw ConfigError(e.what());
+  }
+  const fs::path dir = fs::path(path).parent_path();
+  return load_config_string(text, path, dir.empty() ? fs::path(".").string() : dir.string(), overrides);
 }
 
 }  // namespace talus::config

@@ -14,6 +14,15 @@
 
 namespace talus::config {
 
+/// The most particles one insertion, lattice or flume may ask for: some 300 bytes a particle, so
+/// 5e7 is 15 GB, beyond what a run on one machine is for; a larger count is a typo.
+inline constexpr std::int64_t kMaxParticles = 50'000'000;
+
+/// The densest fill random insertion is asked for: random sequential addition of equal spheres
+/// jams at a solid fraction of 0.384 (Torquato, Uche & Stillinger 2006, Phys. Rev. E 74, 061308),
+/// a spread of sizes packs a little more. Denser fills are lattices.
+inline constexpr double kRandomFillMax = 0.40;
+
 struct Simulation {
   std::optional<Real> time_step;         // s; when absent: time_step_fraction * shortest contact time
   Real time_step_fraction = 0.02;        // of the shortest contact time (0 < f <= max_time_step_fraction)

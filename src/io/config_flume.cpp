@@ -133,7 +133,7 @@ Flume parse_flume(const Reader& top, const std::vector<Material>& materials,
     r.fail("wall_material", fmt::format("a declared material: {}", join(names)));
   }
   if (const auto n = r.integer("particles")) {
-    expect(r, "particles", *n > 0 && *n <= 50'000'000, "0 < particles <= 50000000");
+    expect(r, "particles", *n > 0 && *n <= kMaxParticles, fmt::format("0 < particles <= {}", kMaxParticles));
     f.particles = *n;
   }
   set_positive(r, "radius", " (m)", f.radius);

@@ -213,10 +213,18 @@ std::string to_toml(const RunConfig& cfg) {
                   {"tangential_damping", c.tangential_damping},
                   {"tensile_damping", c.tensile_damping},
                   {"tangential_frame", to_string(c.tangential_frame)},
-                  {"rolling", to_string(c.rolling)},
-                  {"rolling_friction", c.rolling_friction},
-                  {"rolling_damping", c.rolling_damping},
-                  {"rolling_lever", to_string(c.rolling_lever)}};
+                  {"rolling", to_string(c.rolling)}};
+    // The rolling keys only with a rolling model, or where they differ from their defaults: the
+    // loader refuses them given with rolling = "none" (they would act on nothing), and the text
+    // written here must load again (`talus run --resume` reads it back).
+    const ContactPair defaults{};
+    const bool rolling = c.rolling != RollingModel::none;
+    if (rolling || c.rolling_friction != defaults.rolling_friction)
+      t.insert_or_assign("rolling_friction", c.rolling_friction);
+    if (rolling || c.rolling_damping != defaults.rolling_damping)
+      t.insert_or_assign("rolling_damping", c.rolling_damping);
+    if (rolling || c.rolling_lever != defaults.rolling_lever)
+      t.insert_or_assign("rolling_lever", to_string(c.rolling_lever));
     put_opt(t, "normal_stiffness", c.normal_stiffness);
     put_opt(t, "tangential_stiffness", c.tangential_stiffness);
     contacts.push_back(std::move(t));

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -10,6 +11,7 @@
 #include <unordered_map>
 
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 #include "io/atomic_file.hpp"
 
 namespace talus::io {
@@ -26,19 +28,34 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-/// Splits on commas (the format has no quoted cells).
-std::vector<std::string_view> split(std::string_view line) {
+/// Splits on commas (the format has no quoted cells) into at most `max_cells` cells: a line with
+/// more is refused by its comma count alone, without a vector as long as a damaged line.
+std::vector<std::string_view> split(std::string_view line, std::size_t max_cells) {
   std::vector<std::string_view> cells;
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = line.find(',', start);
-    if (comma == std::string_view::npos) {
+    if (comma == std::string_view::npos || cells.size() + 1 == max_cells) {
       cells.push_back(line.substr(start));
       return cells;
     }
     cells.push_back(line.substr(start, comma - start));
     start = comma + 1;
   }
+}
+
+/// Text of the file as shown in a message: at most 60 bytes, control and non-ASCII bytes as \xNN,
+/// so that a binary or huge line cannot flood or garble the terminal.
+std::string shown(std::string_view text) {
+  constexpr std::size_t kMax = 60;
+  std::string out;
+  for (std::size_t k = 0; k < text.size() && k < kMax; ++k) {
+    const auto ch = static_cast<unsigned char>(text[k]);
+    if (ch >= 0x20 && ch < 0x7F) out += static_cast<char>(ch);
+    else out += fmt::format("\\x{:02X}", ch);
+  }
+  if (text.size() > kMax) out += fmt::format("... ({} bytes)", text.size());
+  return out;
 }
 
 /// Parses exactly the whole of `text` into `out`; false when anything is left over.
@@ -54,8 +71,11 @@ bool parse_whole(std::string_view text, T& out) {
 }  // namespace
 
 std::vector<CsvParticle> read_particles_csv(const std::filesystem::path& path) {
-  const std::string content = read_file(path);
-  const std::string file = path.string();
+  const std::string content = read_input_file(path, "particle file", kMaxDataInputBytes);
+  return parse_particles_csv(content, path.string());
+}
+
+std::vector<CsvParticle> parse_particles_csv(std::string_view content, const std::string& file) {
   std::vector<CsvParticle> out;
   std::unordered_map<std::uint32_t, std::size_t> first_line;  // id -> line it first appeared on
 
@@ -79,43 +99,50 @@ std::vector<CsvParticle> read_particles_csv(const std::filesystem::path& path) {
       } else if (line == with_w) {
         ncols = 11;
       } else {
-        throw Error(
+        throw InputError(
             fmt::format("particle CSV '{}': line 1: wrong header: expected '{}' (optionally "
                         "followed by ',{}'), "
                         "found '{}'{}",
-                        file, kParticleCsvHeader, kParticleCsvAngularColumns, line,
+                        file, kParticleCsvHeader, kParticleCsvAngularColumns, shown(line),
                         content.empty() ? " (empty file)" : ""));
       }
       continue;
     }
     if (trim(line).empty()) continue;
 
-    const std::vector<std::string_view> cells = split(line);
+    const std::vector<std::string_view> cells = split(line, ncols + 1);
     if (cells.size() != ncols) {
-      throw Error(fmt::format("particle CSV '{}': line {}: expected {} columns, found {}", file,
-                              line_no, ncols, cells.size()));
+      throw InputError(fmt::format(
+          "particle CSV '{}': line {}: expected {} columns, found {} (the header's: {})", file,
+          line_no, ncols, std::count(line.begin(), line.end(), ',') + 1,
+          ncols == 8 ? std::string(kParticleCsvHeader)
+                     : fmt::format("{},{}", kParticleCsvHeader, kParticleCsvAngularColumns)));
     }
     std::array<double, 11> val{};
     CsvParticle p;
     for (std::size_t c = 0; c < ncols; ++c) {
       const std::string_view text = trim(cells[c]);
       if (c == 0) {
-        if (!parse_whole(text, p.id.value)) {
-          throw Error(fmt::format(
-              "particle CSV '{}': line {}: column 'id': cannot parse '{}' as a particle id "
-              "(an integer from 0 to 4294967295)",
-              file, line_no, text));
+        if (!parse_whole(text, p.id.value) || p.id.value > kMaxCsvParticleId) {
+          throw InputError(
+              fmt::format("particle CSV '{}': line {}: column 'id': '{}' is not a particle id "
+                          "(expected a whole "
+                          "number from 0 to {})",
+                          file, line_no, shown(text), kMaxCsvParticleId));
         }
         continue;
       }
       if (!parse_whole(text, val[c])) {
-        throw Error(
-            fmt::format("particle CSV '{}': line {}: column '{}': cannot parse '{}' as a number",
-                        file, line_no, kColumns[c], text));
+        throw InputError(
+            fmt::format("particle CSV '{}': line {}: column '{}': cannot parse '{}' as a number "
+                        "(expected a decimal number such as 0.25 or -1e-3)",
+                        file, line_no, kColumns[c], shown(text)));
       }
       if (!std::isfinite(val[c])) {
-        throw Error(fmt::format("particle CSV '{}': line {}: column '{}': value '{}' is not finite",
-                                file, line_no, kColumns[c], text));
+        throw InputError(
+            fmt::format("particle CSV '{}': line {}: column '{}': value '{}' is not finite "
+                        "(expected a finite number)",
+                        file, line_no, kColumns[c], shown(text)));
       }
     }
     p.position = {val[1], val[2], val[3]};
@@ -123,14 +150,16 @@ std::vector<CsvParticle> read_particles_csv(const std::filesystem::path& path) {
     p.velocity = {val[5], val[6], val[7]};
     p.angular_velocity = {val[8], val[9], val[10]};
     if (!(p.radius > 0)) {
-      throw Error(fmt::format(
+      throw InputError(fmt::format(
           "particle CSV '{}': line {}: column 'radius_m': radius must be > 0, found {} (id {})",
-          file, line_no, cells[4], p.id.value));
+          file, line_no, shown(trim(cells[4])), p.id.value));
     }
     const auto [it, inserted] = first_line.emplace(p.id.value, line_no);
     if (!inserted) {
-      throw Error(fmt::format("particle CSV '{}': line {}: duplicate id {} (first on line {})",
-                              file, line_no, p.id.value, it->second));
+      throw InputError(
+          fmt::format("particle CSV '{}': line {}: column 'id': duplicate id {} (first on line {}; "
+                      "expected each id once)",
+                      file, line_no, p.id.value, it->second));
     }
     out.push_back(p);
   }

@@ -2,7 +2,9 @@
 /// The particle file format: one particle per line, SI units, the header
 ///   id,x_m,y_m,z_m,radius_m,vx_m_s,vy_m_s,vz_m_s[,wx_rad_s,wy_rad_s,wz_rad_s]
 /// (angular velocity columns optional on read, always written).
+#include <cstdint>
 #include <filesystem>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -27,11 +29,16 @@ inline constexpr std::string_view kParticleCsvHeader =
 /// The optional angular velocity columns that may follow them.
 inline constexpr std::string_view kParticleCsvAngularColumns = "wx_rad_s,wy_rad_s,wz_rad_s";
 
+/// The largest id a particle file may give: kMaxParticleId (core/particle_store.hpp says why).
+inline constexpr std::uint32_t kMaxCsvParticleId = kMaxParticleId;
+
 /// Reads a particle CSV, in file order. Empty lines are skipped; CRLF line ends are accepted.
-/// Throws talus::Error naming the file (and the line, column and text where one is at fault) for:
-/// a missing file, a wrong header, a wrong column count, an unparsable number, a non-finite
-/// value, radius <= 0, or a duplicate id.
+/// Throws talus::InputError naming the file (and the line, column and text where one is at fault)
+/// for: a missing file, a wrong header, a wrong column count, an unparsable number, a non-finite
+/// value, radius <= 0, an id above kMaxCsvParticleId, or a duplicate id.
 std::vector<CsvParticle> read_particles_csv(const std::filesystem::path& path);
+/// The same from the file's bytes; `file` names it in messages.
+std::vector<CsvParticle> parse_particles_csv(std::string_view content, const std::string& file);
 
 /// Writes the owned particles of `ps` (ghosts are not written), with angular velocity columns,
 /// every number as %.17g so reading it back is exact. Atomic (write_file_atomic).

@@ -76,6 +76,15 @@ FlumePlan plan_flume(const config::RunConfig& cfg) {
   const Real n = static_cast<Real>(f.particles);
   const Real v_solid = n * sphere_volume(f.radius);
 
+  // The width first: the default hopper volume follows it, and a width too small for the
+  // periodic images is the cause to name, not the hopper it leaves.
+  const Real skin = cfg.neighbor.skin.value_or(0.3 * f.radius);
+  if (f.width < 2 * (p.delta + skin)) {
+    throw ConfigError(fmt::format(
+        "[flume] width = {} m (expected width >= 2 (2 radius + skin) = {:.4g} m: a particle may not "
+        "meet its own periodic image)",
+        f.width, 2 * (p.delta + skin)));
+  }
   // Hopper: x in [-hopper_length, 0], the whole width, on the base. Default 0.3 m^2 of side
   // area, i.e. 0.06 m^3 over the flume's 0.2 m, 0.02 m^3 over the simulated third (Ng et al. 2017).
   p.hopper_volume = f.hopper_volume.value_or(0.3 * f.width);
@@ -84,17 +93,10 @@ FlumePlan plan_flume(const config::RunConfig& cfg) {
         "[flume] hopper_volume = {:.6g} m^3{} is too small for particles = {} of radius = {} m "
         "(expected hopper_volume >= N (4/3) pi r^3 / 0.64 = {:.6g} m^3, the volume they fill at "
         "the densest random packing; or fewer particles)",
-        p.hopper_volume, f.hopper_volume ? "" : " (the default, 0.3 m^2 x width)", f.particles, f.radius,
+        p.hopper_volume, f.hopper_volume ? "" : fmt::format(" (the default, 0.3 m^2 x width = {} m)", f.width), f.particles, f.radius,
         v_solid / kRandomClosePacking));
   }
   p.hopper_height = p.hopper_volume / (f.hopper_length * f.width);
-  const Real skin = cfg.neighbor.skin.value_or(0.3 * f.radius);
-  if (f.width < 2 * (p.delta + skin)) {
-    throw ConfigError(fmt::format(
-        "[flume] width = {} m (expected width >= 2 (2 radius + skin) = {:.4g} m: a particle may not "
-        "meet its own periodic image)",
-        f.width, 2 * (p.delta + skin)));
-  }
   if (f.hopper_length < 2 * p.delta) {
     throw ConfigError(fmt::format("[flume] hopper_length = {} m (expected hopper_length >= 2 diameters = {} m)",
                                   f.hopper_length, 2 * p.delta));

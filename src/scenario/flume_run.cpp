@@ -166,10 +166,19 @@ class FlumeRun {
     pvd_walls_ = pvd("pvd_walls", "walls.pvd");
     pictures_ = j.at("pictures").get<std::vector<std::string>>();
     events_done_ = j.at("events_done").get<std::vector<bool>>();
+    earlier_ = earlier_segments(j);
   }
 
   void checkpoint(const System& sys, const analysis::MassLedger& ledger) {
-    write_checkpoint(checkpoint_file_, sys, runner_state(), [&](BinaryWriter& w) {
+    // The timing of the segments so far travels too: summary.json's totals cover every segment.
+    json state = runner_state();
+    const auto since = [](std::chrono::steady_clock::time_point t) {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+    };
+    state["earlier_segments"] =
+        segment_totals_json(earlier_, since(wall_start_), timing_ ? since(loop_start_) : 0.0,
+                            timing_ ? sys.step_count() - first_timed_step_ : 0, sys.timers(), timing_);
+    write_checkpoint(checkpoint_file_, sys, state, [&](BinaryWriter& w) {
       w.section("recorder");
       recorder_->save(w);
       w.section("mass ledger");
@@ -328,10 +337,16 @@ class FlumeRun {
   std::unique_ptr<io::PvdSeries> pvd_particles_, pvd_walls_;
   std::int64_t snapshot_ = 0;
   std::vector<std::string> pictures_;
+  // This segment's clocks (the flow loop is the timed phase) and the segments before it.
+  SegmentTotals earlier_{};
+  std::chrono::steady_clock::time_point wall_start_{}, loop_start_{};
+  bool timing_ = false;
+  std::int64_t first_timed_step_ = 0;
 };
 
 json FlumeRun::run(const RunFacts& base_facts) {
   const auto wall_start = std::chrono::steady_clock::now();
+  wall_start_ = wall_start;
   const StopRequest stop_request;  // SIGINT/SIGTERM: checkpoint and stop at the next chunk's end
   settled_path_ = f_.settled_state;
   if (opt_.resume) {
@@ -416,6 +431,7 @@ json FlumeRun::run(const RunFacts& base_facts) {
     } catch (const StoppedError& ex) {
       RunFacts facts = base_facts;
       facts.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+      facts.earlier = earlier_;
       write_stopped_summary(sys, fill.derived, facts, ex);
       throw;
     }
@@ -443,6 +459,9 @@ json FlumeRun::run(const RunFacts& base_facts) {
     for (std::size_t k = 0; k < events_.size(); ++k) events_[k].done = events_done_[k];
   }
   const auto loop_start = std::chrono::steady_clock::now();
+  loop_start_ = loop_start;
+  first_timed_step_ = first_step;
+  timing_ = true;
   std::string status = "completed", error, end_condition;
   try {
     if (!resume_flow) {
@@ -489,6 +508,7 @@ json FlumeRun::run(const RunFacts& base_facts) {
     facts.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     facts.timed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
     facts.timed_steps = sys.step_count() - first_step;
+    facts.earlier = earlier_;
     write_stopped_summary(sys, flow.derived, facts, ex);
     throw;
   }
@@ -520,6 +540,7 @@ json FlumeRun::run(const RunFacts& base_facts) {
   facts.wall_s = std::chrono::duration<double>(end - wall_start).count();
   facts.timed_s = std::chrono::duration<double>(end - loop_start).count();
   facts.timed_steps = sys.step_count() - first_step;
+  facts.earlier = earlier_;
   facts.mass_in = mass_in_;
   json summary = run_summary(sys, flow.derived, facts);
   if (!error.empty()) summary["error"] = error;

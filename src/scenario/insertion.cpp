@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "core/log.hpp"
 #include "core/sphere.hpp"
 #include "io/particle_csv.hpp"
 
@@ -19,12 +20,22 @@ namespace {
 class OverlapGrid {
  public:
   explicit OverlapGrid(Real cell) : inv_(1.0 / cell) {}
-  void add(const Vec3& x, Real r) {
-    pts_.push_back({x, r});
+  void add(const Vec3& x, Real r, std::uint32_t id = 0) {
+    pts_.push_back({x, r, id});
     cells_[key(x)].push_back(pts_.size() - 1);
   }
-  bool overlaps(const Vec3& x, Real r) const {
+  bool overlaps(const Vec3& x, Real r) const { return deepest_overlap(x, r) != nullptr; }
+
+  struct P {
+    Vec3 x;
+    Real r;
+    std::uint32_t id;
+  };
+  /// The sphere added that (x, r) overlaps the most, or nullptr when it overlaps none.
+  const P* deepest_overlap(const Vec3& x, Real r) const {
     const auto c = coords(x);
+    const P* deepest = nullptr;
+    Real depth = 0;
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
@@ -32,17 +43,17 @@ class OverlapGrid {
           if (it == cells_.end()) continue;
           for (const std::size_t k : it->second) {
             const Real s = r + pts_[k].r;
-            if (norm2(pts_[k].x - x) < s * s) return true;
+            const Real d2 = norm2(pts_[k].x - x);
+            if (d2 < s * s && (!deepest || s - std::sqrt(d2) > depth)) {
+              deepest = &pts_[k];
+              depth = s - std::sqrt(d2);
+            }
           }
         }
-    return false;
+    return deepest;
   }
 
  private:
-  struct P {
-    Vec3 x;
-    Real r;
-  };
   std::array<std::int64_t, 3> coords(const Vec3& x) const {
     return {static_cast<std::int64_t>(std::floor(x.x * inv_)),
             static_cast<std::int64_t>(std::floor(x.y * inv_)),
@@ -93,11 +104,38 @@ std::vector<ParticleInit> insert_particles(const config::Insert& ins, MaterialIn
   };
 
   if (ins.kind == config::InsertKind::file) {
-    for (const auto& c : io::read_particles_csv(ins.path)) {
-      // A particle read from a file may rest on a wall (a settled bed overlaps it by the static
-      // deflection); one that overlaps by more than a tenth of its radius went through it.
+    // A particle read from a file may rest on a wall or a neighbour (a settled bed overlaps them
+    // by the static deflection, a small fraction of a radius); one that overlaps a wall by more
+    // than a tenth of its radius went through it. Two particles deeper in each other than a tenth
+    // are named in a warning (the contact law will throw them apart); a centre inside the other
+    // sphere (two particles at one place, the usual slip of a hand-made file) is refused: no
+    // contact direction is defined at zero distance, so such a pair would not even interact.
+    constexpr Real kMaxOverlap = 0.1;  // of the (smaller) radius
+    const auto particles = io::read_particles_csv(ins.path);
+    Real largest = 0;
+    for (const auto& c : particles) largest = std::max(largest, c.radius);
+    for (const auto& p : existing) largest = std::max(largest, p.radius);
+    OverlapGrid grid(2 * std::max(largest, Real(1e-12)));
+    for (const auto& p : existing) grid.add(p.position, p.radius, p.id.value);
+    std::size_t deep = 0;
+    std::string deep_ids;
+    for (const auto& c : particles) {
+      if (const auto* o = grid.deepest_overlap(c.position, c.radius)) {
+        const Real depth = c.radius + o->r - norm(o->x - c.position), smaller = std::min(c.radius, o->r);
+        if (depth > smaller)
+          throw ConfigError(fmt::format(
+              "{} particle id {} at ({}, {}, {}) m overlaps particle id {} by {:.4g} m, {:.3g} of the smaller "
+              "radius: one centre is inside the other sphere (two particles at one place?; expected an overlap "
+              "below the smaller radius, and below {} of it for a bed at rest)",
+              where, c.id.value, c.position.x, c.position.y, c.position.z, o->id, depth, depth / smaller,
+              kMaxOverlap));
+        if (depth > kMaxOverlap * smaller && deep++ < 5)
+          deep_ids += fmt::format("{}{} and {} ({:.2g})", deep_ids.empty() ? "" : ", ", c.id.value, o->id,
+                                  depth / smaller);
+      }
+      grid.add(c.position, c.radius, c.id.value);
       for (const Wall& w : walls)
-        if (w.active_at(0) && w.distance(c.position) < 0.9 * c.radius)
+        if (w.active_at(0) && w.distance(c.position) < (1 - kMaxOverlap) * c.radius)
           throw ConfigError(fmt::format(
               "{} particle id {} at ({}, {}, {}) m with radius {} m overlaps wall '{}' (distance {} m): "
               "particles may not be inserted through a wall (expected distance >= 0.9 radius)",
@@ -105,6 +143,10 @@ std::vector<ParticleInit> insert_particles(const config::Insert& ins, MaterialIn
               w.distance(c.position)));
       out.push_back(make(c.id, c.position, c.radius, c.velocity, c.angular_velocity));
     }
+    if (deep)
+      log::warn("{} {} pairs of particles overlap by more than {} of the smaller radius (ids and overlap/radius: "
+                "{}{}): the contact law will push them apart at the start",
+                where, deep, kMaxOverlap, deep_ids, deep > 5 ? ", ..." : "");
     return out;
   }
 
@@ -125,27 +167,58 @@ std::vector<ParticleInit> insert_particles(const config::Insert& ins, MaterialIn
   if (ins.kind == config::InsertKind::random) {
     const std::int64_t target =
         ins.count ? *ins.count : static_cast<std::int64_t>(std::llround(*ins.solid_fraction * volume / mean_vol));
+    // Random insertion cannot fill beyond config::kRandomFillMax (random sequential addition
+    // jams): a count beyond that can never be placed, so it is refused before trying.
+    constexpr Real kJamming = config::kRandomFillMax;
+    if (2 * rmin > ext.x || 2 * rmin > ext.y || 2 * rmin > ext.z)
+      throw ConfigError(fmt::format("{} cannot place a particle of radius {} m in a region of {} x {} x {} m (its "
+                                    "diameter is larger than a side)",
+                                    where, rmin, ext.x, ext.y, ext.z));
+    // An upper bound: the walls of the region lower the jamming fraction further, and the rest of
+    // what cannot be placed is found by the run of rejections below.
+    const Real reachable = kJamming * volume / mean_vol;
+    if (static_cast<Real>(target) > reachable)
+      throw ConfigError(fmt::format(
+          "{} asks for {} particles (mean volume {:.4g} m^3) in a region of {:.4g} x {:.4g} x {:.4g} m: random "
+          "insertion jams below a solid fraction of {}, at most about {:.0f} particles there; enlarge the region, lower "
+          "the count or use kind = \"lattice\"",
+          where, target, mean_vol, ext.x, ext.y, ext.z, kJamming, std::floor(reachable)));
+    // Near jamming almost every try is rejected: a long run of rejections ends the fill at once
+    // instead of spending the whole budget (2000 tries a particle) on a region that is full.
     const std::int64_t max_attempts = std::max<std::int64_t>(1000, 2000 * target);
-    std::int64_t attempts = 0;
+    const std::int64_t max_rejections_in_a_row = std::max<std::int64_t>(100'000, 20 * target);
+    std::int64_t attempts = 0, rejected_in_a_row = 0;
     // A drawn radius is kept until it is placed: drawing a new one after each rejection would
     // favour small radii (they fit more often), skewing the size distribution and leaving the
     // solid fraction short of the target (by 16 % at phi = 0.2 for radii in [1, 2] mm).
     Real r = draw_radius();
-    while (static_cast<std::int64_t>(out.size()) < target && attempts < max_attempts) {
+    while (static_cast<std::int64_t>(out.size()) < target && attempts < max_attempts &&
+           rejected_in_a_row < max_rejections_in_a_row) {
       ++attempts;
       if (2 * r > ext.x || 2 * r > ext.y || 2 * r > ext.z) break;
       const Vec3 x{rng.uniform(ins.lo.x + r, ins.hi.x - r), rng.uniform(ins.lo.y + r, ins.hi.y - r),
                    rng.uniform(ins.lo.z + r, ins.hi.z - r)};
-      if (grid.overlaps(x, r) || !clear_of_walls(x, r, walls)) continue;
+      if (grid.overlaps(x, r) || !clear_of_walls(x, r, walls)) {
+        ++rejected_in_a_row;
+        continue;
+      }
+      rejected_in_a_row = 0;
       grid.add(x, r);
       out.push_back(make(ParticleId{id++}, x, r, ins.velocity, {}));
       r = draw_radius();
     }
-    if (static_cast<std::int64_t>(out.size()) < target)
+    if (static_cast<std::int64_t>(out.size()) < target) {
+      if (2 * r > ext.x || 2 * r > ext.y || 2 * r > ext.z)
+        throw ConfigError(fmt::format(
+            "{} cannot place a particle of radius {} m in a region of {} x {} x {} m (its diameter is larger "
+            "than a side)",
+            where, r, ext.x, ext.y, ext.z));
       throw ConfigError(fmt::format(
-          "{} placed only {} of {} particles in {} attempts (region too small or too full: random "
-          "insertion reaches a solid fraction near 0.3; use kind = \"lattice\" for denser fills)",
-          where, out.size(), target, attempts));
+          "{} placed only {} of {} particles in {} attempts, the last {} all rejected (region too small or "
+          "too full: random insertion reaches a solid fraction near 0.3; use kind = \"lattice\" for denser "
+          "fills)",
+          where, out.size(), target, attempts, rejected_in_a_row));
+    }
     return out;
   }
 
@@ -165,8 +238,9 @@ std::vector<ParticleInit> insert_particles(const config::Insert& ins, MaterialIn
   const auto nx = static_cast<std::int64_t>(std::floor((hi.x - lo.x) / a)) + 1;
   const auto ny = static_cast<std::int64_t>(std::floor((hi.y - lo.y) / a)) + 1;
   const auto nz = static_cast<std::int64_t>(std::floor((hi.z - lo.z) / a)) + 1;
-  if (nx * ny * nz > 50'000'000)
-    throw ConfigError(fmt::format("{} lattice would have {} cells (expected at most 5e7)", where, nx * ny * nz));
+  if (nx * ny * nz > config::kMaxParticles)
+    throw ConfigError(fmt::format("{} lattice would have {} cells (expected at most {})", where, nx * ny * nz,
+                                  config::kMaxParticles));
   // Bottom layer first, so a count fills the region from its floor.
   for (std::int64_t k = 0; k < 2 * nz; ++k)
     for (std::int64_t jj = 0; jj < ny; ++jj)

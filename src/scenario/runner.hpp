@@ -3,11 +3,14 @@
 /// config.resolved.toml, timeseries.csv (while running), vtk/ snapshots with particles.pvd and
 /// walls.pvd, final_state.csv, summary.json; on an instability also failure.json and
 /// last_good_state.csv.
+#include <array>
 #include <filesystem>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
 #include "core/system.hpp"
+#include "core/timers.hpp"
 #include "io/config.hpp"
 #include "io/vtk.hpp"
 #include "scenario/build.hpp"
@@ -19,27 +22,71 @@ struct RunOptions {
   int threads = 0;        // 0: OpenMP's default
   bool progress = true;   // progress line on stderr
   bool resume = false;    // continue the stopped run in out_dir from its checkpoint
+  // A fresh run whose out_dir already holds a run (claim_out_dir): true deletes that run's results
+  // first, false refuses (InputError). `talus run` passes its --force; library callers replace.
+  bool replace = true;
   double checkpoint_every_s = 600;  // wall-clock seconds between checkpoints (0: only on a stop)
 };
 
 /// Returns the summary (also written to summary.json). A configuration with [flume] runs the
-/// flume's stages (run_flume). Throws ConfigError before any step on bad input; rethrows
+/// flume's stages (run_flume). Throws ConfigError on bad input before out_dir is created or
+/// written, then claims out_dir (claim_out_dir) for a fresh run; rethrows
 /// InstabilityError after writing the failure files; throws StoppedError after a SIGINT/SIGTERM,
 /// once the checkpoint is written (resume with opt.resume on the same out_dir). Also keeps
 /// <out>/progress.json (time, end time, steps/s, ETA) for whoever watches the run.
 nlohmann::json run_simulation(const config::RunConfig& cfg, const RunOptions& opt);
 
+/// The files whose presence says that a folder holds a run (finished, stopped or killed).
+inline constexpr std::array<const char*, 8> kRunMarkers{
+    "checkpoint.bin", "summary.json",  "config.resolved.toml", "timeseries.csv",
+    "progress.json",  "final_state.csv", "failure.json",       "last_good_state.csv"};
+
+/// Makes `dir` ready for a fresh run. An absent folder, or one with none of kRunMarkers, is fine.
+/// Otherwise, without `replace`, throws InputError naming what the folder holds and how to go on
+/// (`talus run --resume DIR` where a checkpoint exists, --force to start over); with `replace`,
+/// deletes the earlier run's results (the marker files, particles.pvd, walls.pvd, vtk/*.vtp) so
+/// that nothing of it is taken for the new run's. Also removes temporaries that a killed process
+/// left (write_file_atomic's "<file>.tmp.<pid>"). Writes nothing else.
+void claim_out_dir(const std::filesystem::path& dir, bool replace);
+/// Removes the write_file_atomic temporaries ("<name>.tmp.<pid>", not this process's) that killed
+/// processes left in `dir`, `dir`/vtk and `dir`/pictures.
+void remove_stale_temporaries(const std::filesystem::path& dir);
+
+/// Timing summed over the segments of a run (a fresh start, then each --resume): carried through
+/// the checkpoint's runner state under "earlier_segments" (segment_totals_json), read back with
+/// earlier_segments. A segment killed after its last checkpoint loses the time since then.
+struct SegmentTotals {
+  int segments = 0;             // segments counted
+  double wall_s = 0;            // s, set-up to end (or to the checkpoint)
+  double timed_s = 0;           // s, the timed phase (after the warm-up)
+  std::int64_t timed_steps = 0;
+  std::array<double, static_cast<int>(Phase::count)> timers_s{};  // per phase, timed phase only
+};
+/// The "earlier_segments" of a checkpoint's runner state (all zero when absent: a fresh run).
+SegmentTotals earlier_segments(const nlohmann::json& runner_state);
+/// `earlier` plus the running segment so far (timers: `timers` unless `timed` is false, the
+/// warm-up not yet over), as JSON for the runner state of a checkpoint.
+nlohmann::json segment_totals_json(const SegmentTotals& earlier, double wall_s, double timed_s,
+                                   std::int64_t timed_steps, const Timers& timers, bool timed);
+
 /// What summary.json records beside the system's own state.
 struct RunFacts {
-  std::string status;         // "completed" or "failed"
-  double wall_s = 0;          // s, set-up to end
-  double timed_s = 0;         // s, the timed phase
+  std::string status;         // "completed", "failed" or "stopped"
+  double wall_s = 0;          // s, set-up to end, this segment (this process)
+  double timed_s = 0;         // s, the timed phase, this segment
   int threads = 0;
-  std::int64_t timed_steps = 0;
+  std::int64_t timed_steps = 0;  // this segment
   Real mass_in = 0;           // kg at the start
+  // The segments before this one (zero for a fresh run), where the runner carries them through its
+  // checkpoints (plain runs). Absent (the flume, for now): the timings are this process's alone
+  // and the summary has no segments / segment_* keys.
+  std::optional<SegmentTotals> earlier;
 };
 
 /// The summary keys every run writes (status, steps, timing, energies, mass, timers, derived).
+/// With facts.earlier, wall_time_s, timed_phase_s, timed_steps, particle_steps_per_s and timers_s
+/// cover all the segments of the run (facts.earlier plus this one); segment_* and segments say
+/// what this process did and how many processes the run took.
 nlohmann::json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& facts);
 /// The derived quantities (particles, contact times, time step) as JSON.
 nlohmann::json derived_json(const DerivedQuantities& d);

@@ -1,13 +1,12 @@
 #include "study/report.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
-#include <cstdlib>
-#include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
-#include <sstream>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -16,7 +15,8 @@
 #include "core/log.hpp"
 #include "io/atomic_file.hpp"
 #include "io/gnuplot.hpp"
-#include "study/case_files.hpp"
+#include "io/particle_csv.hpp"
+#include "study/study.hpp"
 
 namespace talus::study {
 
@@ -29,60 +29,80 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // ---- reading the case folders ----------------------------------------------------------------
 
-struct Csv {
-  std::vector<std::string> cols;
-  std::vector<std::vector<std::string>> rows;
-  int col(std::string_view name) const {
-    for (std::size_t c = 0; c < cols.size(); ++c)
-      if (cols[c] == name) return static_cast<int>(c);
-    return -1;
-  }
-  double num(std::size_t r, int c) const {
-    if (c < 0 || static_cast<std::size_t>(c) >= rows[r].size()) return kNaN;
-    char* end = nullptr;
-    const double v = std::strtod(rows[r][c].c_str(), &end);
-    return end == rows[r][c].c_str() ? kNaN : v;
-  }
-  std::vector<double> column(std::string_view name) const {
-    std::vector<double> out;
-    const int c = col(name);
-    for (std::size_t r = 0; r < rows.size(); ++r) out.push_back(num(r, c));
-    return out;
-  }
-};
+// The numbers the report reads of a summary.json, at its top level and in its "geometry".
+const std::vector<std::string> kSummaryKeys{"impact_time_s", "front_velocity_at_impact_m_s", "flow_depth_at_U_m",
+                                            "froude_number", "savage_number", "bulk_density_kg_m3", "peak_ke_U_J",
+                                            "peak_overflow_velocity_m_s", "peak_overflow_time_s", "peak_barrier_force_N",
+                                            "retained_mass_kg", "overflow_mass_kg", "particles", "simulated_time_s",
+                                            "wall_time_s"};
+const std::vector<std::string> kGeometryKeys{"alpha_deg", "B_m", "l_m", "L_m", "Rc_m", "highest_point_m",
+                                             "slope_deg", "gate_to_barrier_m", "tip_x_m", "tip_z_m"};
+// The columns of cases.csv: the geometry's first seven keys, then the summary's.
+constexpr std::size_t kCasesCsvGeometryKeys = 7;
 
-// The files talus writes: no quoted cells. A missing or damaged file reads as empty.
-Csv read_csv(const fs::path& p) {
-  Csv t;
-  std::ifstream in(p);
-  std::string line;
-  auto split = [](const std::string& l) {
-    std::vector<std::string> cells;
-    std::stringstream ss(l);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) cells.push_back(cell);
-    return cells;
-  };
-  if (!std::getline(in, line)) return t;
-  t.cols = split(line);
-  while (std::getline(in, line))
-    if (!line.empty()) t.rows.push_back(split(line));
-  return t;
+// A value as a message shows it: a scalar's JSON text (at most 60 bytes of it), an array's or an
+// object's size (never dumped whole: it may be large, or nested deeper than a recursion can go).
+std::string shown(const json& v) {
+  if (v.is_array()) return fmt::format("an array of {} elements", v.size());
+  if (v.is_object()) return fmt::format("an object of {} members", v.size());
+  if (v.is_null() || v.is_boolean()) return v.dump();
+  std::string text = v.dump(-1, ' ', /*ensure_ascii=*/true, json::error_handler_t::replace);
+  if (text.size() > 60) text = text.substr(0, 60) + "...";
+  return fmt::format("{} {}", v.is_string() ? "the string" : "the number", text);
+}
+
+[[noreturn]] void refuse(const std::string& file, std::string_view field, const json& found, std::string_view expected) {
+  throw InputError(fmt::format("{}: {} is {} (expected {})", file, field, shown(found), expected));
+}
+
+json parse_json(std::string_view text, const std::string& file, std::string_view what) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::exception& e) {
+    // Not only parse_error: a number beyond double (5e806) is out_of_range (found by fuzz_report).
+    // The parser's own words without its "[json.exception.parse_error.101] " tag, cut short.
+    std::string why = e.what();
+    if (const auto tag = why.find("] "); why.starts_with("[json.exception.") && tag != std::string::npos)
+      why.erase(0, tag + 2);
+    if (why.size() > 160) why = why.substr(0, 160) + "...";
+    throw InputError(fmt::format("{}: not valid JSON: {} (expected {})", file, why, what));
+  }
+  if (!j.is_object()) refuse(file, "the whole file", j, fmt::format("a JSON object: {}", what));
+  return j;
+}
+
+// An optional string member: absent or null gives `fallback`.
+std::string string_member(const json& obj, const char* key, const std::string& file, std::string_view field,
+                          std::string fallback) {
+  const auto it = obj.find(key);
+  if (it == obj.end() || it->is_null()) return fallback;
+  if (!it->is_string()) refuse(file, field, *it, "a string");
+  return it->get<std::string>();
+}
+
+// The report's own reading of a case's files: a missing file is missing data (the case is listed
+// as missing, or its figure has no points); one that is there but damaged is refused.
+std::optional<std::string> read_if_present(const fs::path& p) {
+  std::error_code ec;
+  if (!fs::exists(p, ec)) return std::nullopt;
+  return io::read_file(p);
 }
 
 struct CaseData {
   std::string name, role, control_of;
+  std::map<std::string, std::string> controls;
   fs::path dir;
-  json summary;
-  Csv ts;
+  json summary;  // null when the case has no summary.json
+  CaseTable ts;
   bool completed = false;
   bool flume() const { return summary.contains("geometry") && summary["geometry"].is_object(); }
-  double geo(const char* key) const {
+  double geo(const std::string& key) const {
     return flume() && summary["geometry"].contains(key) && summary["geometry"][key].is_number()
                ? summary["geometry"][key].get<double>()
                : kNaN;
   }
-  double val(const char* key) const {
+  double val(const std::string& key) const {
     return summary.contains(key) && summary[key].is_number() ? summary[key].get<double>() : kNaN;
   }
   bool deflector() const { return flume() && summary["geometry"].value("deflector", false); }
@@ -157,13 +177,174 @@ bool draw(const fs::path& dir, const Figure& f) {
 
 std::string alpha_label(double a) { return fmt::format("alpha = {:g} deg", a); }
 
+// Text from the sweep's files in the report's HTML and CSV: a role or a study name may hold any
+// characters, and must show as text, not as markup or extra cells.
+std::string html_text(std::string_view t) {
+  std::string out;
+  for (const char ch : t) {
+    switch (ch) {
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '&': out += "&amp;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += ch;
+    }
+  }
+  return out;
+}
+std::string csv_text(std::string_view t) {
+  std::string out = "\"";
+  for (const char ch : t) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return out + "\"";
+}
+
 }  // namespace
 
+StudyPlan parse_study_plan(std::string_view text, const std::string& file) {
+  constexpr std::string_view kWhat = "the study.json that `talus sweep` writes";
+  const json root = parse_json(text, file, kWhat);
+  StudyPlan plan;
+  plan.name = string_member(root, "name", file, "\"name\"", "?");
+  const auto cases = root.find("cases");
+  if (cases == root.end()) throw InputError(fmt::format("{}: no \"cases\" (expected {})", file, kWhat));
+  if (!cases->is_array()) refuse(file, "\"cases\"", *cases, "an array of cases");
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < cases->size(); ++i) {
+    const json& c = (*cases)[i];
+    const std::string field = fmt::format("\"cases\"[{}]", i);
+    if (!c.is_object()) refuse(file, field, c, "an object with the case's \"name\"");
+    PlannedCase pc;
+    pc.name = string_member(c, "name", file, field + ".\"name\"", "");
+    // The name is a folder under cases/: what folder_name keeps (no '/', no "..", not empty), so
+    // that a damaged plan cannot send the report to read outside the sweep.
+    if (pc.name.empty() || folder_name(pc.name) != pc.name)
+      refuse(file, field + ".\"name\"", c.contains("name") ? c["name"] : json(),
+             "a case name of letters, digits and -_.=, (it names the case's folder)");
+    if (!names.insert(pc.name).second) refuse(file, field + ".\"name\"", c["name"], "each case named once");
+    pc.role = string_member(c, "role", file, field + ".\"role\"", "case");
+    pc.control_of = string_member(c, "control_of", file, field + ".\"control_of\"", "");
+    if (const auto ctl = c.find("controls"); ctl != c.end() && !ctl->is_null()) {
+      if (!ctl->is_object()) refuse(file, field + ".\"controls\"", *ctl, "an object: control kind -> case name");
+      for (const auto& [kind, name] : ctl->items()) {
+        if (!name.is_string())
+          refuse(file, fmt::format("{}.\"controls\".\"{}\"", field, kind), name, "the name of a case");
+        pc.controls[kind] = name.get<std::string>();
+      }
+    }
+    plan.cases.push_back(std::move(pc));
+  }
+  return plan;
+}
+
+json parse_case_summary(std::string_view text, const std::string& file) {
+  json s = parse_json(text, file, "the summary.json that `talus run` writes");
+  string_member(s, "status", file, "\"status\"", "");
+  auto check_numbers = [&](const json& obj, const std::vector<std::string>& keys, const std::string& prefix) {
+    for (const std::string& k : keys)
+      if (const auto it = obj.find(k); it != obj.end() && !it->is_number() && !it->is_null())
+        refuse(file, prefix + "\"" + k + "\"", *it, "a number, or null where there is none");
+  };
+  check_numbers(s, kSummaryKeys, "");
+  if (const auto g = s.find("geometry"); g != s.end() && !g->is_null()) {
+    if (!g->is_object()) refuse(file, "\"geometry\"", *g, "an object (the flume's derived geometry)");
+    check_numbers(*g, kGeometryKeys, "\"geometry\".");
+    if (const auto d = g->find("deflector"); d != g->end() && !d->is_boolean())
+      refuse(file, "\"geometry\".\"deflector\"", *d, "true or false");
+  }
+  return s;
+}
+
+std::vector<double> CaseTable::column(std::string_view name) const {
+  std::size_t c = 0;
+  while (c < cols.size() && cols[c] != name) ++c;
+  std::vector<double> out;
+  out.reserve(rows.size());
+  for (const auto& row : rows) out.push_back(c < cols.size() ? row[c] : kNaN);
+  return out;
+}
+
+CaseTable parse_case_table(std::string_view text, const std::string& file) {
+  // The files talus writes: no quoted cells, numbers as %.17g ("nan" where there is none).
+  CaseTable t;
+  auto next_line = [&text](std::string_view& line) {
+    if (text.empty()) return false;
+    const std::size_t eol = std::min(text.find('\n'), text.size());
+    line = text.substr(0, eol);
+    text.remove_prefix(std::min(eol + 1, text.size()));
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    return true;
+  };
+  auto for_each_cell = [](std::string_view line, auto&& f) {
+    for (std::size_t c = 0;; ++c) {
+      const std::size_t comma = line.find(',');
+      f(c, line.substr(0, comma));
+      if (comma == std::string_view::npos) return;
+      line.remove_prefix(comma + 1);
+    }
+  };
+  std::string_view line;
+  if (!next_line(line)) return t;  // empty: no data
+  for_each_cell(line, [&](std::size_t, std::string_view cell) { t.cols.emplace_back(cell); });
+  for (std::size_t line_no = 2; next_line(line); ++line_no) {
+    if (line.empty()) continue;
+    std::vector<double> row;
+    row.reserve(t.cols.size());
+    for_each_cell(line, [&](std::size_t c, std::string_view cell) {
+      if (c >= t.cols.size())
+        throw InputError(fmt::format("{}: line {}: more than the header's {} columns (expected one cell a column)",
+                                     file, line_no, t.cols.size()));
+      // A number, else none: the flume's timeseries has a text column (stage) and empty cells
+      // before the gate opens; out of range counts as none too.
+      double v = kNaN;
+      const char* end = cell.data() + cell.size();
+      const auto [ptr, ec] = std::from_chars(cell.data(), end, v);
+      row.push_back(ec == std::errc() && ptr == end ? v : kNaN);
+    });
+    if (row.size() != t.cols.size())
+      throw InputError(fmt::format("{}: line {}: {} values where the header has {} columns (expected one cell a column)",
+                                   file, line_no, row.size(), t.cols.size()));
+    t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+std::vector<std::pair<double, double>> chute_velocity_profile(const std::vector<io::CsvParticle>& particles,
+                                                              double& diameter) {
+  diameter = 0;
+  double top = 0;
+  for (const io::CsvParticle& p : particles) {
+    diameter = std::max(diameter, 2 * p.radius);
+    top = std::max(top, p.position.z);
+  }
+  std::vector<std::pair<double, double>> points;
+  if (particles.empty() || !(top > 0)) return points;
+  // Bins one diameter thick from the base, kept in a map: only bins that hold particles exist, so
+  // the memory follows the particles, whatever the height of the highest one (a particle thrown
+  // far up makes many empty bins, not a huge array). Fixed (base) particles, exactly at rest,
+  // are left out.
+  std::map<double, std::pair<double, double>> bins;  // bin index -> (sum of v_x, count)
+  for (const io::CsvParticle& p : particles) {
+    if (p.velocity.x == 0 && p.velocity.y == 0 && p.velocity.z == 0) continue;
+    auto& [sum, count] = bins[std::floor(std::max(0.0, p.position.z) / diameter)];
+    sum += p.velocity.x;
+    count += 1;
+  }
+  double vmax = 0;
+  for (const auto& [b, sc] : bins)
+    if (sc.second >= 3) vmax = std::max(vmax, sc.first / sc.second);
+  if (!(vmax > 0)) return points;
+  for (const auto& [b, sc] : bins)
+    if (sc.second >= 3) points.emplace_back(sc.first / sc.second / vmax, (b + 0.5) * diameter / top);
+  return points;
+}
+
 ReportResult write_report(const fs::path& study_dir) {
-  const json plan = read_json_or_null(study_dir / "study.json");
-  if (!plan.is_object() || !plan.contains("cases"))
-    throw Error(fmt::format("{} holds no sweep (expected the study.json that `talus sweep` writes there)",
-                            study_dir.string()));
+  const fs::path plan_file = study_dir / "study.json";
+  const auto plan_text = read_if_present(plan_file);
+  if (!plan_text)
+    throw InputError(fmt::format("{} holds no sweep (expected the study.json that `talus sweep` writes there)",
+                                 study_dir.string()));
+  const StudyPlan plan = parse_study_plan(*plan_text, plan_file.string());
   ReportResult res;
   res.dir = study_dir / "report";
   fs::create_directories(res.dir);
@@ -171,27 +352,31 @@ ReportResult write_report(const fs::path& study_dir) {
   // Every case, finished or not.
   std::vector<CaseData> cases;
   std::map<std::string, std::size_t> by_name;
-  for (const json& c : plan["cases"]) {
+  for (const PlannedCase& c : plan.cases) {
     CaseData d;
-    d.name = c.value("name", "");
-    d.role = c.value("role", "case");
-    d.control_of = c.value("control_of", "");
+    d.name = c.name;
+    d.role = c.role;
+    d.control_of = c.control_of;
+    d.controls = c.controls;
     d.dir = study_dir / "cases" / d.name;
-    d.summary = read_json_or_null(d.dir / "summary.json");
+    const fs::path summary_file = d.dir / "summary.json";
+    if (const auto text = read_if_present(summary_file)) d.summary = parse_case_summary(*text, summary_file.string());
     d.completed = d.summary.is_object() && d.summary.value("status", "") == "completed";
-    if (d.completed) d.ts = read_csv(d.dir / "timeseries.csv");
-    else res.missing.push_back(d.name + (d.summary.is_object() ? " (" + d.summary.value("status", "?") + ")" : " (no results)"));
+    if (d.completed) {
+      const fs::path ts_file = d.dir / "timeseries.csv";
+      if (const auto text = read_if_present(ts_file)) d.ts = parse_case_table(*text, ts_file.string());
+    } else {
+      res.missing.push_back(d.name + (d.summary.is_object() ? " (" + d.summary.value("status", "?") + ")" : " (no results)"));
+    }
     by_name[d.name] = cases.size();
     cases.push_back(std::move(d));
   }
-  // A case's controls: study.json names them; else the control roles that list the case.
+  // A case's controls, as study.json names them (when that case has finished).
   auto control = [&](const CaseData& c, const std::string& kind) -> const CaseData* {
-    for (const json& p : plan["cases"])
-      if (p.value("name", "") == c.name && p.contains("controls") && p["controls"].contains(kind)) {
-        const auto it = by_name.find(p["controls"][kind].get<std::string>());
-        if (it != by_name.end() && cases[it->second].completed) return &cases[it->second];
-      }
-    return nullptr;
+    const auto k = c.controls.find(kind);
+    if (k == c.controls.end()) return nullptr;
+    const auto it = by_name.find(k->second);
+    return it != by_name.end() && cases[it->second].completed ? &cases[it->second] : nullptr;
   };
 
   std::vector<Figure> figures;
@@ -263,18 +448,23 @@ ReportResult write_report(const fs::path& study_dir) {
     for (const CaseData& c : cases) {
       if (!c.completed || !c.deflector()) continue;
       const double h = c.val("flow_depth_at_U_m"), v = c.val("peak_overflow_velocity_m_s");
-      const double a = c.geo("alpha_deg");
+      // (a key of the maps below: NaN, from a summary without the angle, would have no order)
+      const double a = std::isnan(c.geo("alpha_deg")) ? std::numeric_limits<double>::infinity() : c.geo("alpha_deg");
+      // Finite points only: the series are sorted, and NaN has no order.
+      auto add = [](Series& s, double x, double y) {
+        if (std::isfinite(x) && std::isfinite(y)) s.points.emplace_back(x, y);
+      };
       if (const CaseData* top = control(c, "highest_point")) {
         const double r = v / top->val("peak_overflow_velocity_m_s");
         s9.try_emplace(a, alpha_label(a));
-        s9[a].points.emplace_back(c.geo("L_m") / h, r);
+        add(s9[a], c.geo("L_m") / h, r);
         f9.ours.push_back(fmt::format("{}: L/h = {}, ratio {} against {}.", c.name, show(c.geo("L_m") / h), show(r),
                                       top->name));
       }
       if (const CaseData* rc = control(c, "same_effective_height")) {
         const double k = v / rc->val("peak_overflow_velocity_m_s");
         s10.try_emplace(a, alpha_label(a));
-        s10[a].points.emplace_back(c.geo("Rc_m") / h, k);
+        add(s10[a], c.geo("Rc_m") / h, k);
         ++k_all;
         if (k >= 0.9 && k <= 1.1) ++k_in;
         f10.ours.push_back(fmt::format("{}: R_c/h = {}, k = {} ({}).", c.name, show(c.geo("Rc_m") / h), show(k),
@@ -319,13 +509,14 @@ ReportResult write_report(const fs::path& study_dir) {
       const double D = c.geo("gate_to_barrier_m");
       const double tip_x = c.geo("tip_x_m") / D, tip_z = c.geo("tip_z_m") / D;
       for (const fs::path& p : files) {
-        const Csv t = read_csv(p);
+        const CaseTable t = parse_case_table(io::read_file(p), p.string());
         const std::string when = p.stem().string().substr(9);
         Series s{fmt::format("{} t = {} s ({})", c.name, when, c.deflector() ? alpha_label(c.geo("alpha_deg")) : "no deflector")};
         const auto xs = t.column("x_from_gate_over_gate_to_barrier"), zs = t.column("z_over_gate_to_barrier");
         double z_at_tip = kNaN;
         for (std::size_t i = 0; i < xs.size(); ++i) {
-          s.points.emplace_back(xs[i], zs[i]);
+          // (finite points only: the sort below needs an order, which NaN breaks)
+          if (std::isfinite(xs[i]) && std::isfinite(zs[i])) s.points.emplace_back(xs[i], zs[i]);
           if (c.deflector() && xs[i] >= tip_x) z_at_tip = std::isfinite(z_at_tip) ? std::max(z_at_tip, zs[i]) : zs[i];
         }
         std::sort(s.points.begin(), s.points.end());
@@ -351,27 +542,14 @@ ReportResult write_report(const fs::path& study_dir) {
     f.paper = "The normalised profiles converge as the particle diameter falls, near delta = 8 mm (Fig. 4/5).";
     std::vector<std::pair<double, Series>> profiles;
     for (const CaseData& c : cases) {
-      if (!c.completed || c.flume() || !fs::exists(c.dir / "final_state.csv")) continue;
-      const Csv p = read_csv(c.dir / "final_state.csv");
-      const auto z = p.column("z_m"), vx = p.column("vx_m_s"), vy = p.column("vy_m_s"), vz = p.column("vz_m_s"),
-                 r = p.column("radius_m");
-      if (z.empty() || r.empty()) continue;
-      const double d = 2 * *std::max_element(r.begin(), r.end());
-      double top = 0;
-      for (std::size_t i = 0; i < z.size(); ++i) top = std::max(top, z[i]);
-      // Bins one diameter thick from the base; fixed (base) particles, exactly at rest, excluded.
-      const std::size_t nb = static_cast<std::size_t>(std::ceil(top / d)) + 1;
-      std::vector<double> sum(nb, 0), cnt(nb, 0);
-      for (std::size_t i = 0; i < z.size(); ++i) {
-        if (vx[i] == 0 && vy[i] == 0 && vz[i] == 0) continue;
-        const auto b = static_cast<std::size_t>(std::max(0.0, z[i]) / d);
-        if (b < nb) { sum[b] += vx[i]; cnt[b] += 1; }
-      }
-      double vmax = 0;
-      for (std::size_t b = 0; b < nb; ++b) if (cnt[b] >= 3) vmax = std::max(vmax, sum[b] / cnt[b]);
-      Series s{fmt::format("{} (delta = {} mm)", c.name, show(1000 * d))};
-      for (std::size_t b = 0; b < nb; ++b)
-        if (cnt[b] >= 3 && vmax > 0) s.points.emplace_back(sum[b] / cnt[b] / vmax, (static_cast<double>(b) + 0.5) * d / top);
+      if (!c.completed || c.flume()) continue;
+      // final_state.csv is a particle file (io/particle_csv): read and checked as one.
+      const fs::path file = c.dir / "final_state.csv";
+      const auto text = read_if_present(file);
+      if (!text) continue;
+      double d = 0;
+      Series s{"", chute_velocity_profile(io::parse_particles_csv(*text, file.string()), d)};
+      s.title = fmt::format("{} (delta = {} mm)", c.name, show(1000 * d));
       if (!s.points.empty()) profiles.emplace_back(d, std::move(s));
     }
     std::sort(profiles.begin(), profiles.end(), [](auto& a, auto& b) { return a.first > b.first; });
@@ -398,25 +576,22 @@ ReportResult write_report(const fs::path& study_dir) {
   }
 
   // ---- cases.csv ----------------------------------------------------------------------------------
-  const std::vector<std::string> keys{"impact_time_s", "front_velocity_at_impact_m_s", "flow_depth_at_U_m",
-                                      "froude_number", "savage_number", "bulk_density_kg_m3", "peak_ke_U_J",
-                                      "peak_overflow_velocity_m_s", "peak_overflow_time_s", "peak_barrier_force_N",
-                                      "retained_mass_kg", "overflow_mass_kg", "particles", "simulated_time_s",
-                                      "wall_time_s"};
-  const std::vector<std::string> gkeys{"alpha_deg", "B_m", "l_m", "L_m", "Rc_m", "highest_point_m", "slope_deg"};
+  const std::vector<std::string>& keys = kSummaryKeys;
+  const std::vector<std::string> gkeys(kGeometryKeys.begin(), kGeometryKeys.begin() + kCasesCsvGeometryKeys);
   std::string csv = "case,role,control_of,status";
   for (const auto& k : gkeys) csv += "," + k;
   for (const auto& k : keys) csv += "," + k;
   csv += "\n";
   for (const CaseData& c : cases) {
-    csv += fmt::format("{},{},\"{}\",{}", c.name, c.role, c.control_of,
-                       c.summary.is_object() ? c.summary.value("status", "?") : "missing");
+    // (role, control_of and status come from the files as they are: quoted, whatever they hold)
+    csv += fmt::format("{},{},{},{}", c.name, csv_text(c.role), csv_text(c.control_of),
+                       csv_text(c.summary.is_object() ? c.summary.value("status", "?") : "missing"));
     auto cell = [&csv](double v) {
       csv += ',';
       if (std::isfinite(v)) csv += fmt::format("{:.9g}", v);
     };
-    for (const auto& k : gkeys) cell(c.geo(k.c_str()));
-    for (const auto& k : keys) cell(c.val(k.c_str()));
+    for (const auto& k : gkeys) cell(c.geo(k));
+    for (const auto& k : keys) cell(c.val(k));
     csv += "\n";
   }
   io::write_file_atomic(res.dir / "cases.csv", csv);
@@ -425,7 +600,7 @@ ReportResult write_report(const fs::path& study_dir) {
   std::string md = fmt::format("# Study report: {}\n\nFrom `{}` ({} cases; {} without results). Every number below is "
                                "computed from the cases' own outputs; the paper's findings are those of "
                                "Ng et al. (2017) as distilled in STUDY.md.\n\n",
-                               plan.value("name", "?"), study_dir.string(), cases.size(), res.missing.size());
+                               plan.name, study_dir.string(), cases.size(), res.missing.size());
   if (!res.missing.empty()) {
     md += "## Missing cases\n\n";
     for (const auto& m : res.missing) md += "- " + m + "\n";
@@ -452,7 +627,9 @@ ReportResult write_report(const fs::path& study_dir) {
     if (drawn) {
       md += fmt::format("![{}]({}.png)\n\n", f.title, f.name);
       const std::string svg = io::read_file(res.dir / (f.name + ".svg"));
-      html_body += "<div class=\"fig\">" + svg.substr(svg.find("<svg")) + "</div>\n";  // without the XML prolog
+      const std::size_t svg_at = svg.find("<svg");
+      html_body += "<div class=\"fig\">" + svg.substr(svg_at == std::string::npos ? 0 : svg_at) +
+                   "</div>\n";  // without the XML prolog
     }
     md += "**Paper**: " + f.paper + "\n\n**This study**:\n\n";
     html_body += "<p><b>Paper</b>: " + f.paper + "</p>\n<p><b>This study</b>:</p>\n<ul>\n";
@@ -462,7 +639,7 @@ ReportResult write_report(const fs::path& study_dir) {
     }
     for (const auto& o : f.ours) {
       md += "- " + o + "\n";
-      html_body += "<li>" + o + "</li>\n";
+      html_body += "<li>" + html_text(o) + "</li>\n";
     }
     md += "\n";
     html_body += "</ul>\n";
@@ -482,7 +659,7 @@ ReportResult write_report(const fs::path& study_dir) {
     html_body += "<tr>";
     for (const auto& cell : cells) {
       md += " " + cell + " |";
-      html_body += "<td>" + cell + "</td>";
+      html_body += "<td>" + html_text(cell) + "</td>";
     }
     md += "\n";
     html_body += "</tr>\n";
@@ -497,7 +674,7 @@ ReportResult write_report(const fs::path& study_dir) {
                   "table{{border-collapse:collapse}}td,th{{border:1px solid #aaa;padding:2px 6px}}"
                   ".fig svg{{max-width:100%;height:auto}}</style></head>\n<body>\n<h1>Study report: {}</h1>\n"
                   "<p>{} cases; {} without results.</p>\n{}</body></html>\n",
-                  plan.value("name", "?"), plan.value("name", "?"), cases.size(), res.missing.size(), html_body));
+                  html_text(plan.name), html_text(plan.name), cases.size(), res.missing.size(), html_body));
   return res;
 }
 

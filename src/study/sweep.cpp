@@ -2,10 +2,12 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstring>
@@ -115,6 +117,47 @@ pid_t spawn_case(const fs::path& talus, const std::vector<std::string>& args, co
   return pid;
 }
 
+// Whether a case ended by a signal from outside (SIGINT, SIGTERM, SIGHUP, SIGKILL: a user, the OOM
+// killer; 130: it caught one and checkpointed): not the case's fault, the next sweep resumes it
+// from its checkpoint or restarts it.
+bool stopped_from_outside(int status) {
+  if (WIFEXITED(status)) return WEXITSTATUS(status) == 130;
+  if (!WIFSIGNALED(status)) return false;
+  const int sig = WTERMSIG(status);
+  return sig == SIGKILL || sig == SIGTERM || sig == SIGINT || sig == SIGHUP;
+}
+
+// An exclusive lock on DIR/sweep.lock for as long as the sweep or any case it started lives: the
+// descriptor is not close-on-exec, so every case inherits it. A second sweep of the folder waits
+// for it: the cases of a killed sweep get SIGTERM and are still writing their checkpoints when the
+// same command is given again at once, and must not find their folders half written.
+class SweepLock {
+ public:
+  SweepLock(const fs::path& out, bool progress) {
+    const fs::path file = out / "sweep.lock";
+    fd_ = open(file.c_str(), O_RDWR | O_CREAT, 0644);  // NOLINT: inherited by the cases on purpose
+    if (fd_ < 0) throw Error(fmt::format("cannot open {}: {}", file.string(), std::strerror(errno)));
+    if (flock(fd_, LOCK_EX | LOCK_NB) == 0) return;
+    if (errno != EWOULDBLOCK) fail(file);
+    if (progress)
+      fmt::print(stderr, "waiting for another sweep of {} (or the cases of one that was stopped) to end\n",
+                 out.string());
+    while (flock(fd_, LOCK_EX) != 0)
+      if (errno != EINTR) fail(file);
+  }
+  ~SweepLock() { close(fd_); }
+  SweepLock(const SweepLock&) = delete;
+  SweepLock& operator=(const SweepLock&) = delete;
+
+ private:
+  [[noreturn]] void fail(const fs::path& file) {
+    const int err = errno;
+    close(fd_);
+    throw Error(fmt::format("cannot lock {}: {}", file.string(), std::strerror(err)));
+  }
+  int fd_ = -1;
+};
+
 }  // namespace
 
 CaseState case_state(const fs::path& dir, const std::string& case_toml) {
@@ -186,6 +229,7 @@ SweepResult run_sweep(Study study, const SweepOptions& opt) {
   };
 
   fs::create_directories(opt.out / "cases");
+  const SweepLock lock(opt.out, opt.progress);  // before any case folder is read
   json plan = json::array();
   std::vector<std::string> tomls(n);
   std::vector<CaseState> state(n);
@@ -241,13 +285,21 @@ SweepResult run_sweep(Study study, const SweepOptions& opt) {
 
   while ((!queue.empty() && !StopRequest::requested()) || !running.empty()) {
     // Start what can start: a case that reuses a settled hopper waits for it (or fails with its
-    // leader).
+    // leader, or is left to the next sweep with its leader when that one was killed).
     for (auto q = queue.begin(); !StopRequest::requested() && static_cast<int>(running.size()) < jobs && q != queue.end();) {
       const std::size_t i = *q;
       if (wait_for[i] && !settled(*wait_for[i])) {
-        const CaseState ls = state[*wait_for[i]];
-        if (ls == CaseState::running || ls == CaseState::pending || ls == CaseState::stopped) {
+        const std::size_t leader = *wait_for[i];
+        const CaseState ls = state[leader];
+        if (ls == CaseState::running || std::find(queue.begin(), queue.end(), leader) != queue.end()) {
           ++q;
+          continue;
+        }
+        if (ls == CaseState::pending || ls == CaseState::stopped) {  // stopped or killed from outside
+          ++result.stopped;
+          note[i] = fmt::format("not started: its settled hopper comes from {}, which was stopped",
+                                study.cases[leader].name);
+          q = queue.erase(q);
           continue;
         }
         state[i] = CaseState::failed;
@@ -265,7 +317,9 @@ SweepResult run_sweep(Study study, const SweepOptions& opt) {
       if (state[i] == CaseState::stopped)
         args.insert(args.end(), {"--resume", dir.string()});
       else
-        args.insert(args.end(), {(dir / "case.toml").string(), "--out", dir.string()});
+        // a fresh start into the folder emptied above (or left by a case killed before its first
+        // checkpoint): whatever a killed run left there is replaced, not refused
+        args.insert(args.end(), {(dir / "case.toml").string(), "--out", dir.string(), "--force"});
       args.insert(args.end(), {"--threads", std::to_string(threads)});
       running.push_back({i, spawn_case(opt.talus, args, dir / "log.txt"), std::chrono::steady_clock::now()});
       state[i] = CaseState::running;
@@ -282,12 +336,19 @@ SweepResult run_sweep(Study study, const SweepOptions& opt) {
             std::chrono::duration<double>(std::chrono::steady_clock::now() - running[r].started).count();
         const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
         state[i] = case_state(dir, tomls[i]);
-        if (code == 0 && state[i] == CaseState::done) {
+        if (state[i] == CaseState::done) {  // its summary says completed, whatever came after it
           ++result.done;
           note[i] = fmt::format("{:.0f} s", secs);
         } else if (state[i] == CaseState::stopped && StopRequest::requested()) {
           ++result.stopped;
           note[i] = "stopped (checkpoint kept)";
+        } else if (stopped_from_outside(status) &&
+                   (state[i] == CaseState::stopped || state[i] == CaseState::pending)) {
+          ++result.stopped;
+          note[i] = fmt::format("{}: the next sweep {} it",
+                                WIFSIGNALED(status) ? fmt::format("killed by signal {}", WTERMSIG(status))
+                                                    : std::string("stopped by a signal"),
+                                state[i] == CaseState::stopped ? "resumes" : "restarts");
         } else {
           state[i] = CaseState::failed;
           ++result.failed;
@@ -309,6 +370,10 @@ SweepResult run_sweep(Study study, const SweepOptions& opt) {
     }
     print_table(false);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  for (const std::size_t i : queue) {  // stopped by a signal before they could start
+    ++result.stopped;
+    note[i] = "not started: the sweep was stopped";
   }
   for (std::size_t i = 0; i < n; ++i)
     if (state[i] == CaseState::failed && note[i].empty()) {

@@ -23,7 +23,10 @@ struct SweepOptions {
 enum class CaseState { pending, running, done, failed, stopped };
 
 struct SweepResult {
-  int done = 0, failed = 0, skipped = 0, stopped = 0;
+  int done = 0, failed = 0, skipped = 0;
+  // stopped by a signal (the sweep's or their own: SIGINT, SIGTERM, SIGHUP, SIGKILL), or not
+  // started because the sweep was stopped: the next sweep resumes or restarts them
+  int stopped = 0;
 };
 
 /// Runs (or resumes) the study, its derived controls included. Throws ConfigError before anything

@@ -90,5 +90,41 @@ TEST(SystemState, RefusesTruncatedAndForeignFiles) {
   }
 }
 
+// Found by fuzz_checkpoint: a checkpoint whose particle id had one bit flipped (to 2^31) was
+// accepted, and the first rebuild sized the saved contact histories by the largest id
+// (PairList::save_history: 16 GB, the fuzzer's 10 s timeout while filling them). Ids are
+// checked on loading now: at most kMaxParticleId, each once, an image's its owner's.
+TEST(SystemState, RefusesIdsThatAreHugeTwiceOrNotTheirOwners) {
+  auto a = built_pour();
+  a->setup();
+  ASSERT_GT(a->particles().n_ghost(), 0u);
+  auto saved_with = [&](auto&& edit) {
+    ParticleStore& ps = a->particles();
+    const ParticleStore kept = ps;
+    edit(ps);
+    BinaryWriter w;
+    a->save_state(w);
+    ps = kept;
+    return w.finish();
+  };
+  auto refusal = [&](const std::string& bytes) {
+    try {
+      BinaryReader r(bytes, "ck.bin");
+      built_pour()->resume(r);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    ADD_FAILURE() << "accepted";
+    return std::string();
+  };
+  const std::string huge = refusal(saved_with([](ParticleStore& ps) { ps.id[0].value = 1u << 31; }));
+  EXPECT_NE(huge.find("ck.bin"), std::string::npos) << huge;
+  EXPECT_NE(huge.find("id 2147483648 (expected at most 16777215)"), std::string::npos) << huge;
+  const std::string twice = refusal(saved_with([](ParticleStore& ps) { ps.id[1] = ps.id[0]; }));
+  EXPECT_NE(twice.find("two particles have id"), std::string::npos) << twice;
+  const std::string image = refusal(saved_with([](ParticleStore& ps) { ps.id[ps.n_owned()].value += 1; }));
+  EXPECT_NE(image.find("expected an image to carry its owner's id"), std::string::npos) << image;
+}
+
 }  // namespace
 }  // namespace talus

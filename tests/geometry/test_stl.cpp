@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -231,6 +233,64 @@ TEST_F(StlFiles, NanCoordinates) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const std::string bytes = binary_stl("x", {{0, 0, 0, 1, 0, 0, 0, 1, nan}}, 1);
   expect_error(write("nan.bin", bytes), {"nan.bin", "triangle 1 of 1", "non-finite"});
+}
+
+// Every refusal is bad input (talus::InputError: exit code 2 from the CLI), not another error, and
+// says what was expected. (They were talus::Error: exit code 1, "error: ...".)
+TEST_F(StlFiles, EveryRefusalIsInputErrorSayingWhatWasExpected) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases{
+      {"solid s\n" + ascii_facet("0 0 0", "1 nan 0", "0 1 0") + "endsolid\n", {"line 2", "expected finite"}},
+      {binary_stl("x", {{0, 0, 0, 1, 0, 0, 0, 1, nan}}, 1), {"triangle 1 of 1", "expected finite"}},
+      // A binary header claiming 2^32 - 1 triangles: refused by its size before anything is
+      // allocated for them.
+      {binary_stl("x", {{0, 0, 0, 1, 0, 0, 0, 1, 0}}, 0xFFFFFFFFu),
+       {"declares 4294967295 triangles", "214748364834 bytes", "134 bytes"}},
+      {std::string("\x7f\x45\x4c\x46 garbage", 12), {"neither ASCII", "12 bytes"}},
+      {"solid s\n" + ascii_facet("0 0 0", "1 0 0", "0 1 0").substr(0, 31), {"expected 'vertex'", "end of file"}},
+      {"solid s\n" + ascii_facet("0 0 0", "1 1 1", "2 2 2"), {"zero area", "expected three vertices"}},
+      {"solid s\nendsolid s\n", {"no triangles", "expected at least one facet"}},
+  };
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const std::string path = write("bad" + std::to_string(k) + ".stl", cases[k].first);
+    try {
+      read_stl(path);
+      ADD_FAILURE() << "no error for case " << k;
+    } catch (const InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(path), std::string::npos) << msg;
+      for (const std::string& part : cases[k].second)
+        EXPECT_NE(msg.find(part), std::string::npos) << "case " << k << ": '" << part << "' not in: " << msg;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "case " << k << ": not an InputError: " << e.what();
+    }
+  }
+}
+
+// The bytes of a damaged file are shown in a message as at most 40 printable characters, so
+// that a huge or binary token can neither flood nor garble the terminal.
+TEST(Stl, AMessageShowsAtMostAShortPrintableToken) {
+  const std::string junk = "solid s\nfacet normal 0 0 1\n outer loop\n vertex 0 0 \x1b[31m" + std::string(5000, 'x');
+  try {
+    parse_stl(junk, "junk.stl");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("junk.stl', line 4: expected a number, found '\\x1B[31mxxx"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("... (5005 bytes)"), std::string::npos) << msg;
+    EXPECT_LT(msg.size(), 200u) << msg;
+  }
+}
+
+// parse_stl reads bytes as read_stl reads a file (what the fuzz target calls).
+TEST(Stl, ParsesBytesAsTheFileReaderDoes) {
+  const std::string path = data_path("cube_ascii.stl");
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto from_bytes = parse_stl(bytes, path);
+  const auto from_file = read_stl(path);
+  ASSERT_EQ(from_bytes.size(), from_file.size());
+  for (std::size_t k = 0; k < from_file.size(); ++k) EXPECT_TRUE(same(from_bytes[k], from_file[k]));
 }
 
 }  // namespace

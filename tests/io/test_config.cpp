@@ -225,16 +225,38 @@ TEST(ConfigRoundTrip, FillsDefaultsAndOmitsAbsentOptionals) {
   for (const char* key :
        {"time_step_fraction = ", "max_time_step_fraction = ", "seed = 12345", "max_velocity = ",
         "characteristic_velocity = ", "restitution = ", "tangential_frame = 'project'",
-        "rolling = 'none'", "rolling_lever = 'effective_radius'", "sort_every = 1",
+        "rolling = 'none'", "sort_every = 1",
         "write_final_state = true", "periodic = [ false, false, false ]", "name = 'bed'",
         "kind = 'random'", "kind = 'plane'", "warmup_steps = 0"}) {
     EXPECT_NE(text.find(key), std::string::npos) << key << " not in\n" << text;
   }
+  // (rolling = 'none': its rolling keys are defaults, not written, and the loader refuses them)
   for (const char* key : {"time_step =", "\nsteps", "skin", "vtk_interval", "tangential_stiffness",
-                          "solid_fraction", "radius_min", "add_time", "remove_time"}) {
+                          "solid_fraction", "radius_min", "add_time", "remove_time", "rolling_lever",
+                          "rolling_friction", "rolling_damping"}) {
     EXPECT_EQ(text.find(key), std::string::npos) << key << " in\n" << text;
   }
   EXPECT_EQ(load(text), c);
+}
+
+// Found by fuzz_config (its round-trip check) on tests/data/pour.toml: to_toml wrote every
+// contact's rolling_lever, rolling_friction and rolling_damping, also for rolling = "none", where
+// the loader refuses rolling_lever; the resolved config of such a run did not load again (and
+// `talus run --resume`, which reads it, would stop). Written only with a rolling model now, or
+// where they differ from their defaults.
+TEST(ConfigRoundTrip, RollingKeysOnlyWithARollingModel) {
+  const RunConfig c = load_config_file(std::string(TALUS_SOURCE_DIR) + "/tests/data/pour.toml");
+  ASSERT_EQ(c.contacts.size(), 2u);
+  ASSERT_EQ(c.contacts[1].rolling, RollingModel::none);
+  const std::string text = to_toml(c);
+  const std::size_t second = text.find("materials = [ 'grain', 'floor' ]");
+  ASSERT_NE(second, std::string::npos) << text;
+  const std::string first_contact = text.substr(0, second), second_contact = text.substr(second);
+  EXPECT_NE(first_contact.find("rolling_lever = 'effective_radius'"), std::string::npos) << text;
+  EXPECT_NE(first_contact.find("rolling_friction = 0.1"), std::string::npos) << text;
+  EXPECT_EQ(second_contact.find("rolling_lever"), std::string::npos) << text;
+  EXPECT_EQ(second_contact.find("rolling_friction"), std::string::npos) << text;
+  EXPECT_EQ(load_config_string(text, c.source, "."), c);
 }
 
 TEST(ConfigRoundTrip, EveryOptionalAndAwkwardFloats) {
@@ -354,7 +376,7 @@ TEST(ConfigParse, MissingFileIsAConfigError) {
     load_config_file("/nonexistent/run.toml");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "config error: cannot read config file '/nonexistent/run.toml'");
+    EXPECT_STREQ(e.what(), "config error: cannot open config file '/nonexistent/run.toml': No such file or directory");
   }
 }
 
@@ -702,7 +724,7 @@ TEST(ConfigInsert, CountXorSolidFraction) {
                       "[insert.bed] neither count nor solid_fraction is given (expected exactly "
                       "one of count / solid_fraction)");
   EXPECT_CONFIG_ERROR(edit(kBase, "count = 10", "count = 0"),
-                      "[insert.bed] count = 0 (expected count > 0)");
+                      "[insert.bed] count = 0 (expected 0 < count <= 50000000)");
   EXPECT_CONFIG_ERROR(edit(kBase, "count = 10", "solid_fraction = 0.5"),
                       "[insert.bed] solid_fraction = 0.5 (expected 0 < solid_fraction <= 0.4 for "
                       "kind = \"random\")");
@@ -1071,4 +1093,34 @@ TEST(ConfigRoundTrip, WritesShortFloats) {
   EXPECT_NE(text.find("vector = [ 0.0, 0.0, -9.81 ]"), std::string::npos) << text;
   EXPECT_NE(text.find("normal_stiffness = 10000.0\n"), std::string::npos) << text;
   EXPECT_EQ(text.find("00000000"), std::string::npos) << text;
+}
+
+// ---- keys that would be ignored, causes named -----------------------------------------------
+
+TEST(ConfigContact, RollingKeysWithoutARollingModelAreRefused) {
+  const std::string with_friction =
+      edit(kBase, "materials = [\"sand\", \"sand\"]\nnormal_stiffness = 1e4",
+           "materials = [\"sand\", \"sand\"]\nnormal_stiffness = 1e4\nrolling_friction = 0.1");
+  const std::string msg = error_of(with_friction);
+  EXPECT_NE(msg.find("rolling_friction = 0.1"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("rolling = \"none\" ignores it"), std::string::npos) << msg;
+  // with a rolling model it is read
+  const RunConfig c = load(edit(with_friction, "rolling_friction = 0.1", "rolling_friction = 0.1\nrolling = \"cdt\""));
+  EXPECT_EQ(c.contacts.at(0).rolling_friction, 0.1);
+  // an explicit 0 changes nothing and is accepted
+  EXPECT_NO_THROW(load(edit(with_friction, "rolling_friction = 0.1", "rolling_friction = 0.0")));
+}
+
+TEST(ConfigInsert, RadiusBeyondAPeriodicLengthNamesThePeriodicLength) {
+  const std::string text =
+      edit(edit(kBase, "hi = [1, 1, 1]", "hi = [1, 0.03, 1]\nperiodic = [false, true, false]"),
+           "lo = [0.1, 0.1, 0.1]\nhi = [0.9, 0.9, 0.9]", "lo = [0.1, 0.0, 0.1]\nhi = [0.9, 0.03, 0.9]");
+  const std::string msg = error_of(text);
+  EXPECT_NE(msg.find("periodic length along y (0.03 m)"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("2 * (2 * largest radius + skin)"), std::string::npos) << msg;
+}
+
+TEST(ConfigInsert, CountIsBounded) {
+  EXPECT_CONFIG_ERROR(edit(kBase, "count = 10", "count = 1000000000000"),
+                      "[insert.bed] count = 1000000000000 (expected 0 < count <= 50000000)");
 }

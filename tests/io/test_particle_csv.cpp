@@ -1,8 +1,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <fmt/format.h>
+
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
@@ -78,7 +82,7 @@ TEST_F(ParticleCsv, WriteReadRoundTripIsExactAndSkipsGhosts) {
   a.density = 2500;
   store.add(a);
   ParticleInit b = a;
-  b.id = ParticleId{4000000000u};
+  b.id = ParticleId{talus::io::kMaxCsvParticleId};  // the largest id a file may give
   b.position = {2, 3, 4};
   b.radius = 0.0031;
   store.add(b);
@@ -173,4 +177,55 @@ TEST_F(ParticleCsv, NonFiniteValues) {
   EXPECT_CONTAINS(nan, "not finite");
   EXPECT_CONTAINS(error_for(std::string(kHeader) + "1,0,0,0,inf,0,0,0\n"), "not finite");
   EXPECT_CONTAINS(error_for(std::string(kHeader) + "1,0,0,0,1,0,0,-INF\n"), "'vz_m_s'");
+}
+
+// Every refusal is bad input (talus::InputError: exit code 2 from the CLI), naming the file, the
+// line and column, and what was expected. (They were talus::Error: exit code 1.)
+TEST_F(ParticleCsv, EveryRefusalIsInputErrorSayingWhatWasExpected) {
+  const std::string h = kHeader;
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases{
+      {h + "1,0,nan,0,1,0,0,0\n", {"line 2", "column 'y_m'", "expected a finite number"}},
+      {h + "1,0,0,0,1,0,0,0\n1,0,0,0,1,0,0,0\n", {"line 3", "duplicate id 1", "expected each id once"}},
+      {"id;x;y;z\n1;0;0;0\n", {"line 1", "wrong header", "expected 'id,x_m,"}},
+      {h + "1,0,0,0,-0.5,0,0,0\n", {"line 2", "radius_m", "radius must be > 0, found -0.5"}},
+      {h + "1,0,0,0,1,0,0,zzz\n", {"line 2", "'vz_m_s'", "'zzz'", "expected a decimal number"}},
+      {h + "1,0,0,0,1,0,0,0\n2,0,0,", {"line 3", "expected 8 columns, found 4"}},  // truncated
+      {std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16), {"line 1", "wrong header", "\\x89PNG"}},
+  };
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const fs::path p = dir_ / ("bad" + std::to_string(k) + ".csv");
+    write_file_atomic(p, cases[k].first);
+    try {
+      read_particles_csv(p);
+      ADD_FAILURE() << "no error for case " << k;
+    } catch (const talus::InputError& e) {
+      EXPECT_CONTAINS(e.what(), p.string());
+      for (const std::string& part : cases[k].second) EXPECT_CONTAINS(e.what(), part);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "case " << k << ": not an InputError: " << e.what();
+    }
+  }
+}
+
+// Ids index arrays downstream (the contact histories saved at each list rebuild, the flume's mass
+// ledger), so an id far above the particle count is refused here instead of costing gigabytes
+// there: 4294967295 would have made PairList::save_history allocate 2 x 16 GiB.
+TEST_F(ParticleCsv, RefusesIdsAboveTheLimit) {
+  const std::string msg = error_for(std::string(kHeader) + "4294967295,0,0,0,1,0,0,0\n");
+  EXPECT_CONTAINS(msg, "column 'id'");
+  EXPECT_CONTAINS(msg, "'4294967295'");
+  EXPECT_CONTAINS(msg, fmt::format("from 0 to {}", talus::io::kMaxCsvParticleId));
+  const auto ok = talus::io::parse_particles_csv(
+      std::string(kHeader) + fmt::format("{},0,0,0,1,0,0,0\n", talus::io::kMaxCsvParticleId), "max.csv");
+  ASSERT_EQ(ok.size(), 1u);
+  EXPECT_EQ(ok[0].id.value, talus::io::kMaxCsvParticleId);
+}
+
+// A damaged line is neither split into millions of cells nor shown whole in the message.
+TEST_F(ParticleCsv, ALongDamagedLineIsCountedNotSplitOrEchoed) {
+  const std::string msg = error_for(std::string(kHeader) + std::string(100000, ',') + "\n");
+  EXPECT_CONTAINS(msg, "expected 8 columns, found 100001");
+  const std::string long_cell = error_for(std::string(kHeader) + "1,0,0,0,1,0,0," + std::string(5000, '7') + "x\n");
+  EXPECT_CONTAINS(long_cell, "... (5001 bytes)");
+  EXPECT_LT(long_cell.size(), 400u) << long_cell;
 }

@@ -16,6 +16,7 @@
 
 #include "core/error.hpp"
 #include "core/log.hpp"
+#include "io/builtin_configs.hpp"
 #include "io/config.hpp"
 #include "scenario/flume.hpp"
 #include "scenario/flume_geometry.hpp"
@@ -234,6 +235,22 @@ TEST(FlumeConfig, RefusesBadInputNamingKeyAndValue) {
     EXPECT_NE(std::string(e.what()).find("effective_height = 0.05"), std::string::npos) << e.what();
   }
   EXPECT_EQ(refusal({}), "(accepted)");
+}
+
+// The default hopper volume follows the width: a width too narrow for the periodic images is the
+// cause named, not the hopper it leaves too small.
+TEST(FlumeConfig, ANarrowWidthIsNamedBeforeTheDefaultHopper) {
+  const config::RunConfig cfg = config::load_config_string(config::builtin_quick_look_config(), "<quick look>", ".",
+                                                           {"flume.width=0.02"});
+  try {
+    plan_flume(cfg);
+    ADD_FAILURE() << "accepted";
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("width = 0.02"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("periodic image"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find("hopper_volume"), std::string::npos) << msg;
+  }
 }
 
 TEST(FlumeConfig, RefusesAnUnreadableOrMismatchedSettledState) {

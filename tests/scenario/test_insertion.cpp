@@ -292,7 +292,7 @@ radius = 0.005
   } catch (const ConfigError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("[insert.crowd]"), std::string::npos) << m;
-    EXPECT_NE(m.find("of 500 particles"), std::string::npos) << m;
+    EXPECT_NE(m.find("asks for 500 particles"), std::string::npos) << m;
   }
   try {
     inserted(config_with(R"(

@@ -244,4 +244,28 @@ for target in $targets; do
   ok "--simd $target: summary.json names it; final state the same as one lane's"
 done
 
+# ---- damaged particle, STL and study files: exit 2, naming the file, the line or field and what was
+# expected (the readers gave exit 1, "error: ...", and the report nlohmann's own
+# "[json.exception.type_error.306]") -----------------------------------------------------------------
+printf 'id,x_m,y_m,z_m,radius_m,vx_m_s,vy_m_s,vz_m_s\n1,0.01,0.01,0.01,nan,0,0,0\n' >"$TMP/nan.csv"
+sed -e 's/^path = "bed.csv"/path = "nan.csv"/' "$TMP/through.toml" >"$TMP/nan.toml"
+bad "nan.csv" "line 2" "column 'radius_m'" "expected a finite number" -- check "$TMP/nan.toml"
+# A binary STL whose header claims 2^32 - 1 triangles (214 GB) over one facet's bytes.
+python3 -c 'import sys; sys.stdout.buffer.write(b"mesh".ljust(80) + b"\xff\xff\xff\xff" + bytes(50))' >"$TMP/huge.stl"
+cp "$TMP/tiny.toml" "$TMP/stl.toml"
+cat >>"$TMP/stl.toml" <<'EOF'
+
+[[wall]]
+name = "mesh"
+kind = "stl"
+material = "floor"
+path = "huge.stl"
+EOF
+bad "huge.stl" "declares 4294967295 triangles" "the file has 134 bytes" -- check "$TMP/stl.toml"
+mkdir -p "$TMP/sweep"
+printf '{"name": "s", "cases": [5]}\n' >"$TMP/sweep/study.json"
+bad "$TMP/sweep/study.json" '"cases"[0] is the number 5' "expected an object" -- report "$TMP/sweep"
+printf 'garbage' >"$TMP/sweep/study.json"
+bad "$TMP/sweep/study.json" "not valid JSON" -- report "$TMP/sweep"
+
 echo "all CLI tests passed"

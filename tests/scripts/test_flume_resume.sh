@@ -34,10 +34,14 @@ same_outputs() {  # dir what [uninterrupted run's dir]
   python3 - "$whole/summary.json" "$1/summary.json" <<'PY' || fail "$2: summary.json differs"
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:])
+# The timings are totals over the segments: as many steps timed as the uninterrupted run's.
+assert b["segments"] >= 2 and a["segments"] == 1, (a.get("segments"), b.get("segments"))
+assert b["timed_steps"] == a["timed_steps"], (a["timed_steps"], b["timed_steps"])
 # Wall-clock timings and where the files are differ; the rest is the run's.
 for s in (a, b):
     for k in ["wall_time_s", "timed_phase_s", "particle_steps_per_s", "timed_steps", "timers_s", "threads",
-              "pictures", "settled_state"]:
+              "pictures", "settled_state", "segments", "segment_wall_time_s", "segment_timed_phase_s",
+              "segment_timed_steps", "segment_particle_steps_per_s"]:
         s.pop(k, None)
 assert a == b, [k for k in a if a.get(k) != b.get(k)]
 PY

@@ -56,6 +56,26 @@ grep -q "<svg" "$R/report.html" || fail "report.html does not embed its figures"
 ! grep -q 'src="' "$R/report.html" || fail "report.html refers to outside files"
 ok "all five figures (PNG and SVG), report.md, a self-contained report.html and cases.csv"
 
+# Hostile names: a study folder or a study name that a shell or gnuplot would run (gnuplot runs
+# back-quoted text and system() as shell commands) runs nothing and loses no figure.
+for name in "inj'\$(touch PWNED1)'x" "it's runs" 'b`touch PWNED2`q'; do
+  cp -r "$TMP/q" "$TMP/$name"
+  python3 - "$TMP/$name/study.json" <<'PY'
+import json, sys
+p = sys.argv[1]
+d = json.load(open(p))
+d["name"] = "s' . system('touch PWNED3') . '`touch PWNED4`\"; !touch PWNED5"
+json.dump(d, open(p, "w"))
+PY
+  (cd "$TMP" && "$TALUS" -q report "$TMP/$name") || fail "report in a folder named $name failed"
+  for fig in fig6_energy_ratio fig8_deadzones fig9_overflow_velocity_ratio fig10_reduction_factor fig5_velocity_profiles; do
+    [[ -s "$TMP/$name/report/$fig.png" ]] || fail "folder named $name: figure $fig lost"
+  done
+done
+found=$(find "$TMP" "$PWD" -maxdepth 3 -name 'PWNED*' 2>/dev/null)
+[[ -z $found ]] || fail "a folder or study name ran a command: $found"
+ok "folders and study names with quotes, \$(...), backquotes and system() run nothing and lose no figure"
+
 # cases.csv rows are the cases' own summary numbers
 python3 - "$TMP/q" <<'PY' || exit 1
 import csv, json, math, pathlib, sys

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # `talus sweep`: cases run two at a time, a failing case is marked failed with its error while the
 # rest go on, a second sweep skips what is done, and after a kill -9 of the sweep mid-way the same
-# command finishes the study with every case's results identical to a run of that case alone;
-# bad study files are refused before anything runs.
+# command finishes the study with every case's results identical to a run of that case alone; a
+# case killed from outside is stopped, not failed, and the next sweep runs it; bad study files are
+# refused before anything runs.
 #
 # Usage (ctest does this): bash test_sweep.sh <talus binary> <source dir>
 set -euo pipefail
@@ -70,6 +71,39 @@ for c in seed=1 seed=2 seed=3; do
   done
 done
 ok "killed with -9 mid-way, the same command finished the study: results identical to each case alone"
+
+# a case killed from outside (SIGKILL: the OOM killer, a user) is stopped, not failed: the sweep
+# goes on with the others, exits 130, and the same command again at once (it waits for any case
+# still stopping) restarts it, with the same results
+cat > "$TMP/oom.toml" <<TOML
+[study]
+name = "oom"
+base = "$SRC/tests/data/pour.toml"
+jobs = 2
+[study.set]
+"simulation.steps" = 3000
+[grid]
+"simulation.seed" = [1, 2]
+TOML
+"$TALUS" sweep "$TMP/oom.toml" --out "$TMP/oom" > "$TMP/log5" 2>&1 &
+pid=$!
+while [[ ! -s $TMP/oom/cases/seed=1/timeseries.csv ]] || (($(wc -l < "$TMP/oom/cases/seed=1/timeseries.csv") < 30)); do
+  sleep 0.05
+done
+victim=$(pgrep -P $pid -f "cases/seed=1") || fail "no process for case seed=1"
+kill -KILL "$victim"
+rc=0; wait $pid || rc=$?
+[[ $rc == 130 ]] || fail "a sweep whose case was killed: exit $rc (expected 130)"$'\n'"$(cat "$TMP/log5")"
+[[ ! -e $TMP/oom/cases/seed=1/failed.json ]] || fail "the killed case was marked failed"
+grep -q "killed by signal 9" "$TMP/log5" || fail "the sweep does not say the case was killed: $(cat "$TMP/log5")"
+grep -q '"status": "completed"' "$TMP/oom/cases/seed=2/summary.json" || fail "the other case did not finish"
+out=$("$TALUS" sweep "$TMP/oom.toml" --out "$TMP/oom" 2>&1) || fail "the sweep after the kill: $out"
+grep -q "1 cases run, 1 already done, 0 failed, 0 stopped" <<<"$out" || fail "the sweep after the kill: $out"
+"$TALUS" -q run "$SRC/tests/data/pour.toml" --out "$TMP/oom_alone" --threads 1 --set simulation.steps=3000 --set simulation.seed=1
+for f in timeseries.csv final_state.csv; do
+  cmp -s "$TMP/oom_alone/$f" "$TMP/oom/cases/seed=1/$f" || fail "the killed case, run again: $f differs from the case alone"
+done
+ok "a case killed with -9 is stopped, not failed (exit 130); the next sweep restarts it: same results as alone"
 
 # refusals before anything runs
 bad() {  # what expected-text toml-body

@@ -1,0 +1,54 @@
+#include "core/input_file.hpp"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "core/error.hpp"
+
+namespace talus {
+
+std::string read_input_file(const std::filesystem::path& path, std::string_view what, std::uintmax_t max_bytes) {
+  auto refuse = [&](std::string_view verb, const std::string& why) {
+    throw InputError(fmt::format("cannot {} {} '{}': {}", verb, what, path.string(), why));
+  };
+  // One descriptor for the checks and the read: the file checked is the file read, even while
+  // another process renames a new version over the path (io::write_file_atomic).
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) refuse("open", std::strerror(errno));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) refuse("read", std::strerror(errno));
+  if (!S_ISREG(st.st_mode))
+    refuse("read", fmt::format("it is {}, not a regular file",
+                               S_ISDIR(st.st_mode) ? "a directory" : "a device, pipe or socket"));
+  if (static_cast<std::uintmax_t>(st.st_size) > max_bytes)
+    throw InputError(fmt::format("{} '{}' is refused: {} bytes, more than the {} bytes allowed for it", what,
+                                 path.string(), st.st_size, max_bytes));
+  std::string bytes;
+  bytes.reserve(static_cast<std::size_t>(st.st_size));
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      refuse("read", std::strerror(errno));
+    }
+    if (n == 0) break;
+    bytes.append(buf, static_cast<std::size_t>(n));
+    if (bytes.size() > max_bytes)  // it grew while read
+      throw InputError(fmt::format("{} '{}' is refused: more than the {} bytes allowed for it", what,
+                                   path.string(), max_bytes));
+  }
+  return bytes;
+}
+
+}  // namespace talus

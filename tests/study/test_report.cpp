@@ -1,0 +1,180 @@
+// What `talus report` reads of a sweep's folder: a damaged study.json, summary.json or case CSV is
+// refused as bad input (InputError, exit code 2) naming the file, the field and what was expected,
+// never with a library's own message (nlohmann's "[json.exception.type_error.306]", or
+// "cannot create std::vector larger than max_size()" from a final_state.csv without its columns).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/error.hpp"
+#include "io/particle_csv.hpp"
+#include "study/report.hpp"
+
+namespace talus::study {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A sweep folder per test: study.json and cases/<name>/<files>, removed afterwards.
+class ReportFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           (std::string("talus_report_") + info->name() + "_" + std::to_string(std::random_device{}()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  void write(const fs::path& rel, const std::string& bytes) {
+    fs::create_directories((dir_ / rel).parent_path());
+    std::ofstream(dir_ / rel, std::ios::binary) << bytes;
+  }
+  // The message write_report refuses the folder with; fails the test unless it is an InputError
+  // naming `file` (relative to the folder) and every one of `parts`.
+  std::string refusal(const std::string& file, const std::vector<std::string>& parts) {
+    try {
+      write_report(dir_);
+      ADD_FAILURE() << "the report accepted the folder";
+    } catch (const InputError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find((dir_ / file).string()), std::string::npos) << msg;
+      for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+      return msg;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "not an InputError: " << e.what();
+    }
+    return {};
+  }
+  fs::path dir_;
+};
+
+constexpr const char* kOneCase = R"({"name": "s", "cases": [{"name": "c", "role": "case", "controls": {}}]})";
+
+TEST_F(ReportFiles, GarbageStudyJsonNamesTheFieldAndWhatWasExpected) {
+  write("study.json", R"({"name": "s", "cases": [5]})");  // was: [json.exception.type_error.306]
+  refusal("study.json", {"\"cases\"[0]", "the number 5", "expected an object"});
+  write("study.json", R"({"cases": {"a": 1}})");
+  refusal("study.json", {"\"cases\"", "an object of 1 members", "expected an array"});
+  write("study.json", R"({"cases": [{"name": "c", "controls": {"highest_point": 7}}]})");
+  refusal("study.json", {"\"controls\".\"highest_point\"", "expected the name of a case"});
+  write("study.json", std::string("\x00\x01garbage", 9));
+  refusal("study.json", {"not valid JSON", "expected the study.json that `talus sweep` writes"});
+  write("study.json", "[1, 2]");
+  refusal("study.json", {"the whole file", "expected a JSON object"});
+}
+
+TEST_F(ReportFiles, ACaseNameMustBeAFolderOfTheSweep) {
+  write("study.json", R"({"cases": [{"name": "../../etc"}]})");
+  refusal("study.json", {"\"cases\"[0].\"name\"", "\"../../etc\"", "it names the case's folder"});
+  write("study.json", R"({"cases": [{"name": "a"}, {"name": "a"}]})");
+  refusal("study.json", {"\"cases\"[1].\"name\"", "each case named once"});
+}
+
+TEST_F(ReportFiles, TwoColumnFinalStateIsRefusedAsAParticleFile) {
+  // was: "cannot create std::vector larger than max_size()" (no z_m column: NaN bins)
+  write("study.json", kOneCase);
+  write("cases/c/summary.json", R"({"status": "completed"})");
+  write("cases/c/final_state.csv", "id,x_m\n1,0.5\n");
+  refusal("cases/c/final_state.csv", {"line 1", "wrong header", "expected 'id,x_m,y_m,z_m,radius_m"});
+}
+
+TEST_F(ReportFiles, SummaryFieldsOfTheWrongType) {
+  write("study.json", kOneCase);
+  write("cases/c/summary.json", R"({"status": 3})");
+  refusal("cases/c/summary.json", {"\"status\"", "the number 3", "expected a string"});
+  write("cases/c/summary.json", R"({"status": "completed", "geometry": {"deflector": "yes"}})");
+  refusal("cases/c/summary.json", {"\"geometry\".\"deflector\"", "expected true or false"});
+  write("cases/c/summary.json", R"({"status": "completed", "froude_number": "fast"})");
+  refusal("cases/c/summary.json", {"\"froude_number\"", "the string \"fast\"", "expected a number, or null"});
+  write("cases/c/summary.json", "{\"status\": ");
+  refusal("cases/c/summary.json", {"not valid JSON", "unexpected end of input"});
+}
+
+// Found by fuzz_report: a number beyond double made nlohmann throw out_of_range.406, which is not
+// a parse_error, so it escaped as "[json.exception.out_of_range.406] ..." (exit code 1).
+TEST_F(ReportFiles, ANumberBeyondDoubleIsBadInput) {
+  write("study.json", kOneCase);
+  write("cases/c/summary.json", R"({"status": "completed", "bulk_density_kg_m3": 5e806})");
+  const std::string msg = refusal("cases/c/summary.json", {"not valid JSON", "number overflow parsing '5e806'"});
+  EXPECT_EQ(msg.find("[json.exception"), std::string::npos) << msg;
+  write("study.json", R"({"cases": [], "x": -1e400})");
+  refusal("study.json", {"not valid JSON", "number overflow"});
+}
+
+TEST_F(ReportFiles, ATimeseriesRowWithoutOneCellAColumn) {
+  write("study.json", kOneCase);
+  write("cases/c/summary.json", R"({"status": "completed"})");
+  write("cases/c/timeseries.csv", "time_s,ke_J\n0,1\n0.1\n");
+  refusal("cases/c/timeseries.csv", {"line 3", "1 values where the header has 2 columns"});
+}
+
+// A missing file is missing data, not damage: the case is listed, the report still written.
+TEST_F(ReportFiles, MissingFilesAreMissingCases) {
+  write("study.json", kOneCase);
+  const ReportResult r = write_report(dir_);
+  ASSERT_EQ(r.missing.size(), 1u);
+  EXPECT_EQ(r.missing[0], "c (no results)");
+  EXPECT_TRUE(fs::exists(dir_ / "report" / "report.html"));
+}
+
+// Text from the files goes into cases.csv quoted and into report.html escaped.
+TEST_F(ReportFiles, TextFromTheFilesIsQuotedAndEscaped) {
+  write("study.json", R"({"name": "<b>s</b>", "cases": [{"name": "c", "role": "a,\"b\"\n<i>"}]})");
+  const ReportResult r = write_report(dir_);
+  std::ifstream csv(r.dir / "cases.csv");
+  const std::string text((std::istreambuf_iterator<char>(csv)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("c,\"a,\"\"b\"\"\n<i>\",\"\",\"missing\""), std::string::npos) << text;
+  std::ifstream html(r.dir / "report.html");
+  const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(page.find("<b>s</b>"), std::string::npos);
+  EXPECT_NE(page.find("&lt;b&gt;s&lt;/b&gt;"), std::string::npos);
+}
+
+TEST(ReportReaders, CaseTableReadsNumbersAndTextAsNone) {
+  const CaseTable t = parse_case_table("stage,time_s,x\r\nfill,0,\nflow,0.5,nan\n\nflow,1,2\n", "ts.csv");
+  ASSERT_EQ(t.rows.size(), 3u);
+  const auto time = t.column("time_s"), x = t.column("x"), none = t.column("absent");
+  EXPECT_EQ(time, (std::vector<double>{0, 0.5, 1}));
+  EXPECT_TRUE(std::isnan(x[0]) && std::isnan(x[1]));
+  EXPECT_EQ(x[2], 2);
+  EXPECT_TRUE(std::isnan(t.column("stage")[0]));
+  ASSERT_EQ(none.size(), 3u);
+  EXPECT_TRUE(std::isnan(none[2]));
+  EXPECT_THROW(parse_case_table("a,b\n1,2,3\n", "ts.csv"), InputError);
+}
+
+// Fig. 5's bins exist only where particles are: one particle thrown 1 km up over a bed of 2 mm
+// spheres makes no array of 500,000 bins (nor of 2^64, as a NaN height did).
+TEST(ReportReaders, VelocityProfileBinsFollowTheParticles) {
+  std::vector<io::CsvParticle> ps;
+  for (int k = 0; k < 6; ++k) {
+    io::CsvParticle p;
+    p.id.value = static_cast<std::uint32_t>(k + 1);
+    p.radius = 0.001;
+    p.position = {0, 0, k < 3 ? 0.0005 : 0.0025};
+    p.velocity = {k < 3 ? 1.0 : 2.0, 0, 0};
+    ps.push_back(p);
+  }
+  io::CsvParticle far = ps[0];
+  far.id.value = 99;
+  far.position.z = 1000;
+  ps.push_back(far);
+  double d = 0;
+  const auto points = chute_velocity_profile(ps, d);
+  EXPECT_EQ(d, 0.002);
+  ASSERT_EQ(points.size(), 2u);  // the far particle's bin has one particle, under the 3 needed
+  EXPECT_EQ(points[0].first, 0.5);
+  EXPECT_EQ(points[1].first, 1.0);
+  EXPECT_DOUBLE_EQ(points[1].second, 1.5 * 0.002 / 1000);
+}
+
+}  // namespace
+}  // namespace talus::study
