@@ -1,7 +1,7 @@
 #pragma once
 /// The barrier and deflector of the flume in bed coordinates (x along the channel base,
 /// downstream; z normal to the base; y across, periodic), derived from the [flume] keys with the
-/// convention that reproduces Ng et al. (2017) Tables 1 and 3 (../shared/study/STUDY.md):
+/// convention that reproduces Ng et al. (2017) Tables 1 and 3 (Table 3 is tests/data/ng2017_table3.csv):
 ///   vertical barrier (parallel to gravity on the tilted channel), B measured along it,
 ///   L = l sin(alpha),  R_c = B + l cos(alpha) - L tan(theta)
 /// where alpha is the deflector angle from the barrier and R_c the vertical distance from the
