@@ -11,6 +11,11 @@ enum class Phase { neighbor, pair_forces, wall_forces, integrate, output, count 
 constexpr std::array<std::string_view, static_cast<int>(Phase::count)> kPhaseNames{
     "neighbor", "pair_forces", "wall_forces", "integrate", "output"};
 
+/// Wall-clock seconds from `start` to now (steady clock).
+inline double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 class Timers {
  public:
   void add(Phase p, double seconds) { t_[static_cast<int>(p)] += seconds; }
@@ -30,9 +35,7 @@ class Timers {
 class ScopedTimer {
  public:
   ScopedTimer(Timers& t, Phase p) : t_(t), p_(p), start_(std::chrono::steady_clock::now()) {}
-  ~ScopedTimer() {
-    t_.add(p_, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
-  }
+  ~ScopedTimer() { t_.add(p_, seconds_since(start_)); }
   ScopedTimer(const ScopedTimer&) = delete;
   ScopedTimer& operator=(const ScopedTimer&) = delete;
 

@@ -172,11 +172,8 @@ class FlumeRun {
   void checkpoint(const System& sys, const analysis::MassLedger& ledger) {
     // The timing of the segments so far travels too: summary.json's totals cover every segment.
     json state = runner_state();
-    const auto since = [](std::chrono::steady_clock::time_point t) {
-      return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-    };
     state["earlier_segments"] =
-        segment_totals_json(earlier_, since(wall_start_), timing_ ? since(loop_start_) : 0.0,
+        segment_totals_json(earlier_, seconds_since(wall_start_), timing_ ? seconds_since(loop_start_) : 0.0,
                             timing_ ? sys.step_count() - first_timed_step_ : 0, sys.timers(), timing_);
     write_checkpoint(checkpoint_file_, sys, state, [&](BinaryWriter& w) {
       w.section("recorder");
@@ -345,8 +342,7 @@ class FlumeRun {
 };
 
 json FlumeRun::run(const RunFacts& base_facts) {
-  const auto wall_start = std::chrono::steady_clock::now();
-  wall_start_ = wall_start;
+  wall_start_ = std::chrono::steady_clock::now();
   const StopRequest stop_request;  // SIGINT/SIGTERM: checkpoint and stop at the next chunk's end
   settled_path_ = f_.settled_state;
   if (opt_.resume) {
@@ -430,7 +426,7 @@ json FlumeRun::run(const RunFacts& base_facts) {
       throw;
     } catch (const StoppedError& ex) {
       RunFacts facts = base_facts;
-      facts.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+      facts.wall_s = seconds_since(wall_start_);
       facts.earlier = earlier_;
       write_stopped_summary(sys, fill.derived, facts, ex);
       throw;
@@ -442,7 +438,7 @@ json FlumeRun::run(const RunFacts& base_facts) {
   BuiltSystem flow = build_system(plan_.flow);
   System& sys = *flow.system;
   analysis::MassLedger ledger = start(sys, resume_flow);
-  const std::int64_t first_step = sys.step_count();  // steps before it were timed by the stopped run
+  first_timed_step_ = sys.step_count();  // steps before it were timed by the stopped run
   if (!resume_flow) {
     if (!f_.settled_state.empty()) bulk_density_ = bulk(sys.particles());
     mass_in_ = sys.particles().owned_mass();
@@ -458,9 +454,7 @@ json FlumeRun::run(const RunFacts& base_facts) {
                               events_done_.size(), events_.size()));
     for (std::size_t k = 0; k < events_.size(); ++k) events_[k].done = events_done_[k];
   }
-  const auto loop_start = std::chrono::steady_clock::now();
-  loop_start_ = loop_start;
-  first_timed_step_ = first_step;
+  loop_start_ = std::chrono::steady_clock::now();
   timing_ = true;
   std::string status = "completed", error, end_condition;
   try {
@@ -505,9 +499,9 @@ json FlumeRun::run(const RunFacts& base_facts) {
                           json{{"error", error}, {"stage", stage_}, {"time_s", run_time(sys)}}.dump(2));
   } catch (const StoppedError& ex) {
     RunFacts facts = base_facts;
-    facts.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-    facts.timed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_start).count();
-    facts.timed_steps = sys.step_count() - first_step;
+    facts.wall_s = seconds_since(wall_start_);
+    facts.timed_s = seconds_since(loop_start_);
+    facts.timed_steps = sys.step_count() - first_timed_step_;
     facts.earlier = earlier_;
     write_stopped_summary(sys, flow.derived, facts, ex);
     throw;
@@ -537,9 +531,9 @@ json FlumeRun::run(const RunFacts& base_facts) {
   const auto end = std::chrono::steady_clock::now();
   RunFacts facts = base_facts;
   facts.status = status;
-  facts.wall_s = std::chrono::duration<double>(end - wall_start).count();
-  facts.timed_s = std::chrono::duration<double>(end - loop_start).count();
-  facts.timed_steps = sys.step_count() - first_step;
+  facts.wall_s = std::chrono::duration<double>(end - wall_start_).count();
+  facts.timed_s = std::chrono::duration<double>(end - loop_start_).count();
+  facts.timed_steps = sys.step_count() - first_timed_step_;
   facts.earlier = earlier_;
   facts.mass_in = mass_in_;
   json summary = run_summary(sys, flow.derived, facts);

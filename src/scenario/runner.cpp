@@ -171,11 +171,9 @@ json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& 
   for (std::size_t i = 0; i < ps.n_owned(); ++i) vx += ps.v[i].x;
   // Every segment's timing but this one's comes from the checkpoint (facts.earlier).
   const SegmentTotals b = f.earlier.value_or(SegmentTotals{});
-  json timers = json::object();
-  for (int p = 0; p < static_cast<int>(Phase::count); ++p)
-    timers[std::string(kPhaseNames[p])] = b.timers_s[p] + sys.timers().get(static_cast<Phase>(p));
-  const std::int64_t timed_steps = b.timed_steps + f.timed_steps;
-  const double timed_s = b.timed_s + f.timed_s;
+  json totals = segment_totals_json(b, f.wall_s, f.timed_s, f.timed_steps, sys.timers(), true);
+  const auto timed_steps = totals["timed_steps"].get<std::int64_t>();
+  const double timed_s = totals["timed_phase_s"].get<double>();
   const double psteps = static_cast<double>(d.particles) * static_cast<double>(timed_steps);
   json summary = {{"status", f.status},
                   {"talus_version", TALUS_VERSION},
@@ -184,7 +182,7 @@ json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& 
                   {"steps", sys.step_count()},
                   {"timed_steps", timed_steps},
                   {"simulated_time_s", sys.time()},
-                  {"wall_time_s", b.wall_s + f.wall_s},
+                  {"wall_time_s", totals["wall_time_s"]},
                   {"timed_phase_s", timed_s},
                   {"particle_steps_per_s", timed_s > 0 ? psteps / timed_s : 0.0},
                   {"threads", f.threads},
@@ -196,7 +194,7 @@ json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& 
                   {"mass_present_kg", ps.owned_mass()},
                   {"removed", sys.removed_count()},
                   {"removed_mass_kg", sys.removed_mass()},
-                  {"timers_s", timers},
+                  {"timers_s", std::move(totals["timers_s"])},
                   {"derived", derived_json(d)}};
   if (f.earlier) {
     const double segment_psteps = static_cast<double>(d.particles) * static_cast<double>(f.timed_steps);
@@ -272,16 +270,13 @@ json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
   auto segment_timed_steps = [&]() {
     return sys.step_count() - std::max(std::min(warmup, sys.step_count()), first_step);
   };
-  auto since = [](std::chrono::steady_clock::time_point t) {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  };
   auto runner_state = [&]() {
     return json{{"mass_in_kg", mass_in},
                 {"timeseries_bytes", ts.size()},
                 {"snapshot", snapshot},
                 {"pvd_particles", pvd_particles ? pvd_particles->entries() : PvdEntries{}},
                 {"pvd_walls", pvd_walls ? pvd_walls->entries() : PvdEntries{}},
-                {"earlier_segments", segment_totals_json(earlier, since(wall_start), since(loop_start),
+                {"earlier_segments", segment_totals_json(earlier, seconds_since(wall_start), seconds_since(loop_start),
                                                          segment_timed_steps(), sys.timers(),
                                                          sys.step_count() >= warmup)}};
   };

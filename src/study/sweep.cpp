@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "core/timers.hpp"
 #include "io/atomic_file.hpp"
 #include "scenario/checkpoint.hpp"
 #include "scenario/progress.hpp"
@@ -332,8 +333,7 @@ SweepResult run_sweep(Study study, const SweepOptions& opt) {
         if (running[r].pid != pid) continue;
         const std::size_t i = running[r].index;
         const fs::path dir = opt.out / "cases" / study.cases[i].name;
-        const double secs =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - running[r].started).count();
+        const double secs = seconds_since(running[r].started);
         const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
         state[i] = case_state(dir, tomls[i]);
         if (state[i] == CaseState::done) {  // its summary says completed, whatever came after it
