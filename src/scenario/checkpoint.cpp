@@ -1,10 +1,10 @@
 #include "scenario/checkpoint.hpp"
 
-
 #include <fmt/format.h>
 
 #include "core/binary_io.hpp"
 #include "core/error.hpp"
+#include "core/input_file.hpp"
 #include "io/atomic_file.hpp"
 
 namespace talus {
@@ -30,17 +30,9 @@ nlohmann::json read_runner(BinaryReader& r) {
   return runner;
 }
 
+// read_input_file refuses what is not a regular file or is larger than a data file may be.
 BinaryReader open_checkpoint(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec))
-    throw InputError("cannot read checkpoint " + file.string() + " (expected the file a stopped run wrote)");
-  std::string bytes;
-  try {
-    bytes = io::read_file(file);
-  } catch (const Error& e) {
-    throw InputError(fmt::format("cannot read checkpoint {}: {}", file.string(), e.what()));
-  }
-  return BinaryReader(std::move(bytes), file.string());
+  return BinaryReader(read_input_file(file, "checkpoint", kMaxDataInputBytes), file.string());
 }
 
 }  // namespace

@@ -24,18 +24,36 @@ class OverlapGrid {
     pts_.push_back({x, r, id});
     cells_[key(x)].push_back(pts_.size() - 1);
   }
-  bool overlaps(const Vec3& x, Real r) const { return deepest_overlap(x, r) != nullptr; }
+  /// Whether (x, r) overlaps any sphere added (stops at the first: the random fill's hot test).
+  bool overlaps(const Vec3& x, Real r) const {
+    return visit_overlaps(x, r, [](const P&, Real) { return true; });
+  }
 
   struct P {
     Vec3 x;
     Real r;
     std::uint32_t id;
   };
-  /// The sphere added that (x, r) overlaps the most, or nullptr when it overlaps none.
-  const P* deepest_overlap(const Vec3& x, Real r) const {
+  struct Overlap {
+    const P* with = nullptr;  // none when (x, r) overlaps nothing
+    Real depth = 0;           // r + r_with - distance (m)
+  };
+  /// The sphere added that (x, r) overlaps the most, and by how much.
+  Overlap deepest_overlap(const Vec3& x, Real r) const {
+    Overlap deepest;
+    visit_overlaps(x, r, [&](const P& p, Real depth) {
+      if (!deepest.with || depth > deepest.depth) deepest = {&p, depth};
+      return false;
+    });
+    return deepest;
+  }
+
+ private:
+  /// Calls stop(sphere, depth) for each sphere added that (x, r) overlaps until it returns true;
+  /// whether one did.
+  template <class Stop>
+  bool visit_overlaps(const Vec3& x, Real r, Stop&& stop) const {
     const auto c = coords(x);
-    const P* deepest = nullptr;
-    Real depth = 0;
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
@@ -44,16 +62,11 @@ class OverlapGrid {
           for (const std::size_t k : it->second) {
             const Real s = r + pts_[k].r;
             const Real d2 = norm2(pts_[k].x - x);
-            if (d2 < s * s && (!deepest || s - std::sqrt(d2) > depth)) {
-              deepest = &pts_[k];
-              depth = s - std::sqrt(d2);
-            }
+            if (d2 < s * s && stop(pts_[k], s - std::sqrt(d2))) return true;
           }
         }
-    return deepest;
+    return false;
   }
-
- private:
   std::array<std::int64_t, 3> coords(const Vec3& x) const {
     return {static_cast<std::int64_t>(std::floor(x.x * inv_)),
             static_cast<std::int64_t>(std::floor(x.y * inv_)),
@@ -120,8 +133,8 @@ std::vector<ParticleInit> insert_particles(const config::Insert& ins, MaterialIn
     std::size_t deep = 0;
     std::string deep_ids;
     for (const auto& c : particles) {
-      if (const auto* o = grid.deepest_overlap(c.position, c.radius)) {
-        const Real depth = c.radius + o->r - norm(o->x - c.position), smaller = std::min(c.radius, o->r);
+      if (const auto [o, depth] = grid.deepest_overlap(c.position, c.radius); o) {
+        const Real smaller = std::min(c.radius, o->r);
         if (depth > smaller)
           throw ConfigError(fmt::format(
               "{} particle id {} at ({}, {}, {}) m overlaps particle id {} by {:.4g} m, {:.3g} of the smaller "

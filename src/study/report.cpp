@@ -15,6 +15,7 @@
 #include "core/log.hpp"
 #include "io/atomic_file.hpp"
 #include "io/gnuplot.hpp"
+#include "io/markup.hpp"
 #include "io/particle_csv.hpp"
 #include "study/study.hpp"
 
@@ -177,21 +178,8 @@ bool draw(const fs::path& dir, const Figure& f) {
 
 std::string alpha_label(double a) { return fmt::format("alpha = {:g} deg", a); }
 
-// Text from the sweep's files in the report's HTML and CSV: a role or a study name may hold any
-// characters, and must show as text, not as markup or extra cells.
-std::string html_text(std::string_view t) {
-  std::string out;
-  for (const char ch : t) {
-    switch (ch) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += ch;
-    }
-  }
-  return out;
-}
+// Text from the sweep's files in the report's HTML (io::xml_escape) and CSV: a role or a study
+// name may hold any characters, and must show as text, not as markup or extra cells.
 std::string csv_text(std::string_view t) {
   std::string out = "\"";
   for (const char ch : t) out += ch == '"' ? std::string("\"\"") : std::string(1, ch);
@@ -639,7 +627,7 @@ ReportResult write_report(const fs::path& study_dir) {
     }
     for (const auto& o : f.ours) {
       md += "- " + o + "\n";
-      html_body += "<li>" + html_text(o) + "</li>\n";
+      html_body += "<li>" + io::xml_escape(o) + "</li>\n";
     }
     md += "\n";
     html_body += "</ul>\n";
@@ -659,7 +647,7 @@ ReportResult write_report(const fs::path& study_dir) {
     html_body += "<tr>";
     for (const auto& cell : cells) {
       md += " " + cell + " |";
-      html_body += "<td>" + html_text(cell) + "</td>";
+      html_body += "<td>" + io::xml_escape(cell) + "</td>";
     }
     md += "\n";
     html_body += "</tr>\n";
@@ -674,7 +662,7 @@ ReportResult write_report(const fs::path& study_dir) {
                   "table{{border-collapse:collapse}}td,th{{border:1px solid #aaa;padding:2px 6px}}"
                   ".fig svg{{max-width:100%;height:auto}}</style></head>\n<body>\n<h1>Study report: {}</h1>\n"
                   "<p>{} cases; {} without results.</p>\n{}</body></html>\n",
-                  html_text(plan.name), html_text(plan.name), cases.size(), res.missing.size(), html_body));
+                  io::xml_escape(plan.name), io::xml_escape(plan.name), cases.size(), res.missing.size(), html_body));
   return res;
 }
 
