@@ -51,4 +51,15 @@ std::string read_input_file(const std::filesystem::path& path, std::string_view 
   return bytes;
 }
 
+std::string input_excerpt(std::string_view text, std::size_t max) {
+  std::string out;
+  for (std::size_t k = 0; k < text.size() && k < max; ++k) {
+    const auto ch = static_cast<unsigned char>(text[k]);
+    if (ch >= 0x20 && ch < 0x7F) out += static_cast<char>(ch);
+    else out += fmt::format("\\x{:02X}", ch);
+  }
+  if (text.size() > max) out += fmt::format("... ({} bytes)", text.size());
+  return out;
+}
+
 }  // namespace talus

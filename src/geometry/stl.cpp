@@ -147,14 +147,10 @@ class AsciiParser {
   [[noreturn]] void fail_expected(std::string_view what, std::string_view found) const {
     // At most 40 bytes of what was found, control and non-ASCII bytes as \xNN: a damaged file can
     // hold a token of any length and any bytes.
-    std::string shown = found.empty() ? std::string("end of file") : "'";
-    for (std::size_t k = 0; k < found.size() && k < 40; ++k) {
-      const auto ch = static_cast<unsigned char>(found[k]);
-      shown += ch >= 0x20 && ch < 0x7F ? std::string(1, static_cast<char>(ch))
-                                       : fmt::format("\\x{:02X}", ch);
-    }
+    std::string shown = "end of file";
     if (!found.empty())
-      shown += found.size() > 40 ? fmt::format("'... ({} bytes)", found.size()) : "'";
+      shown = fmt::format("'{}'{}", input_excerpt(found.substr(0, 40), 40),
+                          found.size() > 40 ? fmt::format("... ({} bytes)", found.size()) : "");
     throw InputError(fmt::format("STL file '{}', line {}: expected {}, found {}", path_, tok_line_,
                                  what, shown));
   }

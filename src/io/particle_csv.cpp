@@ -44,19 +44,8 @@ std::vector<std::string_view> split(std::string_view line, std::size_t max_cells
   }
 }
 
-/// Text of the file as shown in a message: at most 60 bytes, control and non-ASCII bytes as \xNN,
-/// so that a binary or huge line cannot flood or garble the terminal.
-std::string shown(std::string_view text) {
-  constexpr std::size_t kMax = 60;
-  std::string out;
-  for (std::size_t k = 0; k < text.size() && k < kMax; ++k) {
-    const auto ch = static_cast<unsigned char>(text[k]);
-    if (ch >= 0x20 && ch < 0x7F) out += static_cast<char>(ch);
-    else out += fmt::format("\\x{:02X}", ch);
-  }
-  if (text.size() > kMax) out += fmt::format("... ({} bytes)", text.size());
-  return out;
-}
+/// Text of the file as shown in a message (input_excerpt): at most 60 bytes.
+std::string shown(std::string_view text) { return input_excerpt(text, 60); }
 
 /// Parses exactly the whole of `text` into `out`; false when anything is left over.
 template <typename T>
