@@ -48,8 +48,13 @@ void CellGrid::build(std::span<const Vec3> points, Real cell_size) {
 
 std::array<int, 3> CellGrid::coords_of(const Vec3& p) const {
   std::array<int, 3> c{};
-  for (int a = 0; a < 3; ++a)
-    c[a] = std::clamp(static_cast<int>(std::floor((p[a] - origin_[a]) * inv_size_)), 0, dims_[a] - 1);
+  // Clamped as a double, before the conversion: a position far outside the grid, infinite or NaN
+  // (a run blowing up, a damaged checkpoint; found by fuzz_checkpoint) has no int, and lands in an
+  // edge cell instead (NaN in the first).
+  for (int a = 0; a < 3; ++a) {
+    const double f = std::floor((p[a] - origin_[a]) * inv_size_);
+    c[a] = f >= dims_[a] - 1 ? dims_[a] - 1 : f > 0 ? static_cast<int>(f) : 0;
+  }
   return c;
 }
 
