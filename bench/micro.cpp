@@ -20,7 +20,7 @@
 #include "core/kick.hpp"
 #include "core/parallel.hpp"
 #include "core/simd.hpp"
-#include "core/system.hpp"
+#include "engine/system.hpp"
 #include "geometry/wall_contacts.hpp"
 #include "io/config.hpp"
 #include "scenario/build.hpp"

@@ -10,9 +10,9 @@ ctest --preset ci -j2
 # of the layers with the hot loops and the readers (the whole suite: ctest --preset asan, about
 # 20 minutes here).
 cmake --preset asan >/dev/null
-cmake --build --preset asan --target talus_tests_core talus_tests_contact talus_tests_neighbor \
-  talus_tests_geometry talus_tests_io
-ctest --preset asan -j2 -R '^(core|contact|neighbor|geometry|io)\.'
+cmake --build --preset asan --target talus_tests_core talus_tests_engine talus_tests_contact \
+  talus_tests_neighbor talus_tests_geometry talus_tests_io
+ctest --preset asan -j2 -R '^(core|engine|contact|neighbor|geometry|io)\.'
 # A short fuzzing of every reader of hostile input (fuzz/README.md; clang and libFuzzer, its own
 # build in build/fuzz): 15 s a target, two at a time; a crash, leak, hang or OOM fails the suite.
 scripts/fuzz.sh 15

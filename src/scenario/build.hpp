@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "core/system.hpp"
+#include "engine/system.hpp"
 #include "io/config.hpp"
 
 namespace talus {

@@ -19,7 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/binary_io.hpp"
-#include "core/system.hpp"
+#include "engine/system.hpp"
 
 namespace talus {
 

@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/system.hpp"
+#include "engine/system.hpp"
 #include "core/timers.hpp"
 #include "io/config.hpp"
 #include "io/vtk.hpp"

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "core/particle_store.hpp"
-#include "core/system.hpp"
+#include "engine/system.hpp"
 #include "io/config.hpp"
 
 namespace talus::physics_test {

@@ -21,7 +21,7 @@
 #include "contact/contact_table.hpp"
 #include "core/gravity.hpp"
 #include "core/particle_store.hpp"
-#include "core/system.hpp"
+#include "engine/system.hpp"
 #include "domain/box.hpp"
 #include "geometry/wall.hpp"
 #include "io/config.hpp"

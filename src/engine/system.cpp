@@ -1,4 +1,4 @@
-#include "core/system.hpp"
+#include "engine/system.hpp"
 
 #include <omp.h>
 

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "core/system.hpp"
+#include "engine/system.hpp"
 #include "io/config.hpp"
 #include "scenario/build.hpp"
 

@@ -5,7 +5,7 @@
 #include <sstream>
 #include <string>
 
-#include "core/system.hpp"
+#include "engine/system.hpp"
 #include "io/config.hpp"
 #include "scenario/build.hpp"
 

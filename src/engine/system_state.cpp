@@ -1,7 +1,7 @@
 // System::save_state / resume: the checkpoint of the dynamic state (docs/ARCHITECTURE.md).
 #include <fmt/format.h>
 
-#include "core/system.hpp"
+#include "engine/system.hpp"
 
 namespace talus {
 
