@@ -6,7 +6,7 @@
 // Every section carries an XXH3 checksum, so nearly every mutation would be refused at the first
 // section; the target first recomputes the checksum of each section it can frame, so that the
 // mutations reach the loaders behind it (a refused checksum is a one-line test of its own,
-// tests/core/test_system_state.cpp). A state the reader accepts must be one the step can run
+// tests/engine/test_system_state.cpp). A state the reader accepts must be one the step can run
 // from: the target then advances it a few steps, where a bad index the loaders let through would
 // show (ASan, UBSan), and where only talus errors (InstabilityError: a state that blows up) may
 // stop it.

@@ -8,7 +8,7 @@
 // for the one-lane callers; the vector loops, compiled once per SIMD target, put it in their
 // target's namespace (functions that use a target's vectors must be defined in code compiled for
 // that target). No include guard, and nothing included from here: the includer brings
-// contact_params.hpp, vec3.hpp and <cmath>.
+// contact_params.hpp, vec3.hpp, <cmath> and <type_traits>.
 
 #include "contact/normal-inl.hpp"
 #include "contact/rolling-inl.hpp"
@@ -38,24 +38,36 @@ struct BasicContactOutput {
   typename L::V3 torque_j;  // N m
 };
 
-/// The contact's force and torques; updates its tangential spring `shear` and (EPSD) rolling
+/// Where a contact's history lies in its slot of Normal::kHistory + ... Reals (the pair list keeps
+/// one slot a pair): the normal law's first (none today), then the tangential spring, then the
+/// rolling spring.
+template <class Normal, class Rolling>
+struct HistoryLayout {
+  static_assert(Normal::kHistory == 0, "the kernel passes no history to the normal law");
+  static constexpr std::size_t kShear = Normal::kHistory;
+  static constexpr std::size_t kRolling = kShear + TangentialHistory::kHistory;
+  static constexpr std::size_t kSize = kRolling + Rolling::kHistory;
+};
+
+/// The contact's force and torques from the three sub-models' parameters (np: Normal's, tp: the
+/// tangential law's, rp: Rolling's); updates its tangential spring `shear` and (EPSD) rolling
 /// spring `rolling`.
-template <class Normal, class Rolling, class L, class P>
-TALUS_INLINE BasicContactOutput<L> contact_kernel(const P& p, const BasicContactInput<L>& c,
-                                            typename L::T dt, typename L::V3& shear,
-                                            typename L::V3& rolling) {
+template <class Normal, class Rolling, class L, class NP, class TP, class RP>
+TALUS_INLINE BasicContactOutput<L> contact_kernel(const NP& np, const TP& tp, const RP& rp,
+                                                  const BasicContactInput<L>& c, typename L::T dt,
+                                                  typename L::V3& shear, typename L::V3& rolling) {
   using T = typename L::T;
   using V3 = typename L::V3;
   const T vn = dot(c.vrel, c.n);
   // slip of i's contact point relative to j's: v_i - v_j - (cr_i w_i + cr_j w_j) x n
   const V3 vt = (c.vrel - c.n * vn) - cross(c.wi * c.cri + c.wj * c.crj, c.n);
-  const NormalResult<L> nr = Normal::template eval<L>(p, c.delta, vn, c.rstar, c.mstar);
-  const V3 ft = TangentialHistory::eval<L>(p, nr, c.n, vt, dt, shear);
+  const NormalResult<L> nr = Normal::template eval<L>(np, c.delta, vn, c.rstar, c.mstar);
+  const V3 ft = TangentialHistory::eval<L>(tp, nr, c.n, vt, dt, shear);
   // torque of ft applied at -cr_i n from i's centre and of -ft at +cr_j n from j's centre
   const V3 nxf = cross(c.n, ft);
   BasicContactOutput<L> out{c.n * nr.fn + ft, nxf * L::neg(c.cri), nxf * L::neg(c.crj)};
   if constexpr (!std::is_same_v<Rolling, NoRolling>) {
-    const V3 m = Rolling::template eval<L>(p, c.wi - c.wj, c.n, nr.fn_elastic, c.rolling_lever,
+    const V3 m = Rolling::template eval<L>(rp, c.wi - c.wj, c.n, nr.fn_elastic, c.rolling_lever,
                                            nr.fn_elastic / c.delta, c.inertia_r, dt, rolling);
     out.torque_i = out.torque_i + m;
     out.torque_j = out.torque_j - m;

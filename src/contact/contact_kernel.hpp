@@ -23,11 +23,22 @@ struct ContactState {
 using ContactInput = BasicContactInput<ScalarLanes>;
 using ContactOutput = BasicContactOutput<ScalarLanes>;
 
-/// contact_kernel for one contact whose state is a ContactState.
+/// contact_kernel for one contact whose parameters are a pair's ContactParams and whose state is
+/// a ContactState (the wall contacts keep theirs so).
 template <class Normal, class Rolling>
 TALUS_INLINE ContactOutput contact_kernel(const ContactParams& p, const ContactInput& c, Real dt,
-                                    ContactState& s) {
-  return contact_kernel<Normal, Rolling, ScalarLanes>(p, c, dt, s.shear, s.rolling);
+                                          ContactState& s) {
+  return contact_kernel<Normal, Rolling, ScalarLanes>(Normal::of(p), p.tangential, Rolling::of(p), c, dt,
+                                                      s.shear, s.rolling);
+}
+static_assert(sizeof(ContactState) / sizeof(Real) >= HistoryLayout<HookeNormal, EpsdRolling>::kSize,
+              "a ContactState holds the longest history");
+
+/// Reals of per-contact history the chosen law keeps (HistoryLayout::kSize): the slot each pair
+/// of the pair list holds.
+inline std::size_t contact_history_size(NormalKind normal, RollingKind rolling) {
+  return dispatch_contact_model(normal, rolling,
+                                []<class N, class R>() { return HistoryLayout<N, R>::kSize; });
 }
 
 }  // namespace talus

@@ -25,13 +25,13 @@ Real hertz_beta_from_restitution(Real e) {
 namespace {
 
 // 1/Y* = (1-nu1^2)/Y1 + (1-nu2^2)/Y2 ; 1/G* = 2(2-nu1)(1+nu1)/Y1 + 2(2-nu2)(1+nu2)/Y2
-// (VALIDATION.md 2, LIGGGHTS conventions).
+// (LIGGGHTS 3.8 gran_model_hertz; docs/physics.md "Effective properties").
 struct Moduli {
   Real y_eff;
   Real g_eff;
 };
 
-Moduli effective_moduli(const config::Material& a, const config::Material& b, const std::string& where) {
+Moduli effective_moduli(const MaterialDescription& a, const MaterialDescription& b, const std::string& where) {
   for (const auto* m : {&a, &b}) {
     if (!m->youngs_modulus || !m->poisson_ratio)
       throw ConfigError(fmt::format(
@@ -46,64 +46,72 @@ Moduli effective_moduli(const config::Material& a, const config::Material& b, co
   return {y, g};
 }
 
+// Hooke with k_n given, or from the moduli at the characteristic velocity. gamma_t = gamma_n
+// (LIGGGHTS): the tangential dashpot scales with sqrt(m* k_n), not with k_t.
+void set_hooke(const ContactDescription& c, const MaterialDescription& ma, const MaterialDescription& mb,
+               Real char_velocity, ContactParams& p) {
+  const Real two_zeta = 2 * damping_ratio_from_restitution(c.restitution);
+  const Real damp_t = c.tangential_damping ? two_zeta : 0;
+  if (c.normal_stiffness) {
+    p.normal = NormalKind::hooke;
+    const Real k_n = *c.normal_stiffness;
+    p.hooke = {k_n, c.tangential_stiffness.value_or(k_n), two_zeta, damp_t, c.tensile_damping};
+    return;
+  }
+  const Moduli mod = effective_moduli(ma, mb, c.label);
+  if (c.tangential_stiffness)
+    throw ConfigError(fmt::format(
+        "{} tangential_stiffness = {} cannot be combined with a Hooke stiffness derived from "
+        "moduli (expected: give normal_stiffness too, or omit tangential_stiffness)",
+        c.label, *c.tangential_stiffness));
+  p.normal = NormalKind::hooke_moduli;
+  p.hooke_moduli = {mod.y_eff, char_velocity, 1.0, two_zeta, damp_t, c.tensile_damping};
+}
+
+// Hertz from the moduli (K = 4/3 Y*, S_n = 2 Y* sqrt(R* delta), k_t = 8 G* sqrt(R* delta)), or
+// from a stiffness: k_n = k_spec sqrt(R* delta), i.e. K = k_spec and Y* = 3/4 k_spec, so
+// S_n = 2 Y* sqrt(R* delta) = 3/2 k_spec sqrt(R* delta) gives the exact restitution.
+void set_hertz(const ContactDescription& c, const MaterialDescription& ma, const MaterialDescription& mb,
+               ContactParams& p) {
+  const Real two_beta = 2 * std::sqrt(5.0 / 6.0) * (-hertz_beta_from_restitution(c.restitution));
+  p.normal = NormalKind::hertz;
+  HertzParams& h = p.hertz;
+  h.damp_n = two_beta;
+  h.damp_t = c.tangential_damping ? two_beta : 0;
+  h.tensile = c.tensile_damping;
+  if (c.normal_stiffness) {
+    h.K = *c.normal_stiffness;
+    h.sn_coef = 1.5 * h.K;
+    h.kt_coef = c.tangential_stiffness.value_or(h.K);
+  } else {
+    const Moduli mod = effective_moduli(ma, mb, c.label);
+    h.K = 4.0 / 3.0 * mod.y_eff;
+    h.sn_coef = 2.0 * mod.y_eff;
+    h.kt_coef = c.tangential_stiffness.value_or(8.0 * mod.g_eff);
+  }
+}
+
+void set_rolling(const ContactDescription& c, ContactParams& p) {
+  p.rolling = c.rolling;
+  if (c.rolling == RollingKind::cdt) p.cdt = {c.rolling_friction, c.rolling_lever_factor};
+  if (c.rolling == RollingKind::epsd) p.epsd = {c.rolling_friction, c.rolling_damping, c.rolling_lever_factor};
+}
+
 }  // namespace
 
-ContactTable::ContactTable(const std::vector<config::Material>& materials,
-                           const std::vector<config::ContactPair>& contacts, Real char_velocity)
+ContactTable::ContactTable(const std::vector<MaterialDescription>& materials,
+                           const std::vector<ContactDescription>& contacts, Real char_velocity)
     : n_(materials.size()), table_(n_ * n_), defined_(n_ * n_, 0) {
   for (const auto& m : materials) names_.push_back(m.name);
   for (const auto& c : contacts) {
     const MaterialIndex a = index_of(c.material_a), b = index_of(c.material_b);
-    const std::string where = fmt::format("[contact.{}-{}]", c.material_a, c.material_b);
     ContactParams p;
-    p.tensile = c.tensile_damping;
-    p.mu = c.friction;
-    p.rotate_history = c.tangential_frame == config::TangentialFrame::rotate;
-    p.mu_r = c.rolling_friction;
-    p.eta_r = c.rolling_damping;
-    p.rolling = c.rolling == config::RollingModel::cdt    ? RollingKind::cdt
-                : c.rolling == config::RollingModel::epsd ? RollingKind::epsd
-                                                          : RollingKind::none;
-    p.lever_factor = c.rolling_lever == config::RollingLever::particle_radius ? 2.0 : 1.0;
-    if (c.normal == config::NormalModel::hooke) {
-      const Real two_zeta = 2 * damping_ratio_from_restitution(c.restitution);
-      p.damp_n = two_zeta;
-      p.damp_t = c.tangential_damping ? two_zeta : 0;
-      if (c.normal_stiffness) {
-        p.normal = NormalKind::hooke;
-        p.kn = *c.normal_stiffness;
-        p.kt = c.tangential_stiffness.value_or(p.kn);
-        // gamma_t = gamma_n (LIGGGHTS): the dashpot scales with sqrt(m* k_n), not with k_t.
-      } else {
-        const Moduli mod = effective_moduli(materials[a], materials[b], where);
-        p.normal = NormalKind::hooke_moduli;
-        p.youngs_eff = mod.y_eff;
-        p.char_velocity = char_velocity;
-        p.kt_ratio = 1.0;
-        if (c.tangential_stiffness)
-          throw ConfigError(fmt::format(
-              "{} tangential_stiffness = {} cannot be combined with a Hooke stiffness derived from "
-              "moduli (expected: give normal_stiffness too, or omit tangential_stiffness)",
-              where, *c.tangential_stiffness));
-      }
-    } else {
-      const Real two_beta = 2 * std::sqrt(5.0 / 6.0) * (-hertz_beta_from_restitution(c.restitution));
-      p.normal = NormalKind::hertz;
-      p.damp_n = two_beta;
-      p.damp_t = c.tangential_damping ? two_beta : 0;
-      if (c.normal_stiffness) {
-        // hertz/stiffness: k_n = k_spec sqrt(R* delta), i.e. K = k_spec and Y* = 3/4 k_spec, so
-        // S_n = 2 Y* sqrt(R* delta) = 3/2 k_spec sqrt(R* delta) gives the exact restitution.
-        p.kn = *c.normal_stiffness;
-        p.sn_coef = 1.5 * p.kn;
-        p.kt = c.tangential_stiffness.value_or(p.kn);
-      } else {
-        const Moduli mod = effective_moduli(materials[a], materials[b], where);
-        p.kn = 4.0 / 3.0 * mod.y_eff;
-        p.sn_coef = 2.0 * mod.y_eff;
-        p.kt = c.tangential_stiffness.value_or(8.0 * mod.g_eff);
-      }
-    }
+    p.tangential = {c.friction, c.rotate_history};
+    set_rolling(c, p);
+    if (c.normal == NormalLaw::hooke)
+      set_hooke(c, materials[a], materials[b], char_velocity, p);
+    else
+      set_hertz(c, materials[a], materials[b], p);
     table_[a * n_ + b] = p;
     table_[b * n_ + a] = p;
     defined_[a * n_ + b] = defined_[b * n_ + a] = 1;
@@ -116,27 +124,35 @@ MaterialIndex ContactTable::index_of(const std::string& name) const {
   throw ConfigError(fmt::format("unknown material '{}'", name));
 }
 
+namespace {
+
+// The normal force of law p at overlap d and approach speed u (> 0 closing).
+Real normal_force(const ContactParams& p, Real d, Real u, Real rstar, Real mstar) {
+  switch (p.normal) {
+    case NormalKind::hertz: return HertzNormal::eval<ScalarLanes>(p.hertz, d, -u, rstar, mstar).fn;
+    case NormalKind::hooke_moduli:
+      return HookeModuliNormal::eval<ScalarLanes>(p.hooke_moduli, d, -u, rstar, mstar).fn;
+    default: return HookeNormal::eval<ScalarLanes>(p.hooke, d, -u, rstar, mstar).fn;
+  }
+}
+
+// The elastic time scale of law p at approach speed v: linear 1/omega0, Hertz delta0/v.
+Real impact_time_scale(const ContactParams& p, Real rstar, Real mstar, Real v) {
+  if (p.normal == NormalKind::hertz) return std::pow(mstar * v * v / (p.hertz.K * std::sqrt(rstar)), 0.4) / v;
+  const Real kn =
+      p.normal == NormalKind::hooke ? p.hooke.k_n : HookeModuliNormal::stiffness(p.hooke_moduli, rstar, mstar);
+  return std::sqrt(mstar / kn);
+}
+
+}  // namespace
+
 ContactEstimate estimate_normal_impact(const ContactParams& p, Real rstar, Real mstar, Real v) {
   // State: overlap d and its rate u = -v_n; force from the chosen normal law.
   auto accel = [&](Real d, Real u) -> Real {
     if (d <= 0) return 0;
-    NormalResult<ScalarLanes> r{};
-    switch (p.normal) {
-      case NormalKind::hertz: r = HertzNormal::eval<ScalarLanes>(p, d, -u, rstar, mstar); break;
-      case NormalKind::hooke_moduli: r = HookeModuliNormal::eval<ScalarLanes>(p, d, -u, rstar, mstar); break;
-      default: r = HookeNormal::eval<ScalarLanes>(p, d, -u, rstar, mstar); break;
-    }
-    return -r.fn / mstar;
+    return -normal_force(p, d, u, rstar, mstar) / mstar;
   };
-  // Step from the elastic time scale: linear 1/omega0, Hertz delta0/v.
-  Real scale;
-  if (p.normal == NormalKind::hertz) {
-    scale = std::pow(mstar * v * v / (p.kn * std::sqrt(rstar)), 0.4) / v;
-  } else {
-    const Real kn =
-        p.normal == NormalKind::hooke ? p.kn : HookeModuliNormal::stiffness(p, rstar, mstar);
-    scale = std::sqrt(mstar / kn);
-  }
+  const Real scale = impact_time_scale(p, rstar, mstar, v);
   const Real h = scale * 1e-4;
   Real d = 0, u = v, t = 0, dmax = 0;
   for (int it = 0; it < 10'000'000; ++it) {

@@ -1,21 +1,52 @@
 #pragma once
 /// The contact law of every material pair: a dense, symmetric table of ContactParams built from
-/// the configuration, and the analytic contact-time estimates the time-step choice relies on.
+/// plain descriptions of the materials and of each pair's law (the io layer fills them from the
+/// configuration: io/contact_description.hpp), and the analytic contact-time estimates the
+/// time-step choice relies on.
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "contact/contact_params.hpp"
-#include "io/config.hpp"
 
 namespace talus {
+
+/// A material as the contact laws see it: its name and, where known, its elastic moduli.
+struct MaterialDescription {
+  std::string name;
+  std::optional<Real> youngs_modulus;  // Pa
+  std::optional<Real> poisson_ratio;
+};
+
+enum class NormalLaw : std::uint8_t { hooke, hertz };
+
+/// The law of one unordered pair of materials, as chosen (the table derives the coefficients).
+struct ContactDescription {
+  std::string material_a, material_b;
+  std::string label;  // names the pair in error messages
+  NormalLaw normal = NormalLaw::hooke;
+  // Hooke: k_n in N/m, or, when absent, the Hertz-equivalent stiffness at the characteristic
+  // velocity from the moduli. Hertz: from the moduli, or k_n = normal_stiffness sqrt(R* delta).
+  std::optional<Real> normal_stiffness;
+  std::optional<Real> tangential_stiffness;  // N/m (Hooke), Pa (Hertz); default: see contact_table.cpp
+  Real restitution = 0.5;
+  Real friction = 0.5;
+  bool tangential_damping = true;
+  bool tensile_damping = true;
+  bool rotate_history = false;
+  RollingKind rolling = RollingKind::none;
+  Real rolling_friction = 0;
+  Real rolling_damping = 0;
+  Real rolling_lever_factor = 1;  // rolling lever = factor R* (1: R*, 2: R for equal spheres)
+};
 
 class ContactTable {
  public:
   ContactTable() = default;
-  /// Builds from the configuration's materials and [[contact]] entries. Throws ConfigError for a
-  /// missing elastic modulus the chosen law needs.
-  ContactTable(const std::vector<config::Material>& materials,
-               const std::vector<config::ContactPair>& contacts, Real characteristic_velocity);
+  /// Builds from the materials and the pairs' laws. Throws ConfigError for an unknown material
+  /// or a missing elastic modulus the chosen law needs.
+  ContactTable(const std::vector<MaterialDescription>& materials, const std::vector<ContactDescription>& contacts,
+               Real characteristic_velocity);
 
   std::size_t n_materials() const { return n_; }
   bool has(MaterialIndex a, MaterialIndex b) const { return defined_[a * n_ + b] != 0; }
@@ -32,9 +63,11 @@ class ContactTable {
 };
 
 /// zeta = -ln e / sqrt(pi^2 + ln^2 e): damping ratio that gives restitution e for a linear
-/// spring-dashpot, e = exp(-zeta pi / sqrt(1 - zeta^2)) (VALIDATION.md 2.1).
+/// spring-dashpot, e = exp(-zeta pi / sqrt(1 - zeta^2)) (LIGGGHTS 3.8 gran_model_hooke;
+/// docs/physics.md "Hooke").
 Real damping_ratio_from_restitution(Real e);
-/// beta = ln e / sqrt(ln^2 e + pi^2) (<= 0), LIGGGHTS' Hertz damping parameter (VALIDATION.md 2.2).
+/// beta = ln e / sqrt(ln^2 e + pi^2) (<= 0), LIGGGHTS' Hertz damping parameter (LIGGGHTS 3.8
+/// gran_model_hertz; docs/physics.md "Hertz").
 Real hertz_beta_from_restitution(Real e);
 
 struct ContactEstimate {

@@ -1,10 +1,12 @@
-// Tangential spring with history, a dashpot and a Coulomb limit on the spring (LIGGGHTS
-// tangential history; VALIDATION.md 2.5), over a lane type L. The stored shear displacement is
-// the contact's state; it is passed in explicitly and updated in place.
+// Tangential spring with history, a dashpot and a Coulomb limit on the spring (LIGGGHTS 3.8
+// gran_tangential_history; docs/physics.md "Tangential history"), over a lane type L. The stored
+// shear displacement is the contact's state (kHistory Reals); it is passed in explicitly and
+// updated in place. `P` is its TangentialParams (or their lanes).
 //
 // Included inside a namespace, once per namespace (contact/contact_kernel-inl.hpp).
 
 struct TangentialHistory {
+  static constexpr std::size_t kHistory = TangentialParams::kHistory;  // the shear vector
   /// Returns the tangential force on i. `vt` is the tangential slip velocity of i relative to j at
   /// the contact point, `n` the unit normal, `shear` the accumulated tangential displacement.
   template <class L, class P, class T = typename L::T, class V3 = typename L::V3>

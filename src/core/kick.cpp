@@ -84,6 +84,20 @@ inline V norm2_fma(V x, V y, V z) {
   return fma(d, z, z, fma(d, y, y, x * x));
 }
 
+/// r's velocity box widened to the lanes' boxes lo and hi (flat blocks, taken apart by particle
+/// with by_particle).
+template <class ByParticle>
+HWY_INLINE void widen_box(KickFlags& r, const Flat& lo, const Flat& hi, ByParticle& by_particle) {
+  const DReal d;
+  V lx, ly, lz, hx, hy, hz;
+  by_particle(lo, lx, ly, lz);
+  by_particle(hi, hx, hy, hz);
+  r.vlo = min3(r.vlo, {hn::GetLane(hn::MinOfLanes(d, lx)), hn::GetLane(hn::MinOfLanes(d, ly)),
+                       hn::GetLane(hn::MinOfLanes(d, lz))});
+  r.vhi = max3(r.vhi, {hn::GetLane(hn::MaxOfLanes(d, hx)), hn::GetLane(hn::MaxOfLanes(d, hy)),
+                       hn::GetLane(hn::MaxOfLanes(d, hz))});
+}
+
 /// The scalar pass on a vector of particles at a time (the arithmetic of each particle is the
 /// same in a lane as one at a time), the rest and any vector with an unstable particle one at a
 /// time.
@@ -160,13 +174,7 @@ KickFlags vector_pass(std::size_t begin, std::size_t end, const KickArrays& a, c
     hi = {hn::Max(hi.a, v1.a), hn::Max(hi.b, v1.b), hn::Max(hi.c, v1.c)};
   }
   r.moved |= !hn::AllFalse(d, moved);
-  V lx, ly, lz, hx, hy, hz;
-  by_particle(lo, lx, ly, lz);
-  by_particle(hi, hx, hy, hz);
-  r.vlo = min3(r.vlo, {hn::GetLane(hn::MinOfLanes(d, lx)), hn::GetLane(hn::MinOfLanes(d, ly)),
-                       hn::GetLane(hn::MinOfLanes(d, lz))});
-  r.vhi = max3(r.vhi, {hn::GetLane(hn::MaxOfLanes(d, hx)), hn::GetLane(hn::MaxOfLanes(d, hy)),
-                       hn::GetLane(hn::MaxOfLanes(d, hz))});
+  widen_box(r, lo, hi, by_particle);
   r.widen(scalar_pass<FinishPrevious>(i, end, a, p));
   return r;
 }

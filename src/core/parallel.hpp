@@ -145,10 +145,8 @@ void parallel_shares(const Split& split, Body&& body) {
 /// A barrier for a team that meets many times in one parallel region (System::run_fused, two
 /// meetings a step): each thread counts its arrivals on a cache line of its own and waits until
 /// every other thread's count has caught up. A meeting then costs one pass of each thread's line
-/// to the others: 288-302 ns for two threads on this machine, against 394-527 ns for a shared
-/// arrival counter and a generation flag, which pass two lines one after the other, and 1.2 µs for
-/// `omp barrier` (`talus_bench --benchmark_filter=BM_Meeting`, and a small OpenMP program
-/// measured in the fourth part). After a while of spinning a waiter yields its core, so that a
+/// to the others, where a shared arrival counter and a generation flag pass two lines one after
+/// the other. After a while of spinning a waiter yields its core, so that a
 /// team larger than the machine still moves (and such a team yields without spinning).
 /// Everything a thread wrote before wait() is seen by every thread after it: each arrival is a
 /// release store, which every other thread reads (acquire) before it leaves.
@@ -184,7 +182,7 @@ class SpinBarrier {
     std::atomic<std::uint64_t> count{0};
   };
   std::vector<Arrival> arrivals_;
-  int spins_before_yield_;  // about 15 µs of pauses
+  int spins_before_yield_;  // pauses before yielding (2^10)
 };
 
 }  // namespace talus

@@ -192,8 +192,8 @@ void ParticleStore::update_image_positions(std::size_t begin, std::size_t end) {
 
 void ParticleStore::permute_owned(std::span<const std::uint32_t> perm) {
   if (n_ghost() != 0) throw Error("ParticleStore::permute_owned called while ghosts are present");
-  // Serial: threaded, each thread gathered from a copy the other had just made (measured slower on
-  // two threads than one).
+  // Serial: threaded, each thread would gather from a copy that another thread had just written,
+  // moving every line of it between cores.
   for_each_array([&perm](auto& a) {
     const auto old = a;
     for (std::size_t k = 0; k < perm.size(); ++k) a[k] = old[perm[k]];

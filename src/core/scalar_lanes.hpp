@@ -5,7 +5,7 @@
 /// the value that branch computes; here a select is a plain ?: and `any` is the condition itself,
 /// so the one-lane instantiation keeps its branches. Every operation is the IEEE one of the same
 /// operands in the same order in either lane type, so a pair gives the same bits in any lane of
-/// any width (tests/contact/test_pair_lanes.cpp, tests/core/test_simd.cpp).
+/// any width (tests/contact/test_pair_lanes.cpp, tests/physics/test_simd_targets.cpp).
 #include <cmath>
 #include <cstdint>
 

@@ -13,6 +13,7 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/parallel.hpp"
+#include "engine/travel_bound.hpp"
 #include "geometry/wall_contacts.hpp"
 
 namespace talus {
@@ -98,6 +99,9 @@ void System::choose_models() {
   pp_rolling_ = pp.rolling;
   pw_normal_ = pw.normal;
   pw_rolling_ = pw.rolling;
+  // The pair list keeps the history slot the particle-particle law declares.
+  const std::size_t slots = contact_history_size(pp_normal_, pp_rolling_);
+  if (pairs_.history_size() != slots) pairs_ = PairList(slots);
   cutoff_ = 2 * max_radius() + settings_.skin;
   for (int a = 0; a < 3; ++a)
     if (box_.periodic[a] && box_.length(a) < 2 * cutoff_)
@@ -136,97 +140,29 @@ void System::rebuild() {
   rebuild_requested_ = false;
 }
 
-namespace {
-// The travel is a sum of multiples of 2^-50 m (about 9e-16 m): exact in a double up to 2^53 of
-// them (8 m); it restarts at 1 m, long before.
-constexpr Real kTravelQuantum = 0x1p-50;
-constexpr Real kTravelLimit = 1.0;
-// The particles a share's bounds are multiples of (System::update_split): a line of the one-byte
-// arrays, so also whole lines of every wider LineArray.
-constexpr std::size_t kShareGrain = LineAligned<std::uint8_t>::kLine / sizeof(std::uint8_t);
-}  // namespace
-
 void System::set_travel_margins() {
-  // Positions within L of the origin round by at most half an ulp, <= 1.2e-16 L, per coordinate:
-  // a drift x + v dt may move a sphere by up to sqrt(3) of that beyond |v| dt; a gap computed
-  // from two positions (one an image, shifted afresh every step) is off by a few such units and
-  // a few ulps of the pair's distance. Margins of 4e-16 L a step and 1e-14 (L + cutoff) on a gap
-  // cover this twice over. L: the farthest coordinate at the build, plus the skin (no sphere
-  // moves farther than about half of it before the next build).
-  Real extent = 0;
-  for (const Vec3& x : ps_.x) extent = std::max({extent, std::abs(x.x), std::abs(x.y), std::abs(x.z)});
-  extent += settings_.skin;
-  drift_margin_ = 4e-16 * extent;
-  // The skin test reads the build's positions in single precision, each coordinate within
-  // 2^-24 of its value: the sphere's true displacement is within 2^-23 sqrt(3) L of the one
-  // tested, so the test stops that much short of skin / 2 (2e-7 m at L = 1 m, against 5e-4).
-  const Real limit = std::max(Real{0}, 0.5 * settings_.skin - 0x1p-23 * std::sqrt(3.0) * extent);
-  skin_limit2_ = limit * limit;
-  pairs_.recheck_margin = 1e-14 * (extent + cutoff_) + kTravelQuantum;
+  const TravelMargins m = travel_margins(std::span<const Vec3>(ps_.x.data(), ps_.x.size()), settings_.skin, cutoff_);
+  drift_margin_ = m.drift;
+  skin_limit2_ = m.skin_limit2;
+  pairs_.recheck_margin = m.recheck;
   travel_ = 0;  // the list's pairs all start unchecked (PairList::build)
 }
 
-Real System::next_travel(Real travel, const KickFlags& k) const {
-  // Two spheres approach at |v_i - v_j| <= |v_i - c| + |v_j - c| for any c: with c the centre of
-  // the box that holds every velocity of the drift, at most twice its half-diagonal. The step's
-  // bound is half-diagonal * dt, rounded up: sqrt and the products are within a few ulps, far
-  // inside 1e-12. (The bulk motion of a flow does not count, only the spread of velocities.)
-  if (!(k.vlo.x <= k.vhi.x)) return travel;  // no particle
-  const Real step = settings_.dt * 0.5 * norm(k.vhi - k.vlo) * (1 + 1e-12) + drift_margin_;
-  return travel + std::ceil(step / kTravelQuantum) * kTravelQuantum;
-}
-
-Real System::renew_travel(Real travel, std::size_t begin, std::size_t end) {
+Real System::advance_travel(Real travel, const KickFlags& k, std::size_t begin, std::size_t end) {
+  travel = next_travel(travel, k, settings_.dt, drift_margin_);
   if (travel < kTravelLimit) return travel;
   std::fill(pairs_.recheck.begin() + pairs_.offset[begin], pairs_.recheck.begin() + pairs_.offset[end], 0.0f);
   return 0;
 }
 
 void System::update_split() {
-  // A particle's weight: its pass through the kick and the list scan, its list entries, and its
-  // closed pairs and wall contacts (a closed contact costs about ten open entries).
   const std::size_t n = ps_.n_owned();
   const int nt = threaded(n) ? omp_get_max_threads() : 1;
   if (nt == 1 || pairs_.n_rows() != n || wall_list_.offset.size() != n + 1) {  // lists not (yet) built: by count
     split_ = even_split(n, nt);
     return;
   }
-  std::vector<std::uint32_t> weight(n);
-  update_capacity(nt);
-  parallel_for(n, [&](std::size_t i) {
-    std::uint32_t w = 4;
-    for (std::uint32_t p = pairs_.offset[i]; p < pairs_.offset[i + 1]; ++p) w += pairs_.touching[p] ? 10 : 1;
-    w += 10 * (wall_list_.offset[i + 1] - wall_list_.offset[i]);
-    weight[i] = w;
-  });
-  // Shares that begin on a cache line of every particle array (kShareGrain), so no line is
-  // written by two cores.
-  split_ = weighted_split(weight, capacity_, kShareGrain);
-  share_weight_.assign(static_cast<std::size_t>(nt), 0);
-  for (int t = 0; t < nt; ++t)
-    for (std::size_t i = split_.begin(t); i < split_.end(t); ++i) share_weight_[static_cast<std::size_t>(t)] += weight[i];
-  busy_.assign(static_cast<std::size_t>(nt), 0);
-}
-
-void System::update_capacity(int nt) {
-  // The cores of a shared machine do not run equally fast (a host's other work lands on one
-  // more than the other): each thread's speed, in weight per second of its own work over the
-  // steps since the last split, sets its part of the next one. Results do not depend on the
-  // split (the sums are in the same order for any), only the waits at the barriers do.
-  const auto team = static_cast<std::size_t>(nt);
-  if (capacity_.size() != team) capacity_.assign(team, 1.0);
-  if (busy_.size() != team || share_weight_.size() != team) return;
-  std::vector<double> speed(team);
-  double mean = 0;
-  for (std::size_t t = 0; t < team; ++t) {
-    if (!(busy_[t] > 1e-4) || !(share_weight_[t] > 0)) return;  // too little measured
-    speed[t] = share_weight_[t] / busy_[t];
-    mean += speed[t] / static_cast<double>(team);
-  }
-  // halfway to the measured speeds, within a factor of three of the mean: one noisy interval
-  // moves the split only so far
-  for (std::size_t t = 0; t < team; ++t)
-    capacity_[t] = std::clamp(0.5 * capacity_[t] + 0.5 * speed[t] / mean, 1.0 / 3.0, 3.0);
+  split_ = balance_.split(particle_work(pairs_, wall_list_, n), nt);
 }
 
 bool System::walls_changed(Real t_old, Real t_new) const {
@@ -244,8 +180,8 @@ void System::init_forces(const Vec3& g) {
 }
 
 void System::compute_forces() {
-  // Owned forces start at the weight (set in the first half-kick or init_forces); ghosts at zero
-  // (ParticleStore::add_ghost). Two passes, each thread on its own share of the particles: (1)
+  // Owned forces start at the weight (set in the first half-kick or init_forces). Local images
+  // take no force (their terms go to their owners); other ghosts start at zero (below). Two passes, each thread on its own share of the particles: (1)
   // the i sides of its rows' pairs and its particles' wall contacts; (2) after the barrier, the j
   // sides of its particles, their images' folded onto them when the images are held locally
   // (otherwise each image's sum goes to its owner through the Comm afterwards). Every particle
@@ -256,8 +192,10 @@ void System::compute_forces() {
     ps_.ensure_indexed();
   } else {
     // Ghosts from elsewhere move with velocities this process's travel bound has not seen: check
-    // every pair (a distributed Comm would have to share the bound to keep the skip).
+    // every pair (a distributed Comm would have to share the bound to keep the skip). Their
+    // forces start at zero each evaluation; reverse_forces sends them back afterwards.
     pairs_.recheck_all();
+    for (std::size_t g = ps_.n_owned(); g < ps_.size(); ++g) ps_.f[g] = ps_.torque[g] = Vec3{};
   }
   pairs_.prepare_j_sides(split_.shares());
   std::size_t pair_count = 0, wall_count = 0;
@@ -331,87 +269,103 @@ void System::advance(std::int64_t steps) {
   if (steps > 0) second_half();
 }
 
-System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previous) {
-  ps_.ensure_indexed();
-  const int team = split_.shares();
-  pairs_.prepare_j_sides(team);
-  // Per-thread results, a cache line each; every thread reads them all after a barrier and so
-  // takes the same decision.
+// run_fused's shared state: per-thread results, a cache line each (every thread reads them all
+// after a barrier and so takes the same decision), the team's barrier, thread 0's timings.
+struct System::FusedRun {
   struct alignas(64) Slot {
     KickFlags kick;
     ShareCounts counts;
   };
-  std::vector<Slot> slots(static_cast<std::size_t>(team));
-  const std::int64_t step0 = step_;
-  const Real time0 = time_;
+  FusedRun(int team_, std::int64_t max_steps_, bool finish_previous_, std::int64_t step0_, Real time0_)
+      : team(team_), max_steps(max_steps_), finish_previous(finish_previous_), step0(step0_), time0(time0_),
+        slots(static_cast<std::size_t>(team_)), barrier(team_) {}
+  const int team;
+  const std::int64_t max_steps;
+  const bool finish_previous;
+  const std::int64_t step0;
+  const Real time0;
+  std::vector<Slot> slots;
+  SpinBarrier barrier;
   FusedResult result;
   double integrate_s = 0, pair_s = 0, wall_s = 0;  // thread 0's
-  using Clock = std::chrono::steady_clock;
-  SpinBarrier barrier(team);
   int short_team = 0;
+};
+
+System::FusedResult System::run_fused(std::int64_t max_steps, bool finish_previous) {
+  ps_.ensure_indexed();
+  const int team = split_.shares();
+  pairs_.prepare_j_sides(team);
+  FusedRun run(team, max_steps, finish_previous, step_, time_);
 #pragma omp parallel num_threads(team)
-  {
-    const int t = omp_get_thread_num(), nt = team;
-    // (a team short of a thread would wait at the first barrier for ever: none starts)
-    const bool whole = omp_get_num_threads() == team;
-    const std::size_t begin = whole ? split_.begin(t) : 0, end = whole ? split_.end(t) : 0;
-    Slot& mine = slots[static_cast<std::size_t>(whole ? t : 0)];
-    Real travel = travel_;  // each thread's copy: all take the same values
-    std::int64_t k = 0;
-    double busy = 0;  // this thread's own work, without the waits at barriers
-    if (!whole && t == 0) short_team = omp_get_num_threads();
-    while (whole && k < max_steps) {
-      const auto t0 = Clock::now();
-      mine.kick = kick_share(finish_previous || k > 0, step0 + k + 1, begin, end);
-      busy += std::chrono::duration<double>(Clock::now() - t0).count();
-      barrier.wait(t);
-      KickFlags all;
-      for (int u = 0; u < nt; ++u) all.widen(slots[static_cast<std::size_t>(u)].kick);
-      travel = renew_travel(next_travel(travel, all), begin, end);
-      const Real t_old = k == 0 ? time0 : static_cast<Real>(step0 + k) * settings_.dt;  // as advance()
-      const Real t_new = static_cast<Real>(step0 + k + 1) * settings_.dt;
-      const auto t1 = Clock::now();
-      if (t == 0) integrate_s += std::chrono::duration<double>(t1 - t0).count();
-      if (all.bad || all.moved || walls_changed(t_old, t_new)) {
-        if (t == 0) {
-          result.bad = all.bad != 0;
-          result.half = !result.bad;
-          result.moved = all.moved != 0;
-        }
-        break;
+  fused_thread(run, omp_get_thread_num());
+  if (run.short_team) throw_short_team(team, run.short_team);
+  finish_fused(run);
+  return run.result;
+}
+
+void System::fused_thread(FusedRun& run, int t) {
+  using Clock = std::chrono::steady_clock;
+  const int nt = run.team;
+  // (a team short of a thread would wait at the first barrier for ever: none starts)
+  const bool whole = omp_get_num_threads() == nt;
+  const std::size_t begin = whole ? split_.begin(t) : 0, end = whole ? split_.end(t) : 0;
+  FusedRun::Slot& mine = run.slots[static_cast<std::size_t>(whole ? t : 0)];
+  Real travel = travel_;  // each thread's copy: all take the same values
+  std::int64_t k = 0;
+  double busy = 0;  // this thread's own work, without the waits at barriers
+  if (!whole && t == 0) run.short_team = omp_get_num_threads();
+  while (whole && k < run.max_steps) {
+    const auto t0 = Clock::now();
+    mine.kick = kick_share(run.finish_previous || k > 0, run.step0 + k + 1, begin, end);
+    busy += std::chrono::duration<double>(Clock::now() - t0).count();
+    run.barrier.wait(t);
+    KickFlags all;
+    for (const FusedRun::Slot& slot : run.slots) all.widen(slot.kick);
+    travel = advance_travel(travel, all, begin, end);
+    const Real t_old = k == 0 ? run.time0 : static_cast<Real>(run.step0 + k) * settings_.dt;  // as advance()
+    const Real t_new = static_cast<Real>(run.step0 + k + 1) * settings_.dt;
+    const auto t1 = Clock::now();
+    if (t == 0) run.integrate_s += std::chrono::duration<double>(t1 - t0).count();
+    if (all.bad || all.moved || walls_changed(t_old, t_new)) {
+      if (t == 0) {
+        run.result.bad = all.bad != 0;
+        run.result.half = !run.result.bad;
+        run.result.moved = all.moved != 0;
       }
-      mine.counts = force_share_i(t, travel, wall_s);
-      const auto t2 = Clock::now();
-      busy += std::chrono::duration<double>(t2 - t1).count();
-      barrier.wait(t);
-      const auto t3 = Clock::now();
-      force_share_j(t, nt);
-      busy += std::chrono::duration<double>(Clock::now() - t3).count();
-      // No barrier here: the next pass of this thread reads and writes only its own share
-      // until the barrier that follows it, which every thread reaches after its j sides.
-      if (t == 0) pair_s += std::chrono::duration<double>(Clock::now() - t1).count();
-      ++k;
+      break;
     }
-    if (static_cast<std::size_t>(t) < busy_.size()) busy_[static_cast<std::size_t>(t)] += busy;
-    if (t == 0) {
-      result.steps = k;
-      travel_ = travel;
-    }
+    mine.counts = force_share_i(t, travel, run.wall_s);
+    const auto t2 = Clock::now();
+    busy += std::chrono::duration<double>(t2 - t1).count();
+    run.barrier.wait(t);
+    const auto t3 = Clock::now();
+    force_share_j(t, nt);
+    busy += std::chrono::duration<double>(Clock::now() - t3).count();
+    // No barrier here: the next pass of this thread reads and writes only its own share
+    // until the barrier that follows it, which every thread reaches after its j sides.
+    if (t == 0) run.pair_s += std::chrono::duration<double>(Clock::now() - t1).count();
+    ++k;
   }
-  if (short_team) throw_short_team(team, short_team);
-  step_ = step0 + result.steps;
+  balance_.add_busy(t, busy);
+  if (t == 0) {
+    run.result.steps = k;
+    travel_ = travel;
+  }
+}
+
+void System::finish_fused(const FusedRun& run) {
+  step_ = run.step0 + run.result.steps;
   time_ = static_cast<Real>(step_) * settings_.dt;
-  if (result.steps > 0) {
+  if (run.result.steps > 0) {
     pair_contacts_ = wall_contacts_count_ = 0;
-    for (const Slot& slot : slots) {
+    for (const FusedRun::Slot& slot : run.slots) {
       pair_contacts_ += slot.counts.pairs;
       wall_contacts_count_ += slot.counts.walls;
     }
   }
-  timers_.add(Phase::integrate, integrate_s);
-  timers_.add(Phase::wall_forces, wall_s);
-  timers_.add(Phase::pair_forces, pair_s - wall_s);
-  return result;
+  timers_.add(Phase::integrate, run.integrate_s);
+  timers_.add(Phase::wall_forces, run.wall_s);
+  timers_.add(Phase::pair_forces, run.pair_s - run.wall_s);
 }
 
 KickFlags System::kick_share(bool finish_previous, std::int64_t next_step, std::size_t begin,
@@ -440,7 +394,7 @@ bool System::first_half(bool finish_previous) {
     all.widen(r);
   });
   if (all.bad) report_instability();
-  travel_ = renew_travel(next_travel(travel_, all), 0, ps_.n_owned());
+  travel_ = advance_travel(travel_, all, 0, ps_.n_owned());
   return all.moved != 0;
 }
 

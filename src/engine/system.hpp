@@ -21,6 +21,7 @@
 #include "core/timers.hpp"
 #include "domain/box.hpp"
 #include "domain/comm.hpp"
+#include "engine/load_balance.hpp"
 #include "geometry/wall.hpp"
 #include "geometry/wall_contacts.hpp"
 #include "neighbor/cell_grid.hpp"
@@ -112,10 +113,8 @@ class System {
   void choose_models();
   void rebuild();
   /// The thread shares of the step's loops, by the work of each particle and the speed of each
-  /// thread (after each rebuild).
+  /// thread (after each rebuild; engine/load_balance.hpp).
   void update_split();
-  /// Each thread's part of the next split from its measured speed (update_split).
-  void update_capacity(int nt);
   void init_forces(const Vec3& g);
   /// First half-kick and drift; with finish_previous, the previous step's second half-kick too.
   /// Returns whether a particle moved more than half the skin since the last build.
@@ -145,13 +144,17 @@ class System {
   /// Up to max_steps steps in one parallel region, two barriers a step, until a step needs a
   /// rebuild (the caller finishes that one) or the steps run out. Needs local images.
   FusedResult run_fused(std::int64_t max_steps, bool finish_previous);
-  /// The travel bound (PairList::recheck) after a drift with the velocities of `k`.
-  Real next_travel(Real travel, const KickFlags& k) const;
-  /// Pairs [offset[begin], offset[end]) are checked again and the travel restarts, once the travel
-  /// is so long that its sum would round (returns the travel to go on with).
-  Real renew_travel(Real travel, std::size_t begin, std::size_t end);
+  struct FusedRun;
+  /// Thread t's steps of run_fused, and what the team's results make of the System afterwards.
+  void fused_thread(FusedRun& run, int t);
+  void finish_fused(const FusedRun& run);
+  /// The travel bound (engine/travel_bound.hpp) after a drift with the velocities of `k`, with
+  /// pairs [offset[begin], offset[end]) checked again and the travel restarted once it is so long
+  /// that its sum would round.
+  Real advance_travel(Real travel, const KickFlags& k, std::size_t begin, std::size_t end);
   /// The rounding margins of the travel bound, from the extent of the particles at a build.
   void set_travel_margins();
+
   [[noreturn]] void report_instability() const;
   bool walls_changed(Real t_old, Real t_new) const;
 
@@ -169,12 +172,12 @@ class System {
   PairList pairs_;
   WallContactList wall_list_;
   LineArray<Vec3f> x_at_build_;  // positions at the last build (KickArrays::x0)
-  Real skin_limit2_ = 0;           // KickParams::limit2
+  Real skin_limit2_ = 0;           // KickParams::limit2 (TravelMargins::skin_limit2)
   // Bound on the distance any particle has moved since the last build relative to the centre of
   // each step's velocity box, m: the sum over steps of the box's half-diagonal times dt, each term
   // rounded up to whole kTravelQuantum so that the sum is exact (PairList::recheck).
   Real travel_ = 0;
-  Real drift_margin_ = 0;  // m per step: rounding of x + v dt
+  Real drift_margin_ = 0;  // m per step: rounding of x + v dt (TravelMargins::drift)
   Real cutoff_ = 0;
   Real time_ = 0;
   std::int64_t step_ = 0;
@@ -184,9 +187,7 @@ class System {
   Real removed_mass_ = 0;
   bool rebuild_requested_ = true;
   Split split_;
-  std::vector<double> capacity_;      // relative speed of each thread (update_capacity)
-  std::vector<double> share_weight_;  // the weight each share of split_ was given
-  std::vector<double> busy_;          // seconds each thread has worked on its share since the split
+  ThreadBalance balance_;
   Timers timers_;
 };
 

@@ -69,6 +69,9 @@ void System::resume(BinaryReader& r) {
   r.section("particles");
   ps_ = ParticleStore{};
   ps_.load(r, table_.n_materials());
+  // The models (and so the pair list's history slot) and the cutoff follow from the
+  // configuration and the particles, as in setup().
+  choose_models();
   r.section("pair list");
   pairs_.load(r, ps_.n_owned(), ps_.size());
   r.section("wall contacts");
@@ -76,8 +79,6 @@ void System::resume(BinaryReader& r) {
   r.section("build positions");
   r.vector(x_at_build_);
   if (x_at_build_.size() != ps_.n_owned()) r.fail("build positions do not match the particles");
-  // The models and the cutoff follow from the configuration and the particles, as in setup().
-  choose_models();
   set_travel_margins();  // the loaded list checks every pair first (PairList::load)
   update_split();
   rebuild_requested_ = rebuild_requested;

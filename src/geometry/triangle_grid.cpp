@@ -36,7 +36,13 @@ void TriangleGrid::build(std::span<const Triangle> tris, Real cell_size) {
   cell_ = cell_size;
   inv_cell_ = 1 / cell_size;
   if (n == 0) return;
+  bound_triangles(tris);
+  choose_cells(cell_size);
+  fill_cells();
+}
 
+void TriangleGrid::bound_triangles(std::span<const Triangle> tris) {
+  const std::size_t n = tris.size();
   for (std::size_t i = 0; i < n; ++i) {
     const Triangle& t = tris[i];
     if (!is_finite(t.a) || !is_finite(t.b) || !is_finite(t.c)) {
@@ -51,7 +57,9 @@ void TriangleGrid::build(std::span<const Triangle> tris, Real cell_size) {
     origin_ = min3(origin_, lo_[i]);
     top_ = max3(top_, hi_[i]);
   }
+}
 
+void TriangleGrid::choose_cells(Real cell_size) {
   // Cap the cell count to bound memory: start no finer than max_extent / kMaxCells (so the count
   // stays finite), then grow by the cube root of the excess; flat meshes (one cell thick) need a
   // few rounds since only two axes shrink.
@@ -71,8 +79,11 @@ void TriangleGrid::build(std::span<const Triangle> tris, Real cell_size) {
   cell_ = cell;
   inv_cell_ = 1 / cell;
   for (int a = 0; a < 3; ++a) dims_[a] = static_cast<int>(d[a]);
-  const std::size_t n_cells = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
+}
 
+void TriangleGrid::fill_cells() {
+  const std::size_t n = lo_.size();
+  const std::size_t n_cells = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
   // Two passes (count, then fill) into compressed rows: one allocation, cells contiguous.
   std::vector<std::size_t> count(n_cells + 1, 0);
   std::size_t n_items = 0;

@@ -38,6 +38,11 @@ class TriangleGrid {
   std::size_t size() const { return lo_.size(); }
 
  private:
+  // The steps of build(): each triangle's box and the mesh's; the cells (size and counts, under
+  // kMaxCells); each cell's triangles.
+  void bound_triangles(std::span<const Triangle> tris);
+  void choose_cells(Real cell_size);
+  void fill_cells();
   int cell_of(Real x, int axis) const;
 
   Vec3 origin_;        // low corner of the grid (of all AABBs), m

@@ -180,8 +180,7 @@ std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<
   // its position: fetch those some particles ahead.
   // A particle that touched a wall at the last evaluation (its first entry's force is not zero)
   // most likely touches it again: its velocity, spin, force, torque and mass are fetched too,
-  // nearer (the micro-benchmarks' packed bed at 1e6, whose bottom layer sits on the floor: a wall
-  // pass 10.2-15.3 -> 8.0-8.3 ms on 1 thread; the chute's wall phase -4 %).
+  // nearer, as the contact law reads them soon after the position.
   constexpr std::ptrdiff_t kAhead = 32, kTouchingAhead = 16;
   const auto first = std::lower_bound(wc.near.begin(), wc.near.end(), begin);
   const auto last = std::lower_bound(first, wc.near.end(), end);

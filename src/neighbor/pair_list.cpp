@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <cmath>
 
+#include "core/error.hpp"
 #include "core/parallel.hpp"
 #include "core/simd.hpp"
 
@@ -167,8 +168,7 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
   // Sized first (a list of the same length or shorter than the last one is not touched), then
   // each thread copies its rows' partners and clears their entries.
   j.resize(base);
-  shear.resize(base);
-  rolling.resize(base);
+  history.resize(base * history_size_);
   touching.resize(base);
   recheck.resize(base);
   row.resize(base);
@@ -176,8 +176,8 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
     const int t = threaded(n) ? omp_get_thread_num() : 0;
     const std::size_t p0 = start[t], p1 = p0 + used[static_cast<std::size_t>(t)];
     std::copy_n(scratch_[t].begin(), p1 - p0, j.begin() + static_cast<std::ptrdiff_t>(p0));
-    std::fill(shear.begin() + p0, shear.begin() + p1, Vec3{});
-    std::fill(rolling.begin() + p0, rolling.begin() + p1, Vec3{});
+    std::fill(history.begin() + static_cast<std::ptrdiff_t>(p0 * history_size_),
+              history.begin() + static_cast<std::ptrdiff_t>(p1 * history_size_), Real{0});
     std::fill(touching.begin() + p0, touching.begin() + p1, 0);
     std::fill(recheck.begin() + p0, recheck.begin() + p1, 0);
     std::uint32_t lo = static_cast<std::uint32_t>(p0);  // offset[begin], which the thread before sets
@@ -190,28 +190,32 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
 }
 
 void PairList::save(BinaryWriter& w) const {
+  w.value(static_cast<std::uint64_t>(history_size_));
   w.vector(offset);
   w.vector(j);
-  w.vector(shear);
-  w.vector(rolling);
+  w.vector(history);
   w.vector(touching);
 }
 
 void PairList::load(BinaryReader& r, std::size_t n_owned, std::size_t n_particles) {
+  const auto slots = r.value<std::uint64_t>();
+  if (slots != history_size_)
+    r.fail(fmt::format("{} Reals of history a pair, the contact law keeps {}", slots, history_size_));
   r.vector(offset);
   r.vector(j);
-  r.vector(shear);
-  r.vector(rolling);
+  r.vector(history);
   r.vector(touching);
-  if (shear.size() != j.size() || rolling.size() != j.size() || touching.size() != j.size())
+  if (history.size() != j.size() * history_size_ || touching.size() != j.size())
     r.fail("neighbour list arrays of different lengths");
   if (offset.size() != n_owned + 1 || offset.front() != 0 || offset.back() != j.size() ||
       !std::is_sorted(offset.begin(), offset.end()))
     r.fail(fmt::format("row offsets that do not rise from 0 to the {} entries over {} particles", j.size(), n_owned));
-  for (std::size_t p = 0; p < j.size(); ++p)
-    if (j[p] >= n_particles || touching[p] > 1 || !is_finite(shear[p]) || !is_finite(rolling[p]))
+  for (std::size_t p = 0; p < j.size(); ++p) {
+    const bool finite = std::all_of(slot(p), slot(p) + history_size_, [](Real h) { return std::isfinite(h); });
+    if (j[p] >= n_particles || touching[p] > 1 || !finite)
       r.fail(fmt::format("entry {} has partner {} of {} particles, or a flag or history out of range", p, j[p],
                          n_particles));
+  }
   recheck.assign(j.size(), 0);  // not stored: the first evaluation checks every pair again
   set_rows();
 }
@@ -229,34 +233,42 @@ SavedHistories PairList::save_history(const ParticleStore& ps) const {
   // not touching has no history (the force loop clears it as the pair opens), so the one-byte
   // flags are read first.
   SavedHistories saved;
+  saved.history_size = history_size_;
   const std::size_t n = n_rows();
   std::uint32_t max_id = 0;
   for (std::size_t i = 0; i < n; ++i) max_id = std::max(max_id, ps.id[i].value);
-  auto has_history = [&](std::uint32_t p) { return touching[p] && state(p).active(); };
   std::vector<std::uint32_t> begin(n + 1, 0);
   parallel_for(n, [&](std::size_t i) {
     std::uint32_t c = 0;
-    for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) c += has_history(p);
+    for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) c += touching[p] && has_history(p);
     begin[i + 1] = c;
   });
   for (std::size_t i = 0; i < n; ++i) begin[i + 1] += begin[i];
   saved.contacts.resize(begin[n]);
+  saved.history.resize(begin[n] * history_size_);
   saved.start.assign(static_cast<std::size_t>(max_id) + 1, 0);
   saved.count.assign(static_cast<std::size_t>(max_id) + 1, 0);
-  parallel_for(n, [&](std::size_t i) {
-    std::uint32_t q = begin[i];
-    for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p)
-      if (has_history(p)) saved.contacts[q++] = {ps.id[i], ps.id[j[p]], state(p)};
-    std::sort(saved.contacts.begin() + begin[i], saved.contacts.begin() + q,
-              [](const SavedContact& x, const SavedContact& y) { return x.b < y.b; });
-    saved.start[ps.id[i].value] = begin[i];
-    saved.count[ps.id[i].value] = q - begin[i];
-  });
+  parallel_for(n, [&](std::size_t i) { save_row(ps, i, begin[i], saved); });
   return saved;
+}
+
+// Row i's contacts with history, from saved.contacts[q] on: listed, sorted by id_b, their slots
+// copied in that order, and the row indexed by its id.
+void PairList::save_row(const ParticleStore& ps, std::size_t i, std::uint32_t q, SavedHistories& saved) const {
+  const std::uint32_t q0 = q;
+  for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p)
+    if (touching[p] && has_history(p)) saved.contacts[q++] = {ps.id[i], ps.id[j[p]], p};
+  std::sort(saved.contacts.begin() + q0, saved.contacts.begin() + q,
+            [](const SavedContact& x, const SavedContact& y) { return x.b < y.b; });
+  for (std::uint32_t c = q0; c < q; ++c)
+    std::copy_n(slot(saved.contacts[c].pair), history_size_, saved.history.data() + c * history_size_);
+  saved.start[ps.id[i].value] = q0;
+  saved.count[ps.id[i].value] = q - q0;
 }
 
 void PairList::restore_history(const ParticleStore& ps, const SavedHistories& saved) {
   if (saved.empty()) return;
+  if (saved.history_size != history_size_) throw Error("PairList::restore_history: histories of another size");
   const std::size_t n = n_rows();
   parallel_for(n, [&](std::size_t i) {
     const std::size_t a = ps.id[i].value;
@@ -268,7 +280,8 @@ void PairList::restore_history(const ParticleStore& ps, const SavedHistories& sa
       auto it = std::lower_bound(first, last, b,
                                  [](const SavedContact& s, ParticleId v) { return s.b < v; });
       if (it != last && it->b == b) {
-        set_state(p, it->state);
+        const auto c = static_cast<std::size_t>(it - saved.contacts.begin());
+        std::copy_n(saved.history.data() + c * history_size_, history_size_, slot(p));
         touching[p] = 1;  // so that the force loop clears it if the pair has opened
       }
     }

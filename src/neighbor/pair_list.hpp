@@ -1,37 +1,46 @@
 #pragma once
-/// Half neighbour list with the contact history stored beside each entry. A pair (i, j) appears
-/// once, with i owned and id_i < id_j (j owned or a ghost), so the order of a pair never depends
-/// on indices that a re-sort changes. Force accumulation is deterministic: i's side is summed in
-/// its row order; j's side is recorded, for closed pairs only, in per-thread buffers that together
-/// hold the closed pairs in increasing pair order, and every particle adds its j-side terms in that
-/// order (contact/pair_forces.cpp).
+/// Half neighbour list with a slot of contact history beside each entry: a fixed number of Reals
+/// a pair, as many as the contact law declares (contact_history_size), opaque here. A pair
+/// (i, j) appears once, with i owned and id_i < id_j (j owned or a ghost), so the order of a pair
+/// never depends on indices that a re-sort changes. Force accumulation is deterministic: i's side
+/// is summed in its row order; j's side is recorded, for closed pairs only, in per-thread buffers
+/// that together hold the closed pairs in increasing pair order, and every particle adds its
+/// j-side terms in that order (the pair-force loop of the contact layer).
 #include <algorithm>
 #include <cstdint>
 #include <vector>
 
-#include "contact/contact_kernel.hpp"
+#include "core/binary_io.hpp"
 #include "core/particle_store.hpp"
 #include "neighbor/cell_grid.hpp"
 
 namespace talus {
 
-/// History of one closed contact, keyed by the ids of its particles (id_a < id_b).
+/// A closed contact whose history was saved, keyed by the ids of its particles (id_a < id_b);
+/// `pair` is its entry in the list it was saved from.
 struct SavedContact {
   ParticleId a, b;
-  ContactState state;
+  std::uint32_t pair;
 };
 
 /// The histories of a list, row by row, each row's ordered by id_b, with an index by id_a: the
 /// contacts of particle a are contacts[start[a] .. start[a] + count[a]) (ids at or above
-/// start.size() have none).
+/// start.size() have none); contact q's history is history[q * history_size ...] (history_size
+/// Reals).
 struct SavedHistories {
   std::vector<SavedContact> contacts;
+  std::vector<Real> history;
+  std::size_t history_size = 0;
   std::vector<std::uint32_t> start, count;
   bool empty() const { return contacts.empty(); }
 };
 
 class PairList {
  public:
+  /// A list whose pairs each keep `history_size` Reals of contact history (zero after a build).
+  explicit PairList(std::size_t history_size = 0) : history_size_(history_size) {}
+  std::size_t history_size() const { return history_size_; }
+
   /// Rebuilds from a grid over all particles (owned and ghosts) with cell edge >= 2 r_max + skin.
   void build(const ParticleStore& ps, const CellGrid& grid, Real skin);
   /// The active histories, keyed by particle ids (before particles move between indices).
@@ -50,14 +59,18 @@ class PairList {
   std::vector<std::uint32_t> offset;   // row i: pairs [offset[i], offset[i+1])
   std::vector<std::uint32_t> j;        // partner index of each pair
   std::vector<std::uint32_t> row;      // and its row (the owned particle i)
-  // Contact history of each pair, one array per part: the force loop streams only the parts its
-  // model uses (the rolling springs only under EPSD), half the bytes of whole ContactStates.
-  std::vector<Vec3> shear;             // tangential spring displacement, m
-  std::vector<Vec3> rolling;           // EPSD rolling spring torque, N m
-  ContactState state(std::size_t p) const { return {shear[p], rolling[p]}; }
-  void set_state(std::size_t p, const ContactState& s) {
-    shear[p] = s.shear;
-    rolling[p] = s.rolling;
+  // Pair p's history: history_size() Reals from history[p * history_size()] (all zero while the
+  // pair is open). One array, the slots side by side: the force loop streams only what its law
+  // keeps (three Reals a pair without a rolling spring).
+  std::vector<Real> history;
+  Real* slot(std::size_t p) { return history.data() + p * history_size_; }
+  const Real* slot(std::size_t p) const { return history.data() + p * history_size_; }
+  /// Whether pair p's slot holds anything but zeros.
+  bool has_history(std::size_t p) const {
+    const Real* h = slot(p);
+    for (std::size_t r = 0; r < history_size_; ++r)
+      if (h[r] != 0) return true;
+    return false;
   }
   std::vector<std::uint8_t> touching;  // closed at the last force evaluation
   /// Open pairs that cannot have closed are skipped by the force loop without reading their
@@ -126,6 +139,8 @@ class PairList {
 
  private:
   void set_rows();
+  void save_row(const ParticleStore& ps, std::size_t i, std::uint32_t q, SavedHistories& saved) const;
+  std::size_t history_size_ = 0;
   std::vector<std::vector<std::uint32_t>> scratch_;  // per-thread partner lists of a build
   // the arrays of CellOrder
   std::vector<Real> cell_px_, cell_py_, cell_pz_;

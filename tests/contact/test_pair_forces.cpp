@@ -76,7 +76,10 @@ TEST(PairForces, SkippedPairsAreApartAndNoContactIsMissed) {
     contact_steps += overlapping;
   }
   EXPECT_GT(contact_steps, 3000u) << "the gas should collide";
-  EXPECT_GT(static_cast<double>(skipped) / static_cast<double>(entries), 0.2) << "most pairs should be skipped";
+  // Most list entries are skipped (the gaps are wider than the skin): otherwise the first check
+  // above would hold for lack of skipped pairs.
+  const double skipped_share = static_cast<double>(skipped) / static_cast<double>(entries);
+  EXPECT_GT(skipped_share, 0.5) << "most list entries should be skipped; skipped " << skipped_share;
 }
 
 }  // namespace

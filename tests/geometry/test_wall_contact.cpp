@@ -97,7 +97,8 @@ TEST(WallContact, SphereHittingAPlateEdgeReboundsAlongTheEdgeNormal) {
   const Vec3 out_plane = impact(plane, {0, 0, 0}, n, v, along);
   const Real e_edge = dot(out_edge, n) / v, e_plane = dot(out_plane, n) / v;
   expect_rel("plate edge: rebound e vs infinite plane", e_edge, e_plane, 1e-9);
-  // VALIDATION.md 5.4: at tc/dt = 50 and e = 0.9 the error is -4.4e-4; e = 0.7 lies between.
+  // docs/physics.md, "Time-step error of damped impacts": at tc/dt = 50 and e = 0.9 the error is
+  // -4.4e-4; e = 0.7 lies between.
   expect_rel("plate edge: rebound e vs nominal (tc/dt = 50)", e_edge, e, 1e-2);
   expect_abs("plate edge: velocity along the edge kept (m/s)",
              norm(out_edge - n * dot(out_edge, n) - along), 0, 1e-12);
@@ -257,7 +258,8 @@ TEST(WallContact, DropOnMeshReboundsLikeOnAPlane) {
     expect_rel(fmt::format("mesh drop at ({}, {}): e vs plane", at.x, at.y), e_mesh, e_plane,
                1e-12);
   }
-  // VALIDATION.md 5.4: e = 0.5 at tc/dt = 50 is +1.4e-2 high (first order in dt).
+  // docs/physics.md, "Time-step error of damped impacts": e = 0.5 at tc/dt = 50 is +1.4e-2 high
+  // (first order in dt).
   expect_rel("plane drop: e vs nominal at tc/dt = 50", e_plane, e, 3 * 1.4e-2);
 }
 

@@ -13,6 +13,7 @@
 #include "contact/contact_table.hpp"
 #include "core/gravity.hpp"
 #include "domain/box.hpp"
+#include "io/contact_description.hpp"
 #include "scenario/build.hpp"
 
 namespace talus::physics_test {
@@ -105,7 +106,7 @@ CollisionRig::CollisionRig(const ContactModel& model, std::vector<ParticleInit> 
     cfg.walls.push_back(w);
   }
 
-  ContactTable table(cfg.materials, cfg.contacts, model.characteristic_velocity);
+  ContactTable table = make_contact_table(cfg.materials, cfg.contacts, model.characteristic_velocity);
   std::vector<Wall> walls = build_walls(cfg, table);
   const Real half = 100 * rmax;  // far from every boundary: nothing leaves the box
   Box box{{-half, -half, -half}, {half, half, half}, {false, false, false}};
