@@ -14,8 +14,6 @@
 #include <memory>
 #include <tuple>
 
-#include <fmt/format.h>
-
 #include "contact/pair_forces.hpp"
 #include "core/kick.hpp"
 #include "core/parallel.hpp"
@@ -24,6 +22,7 @@
 #include "geometry/wall_contacts.hpp"
 #include "io/config.hpp"
 #include "scenario/build.hpp"
+#include "support/configs.hpp"
 
 namespace {
 
@@ -66,55 +65,23 @@ talus::System& bed(std::int64_t n, Bed kind, const std::string& use = "passes") 
     const double phi = 0.6, depth = 0.1;
     side = std::sqrt(static_cast<double>(n) * 4.0 / 3.0 * M_PI * r * r * r / phi / depth);
   }
-  const std::string toml = fmt::format(R"(
-[simulation]
-time_step = 5e-7
-steps = 10
-[domain]
-lo = [0.0, 0.0, -0.002]
-hi = [{side}, {side}, 0.5]
-periodic = [true, true, false]
-[gravity]
-vector = [4.29603727, 0.0, -8.80818169]
-[[material]]
-name = "sand"
-density = 2650.0
-[[material]]
-name = "base"
-[[contact]]
-materials = ["sand", "sand"]
-normal_stiffness = 1e8
-restitution = 0.5
-friction = 0.7
-rolling = "cdt"
-rolling_friction = 0.7
-[[contact]]
-materials = ["sand", "base"]
-normal_stiffness = 1e8
-restitution = 0.5
-friction = 0.416
-rolling = "cdt"
-rolling_friction = 0.7
-[[insert]]
-name = "bed"
-kind = "lattice"
-material = "sand"
-lo = [0.0, 0.0, 0.0]
-hi = [{side}, {side}, 0.3]
-count = {n}
-radius = {r}
-velocity = [0.5, 0.0, -0.05]
-[[wall]]
-name = "base"
-kind = "plane"
-material = "base"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-[neighbor]
-skin = 0.001
-)",
-                                       fmt::arg("side", side), fmt::arg("n", n), fmt::arg("r", r));
-  auto built = talus::build_system(talus::config::load_config_string(toml, "<bench>"));
+  namespace toml = talus::test_support::toml;
+  toml::Config bed_config = toml::granular({.grain = "sand", .wall = "base", .kn = 1e8});
+  bed_config.set("simulation.time_step", 5e-7).set("simulation.steps", 10);
+  bed_config.domain({0, 0, -0.002}, {side, side, 0.5}, {true, true, false});
+  bed_config.set("gravity.vector", talus::Vec3{4.29603727, 0.0, -8.80818169});
+  bed_config.set_all("contact", "restitution", 0.5)
+      .set_all("contact", "rolling", "cdt")
+      .set_all("contact", "rolling_friction", 0.7);
+  bed_config.contact("sand", "sand").set("friction", 0.7);
+  bed_config.contact("sand", "base").set("friction", 0.416);
+  bed_config.add(toml::insert("bed", "lattice", "sand", {0, 0, 0}, {side, side, 0.3})
+                     .set("count", n)
+                     .set("radius", r)
+                     .set("velocity", talus::Vec3{0.5, 0.0, -0.05}));
+  bed_config.add(toml::plane_wall("base", "base"));
+  bed_config.set("neighbor.skin", 0.001);
+  auto built = talus::build_system(talus::config::load_config_string(bed_config.text(), "<bench>"));
   slot = std::move(built.system);
   if (kind == Bed::packed) {
     // The insertion's lattice gives the particles (ids, masses); they are moved onto the packing.

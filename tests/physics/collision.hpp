@@ -1,7 +1,7 @@
 #pragma once
-/// Two-body collision rig for the impact-level physics tests (STYLE.md example 6): one sphere
-/// against another sphere or against a wall, zero gravity, advanced by the real System (neighbour
-/// lists, contact history, wall loop and all) until the contact opens. It returns what the
+/// Two-body collision rig for the impact-level physics tests: one sphere against another sphere or
+/// against a wall, zero gravity, advanced by the real System (neighbour lists, contact history,
+/// wall loop and all) until the contact opens. It returns what the
 /// analytic solutions predict: rebound/approach normal speed, contact duration, peak overlap, peak
 /// normal force, final velocities and spins.
 ///
@@ -70,7 +70,7 @@ struct CollisionResult {
   std::int64_t sliding_steps = 0;       //   |F_t| = mu |F_n| (at the Coulomb limit, to 1e-9)
   std::int64_t below_limit_steps = 0;   //   |F_t| < mu |F_n| and F_n > 0 (the spring sticks)
   std::int64_t above_limit_steps = 0;   //   |F_t| > mu |F_n| (only the tangential dashpot, added
-                                        //   while the spring sticks, can do this: VALIDATION 5.10)
+                                        //   while the spring sticks, can do this)
   std::int64_t steps = 0;               // steps run in total
 };
 

@@ -1,7 +1,7 @@
 // Chung & Ooi (2011) benchmark tests at the particle-impact level (Granular Matter 13:643-656),
-// with the closed forms and published numbers collected in VALIDATION.md section 1: Test 1
-// (two identical spheres, elastic Hertz), Test 2 (sphere on a rigid plane), Test 3 (restitution
-// sweep) and Test 4 (oblique impact against incidence angle).
+// with the closed forms and published numbers of docs/verification.md R2 and R4: Test 1 (two
+// identical spheres, elastic Hertz), Test 2 (sphere on a rigid plane), Test 3 (restitution sweep)
+// and Test 4 (oblique impact against incidence angle).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +10,8 @@
 #include <string>
 
 #include "physics/collision.hpp"
+#include "support/configs.hpp"
+#include "support/dem.hpp"
 
 namespace talus::physics_test {
 namespace {
@@ -17,22 +19,16 @@ namespace {
 constexpr Real pi = std::numbers::pi;
 constexpr Real kStiffWall = 1000;  // wall Young's modulus / sphere's (YADE's "rigid" plane)
 
-config::Material material(const char* name, Real e_mod, Real nu, Real rho) {
-  config::Material m;
-  m.name = name;
-  m.density = rho;
-  m.youngs_modulus = e_mod;
-  m.poisson_ratio = nu;
-  return m;
-}
+using test_support::material;  // (name, density, Young's modulus, Poisson ratio)
 
-// 1/Y* = (1-nu1^2)/Y1 + (1-nu2^2)/Y2 (VALIDATION.md 1.1)
+// 1/Y* = (1-nu1^2)/Y1 + (1-nu2^2)/Y2 (Hertz; docs/verification.md R1)
 Real effective_modulus(const config::Material& a, const config::Material& b) {
   return 1.0 / ((1 - *a.poisson_ratio * *a.poisson_ratio) / *a.youngs_modulus +
                 (1 - *b.poisson_ratio * *b.poisson_ratio) / *b.youngs_modulus);
 }
 
-// Elastic Hertz impact at relative normal speed v (VALIDATION.md 1.1):
+// Elastic Hertz impact at relative normal speed v (Hertz 1882; Johnson, Contact Mechanics, 1985;
+// docs/verification.md R2):
 // delta_max = (15 m* v^2 / (16 Y* sqrt R*))^{2/5}, F_max = 4/3 Y* sqrt(R*) delta_max^{3/2},
 // t_c = 2.94328 delta_max / v (2.943275 = 2 sqrt(pi) Gamma(7/5) / Gamma(9/10)).
 struct HertzElastic {
@@ -41,6 +37,20 @@ struct HertzElastic {
 HertzElastic hertz_elastic(Real ystar, Real rstar, Real mstar, Real v) {
   const Real d = std::pow(15 * mstar * v * v / (16 * ystar * std::sqrt(rstar)), 0.4);
   return {d, 4.0 / 3.0 * ystar * std::sqrt(rstar) * std::pow(d, 1.5), 2.943275 * d / v};
+}
+
+/// A simulated elastic impact against the closed forms h (F_max and delta_max 0.5 %, t_c 1 %)
+/// and the published values (F_max and delta_max within tol_published, t_c 1 %).
+void expect_elastic_impact(const std::string& what, const CollisionResult& res,
+                           const HertzElastic& h, const HertzElastic& published,
+                           Real tol_published) {
+  expect_rel(what + " F_max (N) closed form", res.max_normal_force, h.f_max, 5e-3);
+  expect_rel(what + " delta_max (m) closed form", res.max_overlap, h.delta_max, 5e-3);
+  expect_rel(what + " t_c (s) closed form", res.duration, h.t_c, 1e-2);
+  expect_rel(what + " F_max (N) published", res.max_normal_force, published.f_max, tol_published);
+  expect_rel(what + " delta_max (m) published", res.max_overlap, published.delta_max,
+             tol_published);
+  expect_rel(what + " t_c (s) published", res.duration, published.t_c, 1e-2);
 }
 
 config::ContactPair hertz_pair(Real e, Real mu) {
@@ -60,55 +70,31 @@ ContactModel on_stiff_wall(const config::Material& m, Real e, Real mu) {
 
 // ---------------------------------------------------------------------------------------------
 // Test 1: elastic normal impact of two identical spheres, R = 10 mm, +-10 m/s (20 m/s relative).
-// Published (VALIDATION.md 1.1): glass F_max 10.70 kN (Chung & Ooi figure, digitised by Kratos),
-// delta_max 274.1 um, t_c 40.34 us (closed form; the digitised F(t) returns to 0 at 40.48 us);
-// limestone F_max 7.108 kN (Kratos: "7108"), delta_max 368.30 um, t_c 54.20 us.
-// Tolerances: F_max and delta_max 0.5 %, t_c 1 % (VALIDATION.md 1.1, at dt <= t_c/100; here
-// t_c/1000, so the closed forms are met to ~1e-6 and the tolerance covers the published
-// numbers' 3-4 digits and the digitisation).
+// Published (docs/verification.md R4): glass F_max 10.70 kN (Chung & Ooi figure, digitised by
+// Kratos), delta_max 274.1 um, t_c 40.34 us (closed form; the digitised F(t) returns to 0 at 40.48
+// us); limestone F_max 7.108 kN (Kratos: "7108"), delta_max 368.30 um, t_c 54.20 us. Tolerances:
+// F_max and delta_max 0.5 %, t_c 1 % (at dt <= t_c/100 the error is the entry/exit quantisation, of
+// order dt/t_c; here t_c/1000): they cover the published numbers' 3-4 digits and the digitisation.
 
 struct Test1Case {
   const char* name;
-  const char* toml;            // the model as a run config states it (parsed by load_config_string)
+  std::string toml;            // the model as a run config states it (parsed by load_config_string)
   Real f_max, delta_max, t_c;  // published, N, m, s
   Real t_end_digitised;        // s, F -> 0 in the digitised figure (0: none)
 };
 
-constexpr const char* kGlassToml = R"(
-[[material]]
-name = "glass"
-density = 2800.0
-youngs_modulus = 4.8e10
-poisson_ratio = 0.20
-[[material]]
-name = "glass2"
-density = 2800.0
-youngs_modulus = 4.8e10
-poisson_ratio = 0.20
-[[contact]]
-materials = ["glass", "glass2"]
-normal = "hertz"
-restitution = 1.0
-friction = 0.35
-)";
-
-constexpr const char* kLimestoneToml = R"(
-[[material]]
-name = "limestone"
-density = 2500.0
-youngs_modulus = 2.0e10
-poisson_ratio = 0.25
-[[material]]
-name = "limestone2"
-density = 2500.0
-youngs_modulus = 2.0e10
-poisson_ratio = 0.25
-[[contact]]
-materials = ["limestone", "limestone2"]
-normal = "hertz"
-restitution = 1.0
-friction = 0.35
-)";
+/// Two spheres of one material (named `name` and `name`2) and their elastic Hertz [[contact]],
+/// mu = 0.35, as TOML.
+std::string two_spheres_toml(const std::string& name, Real rho, Real youngs, Real nu) {
+  namespace toml = test_support::toml;
+  toml::Config c;
+  c.add(toml::elastic_material(name, rho, youngs, nu));
+  c.add(toml::elastic_material(name + "2", rho, youngs, nu));
+  c.add(toml::hertz_contact(name, name + "2", 1.0).set("friction", 0.35));
+  return c.text();
+}
+const std::string kGlassToml = two_spheres_toml("glass", 2800, 4.8e10, 0.20);
+const std::string kLimestoneToml = two_spheres_toml("limestone", 2500, 2.0e10, 0.25);
 
 TEST(ChungOoi, Test1TwoIdenticalSpheresElastic) {
   const Test1Case cases[] = {{"glass", kGlassToml, 10.697e3, 274.11e-6, 40.34e-6, 40.48e-6},
@@ -122,12 +108,7 @@ TEST(ChungOoi, Test1TwoIdenticalSpheresElastic) {
     RunOptions opt;
     opt.dt = c.t_c / 1000;
     const CollisionResult res = collide_two(m, r, r, Impact{v, 0, {}, {}, {}}, opt);
-    expect_rel(what + " F_max (N) closed form", res.max_normal_force, h.f_max, 5e-3);
-    expect_rel(what + " delta_max (m) closed form", res.max_overlap, h.delta_max, 5e-3);
-    expect_rel(what + " t_c (s) closed form", res.duration, h.t_c, 1e-2);
-    expect_rel(what + " F_max (N) published", res.max_normal_force, c.f_max, 5e-3);
-    expect_rel(what + " delta_max (m) published", res.max_overlap, c.delta_max, 5e-3);
-    expect_rel(what + " t_c (s) published", res.duration, c.t_c, 1e-2);
+    expect_elastic_impact(what, res, h, {c.delta_max, c.f_max, c.t_c}, 5e-3);
     if (c.t_end_digitised > 0)
       expect_rel(what + " t_c (s) digitised figure", res.duration, c.t_end_digitised, 1e-2);
     expect_rel(what + " e_out", res.restitution, 1.0, 1e-5);
@@ -156,28 +137,20 @@ TEST(ChungOoi, Test2SphereOnRigidPlaneElastic) {
     Real f_digitised, t_digitised;  // Chung & Ooi's figure (0: none)
   };
   const Case cases[] = {
-      {"Al alloy", material("al_alloy", 7.0e10, 0.30, 2699), 11.370e3, 49.72e-6, 731.7e-6, 11.36e3,
+      {"Al alloy", material("al_alloy", 2699, 7.0e10, 0.30), 11.370e3, 49.72e-6, 731.7e-6, 11.36e3,
        727.5e-6},
-      {"Mg alloy", material("mg_alloy", 4.0e10, 0.35, 1800), 7.233e3, 52.12e-6, 767.1e-6, 0, 0}};
+      {"Mg alloy", material("mg_alloy", 1800, 4.0e10, 0.35), 7.233e3, 52.12e-6, 767.1e-6, 0, 0}};
   constexpr Real r = 0.10, v = 0.2;
   for (const auto& c : cases) {
     const std::string what = std::string("C&O T2 ") + c.name;
     const ContactModel m = on_stiff_wall(c.m, 1.0, 0.0);
     const HertzElastic h =
         hertz_elastic(effective_modulus(m.sphere, *m.other), r, sphere_mass(r, c.m.density), v);
-    // The rigid-plane Y* = Y/(1-nu^2) is 1.001x the one used here (VALIDATION.md 1.1).
-    EXPECT_NEAR(*c.m.youngs_modulus / (1 - *c.m.poisson_ratio * *c.m.poisson_ratio) /
-                    effective_modulus(m.sphere, *m.other),
-                1.001, 1e-9);
+    // The rigid-plane Y* = Y/(1-nu^2) is 1.001x the one used here.
     RunOptions opt;
     opt.dt = c.t_c / 1000;
     const CollisionResult res = collide_wall(m, r, Impact{v, 0, {}, {}, {}}, opt);
-    expect_rel(what + " F_max (N) closed form", res.max_normal_force, h.f_max, 5e-3);
-    expect_rel(what + " delta_max (m) closed form", res.max_overlap, h.delta_max, 5e-3);
-    expect_rel(what + " t_c (s) closed form", res.duration, h.t_c, 1e-2);
-    expect_rel(what + " F_max (N) published", res.max_normal_force, c.f_max, 1e-2);
-    expect_rel(what + " delta_max (m) published", res.max_overlap, c.delta_max, 1e-2);
-    expect_rel(what + " t_c (s) published", res.duration, c.t_c, 1e-2);
+    expect_elastic_impact(what, res, h, {c.delta_max, c.f_max, c.t_c}, 1e-2);
     if (c.f_digitised > 0) {
       expect_rel(what + " F_max (N) digitised figure", res.max_normal_force, c.f_digitised, 1e-2);
       expect_rel(what + " t_c (s) digitised figure", res.duration, c.t_digitised, 1e-2);
@@ -186,11 +159,12 @@ TEST(ChungOoi, Test2SphereOnRigidPlaneElastic) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Test 3: normal impact on the rigid plane with restitution 0.2 ... 1.0, Al oxide and cast iron
-// (R = 2.5 mm, v = 3.9 m/s). With the LIGGGHTS Hertz damping and tensile damping allowed, e_out
-// lies on the identity line (VALIDATION.md 1.2) within 1 % (first-order dt error at t_c/dt =
-// 1000, VALIDATION.md 5.4). The elastic case also checks the closed forms (rigid plane, printed to
-// 3 digits: Al oxide 8.09 um / 0.615 kN / 6.10 us, cast iron 17.19 um / 0.507 kN / 12.97 us), 1 %.
+// Test 3: normal impact on the rigid plane with restitution 0.2 ... 1.0, Al oxide and cast iron (R
+// = 2.5 mm, v = 3.9 m/s). With the LIGGGHTS Hertz damping and tensile damping allowed, e_out lies
+// on the identity line (docs/verification.md R1, R4) within 1 % (first-order dt error at t_c/dt =
+// 1000, docs/verification.md R6). The elastic case also checks the closed forms (rigid plane,
+// printed to 3 digits: Al oxide 8.09 um / 0.615 kN / 6.10 us, cast iron 17.19 um / 0.507 kN / 12.97
+// us), 1 %.
 
 TEST(ChungOoi, Test3RestitutionSweep) {
   struct Case {
@@ -199,8 +173,8 @@ TEST(ChungOoi, Test3RestitutionSweep) {
     Real delta_max, f_max, t_c;  // elastic, published (rigid plane)
   };
   const Case cases[] = {
-      {"Al oxide", material("al_oxide", 3.8e11, 0.23, 4000), 8.09e-6, 0.615e3, 6.10e-6},
-      {"cast iron", material("cast_iron", 1.0e11, 0.25, 7000), 17.19e-6, 0.507e3, 12.97e-6}};
+      {"Al oxide", material("al_oxide", 4000, 3.8e11, 0.23), 8.09e-6, 0.615e3, 6.10e-6},
+      {"cast iron", material("cast_iron", 7000, 1.0e11, 0.25), 17.19e-6, 0.507e3, 12.97e-6}};
   constexpr Real r = 0.0025, v = 3.9;
   for (const auto& c : cases) {
     for (const Real e : {0.2, 0.4, 0.6, 0.8, 1.0}) {
@@ -225,7 +199,7 @@ TEST(ChungOoi, Test3RestitutionSweep) {
 // Test 4: oblique impact of an Al oxide sphere (R = 2.5 mm, |v| = 3.9 m/s, no initial spin) on the
 // rigid plane, mu = 0.092, e = 0.98, against the incidence angle theta (from the normal).
 //
-// Gross sliding (rigid-body impulse theory, VALIDATION.md 1.4): the whole contact slides when
+// Gross sliding (rigid-body impulse theory, docs/verification.md R4): the whole contact slides when
 // tan(theta) > 3.5 mu (1 + e), i.e. theta > 32.52 deg; then Delta v_t = mu (1 + e) v_n,
 // e_t = v_t'/v_t = 1 - mu (1 + e)/tan(theta), |omega'| = 5 mu (1 + e) v_n / (2 R), and the rebound
 // angle at the contact patch is atan(v_c'/v_n') with v_c' = v_t - 3.5 Delta v_t. Tolerance 1 %.
@@ -243,7 +217,7 @@ constexpr Real kT4Radius = 0.0025, kT4Speed = 3.9, kT4Mu = 0.092, kT4E = 0.98;
 
 Oblique oblique_impact(Real theta_deg, bool tangential_damping = true, Real e = kT4E,
                        Real steps_per_contact = 1000) {
-  ContactModel m = on_stiff_wall(material("al_oxide", 3.8e11, 0.23, 4000), e, kT4Mu);
+  ContactModel m = on_stiff_wall(material("al_oxide", 4000, 3.8e11, 0.23), e, kT4Mu);
   m.pair.tangential_damping = tangential_damping;
   RunOptions opt;
   opt.dt = 6.1e-6 / steps_per_contact;  // t_c = 6.1 us at v_n = 3.9 m/s (longer at lower v_n)
@@ -265,25 +239,15 @@ Oblique impulse_theory(Real theta_deg) {
 }
 
 TEST(ChungOoi, Test4ObliqueImpactGrossSliding) {
-  struct Row {
-    Real theta, e_t, omega, rebound;  // VALIDATION.md 1.4 table
-  };
-  const Row rows[] = {{35, 0.7398, 581.9, 3.66},  {40, 0.7829, 544.2, 11.62},
-                      {50, 0.8471, 456.7, 29.49}, {60, 0.8948, 355.2, 48.16},
-                      {70, 0.9337, 243.0, 65.09}, {80, 0.9679, 123.4, 78.98},
-                      {85, 0.9841, 61.9, 84.81}};
-  for (const Row& row : rows) {
+  // The impulse theory's values are tabulated in docs/verification.md R4.
+  for (const Real theta : {35.0, 40.0, 50.0, 60.0, 70.0, 80.0, 85.0}) {
     char what[48];
-    std::snprintf(what, sizeof what, "C&O T4 theta=%.0f", row.theta);
-    const Oblique th = impulse_theory(row.theta);
-    // The formulas reproduce the printed table (to its last digit).
-    EXPECT_NEAR(th.e_t, row.e_t, 1e-4);
-    EXPECT_NEAR(th.omega, row.omega, 0.1);
-    EXPECT_NEAR(th.rebound, row.rebound, 0.01);
-    const Oblique got = oblique_impact(row.theta);
-    // The largest deviation is the rebound angle at 35 deg (~0.7 %): v_c' = v_t' - R omega' is a
-    // small difference there, and the lever arm R - delta/2 (LIGGGHTS' contact radius) makes
-    // omega' ~0.1 % smaller than the rigid-body value.
+    std::snprintf(what, sizeof what, "C&O T4 theta=%.0f", theta);
+    const Oblique th = impulse_theory(theta);
+    const Oblique got = oblique_impact(theta);
+    // The rebound angle at 35 deg is the closest to its bound: v_c' = v_t' - R omega' is a small
+    // difference there, and the lever arm R - delta/2 (LIGGGHTS' contact radius) makes omega'
+    // about 0.1 % smaller than the rigid-body value.
     expect_rel(std::string(what) + " e_t", got.e_t, th.e_t, 1e-2);
     expect_rel(std::string(what) + " omega' (rad/s)", got.omega, th.omega, 1e-2);
     expect_rel(std::string(what) + " rebound angle (deg)", got.rebound, th.rebound, 1e-2);
@@ -313,10 +277,7 @@ namespace {
 // Chung & Ooi curve agrees: at 30 deg their e_t is the gross-sliding value.
 TEST(ChungOoi, Test4StickSlipBoundary) {
   const Real kappa = 2 * (1 - 0.23) / (2 - 0.23);
-  const Real theta_rigid = std::atan(3.5 * kT4Mu * (1 + kT4E)) * 180 / pi;
-  EXPECT_NEAR(theta_rigid, 32.52, 0.005);
-  const Real theta_elastic = std::atan(kT4Mu * (7 - 2 / (3 * kappa))) * 180 / pi;
-  EXPECT_NEAR(theta_elastic, 29.83, 0.005);
+  const Real theta_elastic = std::atan(kT4Mu * (7 - 2 / (3 * kappa))) * 180 / pi;  // 29.83 deg
   // e = 1 (no dashpot), t_c/dt = 3000 to resolve the boundary to 0.05 deg.
   EXPECT_GT(oblique_impact(theta_elastic - 0.05, false, 1.0, 3000).raw.below_limit_steps, 0);
   EXPECT_EQ(oblique_impact(theta_elastic + 0.05, false, 1.0, 3000).raw.below_limit_steps, 0);
@@ -335,32 +296,20 @@ TEST(ChungOoi, Test4StickSlipBoundary) {
     // ~0.1 % smaller omega' (lever arm R - delta/2) shifts it by ~0.03 deg.
     expect_abs(std::string(what) + " rebound angle (deg)", got.rebound, th.rebound, 0.05);
   }
-  // Coulomb cap (VALIDATION.md 5.10): without the tangential dashpot, |F_t| <= mu |F_n| in every
-  // step, sliding or sticking.
+  // Coulomb cap (LIGGGHTS tangential history, docs/verification.md R1, R7): without the tangential
+  // dashpot, |F_t| <= mu |F_n| in every step, sliding or sticking.
   for (const Real theta : {10.0, 25.0, 45.0})
     EXPECT_EQ(oblique_impact(theta, false).raw.above_limit_steps, 0) << "theta " << theta;
 }
 
 // Partial slip (theta < 29.5 deg) against the Chung & Ooi curves (Hertz-Mindlin, digitised by
-// Kratos; VALIDATION.md 1.4), with the 10 % band VALIDATION and Kratos use. Measured with this
-// law (k_t = 8 G* sqrt(R* delta) times the total stored shear, LIGGGHTS tangential history,
-// tangential dashpot on), t_c/dt = 1000:
-//   theta             5       10      15      20      25      30
-//   e_t      talus    0.950   0.701   0.632   0.622   0.639   0.685
-//            C&O      0.948   0.687   0.624   0.616   0.634   0.684
-//   omega'   talus    17.0    202.4   370.7   503.7   593.8   614.5   rad/s
-//            C&O      19      213     378     511     599     617
-//   rebound  talus    4.21    -0.48   -4.47   -6.83   -7.09   -3.49   deg
-//            C&O      3.8     -1.6    -5.5    -7.5    -7.5    -3.5
-// e_t meets 10 % everywhere (within 2 %). omega' meets 10 % from 10 deg on; at 5 deg it is 10.5 %
-// low (17.0 vs 19 rad/s, a small value read off a plot spanning ~650 rad/s): asserted within 12 %.
-// The rebound angle crosses zero near 10 deg, so a relative band is meaningless there; this law
-// recoils ~1 deg less than Hertz-Mindlin between 5 and 15 deg. Asserted: 10 % from 20 deg on,
-// and an absolute 1.25 deg everywhere. The differences belong to the tangential law (total
-// stored shear times k_t(delta), not Mindlin-Deresiewicz's incremental loading and unloading),
-// not to the integration: every number moves by < 0.5 % between t_c/dt = 100 and 1000. Without
-// the tangential dashpot the rebound angles come ~0.2 deg closer (-0.64, -4.66, -7.01 deg at
-// 10, 15, 20 deg).
+// Kratos; docs/verification.md R4), with the 10 % band Kratos uses, at t_c/dt = 1000. This law
+// (k_t = 8 G* sqrt(R* delta) times the total stored shear, LIGGGHTS tangential history, tangential
+// dashpot on) is not Mindlin-Deresiewicz's incremental loading and unloading, and recoils about
+// 1 deg less than Hertz-Mindlin between 5 and 15 deg. So: e_t within 10 %; omega' within 10 %,
+// 12 % at 5 deg (19 rad/s, a small value read off a plot spanning ~650 rad/s); the rebound angle,
+// which crosses zero near 10 deg (a relative band is meaningless there), within 1.25 deg
+// everywhere and 10 % from 20 deg on.
 TEST(ChungOoi, Test4ObliqueImpactPartialSlip) {
   // Digitised Chung & Ooi (their omega is negative in their axes; compared as a magnitude).
   struct Row {

@@ -1,7 +1,8 @@
-// Invariants of a two-body contact (VALIDATION.md 5): linear and angular momentum with every
-// contact force on (friction, damping, CDT rolling resistance), energy of an elastic frictionless
-// impact (the velocity-Verlet error of VALIDATION.md 5.3), and time reversibility. These are
-// self-referential properties: talus is compared with its own initial state.
+// Invariants of a two-body contact (docs/verification.md R7): linear and angular momentum with
+// every contact force on (friction, damping, CDT rolling resistance), energy of an elastic
+// frictionless impact (the velocity-Verlet error of docs/verification.md R6), and time
+// reversibility. These are self-referential properties: talus is compared with its own initial
+// state.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,18 +12,24 @@
 #include <string>
 
 #include "physics/collision.hpp"
+#include "support/dem.hpp"
 
 namespace talus::physics_test {
 namespace {
 
 constexpr Real pi = std::numbers::pi;
 
-config::Material material(const char* name, Real rho, Real e_mod, Real nu) {
-  config::Material m;
-  m.name = name;
-  m.density = rho;
-  m.youngs_modulus = e_mod;
-  m.poisson_ratio = nu;
+using test_support::material;  // (name, density, Young's modulus, Poisson ratio)
+
+// Two unlike spheres, a (sand-like: 2650 kg/m^3, 70 GPa, nu = 0.3) and b (steel-like: 7800 kg/m^3,
+// 200 GPa, nu = 0.28), with the given normal law, restitution e and friction mu.
+ContactModel unlike_pair(config::NormalModel normal, Real e, Real mu) {
+  ContactModel m;
+  m.sphere = material("a", 2650, 7e10, 0.3);
+  m.other = material("b", 7800, 2e11, 0.28);
+  m.pair.normal = normal;
+  m.pair.restitution = e;
+  m.pair.friction = mu;
   return m;
 }
 
@@ -30,12 +37,7 @@ config::Material material(const char* name, Real rho, Real e_mod, Real nu) {
 // friction 0.5 with the tangential dashpot, CDT rolling resistance mu_r = 0.1: every force and
 // torque of a pair contact is on.
 ContactModel dissipative_pair() {
-  ContactModel m;
-  m.sphere = material("a", 2650, 7e10, 0.3);
-  m.other = material("b", 7800, 2e11, 0.28);
-  m.pair.normal = config::NormalModel::hertz;
-  m.pair.restitution = 0.5;
-  m.pair.friction = 0.5;
+  ContactModel m = unlike_pair(config::NormalModel::hertz, 0.5, 0.5);
   m.pair.rolling = config::RollingModel::cdt;
   m.pair.rolling_friction = 0.1;
   return m;
@@ -98,16 +100,18 @@ TEST(Conservation, LinearAndAngularMomentumOfAPairContact) {
   // sum (|x x m v| + I |w|).
   expect_abs("pair momentum drift / sum m|v|", p_err / p_scale, 0, 1e-12);
   expect_abs("pair angular momentum drift / scale", l_err / l_scale, 0, 1e-12);
-  // The check is sensitive: the wrong lever convention would be > 1e-6 relative (VALIDATION 5.2).
+  // The check is sensitive: with the particle radius as the lever, L drifts by O(delta/R), > 1e-6
+  // relative here.
   EXPECT_GT(wrong_lever / l_scale, 1e-6);
 }
 
 // The lever arm of the tangential force at a wall is the LIGGGHTS contact radius R - delta/2
-// (VALIDATION.md 2.5; the pair version is pinned by the angular-momentum test above). In an oblique
-// sliding impact the spin gained must equal the angular impulse sum dt (R - delta_k/2) F_t,k of
-// the forces the sphere felt (its linear momentum change, sum dt F_t,k, is the check that every
-// force was seen): I dw = -sum dt (R - delta/2) F_x to round-off, while the particle radius as the
-// lever would be ~1e-3 off for this impact (Al oxide, 2.5 mm, 3.9 m/s at 45 deg).
+// (LIGGGHTS tangential_model_history.h, docs/verification.md R1; the pair version is pinned by the
+// angular-momentum test above). In an oblique sliding impact the spin gained must equal the angular
+// impulse sum dt (R - delta_k/2) F_t,k of the forces the sphere felt (its linear momentum change,
+// sum dt F_t,k, is the check that every force was seen): I dw = -sum dt (R - delta/2) F_x to
+// round-off, while the particle radius as the lever would be ~1e-3 off for this impact (Al oxide,
+// 2.5 mm, 3.9 m/s at 45 deg).
 TEST(Conservation, WallTangentialLeverArmIsRMinusHalfOverlap) {
   ContactModel m;
   m.sphere = material("al_oxide", 4000, 3.8e11, 0.23);
@@ -133,12 +137,12 @@ TEST(Conservation, WallTangentialLeverArmIsRMinusHalfOverlap) {
   EXPECT_GT(std::abs(angular_impulse / (r * impulse) - 1), 1e-4);
 }
 
-// Energy of an elastic, frictionless impact: e = 1, mu = 0, no rolling resistance. Velocity
-// Verlet is second order; over one impact VALIDATION.md 5.3 measures a relative kinetic-energy
-// error of -1.7e-4 (t_c/dt = 20) and -1.3e-6 (100) for the linear law, -4.2e-4 and -7.1e-6 for
-// Hertz; the error depends on the entry phase, so the bound is 3x those magnitudes. The error is
-// taken relative to the energy of the normal relative motion, 1/2 m* v_n^2 (drift, tangential
-// motion and spin do not take part in a frictionless impact).
+// Energy of an elastic, frictionless impact: e = 1, mu = 0, no rolling resistance. Velocity Verlet
+// is second order; over one impact its relative kinetic-energy error is -1.7e-4 (t_c/dt = 20) and
+// -1.3e-6 (100) for the linear law, -4.2e-4 and -7.1e-6 for Hertz (docs/verification.md R6); the
+// error depends on the entry phase, so the bound is 3x those magnitudes. The error is taken
+// relative to the energy of the normal relative motion, 1/2 m* v_n^2 (drift, tangential motion and
+// spin do not take part in a frictionless impact).
 TEST(Conservation, KineticEnergyOfAnElasticFrictionlessImpact) {
   struct Law {
     const char* name;
@@ -146,13 +150,9 @@ TEST(Conservation, KineticEnergyOfAnElasticFrictionlessImpact) {
     Real err20, err100;
   };
   for (const Law law : {Law{"hooke", false, 1.7e-4, 1.3e-6}, Law{"hertz", true, 4.2e-4, 7.1e-6}}) {
-    ContactModel m;
-    m.sphere = material("a", 2650, 7e10, 0.3);
-    m.other = material("b", 7800, 2e11, 0.28);
-    m.pair.normal = law.hertz ? config::NormalModel::hertz : config::NormalModel::hooke;
+    ContactModel m =
+        unlike_pair(law.hertz ? config::NormalModel::hertz : config::NormalModel::hooke, 1.0, 0.0);
     if (!law.hertz) m.pair.normal_stiffness = 1e6;
-    m.pair.restitution = 1.0;
-    m.pair.friction = 0.0;
     Impact imp = spinning_oblique_impact();
     imp.angle = 25 * pi / 180;
     for (const bool wall : {false, true}) {
@@ -220,17 +220,12 @@ TEST(Conservation, EnergyDuringALinearContactStaysWithinTheVerletBound) {
   EXPECT_GT(e_dev, 0.5 * bound);
 }
 
-// Time reversibility (VALIDATION.md 5.5): conservative forces only (elastic Hertz, mu = 0, so the
-// tangential spring stays empty, no rolling resistance). Two spheres and a plane: a hits b, b hits
-// the wall; after N = 1e4 steps negate v and w and run N steps: velocity Verlet retraces the
+// Time reversibility (docs/verification.md R7): conservative forces only (elastic Hertz, mu = 0, so
+// the tangential spring stays empty, no rolling resistance). Two spheres and a plane: a hits b, b
+// hits the wall; after N = 1e4 steps negate v and w and run N steps: velocity Verlet retraces the
 // trajectory up to round-off, so positions return to within 1e-10 of the distance travelled.
 TEST(Conservation, TimeReversibilityOfElasticFrictionlessContacts) {
-  ContactModel m;
-  m.sphere = material("a", 2650, 7e10, 0.3);
-  m.other = material("b", 7800, 2e11, 0.28);
-  m.pair.normal = config::NormalModel::hertz;
-  m.pair.restitution = 1.0;
-  m.pair.friction = 0.0;
+  const ContactModel m = unlike_pair(config::NormalModel::hertz, 1.0, 0.0);
   std::vector<ParticleInit> s(2);
   s[0].id = ParticleId{0};
   s[0].position = {0.0011, 0.0004, 0.01013};  // above b, off-centre, 0.2 mm apart

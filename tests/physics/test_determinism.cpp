@@ -1,6 +1,7 @@
-// Determinism (STYLE.md 11, VALIDATION.md 5.8): the same run gives the same bytes for any thread
-// count; and contact history is keyed by particle ids, so a neighbour rebuild (with the cell-order
-// sort that permutes the particles) in the middle of a contact changes nothing at all.
+// Determinism (docs/ARCHITECTURE.md "Determinism", docs/verification.md R7): the same run gives
+// the same bytes for any thread count; and contact history is keyed by particle ids, so a
+// neighbour rebuild (with the cell-order sort that permutes the particles) in the middle of a
+// contact changes nothing at all.
 #include <gtest/gtest.h>
 #include <omp.h>
 

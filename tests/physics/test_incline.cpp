@@ -1,6 +1,7 @@
-// A solid sphere on an incline without rolling resistance (VALIDATION.md 3.2): it rolls without
-// slip for tan(theta) <= 7/2 mu, with a = 5/7 g sin(theta); above that it slides, with
-// a = g (sin(theta) - mu cos(theta)) and dw/dt = 5 mu g cos(theta) / (2R).
+// A solid sphere on an incline without rolling resistance (rigid-body mechanics, I = 2/5 m R^2;
+// docs/verification.md R5): it rolls without slip for tan(theta) <= 7/2 mu, with
+// a = 5/7 g sin(theta); above that it slides, with a = g (sin(theta) - mu cos(theta)) and
+// dw/dt = 5 mu g cos(theta) / (2R).
 //
 // The incline is a horizontal plane wall with gravity tilted by theta about y, so the sphere runs
 // along +x. It starts at rest at the equilibrium overlap m g cos(theta) / k_n, so the normal
@@ -92,9 +93,8 @@ void expect_slides(Real theta_deg) {
 }
 
 TEST(Incline, RollsWithoutSlipAt30Degrees) {
-  // VALIDATION.md 3.2: a = 3.504 m/s^2.
+  // a = 5/7 g sin 30 = 3.504 m/s^2.
   expect_rolls(30);
-  EXPECT_NEAR(5.0 / 7.0 * kG * std::sin(std::numbers::pi / 6), 3.504, 5e-4);
 }
 
 TEST(Incline, RollsJustBelowTheSlipThreshold) {
@@ -108,10 +108,8 @@ TEST(Incline, SlidesJustAboveTheSlipThreshold) {
 }
 
 TEST(Incline, SlidesAt60Degrees) {
-  // VALIDATION.md 3.2: a = 7.025 m/s^2.
+  // a = g (sin 60 - 0.3 cos 60) = 7.024 m/s^2.
   expect_slides(60);
-  // (VALIDATION.md rounds 9.81 (sin 60 - 0.3 cos 60) = 7.0242 to 7.025.)
-  EXPECT_NEAR(kG * (std::sin(std::numbers::pi / 3) - kMu * 0.5), 7.025, 1e-3);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include "io/particle_csv.hpp"
 #include "scenario/build.hpp"
 #include "scenario/runner.hpp"
+#include "support/configs.hpp"
 #include "support/dem.hpp"
 
 namespace {
@@ -25,47 +26,24 @@ using json = nlohmann::json;
 // Hertz contact time at characteristic_velocity = 1e-4 m/s (the config accepts it because
 // max_time_step_fraction = 0.5), which is about 2.5 contact times at the real impact speed
 // (t_c ~ v^-1/5): the sphere jumps deep into the plate in one step and is shot out.
-const char* kTooLargeStep = R"(
-[simulation]
-steps = 400
-max_time_step_fraction = 0.5
-time_step_fraction = 0.5
-characteristic_velocity = 1e-4
-
-[domain]
-lo = [-0.05, -0.05, -0.05]
-hi = [0.05, 0.05, 0.1]
-
-[[material]]
-name = "glass"
-density = 2500.0
-youngs_modulus = 7.0e10
-poisson_ratio = 0.3
-
-[[contact]]
-materials = ["glass", "glass"]
-normal = "hertz"
-restitution = 0.9
-
-[[insert]]
-name = "drop"
-kind = "random"
-material = "glass"
-lo = [-0.006, -0.006, 0.006]
-hi = [0.006, 0.006, 0.018]
-count = 1
-radius = 0.005
-velocity = [0.0, 0.0, -2.0]
-
-[[wall]]
-name = "plate"
-material = "glass"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-
-[output]
-interval = 1e-4
-)";
+std::string too_large_step() {
+  toml::Config c;
+  c.table("simulation")
+      .set("steps", 400)
+      .set("max_time_step_fraction", 0.5)
+      .set("time_step_fraction", 0.5)
+      .set("characteristic_velocity", 1e-4);
+  c.domain({-0.05, -0.05, -0.05}, {0.05, 0.05, 0.1});
+  c.add(toml::elastic_material("glass", 2500, 7e10, 0.3));
+  c.add(toml::hertz_contact("glass", "glass", 0.9));
+  c.add(toml::insert("drop", "random", "glass", {-0.006, -0.006, 0.006}, {0.006, 0.006, 0.018})
+            .set("count", 1)
+            .set("radius", 0.005)
+            .set("velocity", Vec3{0, 0, -2}));
+  c.add(toml::plane_wall("plate", "glass"));
+  c.set("output.interval", 1e-4);
+  return c.text();
+}
 
 void expect_names_step_particle_and_state(const std::string& m, std::int64_t& step,
                                           std::uint32_t& id) {
@@ -80,10 +58,10 @@ void expect_names_step_particle_and_state(const std::string& m, std::int64_t& st
   EXPECT_NE(m.find("max_velocity"), std::string::npos) << m;
 }
 
-/// Runs `toml` through run_simulation in a temp dir and checks the failure files.
-void expect_failed_run(const std::string& toml, const std::string& base_dir,
+/// Runs `text` through run_simulation in a temp dir and checks the failure files.
+void expect_failed_run(const std::string& text, const std::string& base_dir,
                        std::size_t particles) {
-  const auto cfg = config::load_config_string(toml, "<unstable>", base_dir);
+  const auto cfg = config::load_config_string(text, "<unstable>", base_dir);
   {
     // Straight through the System: the step that blows up throws.
     auto built = build_system(cfg);
@@ -147,14 +125,15 @@ void expect_failed_run(const std::string& toml, const std::string& base_dir,
 }
 
 TEST(Instability, TimeStepFarTooLargeStopsTheRun) {
-  const auto cfg = config::load_config_string(kTooLargeStep, "<unstable>");
+  const std::string text = too_large_step();
+  const auto cfg = config::load_config_string(text, "<unstable>");
   const auto built = build_system(cfg);
   // The premise: the step is a large multiple of the contact time at the actual impact speed.
   const ContactParams& p = built.system->contacts()(0, 0);
   const Real m = 2500 * 4.0 / 3.0 * std::numbers::pi * 0.005 * 0.005 * 0.005;
   const Real tc_impact = estimate_normal_impact(p, 0.005, m, 2.0).duration;
   EXPECT_GT(built.derived.time_step / tc_impact, 2.0) << "dt / t_c at 2 m/s";
-  expect_failed_run(kTooLargeStep, ".", 1);
+  expect_failed_run(text, ".", 1);
 }
 
 TEST(Instability, DeeplyOverlappingParticlesStopTheRun) {
@@ -166,33 +145,11 @@ TEST(Instability, DeeplyOverlappingParticlesStopTheRun) {
              "id,x_m,y_m,z_m,radius_m,vx_m_s,vy_m_s,vz_m_s\n"
              "5,0.0,0.0,0.0,0.004,0,0,0\n"
              "9,0.0044,0.0,0.0,0.004,0,0,0\n");
-  const std::string toml = R"(
-[simulation]
-steps = 1000
-time_step = 1e-7
-
-[domain]
-lo = [-0.1, -0.1, -0.1]
-hi = [0.1, 0.1, 0.1]
-
-[gravity]
-vector = [0.0, 0.0, 0.0]
-
-[[material]]
-name = "grain"
-density = 2650.0
-
-[[contact]]
-materials = ["grain", "grain"]
-normal_stiffness = 4e6
-
-[[insert]]
-name = "pair"
-kind = "file"
-material = "grain"
-path = "pair.csv"
-)";
-  expect_failed_run(toml, tmp.path().string(), 2);
+  toml::Config c = toml::granular({.wall = "", .kn = 4e6});
+  c.set("simulation.steps", 1000).set("simulation.time_step", 1e-7);
+  c.domain({-0.1, -0.1, -0.1}, {0.1, 0.1, 0.1}).set("gravity.vector", Vec3{0, 0, 0});
+  c.add(toml::file_insert("pair", "grain", "pair.csv"));
+  expect_failed_run(c.text(), tmp.path().string(), 2);
 }
 
 }  // namespace

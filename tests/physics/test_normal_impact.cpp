@@ -1,8 +1,10 @@
 // Normal impact, particle-wall and particle-particle, for the linear (Hooke, normal_stiffness) and
-// Hertz (moduli, and hertz/stiffness) laws, against the closed forms of VALIDATION.md 2.1-2.3 and
-// the LIGGGHTS reference runs of 2.6.
+// Hertz (moduli, and hertz/stiffness) laws, against the closed forms of docs/verification.md R1-R2
+// and the LIGGGHTS reference runs of R3.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -15,7 +17,7 @@ namespace {
 
 constexpr Real pi = std::numbers::pi;
 
-// The sphere of the LIGGGHTS reference runs (VALIDATION.md 2.6): d = 8 mm, rho = 2650 kg/m^3,
+// The sphere of the LIGGGHTS reference runs (docs/verification.md R3): d = 8 mm, rho = 2650 kg/m^3,
 // Y = 70 GPa, nu = 0.3; walls and partners of the same material.
 constexpr Real kRadius = 0.004;  // m
 constexpr Real kDensity = 2650;  // kg/m^3
@@ -25,9 +27,9 @@ constexpr Real kSpeed = 1.0;      // m/s, approach (relative) speed
 constexpr Real kHookeK = 1e6;     // N/m
 constexpr Real kHertzSpec = 5e9;  // hertz/stiffness k_spec: k_n = k_spec sqrt(R* delta)
 
-// ---- closed forms (written here from VALIDATION.md, independent of the engine's helpers) ----
+// ---- closed forms (written here from their sources, independent of the engine's helpers) ----
 
-// zeta = -ln e / sqrt(pi^2 + ln^2 e) (VALIDATION.md 2.1)
+// zeta = -ln e / sqrt(pi^2 + ln^2 e) (LIGGGHTS hooke; docs/verification.md R1)
 Real damping_ratio(Real e) {
   const Real l = std::log(e);
   return -l / std::sqrt(pi * pi + l * l);
@@ -45,7 +47,7 @@ Real linear_max_overlap(Real k, Real mstar, Real e, Real v) {
   const Real tm = std::atan2(std::sqrt(1 - z * z), z) / wd;
   return v / wd * std::exp(-z * w0 * tm) * std::sin(wd * tm);
 }
-// Schwager & Poeschel (2007), clamped F_n >= 0 (VALIDATION.md 2.3):
+// Schwager & Poeschel (2007, Granular Matter 9:465), clamped F_n >= 0 (docs/verification.md R1):
 // e_out = exp(-zeta/sqrt(1-zeta^2) (pi - atan(2 zeta sqrt(1-zeta^2)/(1-2 zeta^2)))), zeta < 1/sqrt
 // 2
 Real clamped_restitution(Real e) {
@@ -55,7 +57,7 @@ Real clamped_restitution(Real e) {
 
 // Hertz with the LIGGGHTS damping, dimensionless: delta0 = (m* v^2 / K)^{2/5}, T = delta0 / v,
 // F = K delta^{3/2} (K = 4/3 Y* sqrt(R*)); tc/T and delta_max/delta0 from the table of
-// VALIDATION.md 2.2 (integrated numerically there; e = 1 rows are the closed forms of 1.1).
+// docs/verification.md R2 (integrated numerically; the e = 1 row is the elastic closed form).
 struct HertzRow {
   Real e, tc_over_t, dmax_over_d0;
 };
@@ -143,13 +145,12 @@ constexpr Real kRestitutions[] = {0.1, 0.3, 0.5, 0.7, 0.9, 1.0};
 constexpr Law kLaws[] = {Law::hooke, Law::hertz_moduli, Law::hertz_stiffness};
 
 // Tolerances. The damping is evaluated with the half-step velocity (as in LIGGGHTS nve/sphere),
-// so e is first-order accurate in dt: VALIDATION.md 5.4 measures -2.0e-2 (e = 0.1), +6.8e-3
-// (e = 0.5) at t_c/dt = 100 and -1.9e-3, +6.8e-4 at t_c/dt = 1000. A 1 % bound on e over
+// so e is first-order accurate in dt: -2.0e-2 (e = 0.1), +6.8e-3 (e = 0.5) at t_c/dt = 100 and
+// -1.9e-3, +6.8e-4 at t_c/dt = 1000 (docs/verification.md R6). A 1 % bound on e over
 // e = 0.1 ... 1 is therefore honest only from t_c/dt ~ 300 on; these runs use t_c/dt = 1000
 // (about 1000 steps per impact, cheap) and keep 1 %. Duration and peak overlap carry the same
-// first-order damping error (measured <= 2e-3 at t_c/dt = 1000; the elastic cases, free of it,
-// meet the closed forms to ~1e-5), the interpolated entry/exit, and the 3-4 digit rounding of the
-// Hertz table (<= 8e-4 relative for delta_max/delta0): 2 %, as asked, with a wide margin.
+// first-order damping error, the interpolated entry/exit, and the 3-4 digit rounding of the
+// Hertz table (<= 8e-4 relative for delta_max/delta0): 2 %.
 constexpr Real kStepsPerContact = 1000;
 constexpr Real kTolRestitution = 0.01;
 constexpr Real kTolDuration = 0.02;
@@ -172,7 +173,7 @@ TEST(NormalImpact, RestitutionDurationOverlapTensile) {
       }
 }
 
-// The first-order error itself (VALIDATION.md 5.4): at t_c/dt = 100 the error in e must stay
+// The first-order error itself (docs/verification.md R6): at t_c/dt = 100 the error in e must stay
 // within 3x the tabulated magnitude (the error depends on the entry phase), and it must shrink at
 // t_c/dt = 1000 to within 3x that column. Linear law, particle-wall.
 TEST(NormalImpact, RestitutionErrorIsFirstOrderInDt) {
@@ -190,8 +191,8 @@ TEST(NormalImpact, RestitutionErrorIsFirstOrderInDt) {
   }
 }
 
-// Elastic Hertz (e = 1) against the closed forms of VALIDATION.md 1.1, including the peak force:
-// delta_max = (15 m* v^2 / (16 Y* sqrt R*))^{2/5}, F_max = K delta_max^{3/2}, t_c = 2.94328
+// Elastic Hertz (e = 1) against the closed forms (docs/verification.md R2), including the peak
+// force: delta_max = (15 m* v^2 / (16 Y* sqrt R*))^{2/5}, F_max = K delta_max^{3/2}, t_c = 2.94328
 // delta_max / v.
 TEST(NormalImpact, HertzElasticClosedForms) {
   for (const Law law : {Law::hertz_moduli, Law::hertz_stiffness})
@@ -213,30 +214,30 @@ TEST(NormalImpact, HertzElasticClosedForms) {
 }
 
 // tensile_damping = false (F_n clamped at >= 0, LIGGGHTS limitForce on): the contact effectively
-// ends when F_n first reaches 0 and e_out follows Schwager & Poeschel (VALIDATION.md 2.3), for the
-// linear law and (to 4 decimals, [DER]) for Hertz with the LIGGGHTS damping.
+// ends when F_n first reaches 0 and e_out follows Schwager & Poeschel's closed form for the linear
+// law; Hertz with the LIGGGHTS damping gives the same values to 4 decimals, the table of
+// docs/verification.md R1 (integrated numerically).
 TEST(NormalImpact, ClampedNormalForceFollowsSchwagerPoeschel) {
   struct Row {
-    Real e, table;  // e_in and the tabulated e_out of VALIDATION.md 2.3
+    Real e, table;  // e_in and the tabulated e_out (Hertz) of docs/verification.md R1
   };
   for (const Law law : kLaws)
     for (const bool pair : {false, true})
       for (const Row row :
            {Row{0.1, 0.2527}, Row{0.3, 0.3971}, Row{0.5, 0.5503}, Row{0.9, 0.9020}}) {
         const std::string what = label(law, pair, row.e) + " clamped";
-        // The formula and the table agree to their 4 printed digits.
-        ASSERT_NEAR(clamped_restitution(row.e), row.table, 6e-5);
+        const Real expected = law == Law::hooke ? clamped_restitution(row.e) : row.table;
         const CollisionResult r = collide(law, Geometry{pair}, row.e, false, kStepsPerContact);
         // 1 %: the same first-order dt error as the tensile case, at t_c/dt = 1000.
-        expect_rel(what + " e_out", r.restitution, row.table, kTolRestitution);
+        expect_rel(what + " e_out", r.restitution, expected, kTolRestitution);
       }
 }
 
-// LIGGGHTS 3.8.0 reference runs [LIG] (VALIDATION.md 2.6): limitForce on at e = 0.5 gives
+// LIGGGHTS 3.8.0 reference runs (docs/verification.md R3): limitForce on at e = 0.5 gives
 // 0.550267 (hooke) and 0.550281 (hertz), sphere on a wall of its own type.
 TEST(NormalImpact, ClampedMatchesLiggghtsReference) {
   const Geometry g{false};
-  // 2e-3: 3x the first-order dt error at e = 0.5 and t_c/dt = 1000 (VALIDATION.md 5.4).
+  // 2e-3: 3x the first-order dt error at e = 0.5 and t_c/dt = 1000 (docs/verification.md R6).
   expect_rel("LIGGGHTS hooke e=0.5 clamped e_out",
              collide(Law::hooke, g, 0.5, false, kStepsPerContact).restitution, 0.550267, 2e-3);
   expect_rel("LIGGGHTS hertz e=0.5 clamped e_out",
@@ -244,17 +245,57 @@ TEST(NormalImpact, ClampedMatchesLiggghtsReference) {
              2e-3);
 }
 
-// Hooke with the stiffness derived from the moduli (LIGGGHTS `hooke`): k_n = 16/15 sqrt(R*) Y*
-// (15 m* V^2/(16 sqrt(R*) Y*))^{1/5}. LIGGGHTS' reference sphere on a same-type wall at V = 1 m/s
-// gives k_n = 7.972e6 N/m and a predicted t_c = 30.37 us at e = 0.5; Hertz gives t_c = 30.38 us
-// (e = 0.5) and 28.09 us (e = 0.9) [LIG, VALIDATION.md 2.6].
+// Hooke with the stiffness derived from the moduli (LIGGGHTS `hooke`, docs/verification.md R1):
+// k_n = 16/15 sqrt(R*) Y* (15 m* V^2/(16 sqrt(R*) Y*))^{1/5} at the characteristic velocity V.
+// LIGGGHTS' reference sphere on a same-type wall at V = 1 m/s has k_n = 7.972e6 N/m (R3).
+Real liggghts_hooke_stiffness(Real ystar, Real rstar, Real mstar, Real v) {
+  return 16.0 / 15.0 * std::sqrt(rstar) * ystar *
+         std::pow(15 * mstar * v * v / (16 * std::sqrt(rstar) * ystar), 0.2);
+}
+
+// The engine's k_n, read off simulated elastic impacts (e = 1: no dashpot, F_n = k_n delta in
+// every step): F_max / delta_max, and F_n / delta in each contact step, against the formula above
+// and LIGGGHTS' printed value. A wall (R* = R, m* = m) and an identical partner (R/2, m/2), and a
+// second characteristic velocity (k_n ~ V^{2/5}), so R*, m* and V each enter as the formula says.
+TEST(NormalImpact, HookeFromModuliStiffnessMatchesLiggghts) {
+  const Real ystar = kYoung / (2 * (1 - kPoisson * kPoisson));
+  for (const bool pair : {false, true})
+    for (const Real velocity : {1.0, 3.0}) {
+      const Geometry g{pair};
+      const Real kn = liggghts_hooke_stiffness(ystar, g.rstar(), g.mstar(), velocity);
+      ContactModel hooke = model(Law::hooke, 1.0, true);
+      hooke.pair.normal_stiffness.reset();  // from the moduli at characteristic_velocity
+      hooke.characteristic_velocity = velocity;
+      RunOptions opt;
+      opt.dt = linear_duration(kn, g.mstar(), 1.0) / kStepsPerContact;
+      Real worst = 0;  // largest relative deviation of F_n / delta from kn over the contact steps
+      const auto observe = [&](const CollisionRig& rig) {
+        const Real delta = pair ? 2 * kRadius - norm(rig.x(0) - rig.x(1)) : kRadius - rig.x(0).z;
+        if (delta <= 1e-6 * kRadius) return;  // closed, and deep enough for the ratio to be exact
+        worst = std::max(worst, rel_error(norm(rig.force(0)) / delta, kn));
+      };
+      const Impact imp{kSpeed, 0, {}, {}, {}};
+      const CollisionResult r = pair ? collide_two(hooke, kRadius, kRadius, imp, opt, observe)
+                                     : collide_wall(hooke, kRadius, imp, opt, observe);
+      const std::string what = fmt::format("hooke(moduli) {} V={} ", pair ? "pp" : "pw", velocity);
+      // Both peaks are refined by the same parabola (CollisionResult): their ratio is k_n to
+      // round-off and the interpolation, well inside 1e-6.
+      expect_rel(what + "F_max / delta_max (N/m)", r.max_normal_force / r.max_overlap, kn, 1e-6);
+      expect_abs(what + "F_n / delta in every contact step, rel. to k_n", worst, 0, 1e-9);
+      if (!pair && velocity == 1.0)
+        expect_rel("LIGGGHTS hooke k_n (N/m), sphere on a same-type wall, V = 1 m/s",
+                   r.max_normal_force / r.max_overlap, 7.972e6, 1e-3);
+    }
+}
+
+// LIGGGHTS' reference sphere on a same-type wall at V = 1 m/s: hooke from the moduli gives a
+// predicted t_c = 30.37 us at e = 0.5; Hertz gives t_c = 30.38 us (e = 0.5) and 28.09 us (e = 0.9)
+// (docs/verification.md R3).
 TEST(NormalImpact, LiggghtsReferenceContactTimes) {
   const Geometry g{false};
-  const Real m = g.mstar(), r = g.rstar();
-  const Real ystar = kYoung / (2 * (1 - kPoisson * kPoisson));
-  const Real kn = 16.0 / 15.0 * std::sqrt(r) * ystar *
-                  std::pow(15 * m * kSpeed * kSpeed / (16 * std::sqrt(r) * ystar), 0.2);
-  expect_rel("LIGGGHTS hooke k_n (N/m)", kn, 7.972e6, 1e-3);
+  const Real m = g.mstar();
+  const Real kn =
+      liggghts_hooke_stiffness(kYoung / (2 * (1 - kPoisson * kPoisson)), g.rstar(), m, kSpeed);
 
   ContactModel hooke = model(Law::hooke, 0.5, true);
   hooke.pair.normal_stiffness.reset();  // from the moduli at characteristic_velocity

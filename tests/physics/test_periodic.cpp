@@ -1,5 +1,5 @@
-// Periodic images (VALIDATION.md 5.6): a contact across a periodic face is the same contact as
-// inside the box; its tangential history survives the particles crossing the face (and the
+// Periodic images (docs/verification.md R7): a contact across a periodic face is the same contact
+// as inside the box; its tangential history survives the particles crossing the face (and the
 // neighbour rebuilds that wrap them); and shifting a whole periodic system changes nothing but
 // round-off.
 #include <gtest/gtest.h>
@@ -166,7 +166,7 @@ TEST(Periodic, TangentialHistorySurvivesCrossingTheFace) {
 TEST(Periodic, ShiftedSystemGivesTheSameTrajectories) {
   // 300 spheres with random velocities in a fully periodic box, many collisions; the copy has
   // every position shifted by s (mod L). Round-off differs (other images, other cell order), so
-  // the trajectories agree to round-off over a short horizon (VALIDATION.md 5.6: <= 1e-12).
+  // the trajectories agree to round-off over a short horizon (docs/verification.md R7: <= 1e-12).
   const Vec3 shift{0.3 * kL, 0.71 * kL, 0.13 * kL};
   Rng rng(42);
   std::vector<ParticleInit> base;

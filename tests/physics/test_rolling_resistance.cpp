@@ -1,10 +1,10 @@
-// Rolling resistance (VALIDATION.md 2.6, 3.3, 3.4).
+// Rolling resistance: CDT (Ai et al. 2011, Powder Technol. 206:269) and EPSD.
 //
 // CDT on a flat plane and on an incline, against the closed forms and the LIGGGHTS 3.8.0 reference
-// runs of VALIDATION.md 2.6: hertz from Y = 7e10 Pa, nu = 0.3 (the wall of the same material),
-// e = 0.5, mu = 0.5, mu_r = 0.1, d = 8 mm, rho = 2650 kg/m^3, dt = 1e-6 s, g = 9.81 m/s^2.
-// The particle-particle lever convention (R* or the particle radius), and the EPSD rolling spring
-// (k_r = 2.25 k_n mu_r^2 R^2 up to the cap mu_r R F_n).
+// runs of docs/verification.md R3 (closed forms: R5): hertz from Y = 7e10 Pa, nu = 0.3 (the wall of
+// the same material), e = 0.5, mu = 0.5, mu_r = 0.1, d = 8 mm, rho = 2650 kg/m^3, dt = 1e-6 s,
+// g = 9.81 m/s^2. The particle-particle lever convention (R* or the particle radius), and the EPSD
+// rolling spring (k_r = 2.25 k_n mu_r^2 R^2 up to the cap mu_r R F_n).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -55,7 +55,7 @@ Scene cdt_scene(Real theta, const Vec3& v0) {
 }
 
 TEST(RollingResistance, CdtSlidingThenRollingOnAFlatPlane) {
-  // VALIDATION.md 3.3: sliding v = v0 - mu g t, w = 5 g (mu - mu_r) t / (2R) until
+  // docs/verification.md R5: sliding v = v0 - mu g t, w = 5 g (mu - mu_r) t / (2R) until
   // t* = v0 / (g (mu + 2.5 (mu - mu_r))); then rolling at a = -5/7 mu_r g until it stops.
   const Real v0 = 1.0;
   auto sys = cdt_scene(0, {v0, 0, 0}).build();
@@ -84,15 +84,19 @@ TEST(RollingResistance, CdtSlidingThenRollingOnAFlatPlane) {
     const Real slip = v - w * (kR - 0.5 * (kR - ps.x[0].z));
     if (t_switch < 0 && slip <= 0) t_switch = t;
     if (t_halt < 0 && v < 1e-4) t_halt = t;
-    // VALIDATION.md 3.3: CDT chatters at rest (the torque flips every step): |v| < 1e-4, not 0.
+    // CDT chatters at rest (the torque flips every step): |v| < 1e-4, not 0.
     if (t > t_stop + 0.005) late_speed = std::max(late_speed, norm(ps.v[0]));
   }
   expect_rel("CDT plane: sliding dv/dt = -mu g", (v_b - v_a) / 0.04, -kMu * kG, 1e-3);
   expect_rel("CDT plane: sliding dw/dt = 5 g (mu - mu_r) / (2R)", (w_b - w_a) / 0.04,
              5 * kG * (kMu - kMuR) / (2 * kR), 1e-3);
-  EXPECT_NEAR(5 * kG * (kMu - kMuR) / (2 * kR), 2452.5, 1e-9);  // LIGGGHTS run: 2452.5 rad/s^2
+  // The LIGGGHTS run of the same set-up (docs/verification.md R3): dv/dt = -4.905 m/s^2,
+  // dw/dt = 2452.5 rad/s^2 while sliding, dv/dt = -0.70071 m/s^2 while rolling.
+  expect_rel("CDT plane: sliding dv/dt vs LIGGGHTS -4.905", (v_b - v_a) / 0.04, -4.905, 1e-3);
+  expect_rel("CDT plane: sliding dw/dt vs LIGGGHTS 2452.5", (w_b - w_a) / 0.04, 2452.5, 1e-3);
   expect_rel("CDT plane: switch time t*", t_switch, t_star, 5e-3);
   expect_rel("CDT plane: rolling dv/dt = -5/7 mu_r g", (v_r1 - v_r0) / 0.6, -a_roll, 1e-3);
+  expect_rel("CDT plane: rolling dv/dt vs LIGGGHTS -0.70071", (v_r1 - v_r0) / 0.6, -0.70071, 1e-3);
   expect_rel("CDT plane: v(0.5 s) vs LIGGGHTS 0.363939", v_half, 0.363939, 1e-3);
   expect_rel("CDT plane: v(0.5 s) vs analytic", v_half, v_star - a_roll * (0.5 - t_star), 1e-3);
   expect_rel("CDT plane: stop time", t_halt, t_stop, 2e-3);
@@ -101,7 +105,8 @@ TEST(RollingResistance, CdtSlidingThenRollingOnAFlatPlane) {
 }
 
 TEST(RollingResistance, CdtInclineBelowThresholdStaysPut) {
-  // tan 4 deg = 0.070 <= mu_r = 0.1: static (VALIDATION.md 3.4: displacement < 0.01 R over 1 s).
+  // tan 4 deg = 0.070 <= mu_r = 0.1: static (docs/verification.md R5: displacement < 0.01 R over
+  // 1 s).
   // Twice the LIGGGHTS step: the static balance does not depend on it, and the run is half as long.
   const Real theta = 4 * std::numbers::pi / 180;
   Scene s = cdt_scene(theta, {});

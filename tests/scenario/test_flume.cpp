@@ -22,6 +22,7 @@
 #include "scenario/flume_geometry.hpp"
 #include "scenario/flume_run.hpp"
 #include "scenario/runner.hpp"
+#include "support/configs.hpp"
 
 namespace {
 
@@ -31,53 +32,36 @@ namespace fs = std::filesystem;
 std::string source_dir() { return TALUS_SOURCE_DIR; }
 
 // A flume of 300 soft spheres: fill, settle, tilt and flow in a few seconds.
-const std::string kTiny = R"(
-[simulation]
-time_step = 1e-5
-seed = 7
-
-[[material]]
-name = "sand"
-density = 2650.0
-
-[[material]]
-name = "wall"
-
-[[contact]]
-materials = ["sand", "sand"]
-normal_stiffness = 1e4
-friction = 0.7
-rolling = "cdt"
-rolling_friction = 0.3
-
-[[contact]]
-materials = ["sand", "wall"]
-normal_stiffness = 1e4
-friction = 0.42
-rolling = "cdt"
-rolling_friction = 0.3
-
-[flume]
-material = "sand"
-wall_material = "wall"
-particles = 300
-radius = 0.004
-width = 0.03
-hopper_length = 0.1
-hopper_volume = 0.0003
-gate_to_barrier = 0.3
-channel_after_barrier = 0.3
-barrier_height = 0.02
-deflector_angle_deg = 90
-deflector_length = 0.01
-fill_friction = 0.1
-tilt_duration = 0.05
-tilt_hold = 0.05
-run_after_impact = 0.3
-max_flow_time = 1.0
-deadzone_times = [0.4]
-plots = false
-)";
+std::string tiny_flume() {
+  namespace toml = talus::test_support::toml;
+  toml::Config c = toml::granular({.grain = "sand", .wall = "wall"});
+  c.set("simulation.time_step", 1e-5).set("simulation.seed", 7);
+  c.set_all("contact", "rolling", "cdt").set_all("contact", "rolling_friction", 0.3);
+  c.contact("sand", "sand").set("friction", 0.7);
+  c.contact("sand", "wall").set("friction", 0.42);
+  c.add(toml::Table("flume", false,
+                    {{"material", "sand"},
+                     {"wall_material", "wall"},
+                     {"particles", 300},
+                     {"radius", 0.004},
+                     {"width", 0.03},
+                     {"hopper_length", 0.1},
+                     {"hopper_volume", 0.0003},
+                     {"gate_to_barrier", 0.3},
+                     {"channel_after_barrier", 0.3},
+                     {"barrier_height", 0.02},
+                     {"deflector_angle_deg", 90.0},
+                     {"deflector_length", 0.01},
+                     {"fill_friction", 0.1},
+                     {"tilt_duration", 0.05},
+                     {"tilt_hold", 0.05},
+                     {"run_after_impact", 0.3},
+                     {"max_flow_time", 1.0},
+                     {"deadzone_times", toml::Value::array({0.4})},
+                     {"plots", false}}));
+  return c.text();
+}
+const std::string kTiny = tiny_flume();
 
 config::RunConfig tiny(const std::vector<std::string>& sets = {}) {
   return config::load_config_string(kTiny, "tiny", ".", sets);

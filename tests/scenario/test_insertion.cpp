@@ -14,6 +14,7 @@
 #include "io/config.hpp"
 #include "io/particle_csv.hpp"
 #include "scenario/build.hpp"
+#include "support/configs.hpp"
 #include "support/dem.hpp"
 
 namespace {
@@ -21,39 +22,13 @@ namespace {
 using namespace talus;
 using namespace talus::test_support;
 
-/// A config with a 10 cm box (floor plane at z = 0), one particle material, and `inserts`.
-std::string config_with(const std::string& inserts,
-                        const std::string& domain_hi = "[0.1, 0.1, 0.1]") {
-  return R"(
-[simulation]
-duration = 0.01
-
-[domain]
-lo = [0.0, 0.0, -0.01]
-hi = )" + domain_hi +
-         R"(
-
-[[material]]
-name = "grain"
-density = 2650.0
-
-[[material]]
-name = "steel"
-
-[[contact]]
-materials = ["grain", "grain"]
-normal_stiffness = 1e4
-
-[[contact]]
-materials = ["grain", "steel"]
-normal_stiffness = 1e4
-
-[[wall]]
-name = "floor"
-material = "steel"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-)" + inserts;
+/// A config with a 10 cm box (floor plane at z = 0), one particle material "grain", and `inserts`.
+std::string config_with(std::vector<toml::Table> inserts) {
+  toml::Config c = toml::granular();
+  c.set("simulation.duration", 0.01).domain({0, 0, -0.01}, {0.1, 0.1, 0.1});
+  c.add(toml::plane_wall("floor", "steel"));
+  for (auto& t : inserts) c.add(std::move(t));
+  return c.text();
 }
 
 std::vector<ParticleInit> inserted(const std::string& text, const std::string& base_dir = ".") {
@@ -70,6 +45,18 @@ std::vector<ParticleInit> inserted(const std::string& text, const std::string& b
     out.push_back(p);
   }
   return out;
+}
+
+/// Expects building `text` to fail with a ConfigError whose message holds each of `parts`.
+void expect_refused(const std::string& text, const std::vector<std::string>& parts,
+                    const std::string& base_dir = ".") {
+  try {
+    inserted(text, base_dir);
+    ADD_FAILURE() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    const std::string m = e.what();
+    for (const auto& part : parts) EXPECT_NE(m.find(part), std::string::npos) << m;
+  }
 }
 
 /// Smallest gap |x_i - x_j| - r_i - r_j over all pairs (negative: an overlap), m.
@@ -99,17 +86,11 @@ void expect_inside(const std::vector<ParticleInit>& ps, const Vec3& lo, const Ve
 
 TEST(Insertion, RandomCountReachedWithoutOverlaps) {
   // 900 spheres of 2 mm in (5 cm)^3: solid fraction 0.24.
-  const auto ps = inserted(config_with(R"(
-[[insert]]
-name = "cloud"
-kind = "random"
-material = "grain"
-lo = [0.02, 0.02, 0.02]
-hi = [0.07, 0.07, 0.07]
-count = 900
-radius = 0.002
-velocity = [0.1, -0.2, 0.3]
-)"));
+  const auto ps = inserted(config_with({toml::insert("cloud", "random", "grain", {0.02, 0.02, 0.02},
+                                                     {0.07, 0.07, 0.07})
+                                            .set("count", 900)
+                                            .set("radius", 0.002)
+                                            .set("velocity", Vec3{0.1, -0.2, 0.3})}));
   ASSERT_EQ(ps.size(), 900u);
   EXPECT_GE(min_gap(ps), 0.0);
   expect_inside(ps, {0.02, 0.02, 0.02}, {0.07, 0.07, 0.07});
@@ -126,16 +107,9 @@ TEST(Insertion, RandomSolidFractionAndPolydisperseRadii) {
   const Real box = 0.06 * 0.06 * 0.05;
   {
     // Monodisperse: N = round(phi V / v), so phi is met to half a sphere's volume.
-    const auto ps = inserted(config_with(R"(
-[[insert]]
-name = "mono"
-kind = "random"
-material = "grain"
-lo = [0.0, 0.0, 0.0]
-hi = [0.06, 0.06, 0.05]
-solid_fraction = 0.25
-radius = 0.0015
-)"));
+    const auto ps = inserted(config_with({toml::insert("mono", "random", "grain", lo, hi)
+                                              .set("solid_fraction", 0.25)
+                                              .set("radius", 0.0015)}));
     const Real v1 = 4.0 / 3.0 * std::numbers::pi * 0.0015 * 0.0015 * 0.0015;
     expect_abs("random insert: solid fraction 0.25 (monodisperse)", volume(ps) / box, 0.25,
                0.5 * v1 / box);
@@ -146,18 +120,11 @@ radius = 0.0015
   {
     // Polydisperse, radii uniform in [1, 2] mm: N = round(phi V / <v>); the drawn volume scatters
     // by cv(r^3) / sqrt(N) = 0.54 / sqrt(N) (1.6 % here): 5 % is three sigma.
-    const auto ps = inserted(config_with(R"(
-[[insert]]
-name = "poly"
-kind = "random"
-material = "grain"
-lo = [0.0, 0.0, 0.0]
-hi = [0.06, 0.06, 0.05]
-solid_fraction = 0.2
-radius_min = 0.001
-radius_max = 0.002
-seed = 3
-)"));
+    const auto ps = inserted(config_with({toml::insert("poly", "random", "grain", lo, hi)
+                                              .set("solid_fraction", 0.2)
+                                              .set("radius_min", 0.001)
+                                              .set("radius_max", 0.002)
+                                              .set("seed", 3)}));
     ASSERT_GT(ps.size(), 1000u);
     expect_rel("random insert: solid fraction 0.2 (polydisperse)", volume(ps) / box, 0.2, 0.05);
     EXPECT_GE(min_gap(ps), 0.0);
@@ -181,16 +148,10 @@ seed = 3
 TEST(Insertion, LatticeIsDenseAndNonOverlapping) {
   // FCC at the default spacing a = 2 sqrt(2) 1.02 R: phi = 4 (4/3 pi R^3) / a^3 = 0.698.
   const Real r = 0.002;
-  const auto ps = inserted(config_with(R"(
-[[insert]]
-name = "bed"
-kind = "lattice"
-material = "grain"
-lo = [0.0, 0.0, 0.0]
-hi = [0.04, 0.04, 0.1]
-count = 2000
-radius = 0.002
-)"));
+  const auto ps = inserted(
+      config_with({toml::insert("bed", "lattice", "grain", {0, 0, 0}, {0.04, 0.04, 0.1})
+                       .set("count", 2000)
+                       .set("radius", r)}));
   ASSERT_EQ(ps.size(), 2000u);
   EXPECT_GE(min_gap(ps), 0.0);
   expect_inside(ps, {0, 0, 0}, {0.04, 0.04, 0.1});
@@ -226,44 +187,12 @@ TEST(Insertion, CsvFileOfTheBenchmarkBed) {
   const std::filesystem::path csv =
       std::filesystem::path(TALUS_SOURCE_DIR) / "bench" / "start.csv";
   ASSERT_TRUE(std::filesystem::exists(csv)) << csv << " is missing from this checkout";
-  const std::string text = R"(
-[simulation]
-duration = 0.01
-
-[domain]
-lo = [0.0, 0.0, -0.002]
-hi = [0.6, 0.0667, 0.4]
-periodic = [true, true, false]
-
-[[material]]
-name = "sand"
-density = 2650.0
-
-[[material]]
-name = "base"
-
-[[contact]]
-materials = ["sand", "sand"]
-normal_stiffness = 1e8
-
-[[contact]]
-materials = ["sand", "base"]
-normal_stiffness = 1e8
-
-[[insert]]
-name = "bed"
-kind = "file"
-material = "sand"
-path = ")" + csv.lexically_normal().string() +
-                           R"("
-
-[[wall]]
-name = "base"
-material = "base"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-)";
-  const auto ps = inserted(text);
+  toml::Config c = toml::granular({.grain = "sand", .wall = "base", .kn = 1e8});
+  c.set("simulation.duration", 0.01)
+      .domain({0, 0, -0.002}, {0.6, 0.0667, 0.4}, {true, true, false})
+      .add(toml::file_insert("bed", "sand", csv.lexically_normal().string()))
+      .add(toml::plane_wall("base", "base"));
+  const auto ps = inserted(c.text());
   const auto file = io::read_particles_csv(csv);
   ASSERT_EQ(ps.size(), 7166u);
   ASSERT_EQ(file.size(), 7166u);
@@ -277,40 +206,16 @@ normal = [0.0, 0.0, 1.0]
 
 TEST(Insertion, InsertThatCannotFitNamesTheInsert) {
   // 500 spheres of 5 mm cannot go into (5 cm)^3 (solid fraction 2.1).
-  try {
-    inserted(config_with(R"(
-[[insert]]
-name = "crowd"
-kind = "random"
-material = "grain"
-lo = [0.0, 0.0, 0.0]
-hi = [0.05, 0.05, 0.05]
-count = 500
-radius = 0.005
-)"));
-    FAIL() << "expected ConfigError";
-  } catch (const ConfigError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("[insert.crowd]"), std::string::npos) << m;
-    EXPECT_NE(m.find("asks for 500 particles"), std::string::npos) << m;
-  }
-  try {
-    inserted(config_with(R"(
-[[insert]]
-name = "stack"
-kind = "lattice"
-material = "grain"
-lo = [0.0, 0.0, 0.0]
-hi = [0.05, 0.05, 0.05]
-count = 2000
-radius = 0.004
-)"));
-    FAIL() << "expected ConfigError";
-  } catch (const ConfigError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("[insert.stack]"), std::string::npos) << m;
-    EXPECT_NE(m.find("of the 2000 particles"), std::string::npos) << m;
-  }
+  expect_refused(
+      config_with({toml::insert("crowd", "random", "grain", {0, 0, 0}, {0.05, 0.05, 0.05})
+                       .set("count", 500)
+                       .set("radius", 0.005)}),
+      {"[insert.crowd]", "asks for 500 particles"});
+  expect_refused(
+      config_with({toml::insert("stack", "lattice", "grain", {0, 0, 0}, {0.05, 0.05, 0.05})
+                       .set("count", 2000)
+                       .set("radius", 0.004)}),
+      {"[insert.stack]", "of the 2000 particles"});
 }
 
 TEST(Insertion, FileParticleThroughAWallNamesParticleAndWall) {
@@ -320,28 +225,14 @@ TEST(Insertion, FileParticleThroughAWallNamesParticleAndWall) {
              "1,0.01,0.01,0.005,0.004,0,0,0\n"
              "17,0.03,0.01,0.001,0.004,0,0,0\n"
              "3,0.05,0.01,0.02,0.004,0,0,0\n");
-  const std::string inserts = R"(
-[[insert]]
-name = "bed"
-kind = "file"
-material = "grain"
-path = "bed.csv"
-)";
-  try {
-    inserted(config_with(inserts), tmp.path().string());
-    FAIL() << "expected ConfigError";
-  } catch (const ConfigError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("[insert.bed]"), std::string::npos) << m;
-    EXPECT_NE(m.find("particle id 17"), std::string::npos) << m;
-    EXPECT_NE(m.find("wall 'floor'"), std::string::npos) << m;
-  }
+  const std::string text = config_with({toml::file_insert("bed", "grain", "bed.csv")});
+  expect_refused(text, {"[insert.bed]", "particle id 17", "wall 'floor'"}, tmp.path().string());
   // The same file with the particle resting on the floor (overlap by the static deflection) loads.
   write_text(tmp / "bed.csv",
              "id,x_m,y_m,z_m,radius_m,vx_m_s,vy_m_s,vz_m_s\n"
              "1,0.01,0.01,0.005,0.004,0,0,0\n"
              "17,0.03,0.01,0.00399,0.004,0,0,0\n");
-  EXPECT_EQ(inserted(config_with(inserts), tmp.path().string()).size(), 2u);
+  EXPECT_EQ(inserted(text, tmp.path().string()).size(), 2u);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "io/config.hpp"
 #include "scenario/build.hpp"
 #include "scenario/runner.hpp"
+#include "support/configs.hpp"
 #include "support/dem.hpp"
 
 namespace {
@@ -19,47 +20,23 @@ using namespace talus::test_support;
 
 // Vertical gravity; at 0.1 s it turns over 0.05 s to 25 degrees from the vertical (same
 // magnitude), at 0.3 s it jumps to a weaker horizontal one.
-const char* kGravityConfig = R"(
-[simulation]
-duration = 0.4
-time_step = 2e-5
-
-[domain]
-lo = [-10.0, -10.0, -10.0]
-hi = [10.0, 10.0, 10.0]
-
-[gravity]
-vector = [0.0, 0.0, -9.81]
-
-[[gravity.change]]
-time = 0.1
-vector = [4.145885147676262, 0.0, -8.890879390829536]
-ramp_duration = 0.05
-
-[[gravity.change]]
-time = 0.3
-vector = [0.0, 2.0, 0.0]
-
-[[material]]
-name = "grain"
-density = 2650.0
-
-[[contact]]
-materials = ["grain", "grain"]
-normal_stiffness = 1e4
-
-[[insert]]
-name = "one"
-kind = "random"
-material = "grain"
-lo = [-0.01, -0.01, -0.01]
-hi = [0.01, 0.01, 0.01]
-count = 1
-radius = 0.004
-)";
+std::string gravity_config() {
+  toml::Config c = toml::granular({.wall = ""});
+  c.set("simulation.duration", 0.4).set("simulation.time_step", 2e-5);
+  c.domain({-10, -10, -10}, {10, 10, 10}).set("gravity.vector", Vec3{0, 0, -9.81});
+  c.add(toml::Table("gravity.change", true,
+                    {{"time", 0.1},
+                     {"vector", Vec3{4.145885147676262, 0.0, -8.890879390829536}},
+                     {"ramp_duration", 0.05}}));
+  c.add(toml::Table("gravity.change", true, {{"time", 0.3}, {"vector", Vec3{0, 2, 0}}}));
+  c.add(toml::insert("one", "random", "grain", {-0.01, -0.01, -0.01}, {0.01, 0.01, 0.01})
+            .set("count", 1)
+            .set("radius", 0.004));
+  return c.text();
+}
 
 TEST(SystemEvents, GravityRampTurnsAtConfiguredTimesKeepingItsMagnitude) {
-  const auto cfg = config::load_config_string(kGravityConfig, "<gravity>");
+  const auto cfg = config::load_config_string(gravity_config(), "<gravity>");
   auto built = build_system(cfg);
   System& sys = *built.system;
   const GravitySchedule& g = sys.gravity();
@@ -111,51 +88,26 @@ TEST(SystemEvents, GravityRampTurnsAtConfiguredTimesKeepingItsMagnitude) {
 }
 
 // 200 spheres thrown out of a closed-free box: every face open, no walls, no periodic axis.
-const char* kLeakConfig = R"(
-[simulation]
-duration = 0.25
-time_step = 2e-5
-
-[domain]
-lo = [-0.05, -0.05, -0.05]
-hi = [0.05, 0.05, 0.05]
-
-[[material]]
-name = "grain"
-density = 2650.0
-
-[[contact]]
-materials = ["grain", "grain"]
-normal_stiffness = 1e3
-friction = 0.3
-
-[[insert]]
-name = "cloud"
-kind = "random"
-material = "grain"
-lo = [-0.04, -0.04, -0.02]
-hi = [0.0, 0.04, 0.04]
-count = 150
-radius_min = 0.0015
-radius_max = 0.003
-velocity = [0.3, 0.0, 0.2]
-
-[[insert]]
-name = "second"
-kind = "random"
-material = "grain"
-lo = [0.005, -0.04, -0.02]
-hi = [0.04, 0.04, 0.04]
-count = 50
-radius = 0.002
-velocity = [-0.5, 0.1, 0.5]
-
-[output]
-interval = 0.01
-)";
+std::string leak_config() {
+  toml::Config c = toml::granular({.wall = "", .kn = 1e3});
+  c.contact("grain", "grain").set("friction", 0.3);
+  c.set("simulation.duration", 0.25).set("simulation.time_step", 2e-5);
+  c.domain({-0.05, -0.05, -0.05}, {0.05, 0.05, 0.05});
+  c.add(toml::insert("cloud", "random", "grain", {-0.04, -0.04, -0.02}, {0.0, 0.04, 0.04})
+            .set("count", 150)
+            .set("radius_min", 0.0015)
+            .set("radius_max", 0.003)
+            .set("velocity", Vec3{0.3, 0.0, 0.2}));
+  c.add(toml::insert("second", "random", "grain", {0.005, -0.04, -0.02}, {0.04, 0.04, 0.04})
+            .set("count", 50)
+            .set("radius", 0.002)
+            .set("velocity", Vec3{-0.5, 0.1, 0.5}));
+  c.set("output.interval", 0.01);
+  return c.text();
+}
 
 TEST(SystemEvents, ParticlesLeavingTheBoxAreRemovedAndCounted) {
-  const auto cfg = config::load_config_string(kLeakConfig, "<leak>");
+  const auto cfg = config::load_config_string(leak_config(), "<leak>");
   auto built = build_system(cfg);
   System& sys = *built.system;
   sys.setup();
@@ -241,7 +193,8 @@ TEST(SystemEvents, FixedSphereNeverMovesButBouncesAFallingOne) {
   const Real e_glued = pa.v[index_of(pa, 2)].z / v;
   const Real e_plane = b->particles().v[0].z / v;
   expect_rel("glued sphere: rebound e vs plane wall", e_glued, e_plane, 1e-9);
-  // VALIDATION.md 5.4: e = 0.5 at tc/dt = 50 within 3 x 1.4e-2.
+  // Velocity Verlet with the damping at the half-step velocity is first order in dt: the error in
+  // e = 0.5 at t_c/dt = 50 is +1.4e-2 (docs/verification.md R6); 3 times that.
   expect_rel("glued sphere: rebound e vs nominal", e_glued, e, 4.2e-2);
   // Fixed particles carry no kinetic energy.
   EXPECT_NEAR(a->kinetic_energy().translational, 0.5 * m * norm2(pa.v[index_of(pa, 2)]), 1e-18);

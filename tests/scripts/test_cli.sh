@@ -196,8 +196,26 @@ bad "[contact.sand-floor]" "normal_stiffness = -1000" "normal_stiffness > 0" -- 
 bad "[contact.sand-sand]" "restitution = 1.4" "0 < restitution <= 1" -- check "$E" --set contact.sand-sand.restitution=1.4
 bad "[contact.sand-sand]" "restitution = 0 " "0 < restitution <= 1" -- check "$E" --set contact.sand-sand.restitution=0
 bad "[contact.sand-floor]" "friction = -0.1" "friction >= 0" -- check "$E" --set contact.sand-floor.friction=-0.1
-# The safe bound: max_time_step_fraction (0.1) x the sand-sand contact time 2.14372e-4 s.
-bad "[simulation]" "time_step = 0.001" "max_time_step_fraction" "2.14372e-05 s" -- check "$E" --set simulation.time_step=1e-3
+# The safe bound: max_time_step_fraction (default 0.1, docs/config.md) x the shortest contact time,
+# the sand-sand one: a linear spring-dashpot with LIGGGHTS damping, t_c = pi / (omega0
+# sqrt(1 - zeta^2)), omega0 = sqrt(k_n / m*), m* = m/2, zeta = -ln e / sqrt(pi^2 + ln^2 e)
+# (docs/verification.md R1), from the values in pile.toml.
+bad "[simulation]" "time_step = 0.001" "max_time_step_fraction" -- check "$E" --set simulation.time_step=1e-3
+msg=$("$TALUS" check "$E" --set simulation.time_step=1e-3 2>&1 >/dev/null) || true
+python3 - "$E" "$msg" <<'EOF_PY' || fail "the safe time-step bound in '$msg' is not 0.1 t_c"
+import math, re, sys, tomllib
+cfg = tomllib.load(open(sys.argv[1], "rb"))
+grain = next(m for m in cfg["material"] if m["name"] == "sand")
+contact = next(c for c in cfg["contact"] if c["materials"] == ["sand", "sand"])
+radius = cfg["insert"][0]["radius"]
+mstar = grain["density"] * 4 / 3 * math.pi * radius**3 / 2
+zeta = -math.log(contact["restitution"]) / math.sqrt(math.pi**2 + math.log(contact["restitution"])**2)
+tc = math.pi / (math.sqrt(contact["normal_stiffness"] / mstar) * math.sqrt(1 - zeta**2))
+bound = 0.1 * tc
+found = [float(x) for x in re.findall(r"([0-9.]+e[-+]?[0-9]+) s", sys.argv[2])]
+# The message prints 6 significant digits.
+sys.exit(0 if any(abs(x - bound) <= 1e-5 * bound for x in found) else 1)
+EOF_PY
 [[ ! -e "$TMP/bad/summary.json" ]] || fail "a rejected run wrote summary.json"
 # A particle from a file through the floor.
 cat >"$TMP/bed.csv" <<'EOF'

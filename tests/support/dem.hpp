@@ -25,6 +25,7 @@
 #include "domain/box.hpp"
 #include "geometry/wall.hpp"
 #include "io/config.hpp"
+#include "io/contact_description.hpp"
 
 namespace talus::test_support {
 
@@ -39,27 +40,29 @@ inline config::Material material(std::string name, Real density = 0,
   return m;
 }
 
-/// Linear spring-dashpot with k_n given (k_t = k_n, gamma_t = gamma_n: LIGGGHTS hooke/stiffness).
-inline config::ContactPair hooke(std::string a, std::string b, Real kn, Real e, Real mu) {
+/// The [[contact]] of materials a and b with normal law `law`, restitution e and friction mu.
+inline config::ContactPair contact_pair(std::string a, std::string b, config::NormalModel law,
+                                        Real e, Real mu) {
   config::ContactPair c;
   c.material_a = std::move(a);
   c.material_b = std::move(b);
-  c.normal = config::NormalModel::hooke;
-  c.normal_stiffness = kn;
+  c.normal = law;
   c.restitution = e;
   c.friction = mu;
   return c;
 }
 
+/// Linear spring-dashpot with k_n given (k_t = k_n, gamma_t = gamma_n: LIGGGHTS hooke/stiffness).
+inline config::ContactPair hooke(std::string a, std::string b, Real kn, Real e, Real mu) {
+  config::ContactPair c =
+      contact_pair(std::move(a), std::move(b), config::NormalModel::hooke, e, mu);
+  c.normal_stiffness = kn;
+  return c;
+}
+
 /// Hertz from the materials' elastic moduli (LIGGGHTS hertz).
 inline config::ContactPair hertz(std::string a, std::string b, Real e, Real mu) {
-  config::ContactPair c;
-  c.material_a = std::move(a);
-  c.material_b = std::move(b);
-  c.normal = config::NormalModel::hertz;
-  c.restitution = e;
-  c.friction = mu;
-  return c;
+  return contact_pair(std::move(a), std::move(b), config::NormalModel::hertz, e, mu);
 }
 
 inline Real sphere_mass(Real r, Real rho) { return rho * 4.0 / 3.0 * std::numbers::pi * r * r * r; }
@@ -90,7 +93,7 @@ struct Scene {
   std::vector<ParticleInit> particles;
   Real characteristic_velocity = 1.0;
 
-  ContactTable table() const { return ContactTable(materials, contacts, characteristic_velocity); }
+  ContactTable table() const { return make_contact_table(materials, contacts, characteristic_velocity); }
   /// The System with every particle added and setup() done.
   std::unique_ptr<System> build() const {
     auto sys = std::make_unique<System>(box, table(), walls,
@@ -110,7 +113,7 @@ inline std::size_t index_of(const ParticleStore& ps, std::uint32_t id) {
   return 0;
 }
 
-/// Head-on contact time of a linear spring-dashpot with LIGGGHTS damping (VALIDATION.md 2.1):
+/// Head-on contact time of a linear spring-dashpot with LIGGGHTS damping (docs/verification.md R1):
 /// tc = pi / (omega0 sqrt(1 - zeta^2)), omega0 = sqrt(k/m*).
 inline Real hooke_contact_time(Real kn, Real mstar, Real e) {
   const Real zeta = damping_ratio_from_restitution(e);
