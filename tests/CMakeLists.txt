@@ -31,3 +31,11 @@ foreach(script ${TALUS_SCRIPT_TESTS})
   add_test(NAME script.${name} COMMAND bash ${script} $<TARGET_FILE:talus> ${CMAKE_SOURCE_DIR})
   set_tests_properties(script.${name} PROPERTIES TIMEOUT 900)
 endforeach()
+
+# The include graph against the layer order (docs/ARCHITECTURE.md, "Layers").
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME layers.IncludeGraph COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/check_layers.py ${CMAKE_SOURCE_DIR})
+# No function in src/ or apps/ longer than 80 lines (docs/ARCHITECTURE.md, "Layers").
+add_test(NAME style.FunctionLength
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/function_lengths.py --max 80
+                 ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/apps)

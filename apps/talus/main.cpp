@@ -106,6 +106,178 @@ constexpr const char* kExitCodes =
     "STL, checkpoint or study file: the message names the key or part, the value and what is allowed); "
     "3 the run became unstable (failure.json); 130 stopped by SIGINT/SIGTERM with a checkpoint written.";
 
+/// `talus run [CONFIG] [--resume DIR]`: one case into one folder.
+struct RunCommand {
+  std::string config, out = "out", resume;
+  std::vector<std::string> sets;
+  int threads = 0;
+  double checkpoint_every = 600;
+  bool force = false;
+  CLI::App* cmd = nullptr;
+
+  void add(CLI::App& app) {
+    cmd = app.add_subcommand("run", "run a simulation (no CONFIG: the built-in quick look at flume run A90-L07-H07)");
+    cmd->add_option("config", config, "configuration file (TOML)");
+    cmd->add_option("--out", out, "output folder")->capture_default_str();
+    cmd->add_option("--threads", threads, "OpenMP threads (0: all cores; default: OMP_NUM_THREADS or all cores)")
+        ->check(whole_number(kMaxThreads, "--threads is a count of threads, 0 for all cores"));
+    cmd->add_option("--set", sets, "override a config key: --set simulation.duration=0.5");
+    cmd->add_flag("--force", force,
+                  "--out may hold an earlier run: delete its results (checkpoint, summary, time series, final "
+                  "state, snapshots) and start over");
+    cmd->add_option("--resume", resume,
+                    "continue the stopped run in this output folder from its checkpoint (same results as an "
+                    "uninterrupted run)");
+    cmd->add_option("--checkpoint-every", checkpoint_every,
+                    "wall-clock seconds between checkpoints (0: only when stopped by SIGINT/SIGTERM)")
+        ->capture_default_str()
+        ->check(finite_seconds("--checkpoint-every is the wall-clock time between checkpoints"));
+  }
+
+  int execute(bool quiet) {
+    if (!resume.empty() && (!config.empty() || !sets.empty()))
+      throw talus::ConfigError("--resume DIR continues the run stored in DIR: give no CONFIG and no --set with it");
+    if (!resume.empty() && force)
+      throw talus::InputError("--force starts the run in --out over, --resume continues it: give one of them");
+    if (!resume.empty()) out = resume;
+    const auto cfg = resume.empty() ? load(config, sets)
+                                    : talus::config::load_config_file(
+                                          (std::filesystem::path(resume) / "config.resolved.toml").string());
+    talus::RunOptions opt;
+    opt.resume = !resume.empty();
+    opt.replace = force;  // without it, an --out holding a run is refused
+    opt.checkpoint_every_s = checkpoint_every;
+    opt.out_dir = out;
+    opt.threads = cmd->count("--threads") ? threads_for(threads) : 0;
+    opt.progress = !quiet;
+    const auto summary = talus::run_simulation(cfg, opt);
+    if (!quiet) print_results(cfg, summary);
+    return 0;
+  }
+
+  void print_results(const talus::config::RunConfig& cfg, const nlohmann::json& summary) const {
+    fmt::print("{} particles, {} steps, {:.4g} s simulated in {:.3g} s ({:.3g} particle-steps/s, {} threads)\n",
+               summary["particles"].get<std::size_t>(), summary["steps"].get<long long>(),
+               summary["simulated_time_s"].get<double>(), summary["wall_time_s"].get<double>(),
+               summary["particle_steps_per_s"].get<double>(), summary["threads"].get<int>());
+    std::string phases;
+    for (const auto& [name, seconds] : summary["timers_s"].items())
+      phases += fmt::format("{}{} {:.3g} s", phases.empty() ? "" : ", ", name, seconds.get<double>());
+    fmt::print("time by phase: {}\n", phases);
+    const char* pvd = cfg.output.vtk_interval ? ", particles.pvd for ParaView" : "";
+    if (!cfg.flume) {
+      fmt::print("results in {}/ (summary.json, timeseries.csv{})\n", out, pvd);
+      return;
+    }
+    fmt::print("results in {}/ (summary.json, timeseries.csv, wall_forces.csv, settled_state.csv{})\n", out, pvd);
+    const auto& pictures = summary["pictures"];
+    if (pictures.empty()) fmt::print("pictures: none drawn (gnuplot missing?); scripts in {}/pictures/\n", out);
+    for (const auto& p : pictures) fmt::print("picture: {}\n", p.get<std::string>());
+  }
+};
+
+/// `talus check CONFIG`: validate and print what the run would be.
+struct CheckCommand {
+  std::string config;
+  std::vector<std::string> sets;
+  CLI::App* cmd = nullptr;
+
+  void add(CLI::App& app) {
+    cmd = app.add_subcommand("check", "validate a configuration and print derived quantities");
+    cmd->add_option("config", config, "configuration file (TOML)")->required();
+    cmd->add_option("--set", sets, "override a config key");
+  }
+
+  int execute() const {
+    const auto cfg = load(config, sets);
+    if (cfg.flume) {
+      talus::DerivedQuantities derived;
+      const std::string flume = talus::check_flume(cfg, derived);
+      print_check(cfg, derived, derived.walls);
+      fmt::print("{}", flume);
+    } else {
+      const auto built = talus::build_system(cfg);
+      built.system->setup();  // catches problems that appear only with the lists (periodic size)
+      print_check(cfg, built.derived, cfg.walls.size());
+    }
+    return 0;
+  }
+};
+
+/// `talus sweep STUDY`: every case of a study, resumable.
+struct SweepCommand {
+  std::string file, out = "study";
+  int jobs = 0;
+  bool retry = false;
+  CLI::App* cmd = nullptr;
+
+  void add(CLI::App& app) {
+    cmd = app.add_subcommand("sweep", "run (or resume) every case of a study, several at once");
+    cmd->add_option("study", file, "study file (TOML)")->required();
+    cmd->add_option("--out", out, "study output folder")->capture_default_str();
+    cmd->add_option("--jobs", jobs, "cases at once (0: the study's `jobs`); threads per case fill the cores")
+        ->check(whole_number(kMaxThreads, "--jobs is a count of cases run at once, 0 for the study's `jobs`"));
+    cmd->add_flag("--retry-failed", retry, "run cases that failed in an earlier sweep again");
+  }
+
+  int execute(bool quiet) const {
+    const auto study = talus::study::load_study(file);
+    talus::study::SweepOptions opt;
+    opt.out = out;
+    opt.jobs = jobs;
+    opt.retry_failed = retry;
+    opt.progress = !quiet;
+    opt.talus = std::filesystem::read_symlink("/proc/self/exe");
+    const auto r = talus::study::run_sweep(study, opt);
+    if (!quiet)
+      fmt::print("study {}: {} cases run, {} already done, {} failed, {} stopped; results in {}/cases/\n",
+                 study.name, r.done, r.skipped, r.failed, r.stopped, out);
+    if (r.stopped) return 130;
+    return r.failed ? 1 : 0;
+  }
+};
+
+/// `talus report DIR`: figures and tables of a sweep's folder.
+struct ReportCommand {
+  std::string dir;
+  CLI::App* cmd = nullptr;
+
+  void add(CLI::App& app) {
+    cmd = app.add_subcommand("report", "figures, tables and a report (Markdown, HTML) from a sweep's folder");
+    cmd->add_option("dir", dir, "the sweep's output folder (talus sweep --out)")->required();
+  }
+
+  int execute(bool quiet) const {
+    const auto r = talus::study::write_report(dir);
+    if (quiet) return 0;
+    fmt::print("report: {}/report.html and report.md, cases.csv; figures: {}\n", r.dir.string(),
+               r.figures.empty() ? std::string("none") : fmt::format("{}", fmt::join(r.figures, ", ")));
+    for (const auto& n : r.not_drawn) fmt::print("not drawn: {}\n", n);
+    for (const auto& m : r.missing) fmt::print("missing case: {}\n", m);
+    return 0;
+  }
+};
+
+/// Runs `body`, turning each kind of error into its exit code and message.
+template <class Body>
+int with_exit_codes(Body&& body) {
+  try {
+    return body();
+  } catch (const talus::InputError& e) {  // a ConfigError too
+    fmt::print(stderr, "{}\n", e.what());
+    return 2;
+  } catch (const talus::StoppedError& e) {
+    fmt::print(stderr, "{}\n", e.what());
+    return 130;
+  } catch (const talus::InstabilityError& e) {
+    fmt::print(stderr, "run stopped: {}\n", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 1;
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -125,49 +297,14 @@ int main(int argc, char** argv) {
                  fmt::format("SIMD target of the vector loops: best or one of {} (same results, other speed; "
                              "default: $TALUS_SIMD or best)",
                              fmt::join(talus::simd::available(), ", ")));
-
-  std::string run_config, run_out = "out";
-  std::vector<std::string> run_sets;
-  int run_threads = 0;
-  auto* run = app.add_subcommand("run", "run a simulation (no CONFIG: the built-in quick look at flume run A90-L07-H07)");
-  run->add_option("config", run_config, "configuration file (TOML)");
-  run->add_option("--out", run_out, "output folder")->capture_default_str();
-  run->add_option("--threads", run_threads, "OpenMP threads (0: all cores; default: OMP_NUM_THREADS or all cores)")
-      ->check(whole_number(kMaxThreads, "--threads is a count of threads, 0 for all cores"));
-  run->add_option("--set", run_sets, "override a config key: --set simulation.duration=0.5");
-  std::string run_resume;
-  double checkpoint_every = 600;
-  bool run_force = false;
-  run->add_flag("--force", run_force,
-                "--out may hold an earlier run: delete its results (checkpoint, summary, time series, final state, "
-                "snapshots) and start over");
-  run->add_option("--resume", run_resume,
-                  "continue the stopped run in this output folder from its checkpoint (same results as "
-                  "an uninterrupted run)");
-  run->add_option("--checkpoint-every", checkpoint_every,
-                  "wall-clock seconds between checkpoints (0: only when stopped by SIGINT/SIGTERM)")
-      ->capture_default_str()
-      ->check(finite_seconds("--checkpoint-every is the wall-clock time between checkpoints"));
-
-  std::string check_config;
-  std::vector<std::string> check_sets;
-  auto* check = app.add_subcommand("check", "validate a configuration and print derived quantities");
-  check->add_option("config", check_config, "configuration file (TOML)")->required();
-  check->add_option("--set", check_sets, "override a config key");
-
-  std::string sweep_file, sweep_out = "study";
-  int sweep_jobs = 0;
-  bool sweep_retry = false;
-  auto* sweep = app.add_subcommand("sweep", "run (or resume) every case of a study, several at once");
-  sweep->add_option("study", sweep_file, "study file (TOML)")->required();
-  sweep->add_option("--out", sweep_out, "study output folder")->capture_default_str();
-  sweep->add_option("--jobs", sweep_jobs, "cases at once (0: the study's `jobs`); threads per case fill the cores")
-      ->check(whole_number(kMaxThreads, "--jobs is a count of cases run at once, 0 for the study's `jobs`"));
-  sweep->add_flag("--retry-failed", sweep_retry, "run cases that failed in an earlier sweep again");
-
-  std::string report_dir;
-  auto* report = app.add_subcommand("report", "figures, tables and a report (Markdown, HTML) from a sweep's folder");
-  report->add_option("dir", report_dir, "the sweep's output folder (talus sweep --out)")->required();
+  RunCommand run;
+  CheckCommand check;
+  SweepCommand sweep;
+  ReportCommand report;
+  run.add(app);
+  check.add(app);
+  sweep.add(app);
+  report.add(app);
 
   // Every command-line mistake is bad input (exit 2), whatever CLI11's own code for it.
   const auto known = [&](const std::string& name) {
@@ -188,95 +325,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (quiet) talus::log::set_level(talus::log::Level::warn);
-
-  try {
+  return with_exit_codes([&] {
     talus::simd::use(simd_target);
     ::setenv("TALUS_SIMD", simd_target.c_str(), 1);
-    if (*run) {
-      if (!run_resume.empty() && (!run_config.empty() || !run_sets.empty()))
-        throw talus::ConfigError("--resume DIR continues the run stored in DIR: give no CONFIG and no --set with it");
-      if (!run_resume.empty() && run_force)
-        throw talus::InputError("--force starts the run in --out over, --resume continues it: give one of them");
-      if (!run_resume.empty()) run_out = run_resume;
-      const auto cfg = run_resume.empty()
-                           ? load(run_config, run_sets)
-                           : talus::config::load_config_file((std::filesystem::path(run_resume) / "config.resolved.toml").string());
-      talus::RunOptions opt;
-      opt.resume = !run_resume.empty();
-      opt.replace = run_force;  // without it, an --out holding a run is refused
-      opt.checkpoint_every_s = checkpoint_every;
-      opt.out_dir = run_out;
-      opt.threads = run->count("--threads") ? threads_for(run_threads) : 0;
-      opt.progress = !quiet;
-      const auto summary = talus::run_simulation(cfg, opt);
-      if (!quiet) {
-        fmt::print("{} particles, {} steps, {:.4g} s simulated in {:.3g} s ({:.3g} particle-steps/s, {} threads)\n",
-                   summary["particles"].get<std::size_t>(), summary["steps"].get<long long>(),
-                   summary["simulated_time_s"].get<double>(), summary["wall_time_s"].get<double>(),
-                   summary["particle_steps_per_s"].get<double>(), summary["threads"].get<int>());
-        std::string phases;
-        for (const auto& [name, seconds] : summary["timers_s"].items())
-          phases += fmt::format("{}{} {:.3g} s", phases.empty() ? "" : ", ", name, seconds.get<double>());
-        fmt::print("time by phase: {}\n", phases);
-        if (cfg.flume) {
-          fmt::print("results in {}/ (summary.json, timeseries.csv, wall_forces.csv, settled_state.csv{})\n",
-                     run_out, cfg.output.vtk_interval ? ", particles.pvd for ParaView" : "");
-          const auto& pictures = summary["pictures"];
-          if (pictures.empty())
-            fmt::print("pictures: none drawn (gnuplot missing?); scripts in {}/pictures/\n", run_out);
-          for (const auto& p : pictures) fmt::print("picture: {}\n", p.get<std::string>());
-        } else {
-          fmt::print("results in {}/ (summary.json, timeseries.csv{})\n", run_out,
-                     cfg.output.vtk_interval ? ", particles.pvd for ParaView" : "");
-        }
-      }
-    } else if (*sweep) {
-      const auto study = talus::study::load_study(sweep_file);
-      talus::study::SweepOptions opt;
-      opt.out = sweep_out;
-      opt.jobs = sweep_jobs;
-      opt.retry_failed = sweep_retry;
-      opt.progress = !quiet;
-      opt.talus = std::filesystem::read_symlink("/proc/self/exe");
-      const auto r = talus::study::run_sweep(study, opt);
-      if (!quiet)
-        fmt::print("study {}: {} cases run, {} already done, {} failed, {} stopped; results in {}/cases/\n",
-                   study.name, r.done, r.skipped, r.failed, r.stopped, sweep_out);
-      if (r.stopped) return 130;
-      if (r.failed) return 1;
-    } else if (*report) {
-      const auto r = talus::study::write_report(report_dir);
-      if (!quiet) {
-        fmt::print("report: {}/report.html and report.md, cases.csv; figures: {}\n", r.dir.string(),
-                   r.figures.empty() ? std::string("none") : fmt::format("{}", fmt::join(r.figures, ", ")));
-        for (const auto& n : r.not_drawn) fmt::print("not drawn: {}\n", n);
-        for (const auto& m : r.missing) fmt::print("missing case: {}\n", m);
-      }
-    } else if (*check) {
-      const auto cfg = load(check_config, check_sets);
-      if (cfg.flume) {
-        talus::DerivedQuantities derived;
-        const std::string flume = talus::check_flume(cfg, derived);
-        print_check(cfg, derived, derived.walls);
-        fmt::print("{}", flume);
-      } else {
-        const auto built = talus::build_system(cfg);
-        built.system->setup();  // catches problems that appear only with the lists (periodic size)
-        print_check(cfg, built.derived, cfg.walls.size());
-      }
-    }
-  } catch (const talus::InputError& e) {  // a ConfigError too
-    fmt::print(stderr, "{}\n", e.what());
-    return 2;
-  } catch (const talus::StoppedError& e) {
-    fmt::print(stderr, "{}\n", e.what());
-    return 130;
-  } catch (const talus::InstabilityError& e) {
-    fmt::print(stderr, "run stopped: {}\n", e.what());
-    return 3;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "error: {}\n", e.what());
-    return 1;
-  }
-  return 0;
+    if (*run.cmd) return run.execute(quiet);
+    if (*sweep.cmd) return sweep.execute(quiet);
+    if (*report.cmd) return report.execute(quiet);
+    return check.execute();
+  });
 }

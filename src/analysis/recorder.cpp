@@ -49,6 +49,38 @@ const std::vector<std::string>& FlumeRecorder::wall_force_columns() {
   return cols;
 }
 
+namespace {
+
+// One member of RecorderState to or from checkpoint bytes: strings with their length, bools as
+// one byte (any other byte is refused), the sample through its own member list, the rest as their
+// bytes.
+struct SaveMember {
+  BinaryWriter& w;
+  void operator()(const std::string& v) const { w.string(v); }
+  void operator()(bool v) const { w.value(static_cast<std::uint8_t>(v)); }
+  void operator()(const FlumeSample& v) const { FlumeSample::members(v, *this); }
+  template <class T>
+  void operator()(const T& v) const {
+    w.value(v);
+  }
+};
+struct LoadMember {
+  BinaryReader& r;
+  void operator()(std::string& v) const { v = r.string(); }
+  void operator()(bool& v) const {
+    const auto b = r.value<std::uint8_t>();
+    if (b > 1) r.fail("the recorder state is damaged (a flag is neither 0 nor 1)");
+    v = b != 0;
+  }
+  void operator()(FlumeSample& v) const { FlumeSample::members(v, *this); }
+  template <class T>
+  void operator()(T& v) const {
+    v = r.template value<T>();
+  }
+};
+
+}  // namespace
+
 FlumeRecorder::FlumeRecorder(const std::filesystem::path& out_dir, const RecorderSetup& setup)
     : setup_(setup),
       timeseries_(out_dir / "timeseries.csv", timeseries_columns()),
@@ -62,51 +94,13 @@ FlumeRecorder::FlumeRecorder(const std::filesystem::path& out_dir, const Recorde
                                         state.value<std::uintmax_t>())),
       forces_(io::CsvWriter::resume(out_dir / "wall_forces.csv", wall_force_columns(),
                                     state.value<std::uintmax_t>())) {
-  last_.stage = state.string();
-  last_.time = state.value<Real>();
-  last_.after_release = state.value<Real>();
-  last_.step = state.value<std::int64_t>();
-  last_.ke_translational = state.value<Real>();
-  last_.ke_rotational = state.value<Real>();
-  last_.u = state.value<RegionStats>();
-  last_.d = state.value<RegionStats>();
-  last_.front = state.value<Front>();
-  last_.depth_u = state.value<Real>();
-  last_.mass = state.value<MassBalance>();
-  last_.barrier_force = state.value<Vec3>();
-  last_.deflector_force = state.value<Vec3>();
-  last_.discharge = state.value<Real>();
-  have_last_ = state.value<std::uint8_t>() != 0;
-  impact_time_ = state.value<std::optional<Real>>();
-  plane_u_time_ = state.value<std::optional<Real>>();
-  v_before_ = state.value<Real>();
-  h_at_impact_ = state.value<Real>();
-  for (Peak* p : {&ke_u_, &overflow_speed_, &barrier_force_, &discharge_}) *p = state.value<Peak>();
+  RecorderState::members(st_, LoadMember{state});
 }
 
 void FlumeRecorder::save(BinaryWriter& w) const {
   w.value(timeseries_.size());
   w.value(forces_.size());
-  w.string(last_.stage);
-  w.value(last_.time);
-  w.value(last_.after_release);
-  w.value(last_.step);
-  w.value(last_.ke_translational);
-  w.value(last_.ke_rotational);
-  w.value(last_.u);
-  w.value(last_.d);
-  w.value(last_.front);
-  w.value(last_.depth_u);
-  w.value(last_.mass);
-  w.value(last_.barrier_force);
-  w.value(last_.deflector_force);
-  w.value(last_.discharge);
-  w.value(static_cast<std::uint8_t>(have_last_));
-  w.value(impact_time_);
-  w.value(plane_u_time_);
-  w.value(v_before_);
-  w.value(h_at_impact_);
-  for (const Peak* p : {&ke_u_, &overflow_speed_, &barrier_force_, &discharge_}) w.value(*p);
+  RecorderState::members(st_, SaveMember{w});
 }
 
 void FlumeRecorder::record(const FlumeSample& s) {
@@ -127,47 +121,47 @@ void FlumeRecorder::record(const FlumeSample& s) {
   forces_.row_mixed(frow);
 
   if (s.after_release >= 0) {
-    if (!plane_u_time_ && s.front.count > 0 && s.front.position >= setup_.plane_u_x) {
+    if (!st_.plane_u_time && s.front.count > 0 && s.front.position >= setup_.plane_u_x) {
       // The front crosses plane U: interpolate time and velocity between the samples around it.
       Real f = 1;
-      if (have_last_ && last_.after_release >= 0 && last_.front.position < setup_.plane_u_x &&
-          s.front.position > last_.front.position)
-        f = (setup_.plane_u_x - last_.front.position) / (s.front.position - last_.front.position);
-      const Real t0 = f < 1 ? last_.after_release : s.after_release;
-      const Real v0 = f < 1 ? last_.front.velocity : s.front.velocity;
-      plane_u_time_ = t0 + f * (s.after_release - t0);
-      v_before_ = v0 + f * (s.front.velocity - v0);
+      if (st_.have_last && st_.last.after_release >= 0 && st_.last.front.position < setup_.plane_u_x &&
+          s.front.position > st_.last.front.position)
+        f = (setup_.plane_u_x - st_.last.front.position) / (s.front.position - st_.last.front.position);
+      const Real t0 = f < 1 ? st_.last.after_release : s.after_release;
+      const Real v0 = f < 1 ? st_.last.front.velocity : s.front.velocity;
+      st_.plane_u_time = t0 + f * (s.after_release - t0);
+      st_.v_before = v0 + f * (s.front.velocity - v0);
     }
-    if (plane_u_time_ && !impact_time_) {
-      h_at_impact_ = std::max(h_at_impact_, s.depth_u);
+    if (st_.plane_u_time && !st_.impact_time) {
+      st_.h_at_impact = std::max(st_.h_at_impact, s.depth_u);
       if (dot(s.barrier_force, setup_.barrier_normal) > 0 || dot(s.deflector_force, setup_.deflector_normal) > 0)
-        impact_time_ = s.after_release;
+        st_.impact_time = s.after_release;
     }
-    ke_u_.offer(s.u.ke_translational, s.after_release);
-    if (s.d.count >= setup_.min_overflow_particles) overflow_speed_.offer(s.d.mean_speed, s.after_release);
-    barrier_force_.offer(norm(s.barrier_force), s.after_release);
-    discharge_.offer(s.discharge, s.after_release);
+    st_.ke_u.offer(s.u.ke_translational, s.after_release);
+    if (s.d.count >= setup_.min_overflow_particles) st_.overflow_speed.offer(s.d.mean_speed, s.after_release);
+    st_.barrier_force.offer(norm(s.barrier_force), s.after_release);
+    st_.discharge.offer(s.discharge, s.after_release);
   }
-  last_ = s;
-  have_last_ = true;
+  st_.last = s;
+  st_.have_last = true;
 }
 
 nlohmann::json FlumeRecorder::summary() const {
   using nlohmann::json;
   const auto peak = [](const Peak& p) { return p.seen ? json(p.value) : json(nullptr); };
   const auto when = [](const Peak& p) { return p.seen ? json(p.time) : json(nullptr); };
-  const MassBalance& m = last_.mass;
-  return {{"impact_time_s", impact_time_ ? json(*impact_time_) : json(nullptr)},
-          {"plane_u_time_s", plane_u_time_ ? json(*plane_u_time_) : json(nullptr)},
-          {"front_velocity_at_impact_m_s", impact_time_ ? json(v_before_) : json(nullptr)},
-          {"flow_depth_at_U_m", impact_time_ ? json(h_at_impact_) : json(nullptr)},
-          {"peak_ke_U_J", peak(ke_u_)},
-          {"peak_ke_U_time_s", when(ke_u_)},
-          {"peak_overflow_velocity_m_s", peak(overflow_speed_)},
-          {"peak_overflow_time_s", when(overflow_speed_)},
-          {"peak_barrier_force_N", peak(barrier_force_)},
-          {"peak_barrier_force_time_s", when(barrier_force_)},
-          {"peak_overflow_discharge_kg_s", peak(discharge_)},
+  const MassBalance& m = st_.last.mass;
+  return {{"impact_time_s", st_.impact_time ? json(*st_.impact_time) : json(nullptr)},
+          {"plane_u_time_s", st_.plane_u_time ? json(*st_.plane_u_time) : json(nullptr)},
+          {"front_velocity_at_impact_m_s", st_.impact_time ? json(st_.v_before) : json(nullptr)},
+          {"flow_depth_at_U_m", st_.impact_time ? json(st_.h_at_impact) : json(nullptr)},
+          {"peak_ke_U_J", peak(st_.ke_u)},
+          {"peak_ke_U_time_s", when(st_.ke_u)},
+          {"peak_overflow_velocity_m_s", peak(st_.overflow_speed)},
+          {"peak_overflow_time_s", when(st_.overflow_speed)},
+          {"peak_barrier_force_N", peak(st_.barrier_force)},
+          {"peak_barrier_force_time_s", when(st_.barrier_force)},
+          {"peak_overflow_discharge_kg_s", peak(st_.discharge)},
           {"retained_mass_kg", m.retained},
           {"overflow_mass_kg", m.overflow},
           {"overflow_over_crest_kg", m.crossed_total},

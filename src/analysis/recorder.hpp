@@ -31,6 +31,14 @@ struct FlumeSample {
   Vec3 barrier_force;           // N, on the barrier
   Vec3 deflector_force;         // N, on the deflector (zero without one)
   Real discharge = 0;           // kg/s over the crest since the previous sample
+
+  /// Every member, in one list (the checkpoint's order): `f(member)` for each.
+  template <class Self, class F>
+  static void members(Self& s, F&& f) {
+    f(s.stage), f(s.time), f(s.after_release), f(s.step), f(s.ke_translational), f(s.ke_rotational);
+    f(s.u), f(s.d), f(s.front), f(s.depth_u), f(s.mass), f(s.barrier_force), f(s.deflector_force);
+    f(s.discharge);
+  }
 };
 
 /// Fixed by the geometry: how forces are split and where the flow meets the structure.
@@ -61,6 +69,22 @@ struct Peak {
   }
 };
 
+/// Everything record() builds on beside the two CSV files: a checkpoint saves it whole.
+struct RecorderState {
+  FlumeSample last;
+  bool have_last = false;
+  std::optional<Real> impact_time, plane_u_time;
+  Real v_before = 0, h_at_impact = 0;
+  Peak ke_u, overflow_speed, barrier_force, discharge;
+
+  /// Every member, in one list (the checkpoint's order); `last` is visited through its own list.
+  template <class Self, class F>
+  static void members(Self& s, F&& f) {
+    f(s.last), f(s.have_last), f(s.impact_time), f(s.plane_u_time), f(s.v_before), f(s.h_at_impact);
+    f(s.ke_u), f(s.overflow_speed), f(s.barrier_force), f(s.discharge);
+  }
+};
+
 class FlumeRecorder {
  public:
   FlumeRecorder(const std::filesystem::path& out_dir, const RecorderSetup& setup);
@@ -71,16 +95,16 @@ class FlumeRecorder {
   void save(BinaryWriter& w) const;
   void record(const FlumeSample& s);
 
-  bool impact_detected() const { return impact_time_.has_value(); }
+  bool impact_detected() const { return st_.impact_time.has_value(); }
   /// s after gate removal (resolution: the output interval).
-  std::optional<Real> impact_time() const { return impact_time_; }
+  std::optional<Real> impact_time() const { return st_.impact_time; }
   /// s after gate removal when the front reached plane U (interpolated between samples).
-  std::optional<Real> plane_u_time() const { return plane_u_time_; }
+  std::optional<Real> plane_u_time() const { return st_.plane_u_time; }
   /// The flume entries of summary.json (impact, Froude and Savage need h and v: see flume.md).
   nlohmann::json summary() const;
-  const FlumeSample& last() const { return last_; }
-  Real front_velocity_before_impact() const { return v_before_; }
-  Real depth_at_impact() const { return h_at_impact_; }
+  const FlumeSample& last() const { return st_.last; }
+  Real front_velocity_before_impact() const { return st_.v_before; }
+  Real depth_at_impact() const { return st_.h_at_impact; }
 
   /// 1-based columns of timeseries.csv for plots.
   static int column(const std::string& name);
@@ -90,11 +114,7 @@ class FlumeRecorder {
  private:
   RecorderSetup setup_;
   io::CsvWriter timeseries_, forces_;
-  FlumeSample last_;
-  bool have_last_ = false;
-  std::optional<Real> impact_time_, plane_u_time_;
-  Real v_before_ = 0, h_at_impact_ = 0;
-  Peak ke_u_, overflow_speed_, barrier_force_, discharge_;
+  RecorderState st_;
 };
 
 }  // namespace talus::analysis

@@ -194,6 +194,76 @@ std::vector<Material> parse_materials(const Reader& top) {
   return out;
 }
 
+/// Both materials declared, the unordered pair given once.
+void check_contact_pair(const Reader& r, const ContactPair& c, const std::vector<ContactPair>& out,
+                        const std::vector<Material>& materials) {
+  Keys names;
+  for (const auto& m : materials) names.push_back(m.name);
+  for (const std::string& name : {c.material_a, c.material_b}) {
+    if (find_material(materials, name)) continue;
+    std::string expected = fmt::format("declared material names; '{}' is not declared", name);
+    if (const auto s = detail::closest(name, names))
+      expected += fmt::format(" (did you mean '{}'?)", *s);
+    r.fail("materials", expected);
+  }
+  for (const auto& prev : out) {
+    const bool same = (prev.material_a == c.material_a && prev.material_b == c.material_b) ||
+                      (prev.material_a == c.material_b && prev.material_b == c.material_a);
+    expect(r, "materials", !same,
+           fmt::format("each unordered pair once; [contact.{}-{}] already gives it",
+                       prev.material_a, prev.material_b));
+  }
+}
+
+/// The contact law's keys: normal, tangential and rolling models and their parameters.
+void parse_contact_law(const Reader& r, ContactPair& c) {
+  if (const auto v = r.choice("normal", kNormalModels)) c.normal = *v;
+  c.normal_stiffness = optional_positive(r, "normal_stiffness", " (N/m)");
+  c.tangential_stiffness = optional_positive(r, "tangential_stiffness", " (N/m)");
+  if (const auto v = r.real("restitution")) {
+    expect(r, "restitution", *v > 0 && *v <= 1, "0 < restitution <= 1");
+    c.restitution = *v;
+  }
+  set_non_negative(r, "friction", c.friction);
+  if (const auto v = r.boolean("tangential_damping")) c.tangential_damping = *v;
+  if (const auto v = r.boolean("tensile_damping")) c.tensile_damping = *v;
+  if (const auto v = r.choice("tangential_frame", kFrames)) c.tangential_frame = *v;
+  if (const auto v = r.choice("rolling", kRolling)) c.rolling = *v;
+  set_non_negative(r, "rolling_friction", c.rolling_friction);
+  set_non_negative(r, "rolling_damping", c.rolling_damping);
+  if (const auto v = r.choice("rolling_lever", kLevers)) c.rolling_lever = *v;
+  // The rolling keys act only through a rolling model: given without one they would be ignored.
+  if (c.rolling == RollingModel::none) {
+    const auto refuse = [&](const char* key) {
+      r.fail(key, fmt::format("rolling = \"cdt\" or \"epsd\" with {} (rolling = \"none\" ignores it; set a "
+                              "rolling model or remove {})",
+                              key, key));
+    };
+    if (r.has("rolling_friction") && c.rolling_friction != 0) refuse("rolling_friction");
+    if (r.has("rolling_damping") && c.rolling_damping != 0) refuse("rolling_damping");
+    if (c.rolling_lever != ContactPair{}.rolling_lever) refuse("rolling_lever");
+  }
+}
+
+/// Without an explicit stiffness both laws derive it from the elastic moduli of both materials.
+void check_contact_moduli(const Reader& r, const ContactPair& c, const std::vector<Material>& materials) {
+  if (!c.normal_stiffness) {
+    for (const std::string& name : {c.material_a, c.material_b}) {
+      const Material& m = *find_material(materials, name);
+      const char* absent = !m.youngs_modulus  ? "youngs_modulus"
+                           : !m.poisson_ratio ? "poisson_ratio"
+                                              : nullptr;
+      if (absent) {
+        r.error(fmt::format(
+            "normal = {} without normal_stiffness needs youngs_modulus and poisson_ratio on "
+            "both materials; [material.{}] has no {} (expected normal_stiffness > 0 or both "
+            "moduli)",
+            quote(to_string(c.normal)), name, absent));
+      }
+    }
+  }
+}
+
 std::vector<ContactPair> parse_contacts(const Reader& top, const std::vector<Material>& materials) {
   std::vector<ContactPair> out;
   const toml::array* arr = top.table_array("contact");
@@ -216,64 +286,9 @@ std::vector<ContactPair> parse_contacts(const Reader& top, const std::vector<Mat
     ContactPair c;
     c.material_a = *mats->get(0)->value<std::string>();
     c.material_b = *mats->get(1)->value<std::string>();
-    Keys names;
-    for (const auto& m : materials) names.push_back(m.name);
-    for (const std::string& name : {c.material_a, c.material_b}) {
-      if (find_material(materials, name)) continue;
-      std::string expected = fmt::format("declared material names; '{}' is not declared", name);
-      if (const auto s = detail::closest(name, names))
-        expected += fmt::format(" (did you mean '{}'?)", *s);
-      r.fail("materials", expected);
-    }
-    for (const auto& prev : out) {
-      const bool same = (prev.material_a == c.material_a && prev.material_b == c.material_b) ||
-                        (prev.material_a == c.material_b && prev.material_b == c.material_a);
-      expect(r, "materials", !same,
-             fmt::format("each unordered pair once; [contact.{}-{}] already gives it",
-                         prev.material_a, prev.material_b));
-    }
-    if (const auto v = r.choice("normal", kNormalModels)) c.normal = *v;
-    c.normal_stiffness = optional_positive(r, "normal_stiffness", " (N/m)");
-    c.tangential_stiffness = optional_positive(r, "tangential_stiffness", " (N/m)");
-    if (const auto v = r.real("restitution")) {
-      expect(r, "restitution", *v > 0 && *v <= 1, "0 < restitution <= 1");
-      c.restitution = *v;
-    }
-    set_non_negative(r, "friction", c.friction);
-    if (const auto v = r.boolean("tangential_damping")) c.tangential_damping = *v;
-    if (const auto v = r.boolean("tensile_damping")) c.tensile_damping = *v;
-    if (const auto v = r.choice("tangential_frame", kFrames)) c.tangential_frame = *v;
-    if (const auto v = r.choice("rolling", kRolling)) c.rolling = *v;
-    set_non_negative(r, "rolling_friction", c.rolling_friction);
-    set_non_negative(r, "rolling_damping", c.rolling_damping);
-    if (const auto v = r.choice("rolling_lever", kLevers)) c.rolling_lever = *v;
-    // The rolling keys act only through a rolling model: given without one they would be ignored.
-    if (c.rolling == RollingModel::none) {
-      const auto refuse = [&](const char* key) {
-        r.fail(key, fmt::format("rolling = \"cdt\" or \"epsd\" with {} (rolling = \"none\" ignores it; set a "
-                                "rolling model or remove {})",
-                                key, key));
-      };
-      if (r.has("rolling_friction") && c.rolling_friction != 0) refuse("rolling_friction");
-      if (r.has("rolling_damping") && c.rolling_damping != 0) refuse("rolling_damping");
-      if (c.rolling_lever != ContactPair{}.rolling_lever) refuse("rolling_lever");
-    }
-    // Without an explicit stiffness both laws derive it from the elastic moduli.
-    if (!c.normal_stiffness) {
-      for (const std::string& name : {c.material_a, c.material_b}) {
-        const Material& m = *find_material(materials, name);
-        const char* absent = !m.youngs_modulus  ? "youngs_modulus"
-                             : !m.poisson_ratio ? "poisson_ratio"
-                                                : nullptr;
-        if (absent) {
-          r.error(fmt::format(
-              "normal = {} without normal_stiffness needs youngs_modulus and poisson_ratio on "
-              "both materials; [material.{}] has no {} (expected normal_stiffness > 0 or both "
-              "moduli)",
-              quote(to_string(c.normal)), name, absent));
-        }
-      }
-    }
+    check_contact_pair(r, c, out, materials);
+    parse_contact_law(r, c);
+    check_contact_moduli(r, c, materials);
     out.push_back(c);
   }
   return out;

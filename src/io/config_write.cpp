@@ -170,11 +170,7 @@ toml::table flume_table(const Flume& f) {
   return t;
 }
 
-}  // namespace
-
-std::string to_toml(const RunConfig& cfg) {
-  toml::table root;
-
+toml::table simulation_table(const RunConfig& cfg) {
   toml::table sim;
   const Simulation& s = cfg.simulation;
   put_opt(sim, "time_step", s.time_step);
@@ -186,107 +182,118 @@ std::string to_toml(const RunConfig& cfg) {
   sim.insert_or_assign("max_velocity", s.max_velocity);
   sim.insert_or_assign("characteristic_velocity", s.characteristic_velocity);
   if (!cfg.flume) sim.insert_or_assign("warmup_steps", s.warmup_steps);  // refused with [flume]
-  root.insert_or_assign("simulation", std::move(sim));
+  return sim;
+}
 
+toml::table material_table(const Material& m) {
+  toml::table t{{"name", m.name}};
+  if (m.density > 0) t.insert_or_assign("density", m.density);  // 0: not given (wall material)
+  put_opt(t, "youngs_modulus", m.youngs_modulus);
+  put_opt(t, "poisson_ratio", m.poisson_ratio);
+  return t;
+}
+
+toml::table contact_table(const ContactPair& c) {
+  toml::table t{{"materials", toml::array{c.material_a, c.material_b}},
+                {"normal", to_string(c.normal)},
+                {"restitution", c.restitution},
+                {"friction", c.friction},
+                {"tangential_damping", c.tangential_damping},
+                {"tensile_damping", c.tensile_damping},
+                {"tangential_frame", to_string(c.tangential_frame)},
+                {"rolling", to_string(c.rolling)}};
+  // The rolling keys only with a rolling model, or where they differ from their defaults: the
+  // loader refuses them given with rolling = "none" (they would act on nothing), and the text
+  // written here must load again (`talus run --resume` reads it back).
+  const ContactPair defaults{};
+  const bool rolling = c.rolling != RollingModel::none;
+  if (rolling || c.rolling_friction != defaults.rolling_friction)
+    t.insert_or_assign("rolling_friction", c.rolling_friction);
+  if (rolling || c.rolling_damping != defaults.rolling_damping)
+    t.insert_or_assign("rolling_damping", c.rolling_damping);
+  if (rolling || c.rolling_lever != defaults.rolling_lever)
+    t.insert_or_assign("rolling_lever", to_string(c.rolling_lever));
+  put_opt(t, "normal_stiffness", c.normal_stiffness);
+  put_opt(t, "tangential_stiffness", c.tangential_stiffness);
+  return t;
+}
+
+toml::table insert_table(const Insert& in) {
+  toml::table t{{"name", in.name},
+                {"kind", to_string(in.kind)},
+                {"material", in.material},
+                {"fixed", in.fixed}};
+  if (in.kind == InsertKind::file) {
+    t.insert_or_assign("path", in.path);
+  } else {
+    t.insert_or_assign("lo", vec(in.lo));
+    t.insert_or_assign("hi", vec(in.hi));
+    put_opt(t, "count", in.count);
+    put_opt(t, "solid_fraction", in.solid_fraction);
+    if (in.radius_min || in.radius_max) {
+      put_opt(t, "radius_min", in.radius_min);
+      put_opt(t, "radius_max", in.radius_max);
+    } else {
+      t.insert_or_assign("radius", in.radius);
+    }
+    t.insert_or_assign("velocity", vec(in.velocity));
+    if (in.seed) t.insert_or_assign("seed", seed_value(*in.seed));
+  }
+  return t;
+}
+
+toml::table wall_table(const Wall& w) {
+  toml::table t{{"name", w.name}, {"kind", to_string(w.kind)}, {"material", w.material}};
+  switch (w.kind) {
+    case WallKind::plane:
+      t.insert_or_assign("point", vec(w.point));
+      t.insert_or_assign("normal", vec(w.normal));
+      break;
+    case WallKind::rectangle:
+      t.insert_or_assign("corner", vec(w.corner));
+      t.insert_or_assign("edge_a", vec(w.edge_a));
+      t.insert_or_assign("edge_b", vec(w.edge_b));
+      break;
+    case WallKind::polygon: {
+      toml::array verts;
+      for (const auto& v : w.vertices) verts.push_back(vec(v));
+      t.insert_or_assign("vertices", std::move(verts));
+      break;
+    }
+    case WallKind::stl:
+      t.insert_or_assign("path", w.path);
+      t.insert_or_assign("scale", w.scale);
+      t.insert_or_assign("translate", vec(w.translate));
+      break;
+  }
+  put_opt(t, "add_time", w.add_time);
+  put_opt(t, "remove_time", w.remove_time);
+  return t;
+}
+
+/// [[name]] entries, one table each; none: no key.
+template <class Item, class ToTable>
+void put_array(toml::table& root, const char* name, const std::vector<Item>& items, ToTable to_table) {
+  toml::array a;
+  for (const auto& item : items) a.push_back(to_table(item));
+  if (!a.empty()) root.insert_or_assign(name, std::move(a));
+}
+
+}  // namespace
+
+std::string to_toml(const RunConfig& cfg) {
+  toml::table root;
+  root.insert_or_assign("simulation", simulation_table(cfg));
   if (cfg.flume) {
     root.insert_or_assign("flume", flume_table(*cfg.flume));
   } else {
     root.insert_or_assign("domain", domain_table(cfg.domain));
     root.insert_or_assign("gravity", gravity_table(cfg.gravity));
   }
-  toml::array materials;
-  for (const auto& m : cfg.materials) {
-    toml::table t{{"name", m.name}};
-    if (m.density > 0) t.insert_or_assign("density", m.density);  // 0: not given (wall material)
-    put_opt(t, "youngs_modulus", m.youngs_modulus);
-    put_opt(t, "poisson_ratio", m.poisson_ratio);
-    materials.push_back(std::move(t));
-  }
-  if (!materials.empty()) root.insert_or_assign("material", std::move(materials));
-
-  toml::array contacts;
-  for (const auto& c : cfg.contacts) {
-    toml::table t{{"materials", toml::array{c.material_a, c.material_b}},
-                  {"normal", to_string(c.normal)},
-                  {"restitution", c.restitution},
-                  {"friction", c.friction},
-                  {"tangential_damping", c.tangential_damping},
-                  {"tensile_damping", c.tensile_damping},
-                  {"tangential_frame", to_string(c.tangential_frame)},
-                  {"rolling", to_string(c.rolling)}};
-    // The rolling keys only with a rolling model, or where they differ from their defaults: the
-    // loader refuses them given with rolling = "none" (they would act on nothing), and the text
-    // written here must load again (`talus run --resume` reads it back).
-    const ContactPair defaults{};
-    const bool rolling = c.rolling != RollingModel::none;
-    if (rolling || c.rolling_friction != defaults.rolling_friction)
-      t.insert_or_assign("rolling_friction", c.rolling_friction);
-    if (rolling || c.rolling_damping != defaults.rolling_damping)
-      t.insert_or_assign("rolling_damping", c.rolling_damping);
-    if (rolling || c.rolling_lever != defaults.rolling_lever)
-      t.insert_or_assign("rolling_lever", to_string(c.rolling_lever));
-    put_opt(t, "normal_stiffness", c.normal_stiffness);
-    put_opt(t, "tangential_stiffness", c.tangential_stiffness);
-    contacts.push_back(std::move(t));
-  }
-  if (!contacts.empty()) root.insert_or_assign("contact", std::move(contacts));
-
-  toml::array inserts;
-  for (const auto& in : cfg.inserts) {
-    toml::table t{{"name", in.name},
-                  {"kind", to_string(in.kind)},
-                  {"material", in.material},
-                  {"fixed", in.fixed}};
-    if (in.kind == InsertKind::file) {
-      t.insert_or_assign("path", in.path);
-    } else {
-      t.insert_or_assign("lo", vec(in.lo));
-      t.insert_or_assign("hi", vec(in.hi));
-      put_opt(t, "count", in.count);
-      put_opt(t, "solid_fraction", in.solid_fraction);
-      if (in.radius_min || in.radius_max) {
-        put_opt(t, "radius_min", in.radius_min);
-        put_opt(t, "radius_max", in.radius_max);
-      } else {
-        t.insert_or_assign("radius", in.radius);
-      }
-      t.insert_or_assign("velocity", vec(in.velocity));
-      if (in.seed) t.insert_or_assign("seed", seed_value(*in.seed));
-    }
-    inserts.push_back(std::move(t));
-  }
-  if (!inserts.empty()) root.insert_or_assign("insert", std::move(inserts));
-
-  toml::array walls;
-  for (const auto& w : cfg.walls) {
-    toml::table t{{"name", w.name}, {"kind", to_string(w.kind)}, {"material", w.material}};
-    switch (w.kind) {
-      case WallKind::plane:
-        t.insert_or_assign("point", vec(w.point));
-        t.insert_or_assign("normal", vec(w.normal));
-        break;
-      case WallKind::rectangle:
-        t.insert_or_assign("corner", vec(w.corner));
-        t.insert_or_assign("edge_a", vec(w.edge_a));
-        t.insert_or_assign("edge_b", vec(w.edge_b));
-        break;
-      case WallKind::polygon: {
-        toml::array verts;
-        for (const auto& v : w.vertices) verts.push_back(vec(v));
-        t.insert_or_assign("vertices", std::move(verts));
-        break;
-      }
-      case WallKind::stl:
-        t.insert_or_assign("path", w.path);
-        t.insert_or_assign("scale", w.scale);
-        t.insert_or_assign("translate", vec(w.translate));
-        break;
-    }
-    put_opt(t, "add_time", w.add_time);
-    put_opt(t, "remove_time", w.remove_time);
-    walls.push_back(std::move(t));
-  }
-  if (!walls.empty()) root.insert_or_assign("wall", std::move(walls));
+  put_array(root, "material", cfg.materials, material_table);
+  put_array(root, "contact", cfg.contacts, contact_table);
+  put_array(root, "insert", cfg.inserts, insert_table);
+  put_array(root, "wall", cfg.walls, wall_table);
 
   toml::table nb{{"sort_every", cfg.neighbor.sort_every}};
   put_opt(nb, "skin", cfg.neighbor.skin);

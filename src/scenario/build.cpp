@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "core/sphere.hpp"
 #include "geometry/stl.hpp"
+#include "io/contact_description.hpp"
 #include "scenario/insertion.hpp"
 
 namespace talus {
@@ -37,10 +38,11 @@ std::vector<Wall> build_walls(const config::RunConfig& cfg, const ContactTable& 
   return walls;
 }
 
-BuiltSystem build_system(const config::RunConfig& cfg) {
-  ContactTable table(cfg.materials, cfg.contacts, cfg.simulation.characteristic_velocity);
-  std::vector<Wall> walls = build_walls(cfg, table);
+namespace {
 
+/// Every [[insert]]'s particles, refused where two share an id or one lies outside the domain.
+std::vector<ParticleInit> insert_all(const config::RunConfig& cfg, const ContactTable& table,
+                                     const std::vector<Wall>& walls) {
   std::vector<ParticleInit> particles;
   for (const auto& ins : cfg.inserts) {
     const MaterialIndex m = table.index_of(ins.material);
@@ -48,14 +50,14 @@ BuiltSystem build_system(const config::RunConfig& cfg) {
     auto made = insert_particles(ins, m, density, particles, walls, cfg.simulation.seed);
     particles.insert(particles.end(), made.begin(), made.end());
   }
-  if (particles.empty()) throw ConfigError("[insert] the configuration creates no particles (expected at least one [[insert]])");
-  {
-    std::vector<std::uint32_t> ids;
-    for (const auto& p : particles) ids.push_back(p.id.value);
-    std::sort(ids.begin(), ids.end());
-    auto dup = std::adjacent_find(ids.begin(), ids.end());
-    if (dup != ids.end()) throw ConfigError(fmt::format("[insert] particle id {} is used twice (ids must be unique)", *dup));
-  }
+  if (particles.empty())
+    throw ConfigError("[insert] the configuration creates no particles (expected at least one [[insert]])");
+  std::vector<std::uint32_t> ids;
+  for (const auto& p : particles) ids.push_back(p.id.value);
+  std::sort(ids.begin(), ids.end());
+  const auto dup = std::adjacent_find(ids.begin(), ids.end());
+  if (dup != ids.end())
+    throw ConfigError(fmt::format("[insert] particle id {} is used twice (ids must be unique)", *dup));
   for (const auto& p : particles)
     for (int a = 0; a < 3; ++a)
       if (p.position[a] < cfg.domain.lo[a] || p.position[a] > cfg.domain.hi[a])
@@ -63,20 +65,15 @@ BuiltSystem build_system(const config::RunConfig& cfg) {
             "[domain] particle id {} at ({}, {}, {}) m lies outside the domain [{}, {}] along {} "
             "(expected every inserted particle inside lo..hi)",
             p.id.value, p.position.x, p.position.y, p.position.z, cfg.domain.lo[a], cfg.domain.hi[a], "xyz"[a]));
+  return particles;
+}
 
-  DerivedQuantities d;
-  d.particles = particles.size();
-  d.walls = walls.size();
-  d.min_radius = std::numeric_limits<Real>::max();
-  for (const auto& p : particles) {
-    d.total_mass += sphere_mass(p.radius, p.density);
-    d.min_radius = std::min(d.min_radius, p.radius);
-    d.max_radius = std::max(d.max_radius, p.radius);
-    d.fixed_particles += p.fixed ? 1 : 0;
-  }
-
-  // Contact times: a head-on impact of two of the smallest particles (and of one on each wall
-  // material) at the characteristic velocity; the shortest sets the time step.
+/// Contact times: a head-on impact of two of the smallest particles (and of one on each wall
+/// material) at the characteristic velocity; the shortest sets the time step. Returns the name
+/// of the shortest pair.
+std::string estimate_contact_times(const config::RunConfig& cfg, const ContactTable& table,
+                                   const std::vector<ParticleInit>& particles, const std::vector<Wall>& walls,
+                                   DerivedQuantities& d) {
   std::vector<std::uint8_t> used(table.n_materials(), 0), used_wall(table.n_materials(), 0);
   for (const auto& p : particles) used[p.material] = 1;
   for (const auto& w : walls) used_wall[w.material()] = 1;
@@ -110,6 +107,13 @@ BuiltSystem build_system(const config::RunConfig& cfg) {
     for (std::size_t b = 0; b < used_wall.size(); ++b)
       if (used_wall[b]) add(static_cast<MaterialIndex>(b), 0, true);
   }
+  return shortest_pair;
+}
+
+/// The time step (given, and checked against max_time_step_fraction * t_c, or that fraction of
+/// t_c), the skin and the step count.
+void choose_time_step(const config::RunConfig& cfg, const std::string& shortest_pair, DerivedQuantities& d) {
+  const Real v = cfg.simulation.characteristic_velocity;
   const Real bound = cfg.simulation.max_time_step_fraction * d.shortest_contact_time;
   if (cfg.simulation.time_step) {
     d.time_step = *cfg.simulation.time_step;
@@ -126,6 +130,28 @@ BuiltSystem build_system(const config::RunConfig& cfg) {
   d.skin = cfg.neighbor.skin.value_or(0.3 * d.max_radius);
   d.steps = cfg.simulation.steps ? *cfg.simulation.steps
                                  : static_cast<std::int64_t>(std::llround(*cfg.simulation.duration / d.time_step));
+
+}
+
+}  // namespace
+
+BuiltSystem build_system(const config::RunConfig& cfg) {
+  ContactTable table = make_contact_table(cfg.materials, cfg.contacts, cfg.simulation.characteristic_velocity);
+  std::vector<Wall> walls = build_walls(cfg, table);
+
+  const std::vector<ParticleInit> particles = insert_all(cfg, table, walls);
+  DerivedQuantities d;
+  d.particles = particles.size();
+  d.walls = walls.size();
+  d.min_radius = std::numeric_limits<Real>::max();
+  for (const auto& p : particles) {
+    d.total_mass += sphere_mass(p.radius, p.density);
+    d.min_radius = std::min(d.min_radius, p.radius);
+    d.max_radius = std::max(d.max_radius, p.radius);
+    d.fixed_particles += p.fixed ? 1 : 0;
+  }
+
+  choose_time_step(cfg, estimate_contact_times(cfg, table, particles, walls, d), d);
 
   std::vector<GravityChange> changes;
   for (const auto& c : cfg.gravity.changes) changes.push_back({c.time, c.vector, c.ramp_duration});

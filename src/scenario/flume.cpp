@@ -66,13 +66,12 @@ void check_regions(const config::Flume& f, const FlumePlan& p) {
 
 }  // namespace
 
-FlumePlan plan_flume(const config::RunConfig& cfg) {
+namespace {
+
+/// The hopper and its fill column, the stage times and the channel's end.
+void plan_sizes(const config::RunConfig& cfg, FlumePlan& p) {
   const config::Flume& f = *cfg.flume;
-  FlumePlan p;
-  p.geometry = derive_flume_geometry(f);
   const FlumeGeometry& g = p.geometry;
-  check_structure(f, g);
-  p.delta = 2 * f.radius;
   const Real n = static_cast<Real>(f.particles);
   const Real v_solid = n * sphere_volume(f.radius);
 
@@ -109,14 +108,12 @@ FlumePlan plan_flume(const config::RunConfig& cfg) {
   p.fill_time = std::sqrt(2 * p.column_height / f.gravity);
   p.release_time = f.tilt_duration + f.tilt_hold;
   p.channel_end = g.foot.x + f.channel_after_barrier;
+}
 
-  const Vec3 foot{g.foot.x, 0, 0};
-  const Real u_len = f.region_u_length.value_or(5 * p.delta);
-  const Real d_len = f.region_d_length.value_or(5 * p.delta);
-  p.region_u = {foot, g.normal, -(f.region_u_offset + u_len), -f.region_u_offset};
-  p.region_d = {foot, g.normal, f.region_d_offset, f.region_d_offset + d_len};
-  check_regions(f, p);
-
+/// What the fill and the flow systems share: the walls and the domain around them.
+config::RunConfig plan_base(const config::RunConfig& cfg, const FlumePlan& p) {
+  const config::Flume& f = *cfg.flume;
+  const FlumeGeometry& g = p.geometry;
   // Walls: the base from the hopper's back to the channel end, the hopper's back wall, the gate,
   // the barrier, the deflector.
   const Real margin = p.delta;
@@ -141,7 +138,12 @@ FlumePlan plan_flume(const config::RunConfig& cfg) {
   base.domain.hi = {p.channel_end, f.width, z_top};
   base.domain.periodic = {false, true, false};
   base.walls = walls;
+  return base;
+}
 
+/// Random generation in the hopper column under gravity normal to the base, with the fill friction.
+void plan_fill(const config::Flume& f, const config::RunConfig& base, FlumePlan& p) {
+  const Real x_back = -f.hopper_length;
   p.fill = base;
   p.fill.gravity.vector = {0, 0, -f.gravity};
   p.fill.simulation.duration = p.fill_time + f.settle_max_time;
@@ -159,7 +161,11 @@ FlumePlan plan_flume(const config::RunConfig& cfg) {
   hopper.count = f.particles;
   hopper.radius = f.radius;
   p.fill.inserts = {hopper};
+}
 
+/// From the settled state: gravity turns to the slope over tilt_duration, the gate goes at release.
+void plan_flow(const config::Flume& f, const config::RunConfig& base, FlumePlan& p) {
+  const FlumeGeometry& g = p.geometry;
   p.flow = base;
   // Tilting the channel by theta about y is turning gravity from -z to (sin theta, 0, -cos theta).
   p.flow.gravity.vector = {0, 0, -f.gravity};
@@ -173,6 +179,26 @@ FlumePlan plan_flume(const config::RunConfig& cfg) {
   settled.material = f.material;
   settled.path = f.settled_state;
   p.flow.inserts = {settled};
+}
+
+}  // namespace
+
+FlumePlan plan_flume(const config::RunConfig& cfg) {
+  const config::Flume& f = *cfg.flume;
+  FlumePlan p;
+  p.geometry = derive_flume_geometry(f);
+  check_structure(f, p.geometry);
+  p.delta = 2 * f.radius;
+  plan_sizes(cfg, p);
+  const Vec3 foot{p.geometry.foot.x, 0, 0};
+  const Real u_len = f.region_u_length.value_or(5 * p.delta);
+  const Real d_len = f.region_d_length.value_or(5 * p.delta);
+  p.region_u = {foot, p.geometry.normal, -(f.region_u_offset + u_len), -f.region_u_offset};
+  p.region_d = {foot, p.geometry.normal, f.region_d_offset, f.region_d_offset + d_len};
+  check_regions(f, p);
+  const config::RunConfig base = plan_base(cfg, p);
+  plan_fill(f, base, p);
+  plan_flow(f, base, p);
   return p;
 }
 

@@ -36,7 +36,7 @@ FlumeGeometry derive_flume_geometry(const config::Flume& f) {
   g.up = vertical ? Vec3{-s, 0, c} : Vec3{0, 0, 1};
   g.upstream = vertical ? Vec3{-c, 0, -s} : Vec3{-1, 0, 0};
   g.normal = -g.upstream;
-  // R_c = B + l cos(alpha) - L tan(theta) for a vertical barrier (STUDY.md); along the bed
+  // R_c = B + l cos(alpha) - L tan(theta) for a vertical barrier (docs/ng2017.md); along the bed
   // normal the base does not rise under the tip, so the last term drops out.
   const Real tan_theta = vertical ? std::tan(g.slope) : 0.0;
   g.B = f.barrier_height;

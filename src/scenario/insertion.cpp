@@ -98,12 +98,16 @@ std::uint32_t next_id(const std::vector<ParticleInit>& existing) {
 
 }  // namespace
 
-std::vector<ParticleInit> insert_particles(const config::Insert& ins, MaterialIndex material,
-                                           Real density, const std::vector<ParticleInit>& existing,
-                                           const std::vector<Wall>& walls, std::uint64_t default_seed) {
-  const std::string where = fmt::format("[insert.{}]", ins.name);
-  std::vector<ParticleInit> out;
-  auto make = [&](ParticleId id, const Vec3& x, Real r, const Vec3& v, const Vec3& w) {
+namespace {
+
+/// What every particle of one [[insert]] shares, and where the error messages point.
+struct InsertSource {
+  const config::Insert& ins;
+  MaterialIndex material;
+  Real density;
+  std::string where;  // "[insert.NAME]"
+
+  ParticleInit make(ParticleId id, const Vec3& x, Real r, const Vec3& v, const Vec3& w) const {
     ParticleInit p;
     p.id = id;
     p.position = x;
@@ -114,128 +118,156 @@ std::vector<ParticleInit> insert_particles(const config::Insert& ins, MaterialIn
     p.material = material;
     p.fixed = ins.fixed;
     return p;
-  };
-
-  if (ins.kind == config::InsertKind::file) {
-    // A particle read from a file may rest on a wall or a neighbour (a settled bed overlaps them
-    // by the static deflection, a small fraction of a radius); one that overlaps a wall by more
-    // than a tenth of its radius went through it. Two particles deeper in each other than a tenth
-    // are named in a warning (the contact law will throw them apart); a centre inside the other
-    // sphere (two particles at one place, the usual slip of a hand-made file) is refused: no
-    // contact direction is defined at zero distance, so such a pair would not even interact.
-    constexpr Real kMaxOverlap = 0.1;  // of the (smaller) radius
-    const auto particles = io::read_particles_csv(ins.path);
-    Real largest = 0;
-    for (const auto& c : particles) largest = std::max(largest, c.radius);
-    for (const auto& p : existing) largest = std::max(largest, p.radius);
-    OverlapGrid grid(2 * std::max(largest, Real(1e-12)));
-    for (const auto& p : existing) grid.add(p.position, p.radius, p.id.value);
-    std::size_t deep = 0;
-    std::string deep_ids;
-    for (const auto& c : particles) {
-      if (const auto [o, depth] = grid.deepest_overlap(c.position, c.radius); o) {
-        const Real smaller = std::min(c.radius, o->r);
-        if (depth > smaller)
-          throw ConfigError(fmt::format(
-              "{} particle id {} at ({}, {}, {}) m overlaps particle id {} by {:.4g} m, {:.3g} of the smaller "
-              "radius: one centre is inside the other sphere (two particles at one place?; expected an overlap "
-              "below the smaller radius, and below {} of it for a bed at rest)",
-              where, c.id.value, c.position.x, c.position.y, c.position.z, o->id, depth, depth / smaller,
-              kMaxOverlap));
-        if (depth > kMaxOverlap * smaller && deep++ < 5)
-          deep_ids += fmt::format("{}{} and {} ({:.2g})", deep_ids.empty() ? "" : ", ", c.id.value, o->id,
-                                  depth / smaller);
-      }
-      grid.add(c.position, c.radius, c.id.value);
-      for (const Wall& w : walls)
-        if (w.active_at(0) && w.distance(c.position) < (1 - kMaxOverlap) * c.radius)
-          throw ConfigError(fmt::format(
-              "{} particle id {} at ({}, {}, {}) m with radius {} m overlaps wall '{}' (distance {} m): "
-              "particles may not be inserted through a wall (expected distance >= 0.9 radius)",
-              where, c.id.value, c.position.x, c.position.y, c.position.z, c.radius, w.name(),
-              w.distance(c.position)));
-      out.push_back(make(c.id, c.position, c.radius, c.velocity, c.angular_velocity));
-    }
-    if (deep)
-      log::warn("{} {} pairs of particles overlap by more than {} of the smaller radius (ids and overlap/radius: "
-                "{}{}): the contact law will push them apart at the start",
-                where, deep, kMaxOverlap, deep_ids, deep > 5 ? ", ..." : "");
-    return out;
   }
+};
 
-  const Real rmin = ins.radius_min.value_or(ins.radius);
-  const Real rmax = ins.radius_max.value_or(ins.radius);
-  Rng rng(ins.seed.value_or(default_seed) ^ 0x7A15ull);
-  auto draw_radius = [&]() { return rmin == rmax ? rmin : rng.uniform(rmin, rmax); };
-  Real existing_rmax = rmax;
-  for (const auto& p : existing) existing_rmax = std::max(existing_rmax, p.radius);
-  OverlapGrid grid(2 * existing_rmax);
-  for (const auto& p : existing) grid.add(p.position, p.radius);
-  std::uint32_t id = next_id(existing);
-  const Vec3 ext = ins.hi - ins.lo;
-  const Real volume = ext.x * ext.y * ext.z;
-  const Real mean_vol = rmin == rmax ? sphere_volume(rmin)
-                                     : std::numbers::pi / 3.0 * (std::pow(rmax, 4) - std::pow(rmin, 4)) / (rmax - rmin);
+/// The radii of a random or lattice insert, and the grid of the particles placed so far.
+struct Placement {
+  Real rmin, rmax, mean_vol, volume;
+  Vec3 ext;
+  Rng rng;
+  OverlapGrid grid;
+  std::uint32_t id;
 
-  if (ins.kind == config::InsertKind::random) {
-    const std::int64_t target =
-        ins.count ? *ins.count : static_cast<std::int64_t>(std::llround(*ins.solid_fraction * volume / mean_vol));
-    // Random insertion cannot fill beyond config::kRandomFillMax (random sequential addition
-    // jams): a count beyond that can never be placed, so it is refused before trying.
-    constexpr Real kJamming = config::kRandomFillMax;
-    if (2 * rmin > ext.x || 2 * rmin > ext.y || 2 * rmin > ext.z)
-      throw ConfigError(fmt::format("{} cannot place a particle of radius {} m in a region of {} x {} x {} m (its "
-                                    "diameter is larger than a side)",
-                                    where, rmin, ext.x, ext.y, ext.z));
-    // An upper bound: the walls of the region lower the jamming fraction further, and the rest of
-    // what cannot be placed is found by the run of rejections below.
-    const Real reachable = kJamming * volume / mean_vol;
-    if (static_cast<Real>(target) > reachable)
-      throw ConfigError(fmt::format(
-          "{} asks for {} particles (mean volume {:.4g} m^3) in a region of {:.4g} x {:.4g} x {:.4g} m: random "
-          "insertion jams below a solid fraction of {}, at most about {:.0f} particles there; enlarge the region, lower "
-          "the count or use kind = \"lattice\"",
-          where, target, mean_vol, ext.x, ext.y, ext.z, kJamming, std::floor(reachable)));
-    // Near jamming almost every try is rejected: a long run of rejections ends the fill at once
-    // instead of spending the whole budget (2000 tries a particle) on a region that is full.
-    const std::int64_t max_attempts = std::max<std::int64_t>(1000, 2000 * target);
-    const std::int64_t max_rejections_in_a_row = std::max<std::int64_t>(100'000, 20 * target);
-    std::int64_t attempts = 0, rejected_in_a_row = 0;
-    // A drawn radius is kept until it is placed: drawing a new one after each rejection would
-    // favour small radii (they fit more often), skewing the size distribution and leaving the
-    // solid fraction short of the target (by 16 % at phi = 0.2 for radii in [1, 2] mm).
-    Real r = draw_radius();
-    while (static_cast<std::int64_t>(out.size()) < target && attempts < max_attempts &&
-           rejected_in_a_row < max_rejections_in_a_row) {
-      ++attempts;
-      if (2 * r > ext.x || 2 * r > ext.y || 2 * r > ext.z) break;
-      const Vec3 x{rng.uniform(ins.lo.x + r, ins.hi.x - r), rng.uniform(ins.lo.y + r, ins.hi.y - r),
-                   rng.uniform(ins.lo.z + r, ins.hi.z - r)};
-      if (grid.overlaps(x, r) || !clear_of_walls(x, r, walls)) {
-        ++rejected_in_a_row;
-        continue;
-      }
-      rejected_in_a_row = 0;
-      grid.add(x, r);
-      out.push_back(make(ParticleId{id++}, x, r, ins.velocity, {}));
-      r = draw_radius();
-    }
-    if (static_cast<std::int64_t>(out.size()) < target) {
-      if (2 * r > ext.x || 2 * r > ext.y || 2 * r > ext.z)
+  Placement(const config::Insert& ins, const std::vector<ParticleInit>& existing, std::uint64_t default_seed)
+      : rmin(ins.radius_min.value_or(ins.radius)),
+        rmax(ins.radius_max.value_or(ins.radius)),
+        mean_vol(rmin == rmax ? sphere_volume(rmin)
+                              : std::numbers::pi / 3.0 * (std::pow(rmax, 4) - std::pow(rmin, 4)) / (rmax - rmin)),
+        volume((ins.hi - ins.lo).x * (ins.hi - ins.lo).y * (ins.hi - ins.lo).z),
+        ext(ins.hi - ins.lo),
+        rng(ins.seed.value_or(default_seed) ^ 0x7A15ull),
+        grid(2 * largest_radius(rmax, existing)),
+        id(next_id(existing)) {
+    for (const auto& p : existing) grid.add(p.position, p.radius);
+  }
+  Real draw_radius() { return rmin == rmax ? rmin : rng.uniform(rmin, rmax); }
+  static Real largest_radius(Real r, const std::vector<ParticleInit>& existing) {
+    for (const auto& p : existing) r = std::max(r, p.radius);
+    return r;
+  }
+};
+
+std::vector<ParticleInit> insert_from_file(const InsertSource& src, const std::vector<ParticleInit>& existing,
+                                           const std::vector<Wall>& walls) {
+  const config::Insert& ins = src.ins;
+  const std::string& where = src.where;
+  std::vector<ParticleInit> out;
+  // A particle read from a file may rest on a wall or a neighbour (a settled bed overlaps them
+  // by the static deflection, a small fraction of a radius); one that overlaps a wall by more
+  // than a tenth of its radius went through it. Two particles deeper in each other than a tenth
+  // are named in a warning (the contact law will throw them apart); a centre inside the other
+  // sphere (two particles at one place, the usual slip of a hand-made file) is refused: no
+  // contact direction is defined at zero distance, so such a pair would not even interact.
+  constexpr Real kMaxOverlap = 0.1;  // of the (smaller) radius
+  const auto particles = io::read_particles_csv(ins.path);
+  Real largest = 0;
+  for (const auto& c : particles) largest = std::max(largest, c.radius);
+  for (const auto& p : existing) largest = std::max(largest, p.radius);
+  OverlapGrid grid(2 * std::max(largest, Real(1e-12)));
+  for (const auto& p : existing) grid.add(p.position, p.radius, p.id.value);
+  std::size_t deep = 0;
+  std::string deep_ids;
+  for (const auto& c : particles) {
+    if (const auto [o, depth] = grid.deepest_overlap(c.position, c.radius); o) {
+      const Real smaller = std::min(c.radius, o->r);
+      if (depth > smaller)
         throw ConfigError(fmt::format(
-            "{} cannot place a particle of radius {} m in a region of {} x {} x {} m (its diameter is larger "
-            "than a side)",
-            where, r, ext.x, ext.y, ext.z));
-      throw ConfigError(fmt::format(
-          "{} placed only {} of {} particles in {} attempts, the last {} all rejected (region too small or "
-          "too full: random insertion reaches a solid fraction near 0.3; use kind = \"lattice\" for denser "
-          "fills)",
-          where, out.size(), target, attempts, rejected_in_a_row));
+            "{} particle id {} at ({}, {}, {}) m overlaps particle id {} by {:.4g} m, {:.3g} of the smaller "
+            "radius: one centre is inside the other sphere (two particles at one place?; expected an overlap "
+            "below the smaller radius, and below {} of it for a bed at rest)",
+            where, c.id.value, c.position.x, c.position.y, c.position.z, o->id, depth, depth / smaller,
+            kMaxOverlap));
+      if (depth > kMaxOverlap * smaller && deep++ < 5)
+        deep_ids += fmt::format("{}{} and {} ({:.2g})", deep_ids.empty() ? "" : ", ", c.id.value, o->id,
+                                depth / smaller);
     }
-    return out;
+    grid.add(c.position, c.radius, c.id.value);
+    for (const Wall& w : walls)
+      if (w.active_at(0) && w.distance(c.position) < (1 - kMaxOverlap) * c.radius)
+        throw ConfigError(fmt::format(
+            "{} particle id {} at ({}, {}, {}) m with radius {} m overlaps wall '{}' (distance {} m): "
+            "particles may not be inserted through a wall (expected distance >= 0.9 radius)",
+            where, c.id.value, c.position.x, c.position.y, c.position.z, c.radius, w.name(),
+            w.distance(c.position)));
+    out.push_back(src.make(c.id, c.position, c.radius, c.velocity, c.angular_velocity));
   }
+  if (deep)
+    log::warn("{} {} pairs of particles overlap by more than {} of the smaller radius (ids and overlap/radius: "
+              "{}{}): the contact law will push them apart at the start",
+              where, deep, kMaxOverlap, deep_ids, deep > 5 ? ", ..." : "");
+  return out;
+}
 
-  // Lattice: face-centred cubic, cell edge a; nearest neighbours at a/sqrt(2) >= 2 r_max.
+std::vector<ParticleInit> insert_random(const InsertSource& src, Placement& pl, const std::vector<Wall>& walls) {
+  const config::Insert& ins = src.ins;
+  const std::string& where = src.where;
+  const Real rmin = pl.rmin, mean_vol = pl.mean_vol, volume = pl.volume;
+  const Vec3 ext = pl.ext;
+  std::vector<ParticleInit> out;
+  const std::int64_t target =
+      ins.count ? *ins.count : static_cast<std::int64_t>(std::llround(*ins.solid_fraction * volume / mean_vol));
+  // Random insertion cannot fill beyond config::kRandomFillMax (random sequential addition
+  // jams): a count beyond that can never be placed, so it is refused before trying.
+  constexpr Real kJamming = config::kRandomFillMax;
+  if (2 * rmin > ext.x || 2 * rmin > ext.y || 2 * rmin > ext.z)
+    throw ConfigError(fmt::format("{} cannot place a particle of radius {} m in a region of {} x {} x {} m (its "
+                                  "diameter is larger than a side)",
+                                  where, rmin, ext.x, ext.y, ext.z));
+  // An upper bound: the walls of the region lower the jamming fraction further, and the rest of
+  // what cannot be placed is found by the run of rejections below.
+  const Real reachable = kJamming * volume / mean_vol;
+  if (static_cast<Real>(target) > reachable)
+    throw ConfigError(fmt::format(
+        "{} asks for {} particles (mean volume {:.4g} m^3) in a region of {:.4g} x {:.4g} x {:.4g} m: random "
+        "insertion jams below a solid fraction of {}, at most about {:.0f} particles there; enlarge the region, lower "
+        "the count or use kind = \"lattice\"",
+        where, target, mean_vol, ext.x, ext.y, ext.z, kJamming, std::floor(reachable)));
+  // Near jamming almost every try is rejected: a long run of rejections ends the fill at once
+  // instead of spending the whole budget (2000 tries a particle) on a region that is full.
+  const std::int64_t max_attempts = std::max<std::int64_t>(1000, 2000 * target);
+  const std::int64_t max_rejections_in_a_row = std::max<std::int64_t>(100'000, 20 * target);
+  std::int64_t attempts = 0, rejected_in_a_row = 0;
+  // A drawn radius is kept until it is placed: drawing a new one after each rejection would
+  // favour small radii (they fit more often), skewing the size distribution and leaving the
+  // solid fraction short of the target by more the wider the spread of radii.
+  Real r = pl.draw_radius();
+  while (static_cast<std::int64_t>(out.size()) < target && attempts < max_attempts &&
+         rejected_in_a_row < max_rejections_in_a_row) {
+    ++attempts;
+    if (2 * r > ext.x || 2 * r > ext.y || 2 * r > ext.z) break;
+    const Vec3 x{pl.rng.uniform(ins.lo.x + r, ins.hi.x - r), pl.rng.uniform(ins.lo.y + r, ins.hi.y - r),
+                 pl.rng.uniform(ins.lo.z + r, ins.hi.z - r)};
+    if (pl.grid.overlaps(x, r) || !clear_of_walls(x, r, walls)) {
+      ++rejected_in_a_row;
+      continue;
+    }
+    rejected_in_a_row = 0;
+    pl.grid.add(x, r);
+    out.push_back(src.make(ParticleId{pl.id++}, x, r, ins.velocity, {}));
+    r = pl.draw_radius();
+  }
+  if (static_cast<std::int64_t>(out.size()) < target) {
+    if (2 * r > ext.x || 2 * r > ext.y || 2 * r > ext.z)
+      throw ConfigError(fmt::format(
+          "{} cannot place a particle of radius {} m in a region of {} x {} x {} m (its diameter is larger "
+          "than a side)",
+          where, r, ext.x, ext.y, ext.z));
+    throw ConfigError(fmt::format(
+        "{} placed only {} of {} particles in {} attempts, the last {} all rejected (region too small or "
+        "too full: random insertion reaches a solid fraction near 0.3; use kind = \"lattice\" for denser "
+        "fills)",
+        where, out.size(), target, attempts, rejected_in_a_row));
+  }
+  return out;
+}
+
+std::vector<ParticleInit> insert_lattice(const InsertSource& src, Placement& pl, const std::vector<Wall>& walls) {
+  const config::Insert& ins = src.ins;
+  const std::string& where = src.where;
+  const Real rmax = pl.rmax, mean_vol = pl.mean_vol;
+  const Vec3 ext = pl.ext;
+  std::vector<ParticleInit> out;
   Real a;
   if (ins.solid_fraction) {
     // phi = 4 V_mean / a^3
@@ -267,14 +299,14 @@ std::vector<ParticleInit> insert_particles(const config::Insert& ins, MaterialIn
   const std::int64_t target = ins.count ? *ins.count : static_cast<std::int64_t>(sites.size());
   for (const Vec3& s : sites) {
     if (static_cast<std::int64_t>(out.size()) >= target) break;
-    const Real r = draw_radius();
+    const Real r = pl.draw_radius();
     // jitter within the clearance breaks the lattice's symmetry without creating overlaps
     const Real j = 0.45 * std::max(gap, Real(0)) / std::sqrt(3.0);
-    Vec3 x = s + Vec3{rng.uniform(-j, j), rng.uniform(-j, j), rng.uniform(-j, j)};
+    Vec3 x = s + Vec3{pl.rng.uniform(-j, j), pl.rng.uniform(-j, j), pl.rng.uniform(-j, j)};
     for (int ax = 0; ax < 3; ++ax) x[ax] = std::clamp(x[ax], ins.lo[ax] + r, ins.hi[ax] - r);
-    if (grid.overlaps(x, r) || !clear_of_walls(x, r, walls)) continue;
-    grid.add(x, r);
-    out.push_back(make(ParticleId{id++}, x, r, ins.velocity, {}));
+    if (pl.grid.overlaps(x, r) || !clear_of_walls(x, r, walls)) continue;
+    pl.grid.add(x, r);
+    out.push_back(src.make(ParticleId{pl.id++}, x, r, ins.velocity, {}));
   }
   if (static_cast<std::int64_t>(out.size()) < target)
     throw ConfigError(fmt::format(
@@ -282,6 +314,18 @@ std::vector<ParticleInit> insert_particles(const config::Insert& ins, MaterialIn
         "spacing {} m; enlarge the region or lower count / solid_fraction)",
         where, out.size(), target, ext.x, ext.y, ext.z, a));
   return out;
+}
+
+}  // namespace
+
+std::vector<ParticleInit> insert_particles(const config::Insert& ins, MaterialIndex material,
+                                           Real density, const std::vector<ParticleInit>& existing,
+                                           const std::vector<Wall>& walls, std::uint64_t default_seed) {
+  const InsertSource src{ins, material, density, fmt::format("[insert.{}]", ins.name)};
+  if (ins.kind == config::InsertKind::file) return insert_from_file(src, existing, walls);
+  Placement pl(ins, existing, default_seed);
+  if (ins.kind == config::InsertKind::random) return insert_random(src, pl, walls);
+  return insert_lattice(src, pl, walls);
 }
 
 }  // namespace talus

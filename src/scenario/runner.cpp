@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,7 @@
 #include "scenario/checkpoint.hpp"
 #include "scenario/flume_run.hpp"
 #include "scenario/progress.hpp"
+#include "scenario/run_loop.hpp"
 
 namespace talus {
 
@@ -37,17 +39,6 @@ int apply_threads(int threads) {
     omp_set_num_threads(got);
   }
   return got;
-}
-
-std::vector<io::WallPolygon> wall_polygons(const System& sys) {
-  std::vector<io::WallPolygon> polys;
-  const Vec3 ext = sys.box().hi - sys.box().lo;
-  const Real extent = std::max({ext.x, ext.y, ext.z});
-  for (const Wall& w : sys.walls()) {
-    if (!w.active_at(sys.time())) continue;
-    for (auto& p : w.outline(extent)) polys.push_back({w.name(), std::move(p)});
-  }
-  return polys;
 }
 
 json derived_json(const DerivedQuantities& d) {
@@ -66,32 +57,6 @@ json derived_json(const DerivedQuantities& d) {
           {"contact_time_over_time_step", d.contact_time_over_dt},
           {"skin_m", d.skin},
           {"steps", d.steps}};
-}
-
-SegmentTotals earlier_segments(const json& runner_state) {
-  SegmentTotals t;
-  if (!runner_state.contains("earlier_segments")) return t;
-  const json& e = runner_state.at("earlier_segments");
-  t.segments = e.at("segments").get<int>();
-  t.wall_s = e.at("wall_time_s").get<double>();
-  t.timed_s = e.at("timed_phase_s").get<double>();
-  t.timed_steps = e.at("timed_steps").get<std::int64_t>();
-  const json& timers = e.at("timers_s");
-  for (int p = 0; p < static_cast<int>(Phase::count); ++p)
-    t.timers_s[p] = timers.value(std::string(kPhaseNames[p]), 0.0);
-  return t;
-}
-
-json segment_totals_json(const SegmentTotals& earlier, double wall_s, double timed_s, std::int64_t timed_steps,
-                         const Timers& timers, bool timed) {
-  json t = json::object();
-  for (int p = 0; p < static_cast<int>(Phase::count); ++p)
-    t[std::string(kPhaseNames[p])] = earlier.timers_s[p] + (timed ? timers.get(static_cast<Phase>(p)) : 0.0);
-  return {{"segments", earlier.segments + 1},
-          {"wall_time_s", earlier.wall_s + wall_s},
-          {"timed_phase_s", earlier.timed_s + (timed ? timed_s : 0.0)},
-          {"timed_steps", earlier.timed_steps + (timed ? timed_steps : 0)},
-          {"timers_s", t}};
 }
 
 namespace {
@@ -170,215 +135,197 @@ json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& 
   Real vx = 0;
   for (std::size_t i = 0; i < ps.n_owned(); ++i) vx += ps.v[i].x;
   // Every segment's timing but this one's comes from the checkpoint (facts.earlier).
-  const SegmentTotals b = f.earlier.value_or(SegmentTotals{});
-  json totals = segment_totals_json(b, f.wall_s, f.timed_s, f.timed_steps, sys.timers(), true);
-  const auto timed_steps = totals["timed_steps"].get<std::int64_t>();
-  const double timed_s = totals["timed_phase_s"].get<double>();
-  const double psteps = static_cast<double>(d.particles) * static_cast<double>(timed_steps);
-  json summary = {{"status", f.status},
-                  {"talus_version", TALUS_VERSION},
-                  {"simd_target", simd::active()},
-                  {"particles", ps.n_owned()},
-                  {"steps", sys.step_count()},
-                  {"timed_steps", timed_steps},
-                  {"simulated_time_s", sys.time()},
-                  {"wall_time_s", totals["wall_time_s"]},
-                  {"timed_phase_s", timed_s},
-                  {"particle_steps_per_s", timed_s > 0 ? psteps / timed_s : 0.0},
-                  {"threads", f.threads},
-                  {"neighbor_builds", sys.n_builds()},
-                  {"ke_translational_J", e.translational},
-                  {"ke_rotational_J", e.rotational},
-                  {"mean_vx_m_s", ps.n_owned() ? vx / static_cast<Real>(ps.n_owned()) : 0.0},
-                  {"mass_in_kg", f.mass_in},
-                  {"mass_present_kg", ps.owned_mass()},
-                  {"removed", sys.removed_count()},
-                  {"removed_mass_kg", sys.removed_mass()},
-                  {"timers_s", std::move(totals["timers_s"])},
-                  {"derived", derived_json(d)}};
-  if (f.earlier) {
-    const double segment_psteps = static_cast<double>(d.particles) * static_cast<double>(f.timed_steps);
-    summary["segments"] = b.segments + 1;
-    summary["segment_wall_time_s"] = f.wall_s;
-    summary["segment_timed_phase_s"] = f.timed_s;
-    summary["segment_timed_steps"] = f.timed_steps;
-    summary["segment_particle_steps_per_s"] = f.timed_s > 0 ? segment_psteps / f.timed_s : 0.0;
-  }
-  return summary;
+  const SegmentTotals all = f.earlier.plus(f.wall_s, f.timed_s, f.timed_steps, sys.timers(), true);
+  const auto per_s = [&](std::int64_t steps, double s) {
+    return s > 0 ? static_cast<double>(d.particles) * static_cast<double>(steps) / s : 0.0;
+  };
+  json timers = json::object();
+  for (int p = 0; p < static_cast<int>(Phase::count); ++p) timers[std::string(kPhaseNames[p])] = all.timers_s[p];
+  return {{"status", f.status},
+          {"talus_version", TALUS_VERSION},
+          {"simd_target", simd::active()},
+          {"particles", ps.n_owned()},
+          {"steps", sys.step_count()},
+          {"timed_steps", all.timed_steps},
+          {"simulated_time_s", sys.time()},
+          {"wall_time_s", all.wall_s},
+          {"timed_phase_s", all.timed_s},
+          {"particle_steps_per_s", per_s(all.timed_steps, all.timed_s)},
+          {"threads", f.threads},
+          {"neighbor_builds", sys.n_builds()},
+          {"ke_translational_J", e.translational},
+          {"ke_rotational_J", e.rotational},
+          {"mean_vx_m_s", ps.n_owned() ? vx / static_cast<Real>(ps.n_owned()) : 0.0},
+          {"mass_in_kg", f.mass_in},
+          {"mass_present_kg", ps.owned_mass()},
+          {"removed", sys.removed_count()},
+          {"removed_mass_kg", sys.removed_mass()},
+          {"timers_s", std::move(timers)},
+          {"derived", derived_json(d)},
+          {"segments", all.segments},
+          {"segment_wall_time_s", f.wall_s},
+          {"segment_timed_phase_s", f.timed_s},
+          {"segment_timed_steps", f.timed_steps},
+          {"segment_particle_steps_per_s", per_s(f.timed_steps, f.timed_s)}};
 }
 
-json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
-  if (cfg.flume) {
-    if (!opt.resume) {
-      // What `talus check` validates (the plan, the first stage's System and its set-up), before
-      // the folder is claimed: a refused configuration leaves nothing behind.
-      DerivedQuantities ignored;
-      check_flume(cfg, ignored);
-      claim_out_dir(opt.out_dir, opt.replace);
-    }
-    return run_flume(cfg, opt);
-  }
-  const auto wall_start = std::chrono::steady_clock::now();
-  const int threads = apply_threads(opt.threads);
-  BuiltSystem built = build_system(cfg);
-  System& sys = *built.system;
-  const DerivedQuantities& d = built.derived;
+namespace {
 
-  const fs::path checkpoint_file = opt.out_dir / kCheckpointFile;
-  json resumed;  // the runner state of the checkpoint, when resuming
-  if (opt.resume) {
-    resumed = read_checkpoint(checkpoint_to_resume(opt.out_dir), sys);
-    remove_stale_temporaries(opt.out_dir);
+/// A run without [flume]: one stage after the warm-up (the timed phase), writing
+/// timeseries.csv, VTK snapshots and final_state.csv.
+class PlainRun final : public StageHooks {
+ public:
+  PlainRun(const config::RunConfig& cfg, const RunOptions& opt)
+      : cfg_(cfg),
+        opt_(opt),
+        wall_start_(std::chrono::steady_clock::now()),
+        threads_(apply_threads(opt.threads)),
+        built_(build_system(cfg)),
+        sys_(*built_.system),
+        clocks_{opt.out_dir, ProgressLine(opt.progress, opt.out_dir / "progress.json"),
+                CheckpointClock(opt.checkpoint_every_s)} {}
+
+  json run();
+
+ private:
+  static const std::vector<std::string>& columns();
+  void start();
+  void sample(System& sys) override;
+  void checkpoint(const System& sys) override;
+  std::int64_t segment_timed_steps() const;
+  json finish(const std::string& status, const std::string& error);
+
+  const config::RunConfig& cfg_;
+  const RunOptions& opt_;
+  std::chrono::steady_clock::time_point wall_start_, loop_start_;
+  int threads_;
+  BuiltSystem built_;
+  System& sys_;
+  RunClocks clocks_;
+  PlainRunState state_;
+  std::optional<io::CsvWriter> timeseries_;
+  std::optional<SnapshotSeries> snapshots_;
+  std::int64_t first_step_ = 0;
+};
+
+const std::vector<std::string>& PlainRun::columns() {
+  static const std::vector<std::string> c{"time_s",   "step",    "ke_translational_J", "ke_rotational_J",
+                                          "contacts", "wall_contacts", "particles", "removed",
+                                          "removed_mass_kg", "mass_present_kg"};
+  return c;
+}
+
+// A fresh run sets up (which may still refuse the input: insertion, periodic sizes) before it
+// claims and writes the folder; a resumed one restores the System and where each file stood.
+void PlainRun::start() {
+  const fs::path ts = opt_.out_dir / "timeseries.csv";
+  if (opt_.resume) {
+    const fs::path file = checkpoint_to_resume(opt_.out_dir);
+    state_ = runner_state_from<PlainRunState>(read_checkpoint(file, sys_), file);
+    remove_stale_temporaries(opt_.out_dir);
+    timeseries_.emplace(io::CsvWriter::resume(ts, columns(), state_.timeseries_bytes));
   } else {
-    sys.setup();  // may still refuse the input (insertion, periodic sizes): before anything is written
-    claim_out_dir(opt.out_dir, opt.replace);
-    fs::create_directories(opt.out_dir);
-    io::write_file_atomic(opt.out_dir / "config.resolved.toml", config::to_toml(cfg));
+    sys_.setup();
+    claim_out_dir(opt_.out_dir, opt_.replace);
+    fs::create_directories(opt_.out_dir);
+    io::write_file_atomic(opt_.out_dir / "config.resolved.toml", config::to_toml(cfg_));
+    state_.mass_in_kg = sys_.particles().owned_mass();
+    timeseries_.emplace(ts, columns());
   }
-  const SegmentTotals earlier = earlier_segments(resumed);
-  const Real mass_in = opt.resume ? resumed.at("mass_in_kg").get<Real>() : sys.particles().owned_mass();
+  snapshots_.emplace(opt_.out_dir, state_.snapshots);
+  first_step_ = sys_.step_count();
+}
 
-  const Real dt = sys.dt();
-  const auto every = [dt](Real interval) {
-    return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(interval / dt)));
-  };
-  const std::int64_t sample_every = every(cfg.output.interval);
-  const std::int64_t vtk_every = cfg.output.vtk_interval ? every(*cfg.output.vtk_interval) : 0;
+void PlainRun::sample(System& sys) {
+  const Energy e = sys.kinetic_energy();
+  const ParticleStore& ps = sys.particles();
+  const double row[] = {sys.time(),
+                        static_cast<double>(sys.step_count()),
+                        e.translational,
+                        e.rotational,
+                        static_cast<double>(sys.pair_contacts()),
+                        static_cast<double>(sys.wall_contacts()),
+                        static_cast<double>(ps.n_owned()),
+                        static_cast<double>(sys.removed_count()),
+                        sys.removed_mass(),
+                        ps.owned_mass()};
+  timeseries_->row(row);
+}
 
-  const std::vector<std::string> ts_columns{"time_s", "step", "ke_translational_J", "ke_rotational_J",
-                                            "contacts", "wall_contacts", "particles", "removed",
-                                            "removed_mass_kg", "mass_present_kg"};
-  io::CsvWriter ts = opt.resume ? io::CsvWriter::resume(opt.out_dir / "timeseries.csv", ts_columns,
-                                                        resumed.at("timeseries_bytes").get<std::uintmax_t>())
-                                : io::CsvWriter(opt.out_dir / "timeseries.csv", ts_columns);
-  std::unique_ptr<io::PvdSeries> pvd_particles, pvd_walls;
-  using PvdEntries = std::vector<std::pair<double, std::string>>;
-  if (vtk_every) {
-    fs::create_directories(opt.out_dir / "vtk");
-    pvd_particles = std::make_unique<io::PvdSeries>(
-        opt.out_dir / "particles.pvd", opt.resume ? resumed.at("pvd_particles").get<PvdEntries>() : PvdEntries{});
-    pvd_walls = std::make_unique<io::PvdSeries>(
-        opt.out_dir / "walls.pvd", opt.resume ? resumed.at("pvd_walls").get<PvdEntries>() : PvdEntries{});
-  }
-  ParticleStore last_good = sys.particles();
-  Real last_good_time = sys.time();
-  std::int64_t snapshot = opt.resume ? resumed.at("snapshot").get<std::int64_t>() : 0;
-  const std::int64_t warmup = cfg.simulation.warmup_steps;
-  const std::int64_t first_step = sys.step_count();
-  auto loop_start = std::chrono::steady_clock::now();
-  // Steps timed by this process: after the warm-up, and after the checkpoint when resuming.
-  auto segment_timed_steps = [&]() {
-    return sys.step_count() - std::max(std::min(warmup, sys.step_count()), first_step);
-  };
-  auto runner_state = [&]() {
-    return json{{"mass_in_kg", mass_in},
-                {"timeseries_bytes", ts.size()},
-                {"snapshot", snapshot},
-                {"pvd_particles", pvd_particles ? pvd_particles->entries() : PvdEntries{}},
-                {"pvd_walls", pvd_walls ? pvd_walls->entries() : PvdEntries{}},
-                {"earlier_segments", segment_totals_json(earlier, seconds_since(wall_start), seconds_since(loop_start),
-                                                         segment_timed_steps(), sys.timers(),
-                                                         sys.step_count() >= warmup)}};
-  };
+// Steps timed by this process: after the warm-up, and after the checkpoint when resuming.
+std::int64_t PlainRun::segment_timed_steps() const {
+  const std::int64_t warmup = cfg_.simulation.warmup_steps;
+  return sys_.step_count() - std::max(std::min(warmup, sys_.step_count()), first_step_);
+}
 
-  auto sample = [&]() {
-    ScopedTimer timer(sys.timers(), Phase::output);
-    const Energy e = sys.kinetic_energy();
-    const ParticleStore& ps = sys.particles();
-    const double row[] = {sys.time(),
-                          static_cast<double>(sys.step_count()),
-                          e.translational,
-                          e.rotational,
-                          static_cast<double>(sys.pair_contacts()),
-                          static_cast<double>(sys.wall_contacts()),
-                          static_cast<double>(ps.n_owned()),
-                          static_cast<double>(sys.removed_count()),
-                          sys.removed_mass(),
-                          ps.owned_mass()};
-    ts.row(row);
-    last_good = ps;
-    last_good_time = sys.time();
-  };
-  auto write_vtk = [&]() {
-    ScopedTimer timer(sys.timers(), Phase::output);
-    const std::string pname = fmt::format("vtk/particles_{:06d}.vtp", snapshot);
-    const std::string wname = fmt::format("vtk/walls_{:06d}.vtp", snapshot);
-    io::write_particles_vtp(opt.out_dir / pname, sys.particles());
-    io::write_walls_vtp(opt.out_dir / wname, wall_polygons(sys));
-    pvd_particles->add(sys.time(), pname);
-    pvd_walls->add(sys.time(), wname);
-    ++snapshot;
-  };
+void PlainRun::checkpoint(const System& sys) {
+  PlainRunState s = state_;
+  s.timeseries_bytes = timeseries_->size();
+  s.snapshots = snapshots_->state();
+  s.earlier_segments = state_.earlier_segments.plus(seconds_since(wall_start_), seconds_since(loop_start_),
+                                                    segment_timed_steps(), sys.timers(),
+                                                    sys.step_count() >= cfg_.simulation.warmup_steps);
+  write_checkpoint(opt_.out_dir / kCheckpointFile, sys, json(s));
+}
 
-  if (!opt.resume) {
-    sample();
-    if (vtk_every) write_vtk();
-  }
+json PlainRun::run() {
+  start();
+  const DerivedQuantities& d = built_.derived;
+  RunLoop loop(sys_, *this, clocks_, cfg_.output.interval, cfg_.output.vtk_interval.value_or(0.0), *snapshots_);
   const StopRequest stop_request;  // SIGINT/SIGTERM: checkpoint and stop at the next chunk's end
-  CheckpointClock checkpoint_clock(opt.checkpoint_every_s);
-  loop_start = std::chrono::steady_clock::now();
-  ProgressLine progress(opt.progress, opt.out_dir / "progress.json");
-  progress.restart(sys.step_count());
-  std::string status = "completed";
-  std::string error;
+  std::string status = "completed", error;
   try {
-    // Advance to the next step where something is written (a sample, a snapshot, the end of the
-    // warm-up, a progress check every 256 steps): System::advance fuses the half-kicks between.
-    std::int64_t s = sys.step_count();
-    constexpr std::int64_t kProgressEvery = 256;
-    while (s < d.steps) {
-      std::int64_t next = d.steps;
-      for (const std::int64_t period : {sample_every, vtk_every, kProgressEvery})
-        if (period > 0) next = std::min(next, (s / period + 1) * period);
-      if (warmup > s) next = std::min(next, warmup);
-      sys.advance(next - s);
-      s = next;
-      if (s == warmup) {  // the timed phase starts here (timers too)
-        loop_start = std::chrono::steady_clock::now();
-        progress.restart(s);
-        sys.timers().reset();
-      }
-      if (s % sample_every == 0 || s == d.steps) sample();
-      if (vtk_every && (s % vtk_every == 0 || s == d.steps)) write_vtk();
-      if (s % kProgressEvery == 0) {
-        progress.update("", sys.time(), s, d.steps, d.steps - s);
-        if (s < d.steps && checkpoint_clock.due()) {
-          ScopedTimer timer(sys.timers(), Phase::output);
-          write_checkpoint(checkpoint_file, sys, runner_state());
-          checkpoint_clock.reset();
-        }
-      }
-      if (StopRequest::requested() && s < d.steps) {
-        write_checkpoint(checkpoint_file, sys, runner_state());
-        status = "stopped";
-        error = stopped_message(s, sys.time(), opt.out_dir);
-        break;
-      }
+    if (!opt_.resume) {
+      loop.sample();
+      if (cfg_.output.vtk_interval) snapshots_->write(sys_, sys_.time());
     }
-  } catch (const InstabilityError& ex) {
+    const std::int64_t warmup = cfg_.simulation.warmup_steps;
+    loop_start_ = std::chrono::steady_clock::now();
+    if (sys_.step_count() < warmup && warmup < d.steps) {
+      loop.run({"", warmup, {}, false, false});
+      loop_start_ = std::chrono::steady_clock::now();  // the timed phase starts here (timers too)
+      sys_.timers().reset();
+    }
+    loop.run({"", d.steps, {}, true, true});
+  } catch (const InstabilityError& e) {
     status = "failed";
-    error = ex.what();
-    io::write_particles_csv(opt.out_dir / "last_good_state.csv", last_good);
-    io::write_file_atomic(opt.out_dir / "failure.json",
-                          json{{"error", error}, {"step", sys.step_count()}, {"time_s", sys.time()},
-                               {"last_good_time_s", last_good_time}, {"last_good_state", "last_good_state.csv"}}
-                              .dump(2));
+    error = e.what();
+  } catch (const StoppedError& e) {
+    status = "stopped";
+    error = e.what();
   }
-  progress.finish();
-  const auto end = std::chrono::steady_clock::now();
-  const double loop_s = std::chrono::duration<double>(end - loop_start).count();
-  const double wall_s = std::chrono::duration<double>(end - wall_start).count();
-  if (cfg.output.write_final_state && status == "completed")
-    io::write_particles_csv(opt.out_dir / "final_state.csv", sys.particles());
+  return finish(status, error);
+}
 
-  json summary = run_summary(sys, d, {status, wall_s, loop_s, threads, segment_timed_steps(), mass_in, earlier});
+json PlainRun::finish(const std::string& status, const std::string& error) {
+  clocks_.progress.finish();
+  const double loop_s = seconds_since(loop_start_), wall_s = seconds_since(wall_start_);
+  if (cfg_.output.write_final_state && status == "completed")
+    io::write_particles_csv(opt_.out_dir / "final_state.csv", sys_.particles());
+  json summary = run_summary(sys_, built_.derived,
+                             {status, wall_s, loop_s, threads_, segment_timed_steps(), state_.mass_in_kg,
+                              state_.earlier_segments});
   if (!error.empty()) summary["error"] = error;
-  io::write_file_atomic(opt.out_dir / "summary.json", summary.dump(2) + "\n");
+  io::write_file_atomic(opt_.out_dir / "summary.json", summary.dump(2) + "\n");
   if (status == "stopped") throw StoppedError(error);
   if (status != "completed") throw InstabilityError(error);
   std::error_code ec;
-  fs::remove(checkpoint_file, ec);  // finished: nothing left to resume
+  fs::remove(opt_.out_dir / kCheckpointFile, ec);  // finished: nothing left to resume
   return summary;
+}
+
+}  // namespace
+
+json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
+  if (!cfg.flume) return PlainRun(cfg, opt).run();
+  if (!opt.resume) {
+    // What `talus check` validates (the plan, the first stage's System and its set-up), before
+    // the folder is claimed: a refused configuration leaves nothing behind.
+    DerivedQuantities ignored;
+    check_flume(cfg, ignored);
+    claim_out_dir(opt.out_dir, opt.replace);
+  }
+  return run_flume(cfg, opt);
 }
 
 }  // namespace talus

@@ -5,15 +5,14 @@
 /// last_good_state.csv.
 #include <array>
 #include <filesystem>
-#include <optional>
 
 #include <nlohmann/json.hpp>
 
-#include "engine/system.hpp"
 #include "core/timers.hpp"
+#include "engine/system.hpp"
 #include "io/config.hpp"
-#include "io/vtk.hpp"
 #include "scenario/build.hpp"
+#include "scenario/run_state.hpp"
 
 namespace talus {
 
@@ -52,23 +51,6 @@ void claim_out_dir(const std::filesystem::path& dir, bool replace);
 /// processes left in `dir`, `dir`/vtk and `dir`/pictures.
 void remove_stale_temporaries(const std::filesystem::path& dir);
 
-/// Timing summed over the segments of a run (a fresh start, then each --resume): carried through
-/// the checkpoint's runner state under "earlier_segments" (segment_totals_json), read back with
-/// earlier_segments. A segment killed after its last checkpoint loses the time since then.
-struct SegmentTotals {
-  int segments = 0;             // segments counted
-  double wall_s = 0;            // s, set-up to end (or to the checkpoint)
-  double timed_s = 0;           // s, the timed phase (after the warm-up)
-  std::int64_t timed_steps = 0;
-  std::array<double, static_cast<int>(Phase::count)> timers_s{};  // per phase, timed phase only
-};
-/// The "earlier_segments" of a checkpoint's runner state (all zero when absent: a fresh run).
-SegmentTotals earlier_segments(const nlohmann::json& runner_state);
-/// `earlier` plus the running segment so far (timers: `timers` unless `timed` is false, the
-/// warm-up not yet over), as JSON for the runner state of a checkpoint.
-nlohmann::json segment_totals_json(const SegmentTotals& earlier, double wall_s, double timed_s,
-                                   std::int64_t timed_steps, const Timers& timers, bool timed);
-
 /// What summary.json records beside the system's own state.
 struct RunFacts {
   std::string status;         // "completed", "failed" or "stopped"
@@ -77,21 +59,16 @@ struct RunFacts {
   int threads = 0;
   std::int64_t timed_steps = 0;  // this segment
   Real mass_in = 0;           // kg at the start
-  // The segments before this one (zero for a fresh run), where the runner carries them through its
-  // checkpoints (plain runs). Absent (the flume, for now): the timings are this process's alone
-  // and the summary has no segments / segment_* keys.
-  std::optional<SegmentTotals> earlier;
+  SegmentTotals earlier;      // the segments before this one (none for a fresh run)
 };
 
 /// The summary keys every run writes (status, steps, timing, energies, mass, timers, derived).
-/// With facts.earlier, wall_time_s, timed_phase_s, timed_steps, particle_steps_per_s and timers_s
-/// cover all the segments of the run (facts.earlier plus this one); segment_* and segments say
-/// what this process did and how many processes the run took.
+/// wall_time_s, timed_phase_s, timed_steps, particle_steps_per_s and timers_s cover all the
+/// segments of the run (facts.earlier plus this one); segment_* and segments say what this
+/// process did and how many processes the run took.
 nlohmann::json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& facts);
 /// The derived quantities (particles, contact times, time step) as JSON.
 nlohmann::json derived_json(const DerivedQuantities& d);
-/// The walls active now as polygons for VTK.
-std::vector<io::WallPolygon> wall_polygons(const System& sys);
 
 /// Sets the OpenMP thread count (0 leaves the default) and returns the count in effect.
 int apply_threads(int threads);

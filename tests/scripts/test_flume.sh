@@ -102,13 +102,19 @@ grep -q "gnuplot not found" <<<"$out" || fail "no message about the missing gnup
 [[ -s "$TMP/nognuplot/summary.json" && -s "$TMP/nognuplot/timeseries.gp" ]] || fail "run without gnuplot lost its results"
 ok "without gnuplot: told, results kept"
 
-# An instability while filling: exit 3, failure.json names the stage, the rows so far are kept.
+# An instability while filling: exit 3, failure.json names the stage, the rows so far are kept, and
+# last_good_state.csv holds the particles of the last sample.
 rc=0
 "$TALUS" -q run "${small[@]}" --set simulation.max_velocity=0.3 --out "$TMP/unstable" 2>/dev/null || rc=$?
 [[ $rc -eq 3 ]] || fail "unstable fill: exit $rc (expected 3)"
 grep -q '"stage": "fill"' "$TMP/unstable/failure.json" || fail "unstable fill: failure.json lacks the stage"
 [[ $(wc -l <"$TMP/unstable/timeseries.csv") -ge 2 ]] || fail "unstable fill: no time-series rows kept"
-ok "an unstable fill stops with exit 3 and failure.json"
+[[ -s $TMP/unstable/last_good_state.csv ]] || fail "unstable fill: no last_good_state.csv"
+good=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["last_good_time_s"])' "$TMP/unstable/failure.json")
+failed=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["time_s"])' "$TMP/unstable/failure.json")
+python3 -c "import sys; sys.exit(0 if 0 <= $good < $failed else 1)" ||
+  fail "unstable fill: last good time $good is not before the failure at $failed"
+ok "an unstable fill stops with exit 3, failure.json and last_good_state.csv"
 
 # ---- bad input: exit 2 before any step, the message names key and value ------------------------------------
 bad() {
