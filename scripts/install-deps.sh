@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian package that building, testing, benchmarking and the figures need.
+# Installs every Debian package that building, testing, formatting, benchmarking and the figures
+# need.
 # Idempotent: packages already present are skipped, and `apt-get update` runs at most once.
 set -euo pipefail
 
@@ -17,6 +18,7 @@ packages=(
   libhwy-dev                      # portable SIMD with run-time dispatch (Google Highway)
   libxxhash-dev                   # checkpoint checksums
   clang libclang-rt-dev llvm      # fuzzing (scripts/fuzz.sh): clang, libFuzzer + sanitizer runtimes, llvm-symbolizer
+  clang-format clang-tidy         # scripts/check_format.sh (.clang-format); clang-tidy -p BUILD (.clang-tidy)
 )
 # Optional, for bench/compare.sh (side-by-side with LIGGGHTS); not needed to build or test.
 if [[ "${TALUS_WITH_LIGGGHTS:-0}" == 1 ]]; then packages+=(liggghts openmpi-bin); fi

@@ -1,8 +1,12 @@
 #!/usr/bin/env bash
-# The whole test suite on a fresh machine: install, build with warnings as errors, run ctest.
+# The whole test suite on a fresh machine: install, check the formatting, build with warnings as
+# errors, run ctest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
+# The C++ layout (.clang-format) and its column limit: every file, or those changed since
+# TALUS_FORMAT_BASE (a commit) when it is set.
+scripts/check_format.sh ${TALUS_FORMAT_BASE:+"$TALUS_FORMAT_BASE"}
 cmake --preset ci >/dev/null
 cmake --build --preset ci
 ctest --preset ci -j2

@@ -4,35 +4,12 @@
 
 #include <fmt/format.h>
 
-#include "core/log.hpp"
 #include "io/atomic_file.hpp"
 #include "io/gnuplot.hpp"
 
 namespace talus::analysis {
 
 namespace fs = std::filesystem;
-
-namespace {
-
-/// Runs gnuplot on `script` inside `dir`; on failure says what is left and how to retry.
-bool run_gnuplot(const fs::path& dir, const std::string& script, const std::string& png) {
-  static bool warned = false;
-  if (!io::gnuplot_available()) {
-    if (!warned)
-      log::warn("gnuplot not found: pictures are not drawn; their data and scripts are in {} (install "
-                "gnuplot-nox, then run `gnuplot {}` there)",
-                dir.string(), script);
-    warned = true;
-    return false;
-  }
-  if (!io::run_gnuplot(dir, script) || !fs::exists(dir / png)) {
-    log::warn("gnuplot failed on {} (the script and its data are kept)", (dir / script).string());
-    return false;
-  }
-  return true;
-}
-
-}  // namespace
 
 bool side_view(const fs::path& dir, const std::string& stem, const ParticleStore& ps,
                const std::vector<SideSegment>& walls, const std::string& title, Real x_lo, Real x_hi,
@@ -69,8 +46,7 @@ bool side_view(const fs::path& dir, const std::string& stem, const ParticleStore
       "plot {} using 1:2:3:4 with circles lc palette notitle\n",
       width, height, io::gnuplot_string(stem + ".png"), io::gnuplot_string(title), x_lo, x_hi, z_hi, arrows,
       io::gnuplot_string(stem + ".dat"));
-  io::write_file_atomic(dir / (stem + ".gp"), script);
-  return run_gnuplot(dir, stem + ".gp", stem + ".png");
+  return io::draw_with_gnuplot(dir, stem, script, {stem + ".png"});
 }
 
 bool timeseries_plot(const fs::path& dir, const std::string& stem, const std::string& csv, int x_column,
@@ -89,8 +65,7 @@ bool timeseries_plot(const fs::path& dir, const std::string& stem, const std::st
     script += "\n";
   }
   script += "unset multiplot\n";
-  io::write_file_atomic(dir / (stem + ".gp"), script);
-  return run_gnuplot(dir, stem + ".gp", stem + ".png");
+  return io::draw_with_gnuplot(dir, stem, script, {stem + ".png"});
 }
 
 }  // namespace talus::analysis

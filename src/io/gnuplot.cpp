@@ -5,9 +5,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cstdlib>
 #include <vector>
+
+#include "core/log.hpp"
+#include "io/atomic_file.hpp"
 
 extern char** environ;
 
@@ -44,13 +49,9 @@ std::string find_gnuplot() {
   }
 }
 
-}  // namespace
-
-bool gnuplot_available() { return !find_gnuplot().empty(); }
-
-bool run_gnuplot(const fs::path& dir, const std::string& script, const std::string& log) {
-  const std::string program = find_gnuplot();
-  if (program.empty()) return false;
+/// Runs `program SCRIPT` in `dir`, its output and errors to `log` there; whether it exited with 0.
+bool run_gnuplot(const std::string& program, const fs::path& dir, const std::string& script,
+                 const std::string& log) {
   // (a script name that begins with '-' would be read as an option)
   std::string arg = script.starts_with('-') ? "./" + script : script;
   std::string name = "gnuplot";
@@ -60,7 +61,7 @@ bool run_gnuplot(const fs::path& dir, const std::string& script, const std::stri
   // the child's own working directory (glibc 2.29 and later): the script's relative names
   // (data, output) are dir's, and this process's directory is left alone
   posix_spawn_file_actions_addchdir_np(&actions, dir.c_str());
-  const std::string out = log.empty() ? std::string("/dev/null") : (dir / log).string();
+  const std::string out = (dir / log).string();
   posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
   posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
@@ -72,6 +73,38 @@ bool run_gnuplot(const fs::path& dir, const std::string& script, const std::stri
   while (waitpid(pid, &status, 0) < 0)
     if (errno != EINTR) return false;
   return WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
+}  // namespace
+
+bool gnuplot_available() { return !find_gnuplot().empty(); }
+
+bool draw_with_gnuplot(const fs::path& dir, const std::string& stem, const std::string& script,
+                       const std::vector<std::string>& outputs) {
+  const std::string gp = stem + ".gp", log_name = stem + ".log";
+  write_file_atomic(dir / gp, script);
+  std::error_code ec;
+  for (const std::string& o : outputs) fs::remove(dir / o, ec);
+  const std::string program = find_gnuplot();
+  if (program.empty()) {
+    static std::atomic<bool> warned = false;
+    if (!warned.exchange(true))
+      log::warn(
+          "gnuplot not found: pictures are not drawn; their data and scripts are in {} (install gnuplot-nox, "
+          "then run `gnuplot {}` there)",
+          dir.string(), gp);
+    return false;
+  }
+  const bool ran = run_gnuplot(program, dir, gp, log_name);
+  const bool made = std::all_of(outputs.begin(), outputs.end(), [&](const std::string& o) {
+    return fs::exists(dir / o, ec);
+  });
+  if (!ran || !made) {
+    log::warn("gnuplot failed on {} (see {} there; the script and its data are kept)", (dir / gp).string(), log_name);
+    return false;
+  }
+  fs::remove(dir / log_name, ec);
+  return true;
 }
 
 }  // namespace talus::io

@@ -1,7 +1,6 @@
 #include "study/report.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -12,7 +11,6 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
-#include "core/log.hpp"
 #include "io/atomic_file.hpp"
 #include "io/gnuplot.hpp"
 #include "io/markup.hpp"
@@ -31,13 +29,24 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // ---- reading the case folders ----------------------------------------------------------------
 
 // The numbers the report reads of a summary.json, at its top level and in its "geometry".
-const std::vector<std::string> kSummaryKeys{"impact_time_s", "front_velocity_at_impact_m_s", "flow_depth_at_U_m",
-                                            "froude_number", "savage_number", "bulk_density_kg_m3", "peak_ke_U_J",
-                                            "peak_overflow_velocity_m_s", "peak_overflow_time_s", "peak_barrier_force_N",
-                                            "retained_mass_kg", "overflow_mass_kg", "particles", "simulated_time_s",
+const std::vector<std::string> kSummaryKeys{"impact_time_s",
+                                            "front_velocity_at_impact_m_s",
+                                            "flow_depth_at_U_m",
+                                            "froude_number",
+                                            "savage_number",
+                                            "bulk_density_kg_m3",
+                                            "peak_ke_U_J",
+                                            "peak_overflow_velocity_m_s",
+                                            "peak_overflow_time_s",
+                                            "peak_barrier_force_N",
+                                            "retained_mass_kg",
+                                            "overflow_mass_kg",
+                                            "particles",
+                                            "simulated_time_s",
                                             "wall_time_s"};
-const std::vector<std::string> kGeometryKeys{"alpha_deg", "B_m", "l_m", "L_m", "Rc_m", "highest_point_m",
-                                             "slope_deg", "gate_to_barrier_m", "tip_x_m", "tip_z_m"};
+const std::vector<std::string> kGeometryKeys{
+    "alpha_deg",         "B_m",     "l_m",    "L_m", "Rc_m", "highest_point_m", "slope_deg",
+    "gate_to_barrier_m", "tip_x_m", "tip_z_m"};
 // The columns of cases.csv: the geometry's first seven keys, then the summary's.
 constexpr std::size_t kCasesCsvGeometryKeys = 7;
 
@@ -52,7 +61,8 @@ std::string shown(const json& v) {
   return fmt::format("{} {}", v.is_string() ? "the string" : "the number", text);
 }
 
-[[noreturn]] void refuse(const std::string& file, std::string_view field, const json& found, std::string_view expected) {
+[[noreturn]] void refuse(const std::string& file, std::string_view field, const json& found,
+                         std::string_view expected) {
   throw InputError(fmt::format("{}: {} is {} (expected {})", file, field, shown(found), expected));
 }
 
@@ -137,17 +147,17 @@ struct Series {
 struct Figure {
   Figure(std::string n, std::string t, std::string x, std::string y)
       : name(std::move(n)), title(std::move(t)), xlabel(std::move(x)), ylabel(std::move(y)) {}
-  std::string name;       // base file name
+  std::string name;  // base file name
   std::string title, xlabel, ylabel;
   std::string style = "linespoints";
   std::vector<Series> series;
-  std::string extra;      // gnuplot commands before plot (reference lines, ranges)
-  std::string paper;      // the paper's finding (STUDY.md)
+  std::string extra;              // gnuplot commands before plot (reference lines, ranges)
+  std::string paper;              // the paper's finding (docs/ng2017.md, figures and results)
   std::vector<std::string> ours;  // what this study gives, and where it agrees
 };
 
-// Writes <name>.dat and <name>.gp and runs gnuplot for the PNG and the SVG. Returns whether both
-// exist afterwards.
+// Writes <name>.dat and <name>.gp and runs gnuplot for the PNG and the SVG (io::draw_with_gnuplot).
+// Returns whether both exist afterwards.
 bool draw(const fs::path& dir, const Figure& f) {
   std::string dat;
   for (const Series& s : f.series) {
@@ -159,21 +169,18 @@ bool draw(const fs::path& dir, const Figure& f) {
   io::write_file_atomic(dir / (f.name + ".dat"), dat);
   std::string plot;
   for (std::size_t i = 0; i < f.series.size(); ++i)
-    plot += fmt::format("{}{} index {} with {} title {}", i ? ", \\\n     " : "", io::gnuplot_string(f.name + ".dat"), i,
-                        f.style, io::gnuplot_string(f.series[i].title));
+    plot +=
+        fmt::format("{}{} index {} with {} title {}", i ? ", \\\n     " : "",
+                    io::gnuplot_string(f.name + ".dat"), i, f.style, io::gnuplot_string(f.series[i].title));
   const std::string body = fmt::format(
       "set title {}\nset xlabel {}\nset ylabel {}\nset grid\nset key below\n{}\nplot {}\n",
       io::gnuplot_string(f.title), io::gnuplot_string(f.xlabel), io::gnuplot_string(f.ylabel), f.extra, plot);
   const std::string script = fmt::format(
-      "# {} (talus report); rerun: gnuplot {}.gp\nset terminal pngcairo size 1000,620 font ',11'\nset output {}\n{}"
+      "# {} (talus report); rerun: gnuplot {}.gp\n"
+      "set terminal pngcairo size 1000,620 font ',11'\nset output {}\n{}"
       "set terminal svg size 1000,620 dynamic font ',11'\nset output {}\nreplot\nunset output\n",
       f.name, f.name, io::gnuplot_string(f.name + ".png"), body, io::gnuplot_string(f.name + ".svg"));
-  io::write_file_atomic(dir / (f.name + ".gp"), script);
-  if (!io::run_gnuplot(dir, f.name + ".gp", f.name + ".log")) {
-    log::warn("gnuplot failed on {} (see {}.log there; the data and script are kept)", (dir / f.name).string(), f.name);
-    return false;
-  }
-  return fs::exists(dir / (f.name + ".png")) && fs::exists(dir / (f.name + ".svg"));
+  return io::draw_with_gnuplot(dir, f.name, script, {f.name + ".png", f.name + ".svg"});
 }
 
 std::string alpha_label(double a) { return fmt::format("alpha = {:g} deg", a); }
@@ -212,7 +219,8 @@ StudyPlan parse_study_plan(std::string_view text, const std::string& file) {
     pc.role = string_member(c, "role", file, field + ".\"role\"", "case");
     pc.control_of = string_member(c, "control_of", file, field + ".\"control_of\"", "");
     if (const auto ctl = c.find("controls"); ctl != c.end() && !ctl->is_null()) {
-      if (!ctl->is_object()) refuse(file, field + ".\"controls\"", *ctl, "an object: control kind -> case name");
+      if (!ctl->is_object())
+        refuse(file, field + ".\"controls\"", *ctl, "an object: control kind -> case name");
       for (const auto& [kind, name] : ctl->items()) {
         if (!name.is_string())
           refuse(file, fmt::format("{}.\"controls\".\"{}\"", field, kind), name, "the name of a case");
@@ -240,60 +248,6 @@ json parse_case_summary(std::string_view text, const std::string& file) {
       refuse(file, "\"geometry\".\"deflector\"", *d, "true or false");
   }
   return s;
-}
-
-std::vector<double> CaseTable::column(std::string_view name) const {
-  std::size_t c = 0;
-  while (c < cols.size() && cols[c] != name) ++c;
-  std::vector<double> out;
-  out.reserve(rows.size());
-  for (const auto& row : rows) out.push_back(c < cols.size() ? row[c] : kNaN);
-  return out;
-}
-
-CaseTable parse_case_table(std::string_view text, const std::string& file) {
-  // The files talus writes: no quoted cells, numbers as %.17g ("nan" where there is none).
-  CaseTable t;
-  auto next_line = [&text](std::string_view& line) {
-    if (text.empty()) return false;
-    const std::size_t eol = std::min(text.find('\n'), text.size());
-    line = text.substr(0, eol);
-    text.remove_prefix(std::min(eol + 1, text.size()));
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    return true;
-  };
-  auto for_each_cell = [](std::string_view line, auto&& f) {
-    for (std::size_t c = 0;; ++c) {
-      const std::size_t comma = line.find(',');
-      f(c, line.substr(0, comma));
-      if (comma == std::string_view::npos) return;
-      line.remove_prefix(comma + 1);
-    }
-  };
-  std::string_view line;
-  if (!next_line(line)) return t;  // empty: no data
-  for_each_cell(line, [&](std::size_t, std::string_view cell) { t.cols.emplace_back(cell); });
-  for (std::size_t line_no = 2; next_line(line); ++line_no) {
-    if (line.empty()) continue;
-    std::vector<double> row;
-    row.reserve(t.cols.size());
-    for_each_cell(line, [&](std::size_t c, std::string_view cell) {
-      if (c >= t.cols.size())
-        throw InputError(fmt::format("{}: line {}: more than the header's {} columns (expected one cell a column)",
-                                     file, line_no, t.cols.size()));
-      // A number, else none: the flume's timeseries has a text column (stage) and empty cells
-      // before the gate opens; out of range counts as none too.
-      double v = kNaN;
-      const char* end = cell.data() + cell.size();
-      const auto [ptr, ec] = std::from_chars(cell.data(), end, v);
-      row.push_back(ec == std::errc() && ptr == end ? v : kNaN);
-    });
-    if (row.size() != t.cols.size())
-      throw InputError(fmt::format("{}: line {}: {} values where the header has {} columns (expected one cell a column)",
-                                   file, line_no, row.size(), t.cols.size()));
-    t.rows.push_back(std::move(row));
-  }
-  return t;
 }
 
 std::vector<std::pair<double, double>> chute_velocity_profile(const std::vector<io::CsvParticle>& particles,
@@ -326,251 +280,326 @@ std::vector<std::pair<double, double>> chute_velocity_profile(const std::vector<
   return points;
 }
 
-ReportResult write_report(const fs::path& study_dir) {
+namespace {
+
+// ---- the steps of write_report ------------------------------------------------------------------
+
+StudyPlan read_plan(const fs::path& study_dir) {
   const fs::path plan_file = study_dir / "study.json";
   const auto plan_text = read_if_present(plan_file);
   if (!plan_text)
-    throw InputError(fmt::format("{} holds no sweep (expected the study.json that `talus sweep` writes there)",
-                                 study_dir.string()));
-  const StudyPlan plan = parse_study_plan(*plan_text, plan_file.string());
-  ReportResult res;
-  res.dir = study_dir / "report";
-  fs::create_directories(res.dir);
+    throw InputError(fmt::format(
+        "{} holds no sweep (expected the study.json that `talus sweep` writes there)", study_dir.string()));
+  return parse_study_plan(*plan_text, plan_file.string());
+}
 
-  // Every case, finished or not.
-  std::vector<CaseData> cases;
+// Every case of the plan, finished or not, and where each is by name.
+struct Cases {
+  std::vector<CaseData> list;
   std::map<std::string, std::size_t> by_name;
-  for (const PlannedCase& c : plan.cases) {
-    CaseData d;
-    d.name = c.name;
-    d.role = c.role;
-    d.control_of = c.control_of;
-    d.controls = c.controls;
-    d.dir = study_dir / "cases" / d.name;
-    const fs::path summary_file = d.dir / "summary.json";
-    if (const auto text = read_if_present(summary_file)) d.summary = parse_case_summary(*text, summary_file.string());
-    d.completed = d.summary.is_object() && d.summary.value("status", "") == "completed";
-    if (d.completed) {
-      const fs::path ts_file = d.dir / "timeseries.csv";
-      if (const auto text = read_if_present(ts_file)) d.ts = parse_case_table(*text, ts_file.string());
-    } else {
-      res.missing.push_back(d.name + (d.summary.is_object() ? " (" + d.summary.value("status", "?") + ")" : " (no results)"));
-    }
-    by_name[d.name] = cases.size();
-    cases.push_back(std::move(d));
-  }
-  // A case's controls, as study.json names them (when that case has finished).
-  auto control = [&](const CaseData& c, const std::string& kind) -> const CaseData* {
+
+  // A case's control of the given kind, as study.json names it (when that control has finished).
+  const CaseData* control(const CaseData& c, const std::string& kind) const {
     const auto k = c.controls.find(kind);
     if (k == c.controls.end()) return nullptr;
     const auto it = by_name.find(k->second);
-    return it != by_name.end() && cases[it->second].completed ? &cases[it->second] : nullptr;
-  };
-
-  std::vector<Figure> figures;
-
-  // ---- Fig. 6: E/E_c in region U against time, per angle -------------------------------------
-  {
-    Figure f{"fig6_energy_ratio", "Kinetic energy in region U relative to the control with the same R_c",
-             "time after gate removal t (s)", "E / E_c (translational kinetic energy in U)"};
-    f.style = "lines lw 2";
-    f.extra = "set yrange [0:*]\nset arrow from graph 0, first 1 to graph 1, first 1 nohead dt 2 lc rgb 'gray'";
-    f.paper = "Near 1 before impact; a sharp drop at impact (about t = 0.44 s for alpha = 90 deg); a peak of "
-              "about 1.15 once overflow starts (Fig. 6).";
-    for (const CaseData& c : cases) {
-      if (!c.completed || !c.deflector()) continue;
-      const CaseData* ctl = control(c, "same_effective_height");
-      if (!ctl) continue;
-      const auto t = c.ts.column("time_after_release_s"), e = c.ts.column("ke_U_translational_J");
-      const auto tc = ctl->ts.column("time_after_release_s"), ec = ctl->ts.column("ke_U_translational_J");
-      double ec_max = 0;
-      for (double v : ec) if (std::isfinite(v)) ec_max = std::max(ec_max, v);
-      Series s{fmt::format("{} ({}, R_c = {} mm)", c.name, alpha_label(c.geo("alpha_deg")), show(1000 * c.geo("Rc_m")))};
-      double before_sum = 0, after_peak = kNaN, at_impact_min = kNaN;
-      int before_n = 0;
-      const double impact = c.val("impact_time_s");
-      for (std::size_t i = 0; i < t.size(); ++i) {
-        if (!(t[i] >= 0)) continue;
-        const double control_e = interpolate(tc, ec, t[i]);
-        // Only where the control holds a flow (1 % of its peak): the ratio of two near-empty slabs is noise.
-        if (!(control_e > 0.01 * ec_max)) continue;
-        const double r = e[i] / control_e;
-        s.points.emplace_back(t[i], r);
-        if (std::isfinite(impact) && t[i] < impact) { before_sum += r; ++before_n; }
-        if (std::isfinite(impact) && t[i] >= impact && t[i] < impact + 0.1)
-          at_impact_min = std::isfinite(at_impact_min) ? std::min(at_impact_min, r) : r;
-        if (std::isfinite(impact) && t[i] > impact + 0.1)
-          after_peak = std::isfinite(after_peak) ? std::max(after_peak, r) : r;
-      }
-      const double before = before_n ? before_sum / before_n : kNaN;
-      f.ours.push_back(fmt::format(
-          "{}: mean E/E_c before impact {} ({}), lowest within 0.1 s of impact (t = {} s) {}, highest afterwards {} ({}).",
-          c.name, show(before), std::abs(before - 1) <= 0.1 ? "agrees: near 1" : "differs from the paper's ~1",
-          show(impact), show(at_impact_min), show(after_peak),
-          after_peak >= 1.05 && after_peak <= 1.3 ? "agrees with the paper's ~1.15"
-                                                  : "differs from the paper's ~1.15"));
-      if (!s.points.empty()) f.series.push_back(std::move(s));
-    }
-    figures.push_back(std::move(f));
+    return it != by_name.end() && list[it->second].completed ? &list[it->second] : nullptr;
   }
+};
 
-  // ---- Fig. 9: peak overflow velocity ratio against L/h, per angle ----------------------------
-  // ---- Fig. 10: reduction factor k against R_c/h ------------------------------------------------
-  {
-    Figure f9{"fig9_overflow_velocity_ratio",
-              "Peak overflow velocity against the control as tall as the structure's highest point",
-              "L / h (deflector horizontal length / approach flow depth)", "v_peak / v_peak,control (-)"};
-    f9.extra = "set arrow from graph 0, first 1 to graph 1, first 1 nohead dt 2 lc rgb 'gray'";
-    f9.paper = "L/h = 0.1 lowers the ratio; longer deflectors raise it, by up to about 22 %; steeper deflectors "
-               "(towards 90 deg) raise it (Fig. 9).";
-    Figure f10{"fig10_reduction_factor", "Deflector reduction factor k against the relative effective height",
-               "R_c / h (effective height / approach flow depth)", "k = v_peak / v_peak,no deflector same R_c (-)"};
-    f10.extra = "set arrow from first 1.3, graph 0 to first 1.3, graph 1 nohead dt 2 lc rgb 'gray'\n"
-                "set label 'R_c/h = 1.3' at first 1.3, graph 0.95 offset 0.5,0\n"
-                "set arrow from graph 0, first 1 to graph 1, first 1 nohead dt 3 lc rgb 'gray'";
-    f10.style = "points pt 7 ps 1.5";
-    f10.paper = "k is about 0.9 to 1.1 whatever the angle and the length (Fig. 10); R_c/h = 1.3 is the paper's "
-                "reference line.";
-    std::map<double, Series> s9, s10;
-    int k_in = 0, k_all = 0;
-    for (const CaseData& c : cases) {
-      if (!c.completed || !c.deflector()) continue;
-      const double h = c.val("flow_depth_at_U_m"), v = c.val("peak_overflow_velocity_m_s");
-      // (a key of the maps below: NaN, from a summary without the angle, would have no order)
-      const double a = std::isnan(c.geo("alpha_deg")) ? std::numeric_limits<double>::infinity() : c.geo("alpha_deg");
-      // Finite points only: the series are sorted, and NaN has no order.
-      auto add = [](Series& s, double x, double y) {
-        if (std::isfinite(x) && std::isfinite(y)) s.points.emplace_back(x, y);
-      };
-      if (const CaseData* top = control(c, "highest_point")) {
-        const double r = v / top->val("peak_overflow_velocity_m_s");
-        s9.try_emplace(a, alpha_label(a));
-        add(s9[a], c.geo("L_m") / h, r);
-        f9.ours.push_back(fmt::format("{}: L/h = {}, ratio {} against {}.", c.name, show(c.geo("L_m") / h), show(r),
-                                      top->name));
-      }
-      if (const CaseData* rc = control(c, "same_effective_height")) {
-        const double k = v / rc->val("peak_overflow_velocity_m_s");
-        s10.try_emplace(a, alpha_label(a));
-        add(s10[a], c.geo("Rc_m") / h, k);
-        ++k_all;
-        if (k >= 0.9 && k <= 1.1) ++k_in;
-        f10.ours.push_back(fmt::format("{}: R_c/h = {}, k = {} ({}).", c.name, show(c.geo("Rc_m") / h), show(k),
-                                       k >= 0.9 && k <= 1.1 ? "inside 0.9-1.1: agrees" : "outside 0.9-1.1: differs"));
-      }
-    }
-    for (auto& [a, s] : s9) {
-      std::sort(s.points.begin(), s.points.end());
-      if (s.points.size() >= 2) {
-        const double first = s.points.front().second, last_max = std::max_element(s.points.begin(), s.points.end(),
-            [](auto& p, auto& q) { return p.second < q.second; })->second;
-        f9.ours.push_back(fmt::format("{}: ratio {} at the shortest L/h ({}; the paper finds below 1 at L/h = 0.1), "
-                                      "highest {} ({}; the paper finds up to about 1.22).",
-                                      s.title, show(first), first < 1 ? "agrees" : "differs", show(last_max),
-                                      last_max <= 1.3 ? "comparable" : "higher than the paper"));
-      }
-      f9.series.push_back(std::move(s));
-    }
-    for (auto& [a, s] : s10) {
-      std::sort(s.points.begin(), s.points.end());
-      f10.series.push_back(std::move(s));
-    }
-    if (k_all) f10.ours.push_back(fmt::format("{} of {} cases give k within 0.9-1.1.", k_in, k_all));
-    figures.push_back(std::move(f9));
-    figures.push_back(std::move(f10));
+// One case's folder: its summary.json and, when it completed, its timeseries.csv; an unfinished
+// case is added to `missing` with its status.
+CaseData read_case(const fs::path& study_dir, const PlannedCase& c, std::vector<std::string>& missing) {
+  CaseData d;
+  d.name = c.name;
+  d.role = c.role;
+  d.control_of = c.control_of;
+  d.controls = c.controls;
+  d.dir = study_dir / "cases" / d.name;
+  const fs::path summary_file = d.dir / "summary.json";
+  if (const auto text = read_if_present(summary_file))
+    d.summary = parse_case_summary(*text, summary_file.string());
+  d.completed = d.summary.is_object() && d.summary.value("status", "") == "completed";
+  if (d.completed) {
+    const fs::path ts_file = d.dir / "timeseries.csv";
+    if (const auto text = read_if_present(ts_file)) d.ts = parse_case_table(*text, ts_file.string());
+  } else {
+    missing.push_back(
+        d.name + (d.summary.is_object() ? " (" + d.summary.value("status", "?") + ")" : " (no results)"));
   }
+  return d;
+}
 
-  // ---- Fig. 8: deadzone surfaces ----------------------------------------------------------------
-  {
-    Figure f{"fig8_deadzones", "Deadzone free surfaces behind the barrier",
-             "x from the gate / gate-to-barrier distance (-)", "z / gate-to-barrier distance (-)"};
-    f.paper = "The deadzone boundaries are bounded by the deflector tip, and nearly identical for 30 to 60 deg at "
-              "the same R_c (Fig. 8, t = 0.56 s and 1.7 s).";
-    f.style = "lines lw 2";
-    for (const CaseData& c : cases) {
-      if (!c.completed || !c.flume()) continue;
-      std::vector<fs::path> files;
-      for (const auto& e : fs::directory_iterator(c.dir))
-        if (e.path().filename().string().rfind("deadzone_", 0) == 0 && e.path().extension() == ".csv")
-          files.push_back(e.path());
-      std::sort(files.begin(), files.end());
-      const double D = c.geo("gate_to_barrier_m");
-      const double tip_x = c.geo("tip_x_m") / D, tip_z = c.geo("tip_z_m") / D;
-      for (const fs::path& p : files) {
-        const CaseTable t = parse_case_table(io::read_file(p), p.string());
-        const std::string when = p.stem().string().substr(9);
-        Series s{fmt::format("{} t = {} s ({})", c.name, when, c.deflector() ? alpha_label(c.geo("alpha_deg")) : "no deflector")};
-        const auto xs = t.column("x_from_gate_over_gate_to_barrier"), zs = t.column("z_over_gate_to_barrier");
-        double z_at_tip = kNaN;
-        for (std::size_t i = 0; i < xs.size(); ++i) {
-          // (finite points only: the sort below needs an order, which NaN breaks)
-          if (std::isfinite(xs[i]) && std::isfinite(zs[i])) s.points.emplace_back(xs[i], zs[i]);
-          if (c.deflector() && xs[i] >= tip_x) z_at_tip = std::isfinite(z_at_tip) ? std::max(z_at_tip, zs[i]) : zs[i];
-        }
-        std::sort(s.points.begin(), s.points.end());
-        if (c.deflector())
-          f.ours.push_back(fmt::format(
-              "{} at t = {} s: the static surface reaches {} D under the deflector, the tip is at {} D ({}); it extends "
-              "{} D upstream of the barrier.",
-              c.name, when, show(z_at_tip), show(tip_z),
-              std::isfinite(z_at_tip) && z_at_tip <= tip_z + 0.02 ? "bounded by the tip: agrees" : "above the tip: differs",
-              xs.empty() ? "0" : show(1.0 - *std::min_element(xs.begin(), xs.end()))));
-        if (!s.points.empty()) f.series.push_back(std::move(s));
-      }
-      if (c.deflector()) f.series.emplace_back(fmt::format("{} deflector tip", c.name), std::vector<std::pair<double, double>>{{tip_x, tip_z}});
-    }
-    f.style = "linespoints";
-    figures.push_back(std::move(f));
+Cases read_cases(const fs::path& study_dir, const StudyPlan& plan, std::vector<std::string>& missing) {
+  Cases cases;
+  for (const PlannedCase& c : plan.cases) {
+    cases.by_name[c.name] = cases.list.size();
+    cases.list.push_back(read_case(study_dir, c, missing));
   }
+  return cases;
+}
 
-  // ---- Fig. 5: chute velocity profiles ------------------------------------------------------------
-  {
-    Figure f{"fig5_velocity_profiles", "Convergence: normalised velocity profiles of the periodic chute",
-             "v_x / max v_x (-)", "height above the base / bed depth (-)"};
-    f.paper = "The normalised profiles converge as the particle diameter falls, near delta = 8 mm (Fig. 4/5).";
-    std::vector<std::pair<double, Series>> profiles;
-    for (const CaseData& c : cases) {
-      if (!c.completed || c.flume()) continue;
-      // final_state.csv is a particle file (io/particle_csv): read and checked as one.
-      const fs::path file = c.dir / "final_state.csv";
-      const auto text = read_if_present(file);
-      if (!text) continue;
-      double d = 0;
-      Series s{"", chute_velocity_profile(io::parse_particles_csv(*text, file.string()), d)};
-      s.title = fmt::format("{} (delta = {} mm)", c.name, show(1000 * d));
-      if (!s.points.empty()) profiles.emplace_back(d, std::move(s));
+// ---- Fig. 6: E/E_c in region U against time, per angle -----------------------------------------
+
+// A deflector case's E/E_c series against its control of the same R_c, and what it says of the paper.
+void add_energy_ratio(Figure& f, const CaseData& c, const CaseData& ctl) {
+  const auto t = c.ts.column("time_after_release_s"), e = c.ts.column("ke_U_translational_J");
+  const auto tc = ctl.ts.column("time_after_release_s"), ec = ctl.ts.column("ke_U_translational_J");
+  double ec_max = 0;
+  for (double v : ec)
+    if (std::isfinite(v)) ec_max = std::max(ec_max, v);
+  Series s{fmt::format("{} ({}, R_c = {} mm)", c.name, alpha_label(c.geo("alpha_deg")),
+                       show(1000 * c.geo("Rc_m")))};
+  double before_sum = 0, after_peak = kNaN, at_impact_min = kNaN;
+  int before_n = 0;
+  const double impact = c.val("impact_time_s");
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (!(t[i] >= 0)) continue;
+    const double control_e = interpolate(tc, ec, t[i]);
+    // Only where the control holds a flow (1 % of its peak): the ratio of two near-empty slabs is noise.
+    if (!(control_e > 0.01 * ec_max)) continue;
+    const double r = e[i] / control_e;
+    s.points.emplace_back(t[i], r);
+    if (std::isfinite(impact) && t[i] < impact) {
+      before_sum += r;
+      ++before_n;
     }
-    std::sort(profiles.begin(), profiles.end(), [](auto& a, auto& b) { return a.first > b.first; });
-    for (std::size_t i = 0; i < profiles.size(); ++i) {
-      if (i > 0) {
-        // Distance between neighbouring profiles: mean |difference| of v/vmax at the same heights.
-        const auto& a = profiles[i - 1].second.points;
-        const auto& b = profiles[i].second.points;
-        std::vector<double> av, az, diffs;
-        for (auto& [v, zz] : a) { av.push_back(v); az.push_back(zz); }
-        for (auto& [v, zz] : b) {
-          const double va = interpolate(az, av, zz);
-          if (std::isfinite(va)) diffs.push_back(std::abs(va - v));
-        }
-        double mean = 0;
-        for (double x : diffs) mean += x;
-        mean = diffs.empty() ? kNaN : mean / static_cast<double>(diffs.size());
-        f.ours.push_back(fmt::format("delta {} mm -> {} mm: mean difference of the normalised profiles {}.",
-                                     show(1000 * profiles[i - 1].first), show(1000 * profiles[i].first), show(mean)));
-      }
-      f.series.push_back(profiles[i].second);
-    }
-    figures.push_back(std::move(f));
+    if (std::isfinite(impact) && t[i] >= impact && t[i] < impact + 0.1)
+      at_impact_min = std::isfinite(at_impact_min) ? std::min(at_impact_min, r) : r;
+    if (std::isfinite(impact) && t[i] > impact + 0.1)
+      after_peak = std::isfinite(after_peak) ? std::max(after_peak, r) : r;
   }
+  const double before = before_n ? before_sum / before_n : kNaN;
+  f.ours.push_back(fmt::format(
+      "{}: mean E/E_c before impact {} ({}), lowest within 0.1 s of impact (t = {} s) {}, "
+      "highest afterwards {} ({}).",
+      c.name, show(before), std::abs(before - 1) <= 0.1 ? "agrees: near 1" : "differs from the paper's ~1",
+      show(impact), show(at_impact_min), show(after_peak),
+      after_peak >= 1.05 && after_peak <= 1.3 ? "agrees with the paper's ~1.15"
+                                              : "differs from the paper's ~1.15"));
+  if (!s.points.empty()) f.series.push_back(std::move(s));
+}
 
-  // ---- cases.csv ----------------------------------------------------------------------------------
+Figure fig6_energy_ratio(const Cases& cases) {
+  Figure f{"fig6_energy_ratio", "Kinetic energy in region U relative to the control with the same R_c",
+           "time after gate removal t (s)", "E / E_c (translational kinetic energy in U)"};
+  f.style = "lines lw 2";
+  f.extra = "set yrange [0:*]\nset arrow from graph 0, first 1 to graph 1, first 1 nohead dt 2 lc rgb 'gray'";
+  f.paper =
+      "Near 1 before impact; a sharp drop at impact (about t = 0.44 s for alpha = 90 deg); a peak of "
+      "about 1.15 once overflow starts (Fig. 6).";
+  for (const CaseData& c : cases.list) {
+    if (!c.completed || !c.deflector()) continue;
+    if (const CaseData* ctl = cases.control(c, "same_effective_height")) add_energy_ratio(f, c, *ctl);
+  }
+  return f;
+}
+
+// ---- Fig. 9: peak overflow velocity ratio against L/h, per angle --------------------------------
+// ---- Fig. 10: reduction factor k against R_c/h ------------------------------------------------
+
+// A deflector case's angle as a key of the series maps: NaN, from a summary without the angle,
+// would have no order.
+double alpha_key(const CaseData& c) {
+  return std::isnan(c.geo("alpha_deg")) ? std::numeric_limits<double>::infinity() : c.geo("alpha_deg");
+}
+
+// Finite points only: the series are sorted, and NaN has no order.
+void add_finite(Series& s, double x, double y) {
+  if (std::isfinite(x) && std::isfinite(y)) s.points.emplace_back(x, y);
+}
+
+Figure fig9_overflow_velocity_ratio(const Cases& cases) {
+  Figure f9{"fig9_overflow_velocity_ratio",
+            "Peak overflow velocity against the control as tall as the structure's highest point",
+            "L / h (deflector horizontal length / approach flow depth)", "v_peak / v_peak,control (-)"};
+  f9.extra = "set arrow from graph 0, first 1 to graph 1, first 1 nohead dt 2 lc rgb 'gray'";
+  f9.paper =
+      "L/h = 0.1 lowers the ratio; longer deflectors raise it, by up to about 22 %; steeper deflectors "
+      "(towards 90 deg) raise it (Fig. 9).";
+  std::map<double, Series> s9;
+  for (const CaseData& c : cases.list) {
+    if (!c.completed || !c.deflector()) continue;
+    const CaseData* top = cases.control(c, "highest_point");
+    if (!top) continue;
+    const double h = c.val("flow_depth_at_U_m"), v = c.val("peak_overflow_velocity_m_s");
+    const double a = alpha_key(c);
+    const double r = v / top->val("peak_overflow_velocity_m_s");
+    s9.try_emplace(a, alpha_label(a));
+    add_finite(s9[a], c.geo("L_m") / h, r);
+    f9.ours.push_back(fmt::format("{}: L/h = {}, ratio {} against {}.", c.name, show(c.geo("L_m") / h),
+                                  show(r), top->name));
+  }
+  for (auto& [a, s] : s9) {
+    std::sort(s.points.begin(), s.points.end());
+    if (s.points.size() >= 2) {
+      const auto by_ratio = [](const auto& p, const auto& q) { return p.second < q.second; };
+      const double first = s.points.front().second;
+      const double last_max = std::max_element(s.points.begin(), s.points.end(), by_ratio)->second;
+      f9.ours.push_back(
+          fmt::format("{}: ratio {} at the shortest L/h ({}; the paper finds below 1 at L/h = 0.1), "
+                      "highest {} ({}; the paper finds up to about 1.22).",
+                      s.title, show(first), first < 1 ? "agrees" : "differs", show(last_max),
+                      last_max <= 1.3 ? "comparable" : "higher than the paper"));
+    }
+    f9.series.push_back(std::move(s));
+  }
+  return f9;
+}
+
+Figure fig10_reduction_factor(const Cases& cases) {
+  Figure f10{"fig10_reduction_factor", "Deflector reduction factor k against the relative effective height",
+             "R_c / h (effective height / approach flow depth)",
+             "k = v_peak / v_peak,no deflector same R_c (-)"};
+  f10.extra =
+      "set arrow from first 1.3, graph 0 to first 1.3, graph 1 nohead dt 2 lc rgb 'gray'\n"
+      "set label 'R_c/h = 1.3' at first 1.3, graph 0.95 offset 0.5,0\n"
+      "set arrow from graph 0, first 1 to graph 1, first 1 nohead dt 3 lc rgb 'gray'";
+  f10.style = "points pt 7 ps 1.5";
+  f10.paper =
+      "k is about 0.9 to 1.1 whatever the angle and the length (Fig. 10); R_c/h = 1.3 is the paper's "
+      "reference line.";
+  std::map<double, Series> s10;
+  int k_in = 0, k_all = 0;
+  for (const CaseData& c : cases.list) {
+    if (!c.completed || !c.deflector()) continue;
+    const CaseData* rc = cases.control(c, "same_effective_height");
+    if (!rc) continue;
+    const double h = c.val("flow_depth_at_U_m"), v = c.val("peak_overflow_velocity_m_s");
+    const double a = alpha_key(c);
+    const double k = v / rc->val("peak_overflow_velocity_m_s");
+    s10.try_emplace(a, alpha_label(a));
+    add_finite(s10[a], c.geo("Rc_m") / h, k);
+    ++k_all;
+    if (k >= 0.9 && k <= 1.1) ++k_in;
+    f10.ours.push_back(
+        fmt::format("{}: R_c/h = {}, k = {} ({}).", c.name, show(c.geo("Rc_m") / h), show(k),
+                    k >= 0.9 && k <= 1.1 ? "inside 0.9-1.1: agrees" : "outside 0.9-1.1: differs"));
+  }
+  for (auto& [a, s] : s10) {
+    std::sort(s.points.begin(), s.points.end());
+    f10.series.push_back(std::move(s));
+  }
+  if (k_all) f10.ours.push_back(fmt::format("{} of {} cases give k within 0.9-1.1.", k_in, k_all));
+  return f10;
+}
+
+// ---- Fig. 8: deadzone surfaces ------------------------------------------------------------------
+
+// A flume case's deadzone_<time>.csv files, in the order of their names.
+std::vector<fs::path> deadzone_files(const fs::path& dir) {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().filename().string().rfind("deadzone_", 0) == 0 && e.path().extension() == ".csv")
+      files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// One deadzone surface of a case (file p) and, with a deflector, whether the tip bounds it.
+void add_deadzone(Figure& f, const CaseData& c, const fs::path& p, double tip_x, double tip_z) {
+  const CaseTable t = parse_case_table(io::read_file(p), p.string());
+  const std::string when = p.stem().string().substr(9);
+  Series s{fmt::format("{} t = {} s ({})", c.name, when,
+                       c.deflector() ? alpha_label(c.geo("alpha_deg")) : "no deflector")};
+  const auto xs = t.column("x_from_gate_over_gate_to_barrier"), zs = t.column("z_over_gate_to_barrier");
+  double z_at_tip = kNaN;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    // (finite points only: the sort below needs an order, which NaN breaks)
+    if (std::isfinite(xs[i]) && std::isfinite(zs[i])) s.points.emplace_back(xs[i], zs[i]);
+    if (c.deflector() && xs[i] >= tip_x)
+      z_at_tip = std::isfinite(z_at_tip) ? std::max(z_at_tip, zs[i]) : zs[i];
+  }
+  std::sort(s.points.begin(), s.points.end());
+  if (c.deflector())
+    f.ours.push_back(
+        fmt::format("{} at t = {} s: the static surface reaches {} D under the deflector, "
+                    "the tip is at {} D ({}); it extends {} D upstream of the barrier.",
+                    c.name, when, show(z_at_tip), show(tip_z),
+                    std::isfinite(z_at_tip) && z_at_tip <= tip_z + 0.02 ? "bounded by the tip: agrees"
+                                                                        : "above the tip: differs",
+                    xs.empty() ? "0" : show(1.0 - *std::min_element(xs.begin(), xs.end()))));
+  if (!s.points.empty()) f.series.push_back(std::move(s));
+}
+
+Figure fig8_deadzones(const Cases& cases) {
+  Figure f{"fig8_deadzones", "Deadzone free surfaces behind the barrier",
+           "x from the gate / gate-to-barrier distance (-)", "z / gate-to-barrier distance (-)"};
+  f.paper =
+      "The deadzone boundaries are bounded by the deflector tip, and nearly identical for 30 to 60 deg at "
+      "the same R_c (Fig. 8, t = 0.56 s and 1.7 s).";
+  for (const CaseData& c : cases.list) {
+    if (!c.completed || !c.flume()) continue;
+    const double D = c.geo("gate_to_barrier_m");
+    const double tip_x = c.geo("tip_x_m") / D, tip_z = c.geo("tip_z_m") / D;
+    for (const fs::path& p : deadzone_files(c.dir)) add_deadzone(f, c, p, tip_x, tip_z);
+    if (c.deflector())
+      f.series.emplace_back(fmt::format("{} deflector tip", c.name),
+                            std::vector<std::pair<double, double>>{{tip_x, tip_z}});
+  }
+  f.style = "linespoints";
+  return f;
+}
+
+// ---- Fig. 5: chute velocity profiles ------------------------------------------------------------
+
+// Distance between neighbouring profiles: mean |difference| of v/vmax at the same heights.
+double mean_profile_difference(const Series& s_a, const Series& s_b) {
+  const auto& a = s_a.points;
+  const auto& b = s_b.points;
+  std::vector<double> av, az, diffs;
+  for (auto& [v, zz] : a) {
+    av.push_back(v);
+    az.push_back(zz);
+  }
+  for (auto& [v, zz] : b) {
+    const double va = interpolate(az, av, zz);
+    if (std::isfinite(va)) diffs.push_back(std::abs(va - v));
+  }
+  double mean = 0;
+  for (double x : diffs) mean += x;
+  return diffs.empty() ? kNaN : mean / static_cast<double>(diffs.size());
+}
+
+Figure fig5_velocity_profiles(const Cases& cases) {
+  Figure f{"fig5_velocity_profiles", "Convergence: normalised velocity profiles of the periodic chute",
+           "v_x / max v_x (-)", "height above the base / bed depth (-)"};
+  f.paper = "The normalised profiles converge as the particle diameter falls, near delta = 8 mm (Fig. 4/5).";
+  std::vector<std::pair<double, Series>> profiles;  // (largest diameter, profile)
+  for (const CaseData& c : cases.list) {
+    if (!c.completed || c.flume()) continue;
+    // final_state.csv is a particle file (io/particle_csv): read and checked as one.
+    const fs::path file = c.dir / "final_state.csv";
+    const auto text = read_if_present(file);
+    if (!text) continue;
+    double d = 0;
+    Series s{"", chute_velocity_profile(io::parse_particles_csv(*text, file.string()), d)};
+    s.title = fmt::format("{} (delta = {} mm)", c.name, show(1000 * d));
+    if (!s.points.empty()) profiles.emplace_back(d, std::move(s));
+  }
+  std::sort(profiles.begin(), profiles.end(), [](auto& a, auto& b) { return a.first > b.first; });
+  for (std::size_t i = 0; i < profiles.size(); ++i) {
+    if (i > 0) {
+      const double mean = mean_profile_difference(profiles[i - 1].second, profiles[i].second);
+      f.ours.push_back(fmt::format("delta {} mm -> {} mm: mean difference of the normalised profiles {}.",
+                                   show(1000 * profiles[i - 1].first), show(1000 * profiles[i].first),
+                                   show(mean)));
+    }
+    f.series.push_back(profiles[i].second);
+  }
+  return f;
+}
+
+// ---- cases.csv ----------------------------------------------------------------------------------
+
+void write_cases_csv(const fs::path& file, const Cases& cases) {
   const std::vector<std::string>& keys = kSummaryKeys;
   const std::vector<std::string> gkeys(kGeometryKeys.begin(), kGeometryKeys.begin() + kCasesCsvGeometryKeys);
   std::string csv = "case,role,control_of,status";
   for (const auto& k : gkeys) csv += "," + k;
   for (const auto& k : keys) csv += "," + k;
   csv += "\n";
-  for (const CaseData& c : cases) {
+  for (const CaseData& c : cases.list) {
     // (role, control_of and status come from the files as they are: quoted, whatever they hold)
     csv += fmt::format("{},{},{},{}", c.name, csv_text(c.role), csv_text(c.control_of),
                        csv_text(c.summary.is_object() ? c.summary.value("status", "?") : "missing"));
@@ -582,66 +611,83 @@ ReportResult write_report(const fs::path& study_dir) {
     for (const auto& k : keys) cell(c.val(k));
     csv += "\n";
   }
-  io::write_file_atomic(res.dir / "cases.csv", csv);
+  io::write_file_atomic(file, csv);
+}
 
-  // ---- figures, then the report ------------------------------------------------------------------
-  std::string md = fmt::format("# Study report: {}\n\nFrom `{}` ({} cases; {} without results). Every number below is "
-                               "computed from the cases' own outputs; the paper's findings are those of "
-                               "Ng et al. (2017) as distilled in STUDY.md.\n\n",
-                               plan.name, study_dir.string(), cases.size(), res.missing.size());
-  if (!res.missing.empty()) {
-    md += "## Missing cases\n\n";
-    for (const auto& m : res.missing) md += "- " + m + "\n";
-    md += "\n";
+// ---- figures, then the report -------------------------------------------------------------------
+
+// The report as it is written: report.md, and the body of report.html.
+struct Pages {
+  std::string md, html_body;
+};
+
+// Draws a figure that has data (noting in `res` what was drawn and what not, and why) and adds it
+// to the pages with the paper's finding and this study's.
+void add_figure(Pages& pages, ReportResult& res, const Figure& f) {
+  std::string& md = pages.md;
+  std::string& html_body = pages.html_body;
+  md += "## " + f.title + "\n\n";
+  html_body += "<h2>" + f.title + "</h2>\n";
+  bool drawn = false;
+  std::size_t points = 0;
+  for (const auto& s : f.series)
+    for (const auto& [x, y] : s.points) points += std::isfinite(x) && std::isfinite(y) ? 1 : 0;
+  if (points == 0) {
+    const std::string why = f.name + ": no data (the cases it needs are missing or unfinished)";
+    res.not_drawn.push_back(why);
+    md += "**Not drawn**: no case provides its data.\n\n";
+    html_body += "<p><b>Not drawn</b>: no case provides its data.</p>\n";
+  } else {
+    drawn = draw(res.dir, f);
+    if (drawn)
+      res.figures.push_back(f.name);
+    else
+      res.not_drawn.push_back(f.name +
+                              (io::gnuplot_available() ? ": gnuplot failed" : ": gnuplot not found"));
   }
-  std::string html_body;
-  for (const Figure& f : figures) {
-    md += "## " + f.title + "\n\n";
-    html_body += "<h2>" + f.title + "</h2>\n";
-    bool drawn = false;
-    std::size_t points = 0;
-    for (const auto& s : f.series)
-      for (const auto& [x, y] : s.points) points += std::isfinite(x) && std::isfinite(y) ? 1 : 0;
-    if (points == 0) {
-      const std::string why = f.name + ": no data (the cases it needs are missing or unfinished)";
-      res.not_drawn.push_back(why);
-      md += "**Not drawn**: no case provides its data.\n\n";
-      html_body += "<p><b>Not drawn</b>: no case provides its data.</p>\n";
-    } else {
-      drawn = draw(res.dir, f);
-      if (drawn) res.figures.push_back(f.name);
-      else res.not_drawn.push_back(f.name + ": gnuplot failed");
-    }
-    if (drawn) {
-      md += fmt::format("![{}]({}.png)\n\n", f.title, f.name);
-      const std::string svg = io::read_file(res.dir / (f.name + ".svg"));
-      const std::size_t svg_at = svg.find("<svg");
-      html_body += "<div class=\"fig\">" + svg.substr(svg_at == std::string::npos ? 0 : svg_at) +
-                   "</div>\n";  // without the XML prolog
-    }
-    md += "**Paper**: " + f.paper + "\n\n**This study**:\n\n";
-    html_body += "<p><b>Paper</b>: " + f.paper + "</p>\n<p><b>This study</b>:</p>\n<ul>\n";
-    if (f.ours.empty()) {
-      md += "- nothing to compare (no case with the data this figure needs)\n";
-      html_body += "<li>nothing to compare (no case with the data this figure needs)</li>\n";
-    }
-    for (const auto& o : f.ours) {
-      md += "- " + o + "\n";
-      html_body += "<li>" + io::xml_escape(o) + "</li>\n";
-    }
-    md += "\n";
-    html_body += "</ul>\n";
+  if (drawn) {
+    md += fmt::format("![{}]({}.png)\n\n", f.title, f.name);
+    const std::string svg = io::read_file(res.dir / (f.name + ".svg"));
+    const std::size_t svg_at = svg.find("<svg");
+    html_body += "<div class=\"fig\">" + svg.substr(svg_at == std::string::npos ? 0 : svg_at) +
+                 "</div>\n";  // without the XML prolog
   }
-  // Case table (Froude, Savage, h, front velocity per case).
-  md += "## Cases\n\n| case | role | alpha (deg) | R_c (mm) | h (mm) | front v (m/s) | Fr | N_Sav | peak overflow v (m/s) |\n"
-        "|---|---|---|---|---|---|---|---|---|\n";
-  html_body += "<h2>Cases</h2>\n<table><tr><th>case</th><th>role</th><th>alpha (deg)</th><th>R_c (mm)</th><th>h (mm)</th>"
-               "<th>front v (m/s)</th><th>Fr</th><th>N_Sav</th><th>peak overflow v (m/s)</th></tr>\n";
-  for (const CaseData& c : cases) {
+  md += "**Paper**: " + f.paper + "\n\n**This study**:\n\n";
+  html_body += "<p><b>Paper</b>: " + f.paper + "</p>\n<p><b>This study</b>:</p>\n<ul>\n";
+  if (f.ours.empty()) {
+    md += "- nothing to compare (no case with the data this figure needs)\n";
+    html_body += "<li>nothing to compare (no case with the data this figure needs)</li>\n";
+  }
+  for (const auto& o : f.ours) {
+    md += "- " + o + "\n";
+    html_body += "<li>" + io::xml_escape(o) + "</li>\n";
+  }
+  md += "\n";
+  html_body += "</ul>\n";
+}
+
+// The table of the flume cases (Froude, Savage, h, front velocity per case).
+void add_case_table(Pages& pages, const Cases& cases) {
+  std::string& md = pages.md;
+  std::string& html_body = pages.html_body;
+  md +=
+      "## Cases\n\n"
+      "| case | role | alpha (deg) | R_c (mm) | h (mm) | front v (m/s) | Fr | N_Sav "
+      "| peak overflow v (m/s) |\n"
+      "|---|---|---|---|---|---|---|---|---|\n";
+  html_body +=
+      "<h2>Cases</h2>\n<table><tr><th>case</th><th>role</th><th>alpha (deg)</th><th>R_c (mm)</th>"
+      "<th>h (mm)</th><th>front v (m/s)</th><th>Fr</th><th>N_Sav</th><th>peak overflow v (m/s)</th></tr>\n";
+  for (const CaseData& c : cases.list) {
     if (!c.flume()) continue;
-    const std::vector<std::string> cells{c.name, c.role, show(c.geo("alpha_deg")), show(1000 * c.geo("Rc_m")),
-                                         show(1000 * c.val("flow_depth_at_U_m")), show(c.val("front_velocity_at_impact_m_s")),
-                                         show(c.val("froude_number")), show(c.val("savage_number")),
+    const std::vector<std::string> cells{c.name,
+                                         c.role,
+                                         show(c.geo("alpha_deg")),
+                                         show(1000 * c.geo("Rc_m")),
+                                         show(1000 * c.val("flow_depth_at_U_m")),
+                                         show(c.val("front_velocity_at_impact_m_s")),
+                                         show(c.val("froude_number")),
+                                         show(c.val("savage_number")),
                                          show(c.val("peak_overflow_velocity_m_s"))};
     md += "|";
     html_body += "<tr>";
@@ -654,15 +700,54 @@ ReportResult write_report(const fs::path& study_dir) {
   }
   md += "\nAll quantities per case: `cases.csv`.\n";
   html_body += "</table>\n<p>All quantities per case: cases.csv.</p>\n";
-  io::write_file_atomic(res.dir / "report.md", md);
+}
+
+// report.md and report.html: the missing cases, every figure, then the table of cases.
+void write_pages(ReportResult& res, const fs::path& study_dir, const std::string& study_name,
+                 const Cases& cases, const std::vector<Figure>& figures) {
+  Pages pages;
+  pages.md = fmt::format(
+      "# Study report: {}\n\nFrom `{}` ({} cases; {} without results). Every number below is "
+      "computed from the cases' own outputs; the paper's findings are those of "
+      "Ng et al. (2017) as docs/ng2017.md of talus sums them up.\n\n",
+      study_name, study_dir.string(), cases.list.size(), res.missing.size());
+  if (!res.missing.empty()) {
+    pages.md += "## Missing cases\n\n";
+    for (const auto& m : res.missing) pages.md += "- " + m + "\n";
+    pages.md += "\n";
+  }
+  for (const Figure& f : figures) add_figure(pages, res, f);
+  add_case_table(pages, cases);
+  io::write_file_atomic(res.dir / "report.md", pages.md);
   io::write_file_atomic(
       res.dir / "report.html",
-      fmt::format("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>talus study report: {}</title>\n"
-                  "<style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto}}"
-                  "table{{border-collapse:collapse}}td,th{{border:1px solid #aaa;padding:2px 6px}}"
-                  ".fig svg{{max-width:100%;height:auto}}</style></head>\n<body>\n<h1>Study report: {}</h1>\n"
-                  "<p>{} cases; {} without results.</p>\n{}</body></html>\n",
-                  io::xml_escape(plan.name), io::xml_escape(plan.name), cases.size(), res.missing.size(), html_body));
+      fmt::format(
+          "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>talus study report: {}</title>\n"
+          "<style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto}}"
+          "table{{border-collapse:collapse}}td,th{{border:1px solid #aaa;padding:2px 6px}}"
+          ".fig svg{{max-width:100%;height:auto}}</style></head>\n<body>\n<h1>Study report: {}</h1>\n"
+          "<p>{} cases; {} without results.</p>\n{}</body></html>\n",
+          io::xml_escape(study_name), io::xml_escape(study_name), cases.list.size(), res.missing.size(),
+          pages.html_body));
+}
+
+}  // namespace
+
+ReportResult write_report(const fs::path& study_dir) {
+  const StudyPlan plan = read_plan(study_dir);
+  ReportResult res;
+  res.dir = study_dir / "report";
+  fs::create_directories(res.dir);
+  const Cases cases = read_cases(study_dir, plan, res.missing);
+  // (in this order: a damaged file of a case is refused by the first figure that reads it)
+  std::vector<Figure> figures;
+  figures.push_back(fig6_energy_ratio(cases));
+  figures.push_back(fig9_overflow_velocity_ratio(cases));
+  figures.push_back(fig10_reduction_factor(cases));
+  figures.push_back(fig8_deadzones(cases));
+  figures.push_back(fig5_velocity_profiles(cases));
+  write_cases_csv(res.dir / "cases.csv", cases);
+  write_pages(res, study_dir, plan.name, cases, figures);
   return res;
 }
 

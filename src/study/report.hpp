@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/csv_reader.hpp"
 #include "io/particle_csv.hpp"
 
 namespace talus::study {
@@ -52,14 +53,11 @@ StudyPlan parse_study_plan(std::string_view text, const std::string& file);
 nlohmann::json parse_case_summary(std::string_view text, const std::string& file);
 
 /// A CSV a case writes (timeseries.csv, deadzone_*.csv): a header of column names, then rows of as
-/// many cells; a cell that is not a number (text, empty, "nan") reads as NaN.
-struct CaseTable {
-  std::vector<std::string> cols;
-  std::vector<std::vector<double>> rows;
-  /// The column, NaN for each row when the file has no such column.
-  std::vector<double> column(std::string_view name) const;
-};
-CaseTable parse_case_table(std::string_view text, const std::string& file);
+/// many cells; a cell that is not a number (text, empty, "nan") reads as NaN (io/csv_reader).
+using CaseTable = io::CsvTable;
+inline CaseTable parse_case_table(std::string_view text, const std::string& file) {
+  return io::parse_csv_table(text, file);
+}
 
 /// Fig. 5's profile of a chute case from its final particles: the mean v_x in bins one largest
 /// diameter thick from z = 0 (particles exactly at rest, the fixed base, left out; bins of at least 3

@@ -38,6 +38,126 @@ std::string_view short_key(std::string_view key) {
   return dot == std::string_view::npos ? key : key.substr(dot + 1);
 }
 
+// A case's own base config: relative to the study file's folder unless absolute.
+fs::path relative_to(const fs::path& dir, const std::string& file) {
+  return fs::path(file).is_absolute() ? fs::path(file) : dir / file;
+}
+
+toml::table parse_study_file(const std::string& path) {
+  try {
+    return toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(fmt::format("{}:{}:{}: TOML syntax error: {}", path, e.source().begin.line,
+                                  e.source().begin.column, e.description()));
+  }
+}
+
+// [study] controls = [...]: which derived controls to add (the kinds add_controls knows).
+void read_control_kinds(const Reader& st, Study& s) {
+  const auto* kinds = st.get("controls");
+  if (!kinds) return;
+  const toml::array* arr = kinds->as_array();
+  if (!arr) st.fail("controls", "an array of control kinds: \"same_effective_height\", \"highest_point\"");
+  for (const auto& k : *arr) {
+    const auto* str = k.as_string();
+    if (!str || (str->get() != "same_effective_height" && str->get() != "highest_point"))
+      st.fail("controls", "an array of control kinds: \"same_effective_height\", \"highest_point\"");
+    s.control_kinds.push_back(str->get());
+  }
+}
+
+// The [study] table: the name, the base case, the common overrides, the controls and the jobs.
+void read_study_table(const Reader& top, const std::string& path, const fs::path& dir, Study& s) {
+  Reader st(top.table("study"), "[study]");
+  if (!top.table("study")) top.missing("study", "a [study] table with at least base = \"<case config>\"");
+  st.check_keys({"name", "base", "set", "controls", "share_settled_state", "jobs"});
+  s.name = st.string("name").value_or(fs::path(path).stem().string());
+  const auto base = st.string("base");
+  if (!base) st.missing("base", "the path of the base case's config file, relative to the study file");
+  s.base = relative_to(dir, *base);
+  if (const toml::table* set = st.table("set")) s.common = overrides_of(*set);
+  read_control_kinds(st, s);
+  s.share_settled_state = st.boolean("share_settled_state").value_or(true);
+  s.jobs = static_cast<int>(st.integer("jobs").value_or(1));
+  if (s.jobs < 1) st.fail("jobs", "an integer >= 1");
+}
+
+// The [[case]] entries, one case each, in the order written.
+void read_listed_cases(const toml::array& cases, const fs::path& dir, Study& s) {
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const toml::table* t = cases[i].as_table();
+    Reader c(t, fmt::format("[[case]] #{}", i + 1));
+    c.check_keys({"name", "set", "base", "common"});
+    Case one;
+    one.common = c.boolean("common").value_or(true);
+    const auto name = c.string("name");
+    if (!name) c.missing("name", "a case name (also its output folder)");
+    one.name = *name;
+    if (const toml::table* set = c.table("set")) one.overrides = overrides_of(*set);
+    if (const auto b = c.string("base")) one.base = relative_to(dir, *b);
+    s.cases.push_back(std::move(one));
+  }
+}
+
+using GridAxes = std::vector<std::pair<std::string, const toml::array*>>;
+
+// The [grid]'s keys with their values, in the order written in the file (toml++ keeps a table's
+// keys sorted).
+GridAxes grid_axes(const toml::table& grid) {
+  GridAxes axes;
+  for (const auto& [k, v] : grid) {
+    const toml::array* values = v.as_array();
+    if (!values || values->empty())
+      throw ConfigError(fmt::format("[grid] {} = {} (expected a non-empty array of values)", k.str(),
+                                    config::detail::show(v)));
+    axes.emplace_back(std::string(k.str()), values);
+  }
+  if (axes.empty()) throw ConfigError("[grid] is empty (expected at least one key = [values])");
+  std::stable_sort(axes.begin(), axes.end(), [](const auto& a, const auto& b) {
+    return a.second->source().begin < b.second->source().begin;
+  });
+  return axes;
+}
+
+// The [grid]'s cases: the Cartesian product of its axes, the first key varying slowest.
+void read_grid_cases(const toml::table& grid, Study& s) {
+  const GridAxes axes = grid_axes(grid);
+  std::vector<std::size_t> at(axes.size(), 0);
+  for (;;) {
+    Case one;
+    for (std::size_t a = 0; a < axes.size(); ++a) {
+      const toml::node& value = *axes[a].second->get(at[a]);
+      one.overrides.push_back(override_text(axes[a].first, value));
+      one.name += fmt::format("{}{}={}", a ? "," : "", short_key(axes[a].first), config::detail::show(value));
+    }
+    one.name = folder_name(one.name);
+    s.cases.push_back(std::move(one));
+    std::size_t a = axes.size();
+    while (a > 0 && ++at[a - 1] == axes[a - 1].second->size()) at[--a] = 0;
+    if (a == 0) break;
+  }
+}
+
+// Every case names a folder of its own, and no two cases run the same configuration.
+void check_cases_differ(const std::vector<Case>& cases) {
+  std::map<std::string, std::size_t> names;
+  std::map<std::vector<std::string>, std::string> sets;
+  for (const Case& c : cases) {
+    if (folder_name(c.name) != c.name)
+      throw ConfigError(fmt::format(
+          "[[case]] name = \"{}\" (expected letters, digits and -_.=, only: it names a folder)", c.name));
+    if (!names.emplace(c.name, 0).second)
+      throw ConfigError(fmt::format("two cases are named \"{}\" (expected unique case names)", c.name));
+    auto key = c.overrides;
+    std::sort(key.begin(), key.end());
+    key.push_back(c.base.string());
+    if (const auto [it, fresh] = sets.emplace(key, c.name); !fresh)
+      throw ConfigError(fmt::format(
+          "cases \"{}\" and \"{}\" set the same keys to the same values (expected each case to differ)",
+          it->second, c.name));
+  }
+}
+
 }  // namespace
 
 std::string folder_name(std::string_view name) {
@@ -52,101 +172,18 @@ std::string folder_name(std::string_view name) {
 }
 
 Study load_study(const std::string& path) {
-  toml::table root;
-  try {
-    root = toml::parse_file(path);
-  } catch (const toml::parse_error& e) {
-    throw ConfigError(fmt::format("{}:{}:{}: TOML syntax error: {}", path, e.source().begin.line,
-                                  e.source().begin.column, e.description()));
-  }
+  const toml::table root = parse_study_file(path);
   Reader top(&root, fmt::format("{}:", path));
   top.check_keys({"study", "case", "grid"});
   Study s;
   s.source = path;
   const fs::path dir = fs::path(path).parent_path();
-  Reader st(top.table("study"), "[study]");
-  if (!top.table("study")) top.missing("study", "a [study] table with at least base = \"<case config>\"");
-  st.check_keys({"name", "base", "set", "controls", "share_settled_state", "jobs"});
-  s.name = st.string("name").value_or(fs::path(path).stem().string());
-  const auto base = st.string("base");
-  if (!base) st.missing("base", "the path of the base case's config file, relative to the study file");
-  s.base = fs::path(*base).is_absolute() ? fs::path(*base) : dir / *base;
-  if (const toml::table* set = st.table("set")) s.common = overrides_of(*set);
-  if (const auto* kinds = st.get("controls")) {
-    const toml::array* arr = kinds->as_array();
-    if (!arr) st.fail("controls", "an array of control kinds: \"same_effective_height\", \"highest_point\"");
-    for (const auto& k : *arr) {
-      const auto* str = k.as_string();
-      if (!str || (str->get() != "same_effective_height" && str->get() != "highest_point"))
-        st.fail("controls", "an array of control kinds: \"same_effective_height\", \"highest_point\"");
-      s.control_kinds.push_back(str->get());
-    }
-  }
-  s.share_settled_state = st.boolean("share_settled_state").value_or(true);
-  s.jobs = static_cast<int>(st.integer("jobs").value_or(1));
-  if (s.jobs < 1) st.fail("jobs", "an integer >= 1");
-
-  if (const toml::array* cases = top.table_array("case")) {
-    for (std::size_t i = 0; i < cases->size(); ++i) {
-      const toml::table* t = (*cases)[i].as_table();
-      Reader c(t, fmt::format("[[case]] #{}", i + 1));
-      c.check_keys({"name", "set", "base", "common"});
-      Case one;
-      one.common = c.boolean("common").value_or(true);
-      const auto name = c.string("name");
-      if (!name) c.missing("name", "a case name (also its output folder)");
-      one.name = *name;
-      if (const toml::table* set = c.table("set")) one.overrides = overrides_of(*set);
-      if (const auto b = c.string("base")) one.base = fs::path(*b).is_absolute() ? fs::path(*b) : dir / *b;
-      s.cases.push_back(std::move(one));
-    }
-  }
-  if (const toml::table* grid = top.table("grid")) {
-    // Cartesian product, the first key varying slowest.
-    std::vector<std::pair<std::string, const toml::array*>> axes;
-    for (const auto& [k, v] : *grid) {
-      const toml::array* values = v.as_array();
-      if (!values || values->empty())
-        throw ConfigError(fmt::format("[grid] {} = {} (expected a non-empty array of values)", k.str(),
-                                      config::detail::show(v)));
-      axes.emplace_back(std::string(k.str()), values);
-    }
-    if (axes.empty()) throw ConfigError("[grid] is empty (expected at least one key = [values])");
-    // toml++ keeps a table's keys sorted; the grid's order is the order written in the file.
-    std::stable_sort(axes.begin(), axes.end(), [](const auto& a, const auto& b) {
-      return a.second->source().begin < b.second->source().begin;
-    });
-    std::vector<std::size_t> at(axes.size(), 0);
-    for (;;) {
-      Case one;
-      for (std::size_t a = 0; a < axes.size(); ++a) {
-        const toml::node& value = *axes[a].second->get(at[a]);
-        one.overrides.push_back(override_text(axes[a].first, value));
-        one.name += fmt::format("{}{}={}", a ? "," : "", short_key(axes[a].first), config::detail::show(value));
-      }
-      one.name = folder_name(one.name);
-      s.cases.push_back(std::move(one));
-      std::size_t a = axes.size();
-      while (a > 0 && ++at[a - 1] == axes[a - 1].second->size()) at[--a] = 0;
-      if (a == 0) break;
-    }
-  }
+  read_study_table(top, path, dir, s);
+  if (const toml::array* cases = top.table_array("case")) read_listed_cases(*cases, dir, s);
+  if (const toml::table* grid = top.table("grid")) read_grid_cases(*grid, s);
   if (s.cases.empty())
     throw ConfigError(fmt::format("{}: no cases (expected [[case]] entries or a [grid])", path));
-  std::map<std::string, std::size_t> names;
-  std::map<std::vector<std::string>, std::string> sets;
-  for (const Case& c : s.cases) {
-    if (folder_name(c.name) != c.name)
-      throw ConfigError(fmt::format("[[case]] name = \"{}\" (expected letters, digits and -_.=, only: it names a folder)", c.name));
-    if (!names.emplace(c.name, 0).second)
-      throw ConfigError(fmt::format("two cases are named \"{}\" (expected unique case names)", c.name));
-    auto key = c.overrides;
-    std::sort(key.begin(), key.end());
-    key.push_back(c.base.string());
-    if (const auto [it, fresh] = sets.emplace(key, c.name); !fresh)
-      throw ConfigError(fmt::format("cases \"{}\" and \"{}\" set the same keys to the same values (expected each case to differ)",
-                                    it->second, c.name));
-  }
+  check_cases_differ(s.cases);
   return s;
 }
 
@@ -164,7 +201,8 @@ std::vector<config::RunConfig> resolve_cases(Study& s) {
       continue;
     }
     try {
-      out.push_back(config::load_config_file((c.base.empty() ? s.base : c.base).string(), case_overrides(s, c)));
+      out.push_back(
+          config::load_config_file((c.base.empty() ? s.base : c.base).string(), case_overrides(s, c)));
     } catch (const ConfigError& e) {
       std::string_view why = e.what();
       if (why.starts_with("config error: ")) why.remove_prefix(14);
@@ -204,7 +242,9 @@ void add_controls(Study& s, std::vector<config::RunConfig>& configs) {
       if (it == by_toml.end()) {
         Case ctl;
         ctl.name = folder_name(fmt::format("control_B{:.1f}mm", 1000 * c.flume->barrier_height));
-        for (std::size_t k = 2; std::any_of(s.cases.begin(), s.cases.end(), [&](const Case& o) { return o.name == ctl.name; }); ++k)
+        for (std::size_t k = 2;
+             std::any_of(s.cases.begin(), s.cases.end(), [&](const Case& o) { return o.name == ctl.name; });
+             ++k)
           ctl.name = folder_name(fmt::format("control_B{:.1f}mm_{}", 1000 * c.flume->barrier_height, k));
         ctl.role = "control";
         ctl.derived = c;
@@ -213,8 +253,7 @@ void add_controls(Study& s, std::vector<config::RunConfig>& configs) {
         it = by_toml.emplace(toml, s.cases.size() - 1).first;
       }
       Case& target = s.cases[it->second];
-      if (target.role == "control" &&
-          target.control_of.find(s.cases[i].name) == std::string::npos)
+      if (target.role == "control" && target.control_of.find(s.cases[i].name) == std::string::npos)
         target.control_of += (target.control_of.empty() ? "" : ",") + s.cases[i].name;
       s.cases[i].controls[kind] = target.name;
     }

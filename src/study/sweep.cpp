@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <chrono>
 #include <csignal>
+#include <cstddef>
 #include <cstring>
 #include <deque>
 #include <map>
@@ -20,6 +21,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.hpp"
+#include "core/field_count.hpp"
 #include "core/timers.hpp"
 #include "io/atomic_file.hpp"
 #include "scenario/checkpoint.hpp"
@@ -33,7 +35,6 @@ using json = nlohmann::json;
 
 namespace {
 
-
 std::string read_or_empty(const fs::path& p) {
   std::error_code ec;
   if (!fs::exists(p, ec)) return {};
@@ -44,7 +45,6 @@ std::string read_or_empty(const fs::path& p) {
   }
 }
 
-
 struct Job {
   std::size_t index;
   pid_t pid = -1;
@@ -53,11 +53,16 @@ struct Job {
 
 const char* state_name(CaseState s) {
   switch (s) {
-    case CaseState::pending: return "pending";
-    case CaseState::running: return "running";
-    case CaseState::done: return "done";
-    case CaseState::failed: return "failed";
-    case CaseState::stopped: return "stopped";
+    case CaseState::pending:
+      return "pending";
+    case CaseState::running:
+      return "running";
+    case CaseState::done:
+      return "done";
+    case CaseState::failed:
+      return "failed";
+    case CaseState::stopped:
+      return "stopped";
   }
   return "?";
 }
@@ -159,6 +164,16 @@ class SweepLock {
   int fd_ = -1;
 };
 
+constexpr std::size_t listed_flume_fields() {
+  std::size_t n = 0;
+  for_each_flume_field([&](auto, FillRole) { ++n; });
+  return n;
+}
+
+static_assert(aggregate_member_count<config::Flume>() == listed_flume_fields(),
+              "config::Flume has a field that for_each_flume_field (src/study/sweep.hpp) does not list: "
+              "add it there, saying whether it decides the settled hopper that cases share");
+
 }  // namespace
 
 CaseState case_state(const fs::path& dir, const std::string& case_toml) {
@@ -172,216 +187,287 @@ CaseState case_state(const fs::path& dir, const std::string& case_toml) {
 }
 
 std::string fill_signature(const config::RunConfig& cfg) {
+  if (!cfg.flume) return {};
   config::RunConfig c = cfg;
-  if (!c.flume) return {};
   const config::Flume defaults{};
-  config::Flume& f = *c.flume;
-  f.barrier_height = defaults.barrier_height;
-  f.barrier_orientation = defaults.barrier_orientation;
-  f.deflector_angle_deg.reset();
-  f.deflector_length.reset();
-  f.deflector_horizontal_length.reset();
-  f.effective_height.reset();
-  f.gate_to_barrier = defaults.gate_to_barrier;
-  f.channel_after_barrier = defaults.channel_after_barrier;
-  f.slope_deg = defaults.slope_deg;
-  f.tilt_duration = defaults.tilt_duration;
-  f.tilt_hold = defaults.tilt_hold;
-  f.run_after_impact = defaults.run_after_impact;
-  f.max_flow_time = defaults.max_flow_time;
-  f.flow_duration.reset();
-  f.region_u_length.reset();
-  f.region_u_offset = defaults.region_u_offset;
-  f.region_d_length.reset();
-  f.region_d_offset = defaults.region_d_offset;
-  f.front_fraction = defaults.front_fraction;
-  f.depth_solid_fraction = defaults.depth_solid_fraction;
-  f.deadzone_speed = defaults.deadzone_speed;
-  f.deadzone_times.clear();
-  f.picture_times.clear();
-  f.plots = defaults.plots;
+  for_each_flume_field([&](auto field, FillRole role) {
+    if (role == FillRole::ignored) (*c.flume).*field = defaults.*field;
+  });
   c.output = config::Output{};
   return config::to_toml(c);
 }
 
-SweepResult run_sweep(Study study, const SweepOptions& opt) {
-  std::vector<config::RunConfig> configs = resolve_cases(study);  // refuses bad cases first
-  const int cores = opt.cores > 0 ? opt.cores : std::max(1u, std::thread::hardware_concurrency());
-  const int jobs = std::max(1, std::min<int>(opt.jobs > 0 ? opt.jobs : study.jobs,
-                                             static_cast<int>(study.cases.size())));
-  const int threads = std::max(1, cores / jobs);  // fill the machine, never oversubscribe it
-  const std::size_t n = study.cases.size();
+namespace {
 
-  // One settled hopper per fill signature: its first case settles, the rest wait and reuse it.
-  std::vector<std::optional<std::size_t>> wait_for(n);
-  if (study.share_settled_state) {
-    std::map<std::string, std::size_t> leader;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!configs[i].flume || !configs[i].flume->settled_state.empty()) continue;
-      const auto [it, first] = leader.emplace(fill_signature(configs[i]), i);
-      if (first) continue;
-      wait_for[i] = it->second;
-      configs[i].flume->settled_state =
-          fs::absolute(opt.out / "cases" / study.cases[it->second].name / "settled_state.csv").lexically_normal().string();
-    }
+// One sweep of a study: its cases with their configurations and states, the queue of cases to
+// start and the jobs running. The steps of run_sweep, in order: the constructor (refuses bad cases
+// first), share_settled_hoppers, prepare_case_folders (under the sweep's lock), run, finish.
+class Sweep {
+ public:
+  Sweep(Study study, const SweepOptions& opt)
+      : study_(std::move(study)),
+        opt_(opt),
+        configs_(resolve_cases(study_)),
+        n_(study_.cases.size()),
+        jobs_(std::max(1, std::min<int>(opt.jobs > 0 ? opt.jobs : study_.jobs, static_cast<int>(n_)))),
+        threads_(std::max(1, cores(opt) / jobs_)),  // fill the machine, never oversubscribe it
+        wait_for_(n_),
+        tomls_(n_),
+        state_(n_),
+        note_(n_) {}
+
+  void share_settled_hoppers();
+  void prepare_case_folders();
+  void run();
+  SweepResult finish();
+
+ private:
+  static int cores(const SweepOptions& opt) {
+    return opt.cores > 0 ? opt.cores : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   }
-  auto settled = [&](std::size_t leader) {
-    return fs::exists(opt.out / "cases" / study.cases[leader].name / "settled_state.json");
-  };
+  fs::path case_dir(std::size_t i) const { return opt_.out / "cases" / study_.cases[i].name; }
+  bool settled(std::size_t leader) const { return fs::exists(case_dir(leader) / "settled_state.json"); }
+  json plan_entry(std::size_t i) const;
+  void print_table(bool force);
+  void start_ready_cases();
+  bool keeps_waiting(std::size_t i);
+  void start_case(std::size_t i);
+  void reap(pid_t pid, int status);
+  void record_end(std::size_t i, int status, double secs);
 
-  fs::create_directories(opt.out / "cases");
-  const SweepLock lock(opt.out, opt.progress);  // before any case folder is read
+  Study study_;
+  const SweepOptions& opt_;
+  std::vector<config::RunConfig> configs_;
+  std::size_t n_;
+  int jobs_;
+  int threads_;
+  std::vector<std::optional<std::size_t>> wait_for_;  // the case whose settled hopper a case reuses
+  std::vector<std::string> tomls_;                    // each case's case.toml
+  std::vector<CaseState> state_;
+  std::vector<std::string> note_;  // what the table and the messages say of it
+  SweepResult result_;
+  std::deque<std::size_t> queue_;
+  std::vector<Job> running_;
+  bool signalled_ = false;
+  const bool tty_ = isatty(STDERR_FILENO) != 0;
+  std::chrono::steady_clock::time_point last_table_ =
+      std::chrono::steady_clock::now() - std::chrono::hours(1);
+};
+
+// One settled hopper per fill signature: its first case settles, the rest wait and reuse it.
+void Sweep::share_settled_hoppers() {
+  if (!study_.share_settled_state) return;
+  std::map<std::string, std::size_t> leader;
+  for (std::size_t i = 0; i < n_; ++i) {
+    if (!configs_[i].flume || !configs_[i].flume->settled_state.empty()) continue;
+    const auto [it, first] = leader.emplace(fill_signature(configs_[i]), i);
+    if (first) continue;
+    wait_for_[i] = it->second;
+    configs_[i].flume->settled_state =
+        fs::absolute(case_dir(it->second) / "settled_state.csv").lexically_normal().string();
+  }
+}
+
+// study.json's entry for case i.
+json Sweep::plan_entry(std::size_t i) const {
+  const Case& c = study_.cases[i];
+  return {{"name", c.name},
+          {"role", c.role},
+          {"control_of", c.control_of},
+          {"controls", c.controls},
+          {"overrides", c.derived ? std::vector<std::string>{} : case_overrides(study_, c)},
+          {"settled_state_from", wait_for_[i] ? study_.cases[*wait_for_[i]].name : std::string()}};
+}
+
+// Each case's state from its folder (a pending one starts over in an emptied folder), the queue
+// of cases to run, and study.json.
+void Sweep::prepare_case_folders() {
   json plan = json::array();
-  std::vector<std::string> tomls(n);
-  std::vector<CaseState> state(n);
-  std::vector<std::string> note(n);
-  SweepResult result;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Case& c = study.cases[i];
-    tomls[i] = config::to_toml(configs[i]);
-    const fs::path dir = opt.out / "cases" / c.name;
-    state[i] = case_state(dir, tomls[i]);
-    if (state[i] == CaseState::failed && opt.retry_failed) state[i] = CaseState::pending;
-    if (state[i] == CaseState::pending) {
+  for (std::size_t i = 0; i < n_; ++i) {
+    tomls_[i] = config::to_toml(configs_[i]);
+    const fs::path dir = case_dir(i);
+    state_[i] = case_state(dir, tomls_[i]);
+    if (state_[i] == CaseState::failed && opt_.retry_failed) state_[i] = CaseState::pending;
+    if (state_[i] == CaseState::pending) {
       // A fresh start: nothing of an older, unfinished or changed run may be mistaken for this one.
       std::error_code ec;
       fs::remove_all(dir, ec);
       fs::create_directories(dir);
-      io::write_file_atomic(dir / "case.toml", tomls[i]);
+      io::write_file_atomic(dir / "case.toml", tomls_[i]);
     }
-    if (state[i] == CaseState::done) ++result.skipped;
-    plan.push_back({{"name", c.name}, {"role", c.role}, {"control_of", c.control_of}, {"controls", c.controls},
-                    {"overrides", c.derived ? std::vector<std::string>{} : case_overrides(study, c)},
-                    {"settled_state_from", wait_for[i] ? study.cases[*wait_for[i]].name : std::string()}});
+    if (state_[i] == CaseState::done) ++result_.skipped;
+    plan.push_back(plan_entry(i));
   }
-  io::write_file_atomic(opt.out / "study.json",
-                        json{{"name", study.name}, {"source", study.source.string()},
-                             {"base", study.base.string()}, {"cases", plan}}
-                            .dump(2) + "\n");
+  const json study_json{{"name", study_.name},
+                        {"source", study_.source.string()},
+                        {"base", study_.base.string()},
+                        {"cases", plan}};
+  io::write_file_atomic(opt_.out / "study.json", study_json.dump(2) + "\n");
+  for (std::size_t i = 0; i < n_; ++i)
+    if (state_[i] == CaseState::pending || state_[i] == CaseState::stopped) queue_.push_back(i);
+}
 
-  const StopRequest stop_request;  // SIGINT/SIGTERM: stop starting cases, ask the running ones to checkpoint
+// The status table on stderr, at most every 5 s on a terminal (60 s otherwise) unless forced.
+void Sweep::print_table(bool force) {
+  if (!opt_.progress) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (!force && now - last_table_ < std::chrono::seconds(tty_ ? 5 : 60)) return;
+  last_table_ = now;
+  fmt::print(stderr, "\n{:<28} {:<8} {}\n", "case", "state", "progress");
+  for (std::size_t i = 0; i < n_; ++i) {
+    const std::string extra = state_[i] == CaseState::running ? progress_of(case_dir(i)) : note_[i];
+    fmt::print(stderr, "{:<28} {:<8} {}\n", study_.cases[i].name, state_name(state_[i]), extra);
+  }
+}
 
-  std::deque<std::size_t> queue;
-  for (std::size_t i = 0; i < n; ++i)
-    if (state[i] == CaseState::pending || state[i] == CaseState::stopped) queue.push_back(i);
-  std::vector<Job> running;
-  bool signalled = false;
-  const bool tty = isatty(STDERR_FILENO) != 0;
-  auto last_table = std::chrono::steady_clock::now() - std::chrono::hours(1);
-  auto print_table = [&](bool force) {
-    if (!opt.progress) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (!force && now - last_table < std::chrono::seconds(tty ? 5 : 60)) return;
-    last_table = now;
-    fmt::print(stderr, "\n{:<28} {:<8} {}\n", "case", "state", "progress");
-    for (std::size_t i = 0; i < n; ++i) {
-      const fs::path dir = opt.out / "cases" / study.cases[i].name;
-      const std::string extra = state[i] == CaseState::running ? progress_of(dir) : note[i];
-      fmt::print(stderr, "{:<28} {:<8} {}\n", study.cases[i].name, state_name(state[i]), extra);
-    }
-  };
-  if (opt.progress)
-    fmt::print(stderr, "study {}: {} cases ({} already done), {} at a time, {} thread(s) each\n", study.name, n,
-               result.skipped, jobs, threads);
-
-  while ((!queue.empty() && !StopRequest::requested()) || !running.empty()) {
-    // Start what can start: a case that reuses a settled hopper waits for it (or fails with its
-    // leader, or is left to the next sweep with its leader when that one was killed).
-    for (auto q = queue.begin(); !StopRequest::requested() && static_cast<int>(running.size()) < jobs && q != queue.end();) {
-      const std::size_t i = *q;
-      if (wait_for[i] && !settled(*wait_for[i])) {
-        const std::size_t leader = *wait_for[i];
-        const CaseState ls = state[leader];
-        if (ls == CaseState::running || std::find(queue.begin(), queue.end(), leader) != queue.end()) {
-          ++q;
-          continue;
-        }
-        if (ls == CaseState::pending || ls == CaseState::stopped) {  // stopped or killed from outside
-          ++result.stopped;
-          note[i] = fmt::format("not started: its settled hopper comes from {}, which was stopped",
-                                study.cases[leader].name);
-          q = queue.erase(q);
-          continue;
-        }
-        state[i] = CaseState::failed;
-        ++result.failed;
-        note[i] = fmt::format("its settled hopper comes from {}, which ended {} without one",
-                              study.cases[*wait_for[i]].name, state_name(ls));
-        io::write_file_atomic(opt.out / "cases" / study.cases[i].name / "failed.json",
-                              json{{"exit_code", nullptr}, {"error", note[i]}}.dump(2) + "\n");
-        q = queue.erase(q);
-        continue;
-      }
-      q = queue.erase(q);
-      const fs::path dir = opt.out / "cases" / study.cases[i].name;
-      std::vector<std::string> args{"-q", "run"};
-      if (state[i] == CaseState::stopped)
-        args.insert(args.end(), {"--resume", dir.string()});
-      else
-        // a fresh start into the folder emptied above (or left by a case killed before its first
-        // checkpoint): whatever a killed run left there is replaced, not refused
-        args.insert(args.end(), {(dir / "case.toml").string(), "--out", dir.string(), "--force"});
-      args.insert(args.end(), {"--threads", std::to_string(threads)});
-      running.push_back({i, spawn_case(opt.talus, args, dir / "log.txt"), std::chrono::steady_clock::now()});
-      state[i] = CaseState::running;
-      if (opt.progress) fmt::print(stderr, "started {}\n", study.cases[i].name);
-    }
+// Runs the queue until it is empty (or a stop is requested) and no case runs any more.
+void Sweep::run() {
+  if (opt_.progress)
+    fmt::print(stderr, "study {}: {} cases ({} already done), {} at a time, {} thread(s) each\n", study_.name,
+               n_, result_.skipped, jobs_, threads_);
+  while ((!queue_.empty() && !StopRequest::requested()) || !running_.empty()) {
+    start_ready_cases();
     int status = 0;
     const pid_t pid = waitpid(-1, &status, WNOHANG);
     if (pid > 0) {
-      for (std::size_t r = 0; r < running.size(); ++r) {
-        if (running[r].pid != pid) continue;
-        const std::size_t i = running[r].index;
-        const fs::path dir = opt.out / "cases" / study.cases[i].name;
-        const double secs = seconds_since(running[r].started);
-        const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-        state[i] = case_state(dir, tomls[i]);
-        if (state[i] == CaseState::done) {  // its summary says completed, whatever came after it
-          ++result.done;
-          note[i] = fmt::format("{:.0f} s", secs);
-        } else if (state[i] == CaseState::stopped && StopRequest::requested()) {
-          ++result.stopped;
-          note[i] = "stopped (checkpoint kept)";
-        } else if (stopped_from_outside(status) &&
-                   (state[i] == CaseState::stopped || state[i] == CaseState::pending)) {
-          ++result.stopped;
-          note[i] = fmt::format("{}: the next sweep {} it",
-                                WIFSIGNALED(status) ? fmt::format("killed by signal {}", WTERMSIG(status))
-                                                    : std::string("stopped by a signal"),
-                                state[i] == CaseState::stopped ? "resumes" : "restarts");
-        } else {
-          state[i] = CaseState::failed;
-          ++result.failed;
-          const std::string why = log_tail(dir / "log.txt", 3);
-          note[i] = fmt::format("exit {}: {}", code, why.substr(0, why.find('\n')));
-          io::write_file_atomic(dir / "failed.json",
-                                json{{"exit_code", code}, {"error", why}, {"wall_time_s", secs}}.dump(2) + "\n");
-        }
-        if (opt.progress) fmt::print(stderr, "{} {}: {}\n", study.cases[i].name, state_name(state[i]), note[i]);
-        running.erase(running.begin() + static_cast<std::ptrdiff_t>(r));
-        break;
-      }
+      reap(pid, status);
       continue;
     }
-    if (StopRequest::requested() && !signalled) {
+    if (StopRequest::requested() && !signalled_) {
       // Ask every case to checkpoint and stop (the runner does on SIGTERM), then wait for them.
-      for (const Job& j : running) kill(j.pid, SIGTERM);
-      signalled = true;
+      for (const Job& j : running_) kill(j.pid, SIGTERM);
+      signalled_ = true;
     }
     print_table(false);
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
   }
-  for (const std::size_t i : queue) {  // stopped by a signal before they could start
-    ++result.stopped;
-    note[i] = "not started: the sweep was stopped";
+}
+
+// Starts what can start: a case that reuses a settled hopper waits for it (or fails with its
+// leader, or is left to the next sweep with its leader when that one was killed).
+void Sweep::start_ready_cases() {
+  for (auto q = queue_.begin();
+       !StopRequest::requested() && static_cast<int>(running_.size()) < jobs_ && q != queue_.end();) {
+    const std::size_t i = *q;
+    if (wait_for_[i] && !settled(*wait_for_[i])) {
+      if (keeps_waiting(i))
+        ++q;
+      else
+        q = queue_.erase(q);
+      continue;
+    }
+    q = queue_.erase(q);
+    start_case(i);
   }
-  for (std::size_t i = 0; i < n; ++i)
-    if (state[i] == CaseState::failed && note[i].empty()) {
-      ++result.failed;
-      note[i] = "failed in an earlier sweep (--retry-failed runs it again)";
+}
+
+// Whether case i, whose leader has not settled its hopper yet, stays queued for it; if not, the
+// case is noted as stopped (its leader was) or failed (its leader ended without a hopper).
+bool Sweep::keeps_waiting(std::size_t i) {
+  const std::size_t leader = *wait_for_[i];
+  const CaseState ls = state_[leader];
+  if (ls == CaseState::running || std::find(queue_.begin(), queue_.end(), leader) != queue_.end())
+    return true;
+  if (ls == CaseState::pending || ls == CaseState::stopped) {  // stopped or killed from outside
+    ++result_.stopped;
+    note_[i] = fmt::format("not started: its settled hopper comes from {}, which was stopped",
+                           study_.cases[leader].name);
+    return false;
+  }
+  state_[i] = CaseState::failed;
+  ++result_.failed;
+  note_[i] = fmt::format("its settled hopper comes from {}, which ended {} without one",
+                         study_.cases[leader].name, state_name(ls));
+  io::write_file_atomic(case_dir(i) / "failed.json",
+                        json{{"exit_code", nullptr}, {"error", note_[i]}}.dump(2) + "\n");
+  return false;
+}
+
+// Starts case i as its own `talus run` process: resumed from its checkpoint, or fresh.
+void Sweep::start_case(std::size_t i) {
+  const fs::path dir = case_dir(i);
+  std::vector<std::string> args{"-q", "run"};
+  if (state_[i] == CaseState::stopped)
+    args.insert(args.end(), {"--resume", dir.string()});
+  else
+    // a fresh start into the folder emptied above (or left by a case killed before its first
+    // checkpoint): whatever a killed run left there is replaced, not refused
+    args.insert(args.end(), {(dir / "case.toml").string(), "--out", dir.string(), "--force"});
+  args.insert(args.end(), {"--threads", std::to_string(threads_)});
+  running_.push_back({i, spawn_case(opt_.talus, args, dir / "log.txt"), std::chrono::steady_clock::now()});
+  state_[i] = CaseState::running;
+  if (opt_.progress) fmt::print(stderr, "started {}\n", study_.cases[i].name);
+}
+
+// A child process ended: records the end of the case it ran and drops its job.
+void Sweep::reap(pid_t pid, int status) {
+  for (std::size_t r = 0; r < running_.size(); ++r) {
+    if (running_[r].pid != pid) continue;
+    const std::size_t i = running_[r].index;
+    record_end(i, status, seconds_since(running_[r].started));
+    if (opt_.progress)
+      fmt::print(stderr, "{} {}: {}\n", study_.cases[i].name, state_name(state_[i]), note_[i]);
+    running_.erase(running_.begin() + static_cast<std::ptrdiff_t>(r));
+    break;
+  }
+}
+
+// How case i ended, from its folder and its exit status: done, stopped (the next sweep resumes or
+// restarts it) or failed (failed.json says why, from the end of its log).
+void Sweep::record_end(std::size_t i, int status, double secs) {
+  const fs::path dir = case_dir(i);
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  state_[i] = case_state(dir, tomls_[i]);
+  if (state_[i] == CaseState::done) {  // its summary says completed, whatever came after it
+    ++result_.done;
+    note_[i] = fmt::format("{:.0f} s", secs);
+  } else if (state_[i] == CaseState::stopped && StopRequest::requested()) {
+    ++result_.stopped;
+    note_[i] = "stopped (checkpoint kept)";
+  } else if (stopped_from_outside(status) &&
+             (state_[i] == CaseState::stopped || state_[i] == CaseState::pending)) {
+    ++result_.stopped;
+    note_[i] = fmt::format("{}: the next sweep {} it",
+                           WIFSIGNALED(status) ? fmt::format("killed by signal {}", WTERMSIG(status))
+                                               : std::string("stopped by a signal"),
+                           state_[i] == CaseState::stopped ? "resumes" : "restarts");
+  } else {
+    state_[i] = CaseState::failed;
+    ++result_.failed;
+    const std::string why = log_tail(dir / "log.txt", 3);
+    note_[i] = fmt::format("exit {}: {}", code, why.substr(0, why.find('\n')));
+    io::write_file_atomic(dir / "failed.json",
+                          json{{"exit_code", code}, {"error", why}, {"wall_time_s", secs}}.dump(2) + "\n");
+  }
+}
+
+// Counts what this sweep did not run (left in the queue by a stop, or failed in an earlier sweep)
+// and prints the final table.
+SweepResult Sweep::finish() {
+  for (const std::size_t i : queue_) {  // stopped by a signal before they could start
+    ++result_.stopped;
+    note_[i] = "not started: the sweep was stopped";
+  }
+  for (std::size_t i = 0; i < n_; ++i)
+    if (state_[i] == CaseState::failed && note_[i].empty()) {
+      ++result_.failed;
+      note_[i] = "failed in an earlier sweep (--retry-failed runs it again)";
     }
   print_table(true);
-  return result;
+  return result_;
+}
+
+}  // namespace
+
+SweepResult run_sweep(Study study, const SweepOptions& opt) {
+  Sweep sweep(std::move(study), opt);  // refuses bad cases first
+  sweep.share_settled_hoppers();
+  fs::create_directories(opt.out / "cases");
+  const SweepLock lock(opt.out, opt.progress);  // before any case folder is read
+  sweep.prepare_case_folders();
+  const StopRequest stop_request;  // SIGINT/SIGTERM: stop starting cases, ask the running ones to checkpoint
+  sweep.run();
+  return sweep.finish();
 }
 
 }  // namespace talus::study
