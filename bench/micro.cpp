@@ -132,9 +132,9 @@ void BM_WallForces(benchmark::State& st) {
   auto& wl = const_cast<talus::WallContactList&>(sys.wall_contact_list());
   std::vector<talus::Vec3> per_wall;
   for (auto _ : st) {
-    const auto c = talus::compute_wall_forces(sys.particles(), wl, sys.walls(), sys.contacts(),
-                                              talus::NormalKind::hooke, talus::RollingKind::cdt, sys.dt(),
-                                              per_wall);
+    const auto c =
+        talus::compute_wall_forces(sys.particles(), wl, sys.walls(), sys.contacts(), talus::NormalKind::hooke,
+                                   talus::RollingKind::cdt, sys.dt(), per_wall);
     benchmark::DoNotOptimize(c);
   }
   st.SetItemsProcessed(st.iterations() * st.range(0));
@@ -239,8 +239,8 @@ void BM_Kick(benchmark::State& st) {
   talus::LineArray<talus::Vec3> x(n, {1, 2, 3}), v(n, {0.5, 0, -0.05}), w(n), f(n, {0, 0, -1}), t(n);
   talus::LineArray<double> m(n, 1e-3), inv_m(n, 1e3), inv_i(n, 1e8);
   talus::LineArray<talus::Vec3f> x0(n, talus::Vec3f{1, 2, 3});
-  const talus::KickArrays a{x.data(), v.data(), w.data(), f.data(), t.data(), inv_m.data(), inv_i.data(),
-                            m.data(), x0.data()};
+  const talus::KickArrays a{x.data(),     v.data(),     w.data(), f.data(), t.data(),
+                            inv_m.data(), inv_i.data(), m.data(), x0.data()};
   // g = 0 and F = m g: velocities and positions stay put to the last bit, pass after pass
   const talus::KickParams p{1e-7, {0, 0, 0}, 1.0, 1e4};
   for (auto _ : st) {
@@ -277,9 +277,13 @@ BENCHMARK(BM_WallForces)->Apply(sizes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NeighborBuild)->Apply(sizes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Step)
     ->Apply(sizes)
-    ->Iterations(kWindowSteps)->Repetitions(kWindows)->ReportAggregatesOnly(true)
+    ->Iterations(kWindowSteps)
+    ->Repetitions(kWindows)
+    ->ReportAggregatesOnly(true)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Advance)
     ->Apply(sizes)
-    ->Iterations(kWindowSteps / 20)->Repetitions(kWindows)->ReportAggregatesOnly(true)
+    ->Iterations(kWindowSteps / 20)
+    ->Repetitions(kWindows)
+    ->ReportAggregatesOnly(true)
     ->Unit(benchmark::kMillisecond);

@@ -31,8 +31,10 @@ const std::vector<std::string> kOverrides = {"insert.bed.count=24", "insert.clou
 // gravity, settings: all that resume does not replace), so that nothing of one input's state can
 // reach the next one's.
 const talus::System& prototype() {
-  static const std::unique_ptr<talus::System> sys = talus::build_system(
-      talus::config::load_config_file(TALUS_SOURCE_DIR "/tests/data/pour.toml", kOverrides)).system;
+  static const std::unique_ptr<talus::System> sys =
+      talus::build_system(
+          talus::config::load_config_file(TALUS_SOURCE_DIR "/tests/data/pour.toml", kOverrides))
+          .system;
   return *sys;
 }
 

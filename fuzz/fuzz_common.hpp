@@ -25,8 +25,8 @@ inline std::string_view as_text(const std::uint8_t* data, std::size_t size) {
 inline std::filesystem::path scratch_file(std::string_view bytes, const std::string& name) {
   static const std::filesystem::path dir = [] {
     const char* tmp = std::getenv("TMPDIR");
-    std::filesystem::path d = std::filesystem::path(tmp && *tmp ? tmp : "/tmp") /
-                              ("talus_fuzz_" + std::to_string(::getpid()));
+    std::filesystem::path d =
+        std::filesystem::path(tmp && *tmp ? tmp : "/tmp") / ("talus_fuzz_" + std::to_string(::getpid()));
     std::filesystem::create_directories(d);
     return d;
   }();

@@ -36,10 +36,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     again = talus::config::load_config_string(resolved, "fuzz.toml", base);
   } catch (const talus::InputError& e) {
-    talus::fuzz::broken(std::string("to_toml wrote a configuration that does not load: ") +
-                        e.what() + "\n--- to_toml:\n" + resolved);
+    talus::fuzz::broken(std::string("to_toml wrote a configuration that does not load: ") + e.what() +
+                        "\n--- to_toml:\n" + resolved);
   }
-  if (!(again == cfg))
-    talus::fuzz::broken("to_toml does not reload to the same configuration:\n" + resolved);
+  if (!(again == cfg)) talus::fuzz::broken("to_toml does not reload to the same configuration:\n" + resolved);
   return 0;
 }

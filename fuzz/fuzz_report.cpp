@@ -35,8 +35,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   try {
     double d = 0;
-    const auto points =
-        chute_velocity_profile(talus::io::parse_particles_csv(text, "final_state.csv"), d);
+    const auto points = chute_velocity_profile(talus::io::parse_particles_csv(text, "final_state.csv"), d);
     if (!points.empty() && !(d > 0)) talus::fuzz::broken("a profile without a diameter");
   } catch (const talus::InputError& e) {
     talus::fuzz::refused(e);

@@ -1,15 +1,15 @@
 // talus command line: run, check, sweep. The only place that catches errors and turns them into exit
 // codes (2: bad input, 3: unstable run, 130: stopped by a signal with a checkpoint written,
 // 1: any other failure).
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
 #include <fmt/ranges.h>
+#include <CLI/CLI.hpp>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <thread>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/error.hpp"
@@ -93,9 +93,10 @@ int threads_for(int asked) {
     return cores;
   }
   if (asked > cores)
-    talus::log::warn("--threads {} is more than the {} cores of this machine: the threads will wait on each "
-                     "other (give at most {})",
-                     asked, cores, cores);
+    talus::log::warn(
+        "--threads {} is more than the {} cores of this machine: the threads will wait on each "
+        "other (give at most {})",
+        asked, cores, cores);
   return asked;
 }
 
@@ -116,15 +117,18 @@ struct RunCommand {
   CLI::App* cmd = nullptr;
 
   void add(CLI::App& app) {
-    cmd = app.add_subcommand("run", "run a simulation (no CONFIG: the built-in quick look at flume run A90-L07-H07)");
+    cmd = app.add_subcommand(
+        "run", "run a simulation (no CONFIG: the built-in quick look at flume run A90-L07-H07)");
     cmd->add_option("config", config, "configuration file (TOML)");
     cmd->add_option("--out", out, "output folder")->capture_default_str();
-    cmd->add_option("--threads", threads, "OpenMP threads (0: all cores; default: OMP_NUM_THREADS or all cores)")
+    cmd->add_option("--threads", threads,
+                    "OpenMP threads (0: all cores; default: OMP_NUM_THREADS or all cores)")
         ->check(whole_number(kMaxThreads, "--threads is a count of threads, 0 for all cores"));
     cmd->add_option("--set", sets, "override a config key: --set simulation.duration=0.5");
-    cmd->add_flag("--force", force,
-                  "--out may hold an earlier run: delete its results (checkpoint, summary, time series, final "
-                  "state, snapshots) and start over");
+    cmd->add_flag(
+        "--force", force,
+        "--out may hold an earlier run: delete its results (checkpoint, summary, time series, final "
+        "state, snapshots) and start over");
     cmd->add_option("--resume", resume,
                     "continue the stopped run in this output folder from its checkpoint (same results as an "
                     "uninterrupted run)");
@@ -136,9 +140,11 @@ struct RunCommand {
 
   int execute(bool quiet) {
     if (!resume.empty() && (!config.empty() || !sets.empty()))
-      throw talus::ConfigError("--resume DIR continues the run stored in DIR: give no CONFIG and no --set with it");
+      throw talus::ConfigError(
+          "--resume DIR continues the run stored in DIR: give no CONFIG and no --set with it");
     if (!resume.empty() && force)
-      throw talus::InputError("--force starts the run in --out over, --resume continues it: give one of them");
+      throw talus::InputError(
+          "--force starts the run in --out over, --resume continues it: give one of them");
     if (!resume.empty()) out = resume;
     const auto cfg = resume.empty() ? load(config, sets)
                                     : talus::config::load_config_file(
@@ -156,10 +162,11 @@ struct RunCommand {
   }
 
   void print_results(const talus::config::RunConfig& cfg, const nlohmann::json& summary) const {
-    fmt::print("{} particles, {} steps, {:.4g} s simulated in {:.3g} s ({:.3g} particle-steps/s, {} threads)\n",
-               summary["particles"].get<std::size_t>(), summary["steps"].get<long long>(),
-               summary["simulated_time_s"].get<double>(), summary["wall_time_s"].get<double>(),
-               summary["particle_steps_per_s"].get<double>(), summary["threads"].get<int>());
+    fmt::print(
+        "{} particles, {} steps, {:.4g} s simulated in {:.3g} s ({:.3g} particle-steps/s, {} threads)\n",
+        summary["particles"].get<std::size_t>(), summary["steps"].get<long long>(),
+        summary["simulated_time_s"].get<double>(), summary["wall_time_s"].get<double>(),
+        summary["particle_steps_per_s"].get<double>(), summary["threads"].get<int>());
     std::string phases;
     for (const auto& [name, seconds] : summary["timers_s"].items())
       phases += fmt::format("{}{} {:.3g} s", phases.empty() ? "" : ", ", name, seconds.get<double>());
@@ -169,9 +176,11 @@ struct RunCommand {
       fmt::print("results in {}/ (summary.json, timeseries.csv{})\n", out, pvd);
       return;
     }
-    fmt::print("results in {}/ (summary.json, timeseries.csv, wall_forces.csv, settled_state.csv{})\n", out, pvd);
+    fmt::print("results in {}/ (summary.json, timeseries.csv, wall_forces.csv, settled_state.csv{})\n", out,
+               pvd);
     const auto& pictures = summary["pictures"];
-    if (pictures.empty()) fmt::print("pictures: none drawn (gnuplot missing?); scripts in {}/pictures/\n", out);
+    if (pictures.empty())
+      fmt::print("pictures: none drawn (gnuplot missing?); scripts in {}/pictures/\n", out);
     for (const auto& p : pictures) fmt::print("picture: {}\n", p.get<std::string>());
   }
 };
@@ -216,7 +225,8 @@ struct SweepCommand {
     cmd->add_option("study", file, "study file (TOML)")->required();
     cmd->add_option("--out", out, "study output folder")->capture_default_str();
     cmd->add_option("--jobs", jobs, "cases at once (0: the study's `jobs`); threads per case fill the cores")
-        ->check(whole_number(kMaxThreads, "--jobs is a count of cases run at once, 0 for the study's `jobs`"));
+        ->check(
+            whole_number(kMaxThreads, "--jobs is a count of cases run at once, 0 for the study's `jobs`"));
     cmd->add_flag("--retry-failed", retry, "run cases that failed in an earlier sweep again");
   }
 
@@ -282,10 +292,10 @@ int with_exit_codes(Body&& body) {
 
 int main(int argc, char** argv) {
   CLI::App app{"talus: discrete element simulation of dry granular flows and the barriers that stop them"};
-  app.set_version_flag("--version", fmt::format("talus {}\nSIMD target: {} (this CPU runs: {}; compiled: {})",
-                                                TALUS_VERSION, talus::simd::active(),
-                                                fmt::join(talus::simd::available(), " "),
-                                                fmt::join(talus::simd::compiled(), " ")));
+  app.set_version_flag(
+      "--version", fmt::format("talus {}\nSIMD target: {} (this CPU runs: {}; compiled: {})", TALUS_VERSION,
+                               talus::simd::active(), fmt::join(talus::simd::available(), " "),
+                               fmt::join(talus::simd::compiled(), " ")));
   app.require_subcommand(1);
   app.footer(kExitCodes);
   bool quiet = false;

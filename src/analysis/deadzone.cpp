@@ -5,8 +5,8 @@
 
 namespace talus::analysis {
 
-std::vector<SurfacePoint> deadzone_surface(const ParticleStore& ps, Real x_gate, Real x_foot,
-                                           Real column, Real speed_threshold) {
+std::vector<SurfacePoint> deadzone_surface(const ParticleStore& ps, Real x_gate, Real x_foot, Real column,
+                                           Real speed_threshold) {
   const auto n_col = static_cast<std::size_t>(std::max(1.0, std::ceil((x_foot - x_gate) / column)));
   std::vector<SurfacePoint> cols(n_col);
   for (std::size_t k = 0; k < n_col; ++k) cols[k].x = x_foot - (static_cast<Real>(k) + 0.5) * column;

@@ -11,13 +11,13 @@
 namespace talus::analysis {
 
 struct SurfacePoint {
-  Real x = 0;            // m, column centre
-  Real z = 0;            // m, surface height
-  std::size_t count = 0; // static particles in the column
+  Real x = 0;             // m, column centre
+  Real z = 0;             // m, surface height
+  std::size_t count = 0;  // static particles in the column
 };
 
 /// Ordered from the barrier upstream.
-std::vector<SurfacePoint> deadzone_surface(const ParticleStore& ps, Real x_gate, Real x_foot,
-                                           Real column, Real speed_threshold);
+std::vector<SurfacePoint> deadzone_surface(const ParticleStore& ps, Real x_gate, Real x_foot, Real column,
+                                           Real speed_threshold);
 
 }  // namespace talus::analysis

@@ -15,8 +15,8 @@
 namespace talus::analysis {
 
 struct Front {
-  Real position = 0;    // m, along x
-  Real velocity = 0;    // m/s, along x
+  Real position = 0;      // m, along x
+  Real velocity = 0;      // m/s, along x
   std::size_t count = 0;  // particles averaged (0: no particle upstream of the limit)
 };
 

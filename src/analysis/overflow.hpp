@@ -45,7 +45,7 @@ class MassLedger {
  private:
   struct Track {
     Real mass = 0;
-    Real x = 0, z = 0;  // last seen
+    Real x = 0, z = 0;       // last seen
     std::uint8_t state = 0;  // 0: unknown id, 1: present, 2: removed
   };
   Real x_foot_, crest_x_, crest_z_;

@@ -24,13 +24,28 @@ std::pair<Real, Real> split(const Vec3& f, const Vec3& n) {
 }  // namespace
 
 const std::vector<std::string>& FlumeRecorder::timeseries_columns() {
-  static const std::vector<std::string> cols{
-      "stage",          "time_s",           "time_after_release_s", "step",
-      "ke_translational_J", "ke_rotational_J", "ke_U_translational_J", "ke_U_rotational_J",
-      "particles_U",    "particles_D",      "mean_speed_D_m_s",     "max_speed_D_m_s",
-      "front_position_m", "front_velocity_m_s", "flow_depth_U_m",   "retained_mass_kg",
-      "overflow_mass_kg", "mass_present_kg", "mass_removed_kg",     "mass_in_kg",
-      "particles",      "removed"};
+  static const std::vector<std::string> cols{"stage",
+                                             "time_s",
+                                             "time_after_release_s",
+                                             "step",
+                                             "ke_translational_J",
+                                             "ke_rotational_J",
+                                             "ke_U_translational_J",
+                                             "ke_U_rotational_J",
+                                             "particles_U",
+                                             "particles_D",
+                                             "mean_speed_D_m_s",
+                                             "max_speed_D_m_s",
+                                             "front_position_m",
+                                             "front_velocity_m_s",
+                                             "flow_depth_U_m",
+                                             "retained_mass_kg",
+                                             "overflow_mass_kg",
+                                             "mass_present_kg",
+                                             "mass_removed_kg",
+                                             "mass_in_kg",
+                                             "particles",
+                                             "removed"};
   return cols;
 }
 
@@ -42,10 +57,17 @@ int FlumeRecorder::column(const std::string& name) {
 }
 
 const std::vector<std::string>& FlumeRecorder::wall_force_columns() {
-  static const std::vector<std::string> cols{
-      "stage", "time_s", "time_after_release_s", "barrier_normal_N", "barrier_tangential_N",
-      "deflector_normal_N", "deflector_tangential_N", "barrier_fx_N", "barrier_fz_N",
-      "overflow_discharge_kg_s", "overflow_over_crest_kg"};
+  static const std::vector<std::string> cols{"stage",
+                                             "time_s",
+                                             "time_after_release_s",
+                                             "barrier_normal_N",
+                                             "barrier_tangential_N",
+                                             "deflector_normal_N",
+                                             "deflector_tangential_N",
+                                             "barrier_fx_N",
+                                             "barrier_fz_N",
+                                             "overflow_discharge_kg_s",
+                                             "overflow_over_crest_kg"};
   return cols;
 }
 
@@ -88,7 +110,8 @@ FlumeRecorder::FlumeRecorder(const std::filesystem::path& out_dir, const Recorde
 
 // The members are initialised in declaration order, so the two sizes are read in the order
 // save() wrote them.
-FlumeRecorder::FlumeRecorder(const std::filesystem::path& out_dir, const RecorderSetup& setup, BinaryReader& state)
+FlumeRecorder::FlumeRecorder(const std::filesystem::path& out_dir, const RecorderSetup& setup,
+                             BinaryReader& state)
     : setup_(setup),
       timeseries_(io::CsvWriter::resume(out_dir / "timeseries.csv", timeseries_columns(),
                                         state.value<std::uintmax_t>())),
@@ -105,19 +128,42 @@ void FlumeRecorder::save(BinaryWriter& w) const {
 
 void FlumeRecorder::record(const FlumeSample& s) {
   const MassBalance& m = s.mass;
-  const std::vector<std::string> row{
-      s.stage, cell(s.time), cell(s.after_release), fmt::format("{}", s.step),
-      cell(s.ke_translational), cell(s.ke_rotational), cell(s.u.ke_translational), cell(s.u.ke_rotational),
-      fmt::format("{}", s.u.count), fmt::format("{}", s.d.count), cell(s.d.mean_speed), cell(s.d.max_speed),
-      cell(s.front.position), cell(s.front.velocity), cell(s.depth_u), cell(m.retained),
-      cell(m.overflow), cell(m.present), cell(m.removed_downstream + m.removed_elsewhere), cell(m.in),
-      fmt::format("{}", m.present_count), fmt::format("{}", m.removed_count)};
+  const std::vector<std::string> row{s.stage,
+                                     cell(s.time),
+                                     cell(s.after_release),
+                                     fmt::format("{}", s.step),
+                                     cell(s.ke_translational),
+                                     cell(s.ke_rotational),
+                                     cell(s.u.ke_translational),
+                                     cell(s.u.ke_rotational),
+                                     fmt::format("{}", s.u.count),
+                                     fmt::format("{}", s.d.count),
+                                     cell(s.d.mean_speed),
+                                     cell(s.d.max_speed),
+                                     cell(s.front.position),
+                                     cell(s.front.velocity),
+                                     cell(s.depth_u),
+                                     cell(m.retained),
+                                     cell(m.overflow),
+                                     cell(m.present),
+                                     cell(m.removed_downstream + m.removed_elsewhere),
+                                     cell(m.in),
+                                     fmt::format("{}", m.present_count),
+                                     fmt::format("{}", m.removed_count)};
   timeseries_.row_mixed(row);
   const auto [bn, bt] = split(s.barrier_force, setup_.barrier_normal);
   const auto [dn, dt] = split(s.deflector_force, setup_.deflector_normal);
-  const std::vector<std::string> frow{s.stage,          cell(s.time), cell(s.after_release), cell(bn), cell(bt),
-                                      cell(dn),         cell(dt),     cell(s.barrier_force.x), cell(s.barrier_force.z),
-                                      cell(s.discharge), cell(m.crossed_total)};
+  const std::vector<std::string> frow{s.stage,
+                                      cell(s.time),
+                                      cell(s.after_release),
+                                      cell(bn),
+                                      cell(bt),
+                                      cell(dn),
+                                      cell(dt),
+                                      cell(s.barrier_force.x),
+                                      cell(s.barrier_force.z),
+                                      cell(s.discharge),
+                                      cell(m.crossed_total)};
   forces_.row_mixed(frow);
 
   if (s.after_release >= 0) {
@@ -134,7 +180,8 @@ void FlumeRecorder::record(const FlumeSample& s) {
     }
     if (st_.plane_u_time && !st_.impact_time) {
       st_.h_at_impact = std::max(st_.h_at_impact, s.depth_u);
-      if (dot(s.barrier_force, setup_.barrier_normal) > 0 || dot(s.deflector_force, setup_.deflector_normal) > 0)
+      if (dot(s.barrier_force, setup_.barrier_normal) > 0 ||
+          dot(s.deflector_force, setup_.deflector_normal) > 0)
         st_.impact_time = s.after_release;
     }
     st_.ke_u.offer(s.u.ke_translational, s.after_release);

@@ -18,19 +18,19 @@
 namespace talus::analysis {
 
 struct FlumeSample {
-  std::string stage;            // fill, settle, tilt, flow, after_impact
-  Real time = 0;                // s, run clock (fill and settle, then tilt and flow)
-  Real after_release = 0;       // s since the gate was removed (negative before)
+  std::string stage;       // fill, settle, tilt, flow, after_impact
+  Real time = 0;           // s, run clock (fill and settle, then tilt and flow)
+  Real after_release = 0;  // s since the gate was removed (negative before)
   std::int64_t step = 0;
-  Real ke_translational = 0;    // J, every particle
-  Real ke_rotational = 0;       // J
+  Real ke_translational = 0;  // J, every particle
+  Real ke_rotational = 0;     // J
   RegionStats u, d;
   Front front;
-  Real depth_u = 0;             // m
+  Real depth_u = 0;  // m
   MassBalance mass;
-  Vec3 barrier_force;           // N, on the barrier
-  Vec3 deflector_force;         // N, on the deflector (zero without one)
-  Real discharge = 0;           // kg/s over the crest since the previous sample
+  Vec3 barrier_force;    // N, on the barrier
+  Vec3 deflector_force;  // N, on the deflector (zero without one)
+  Real discharge = 0;    // kg/s over the crest since the previous sample
 
   /// Every member, in one list (the checkpoint's order): `f(member)` for each.
   template <class Self, class F>
@@ -49,9 +49,9 @@ struct FlumeSample {
 /// sample after that crossing at which the flow pushes the barrier or the deflector (a positive
 /// normal force), so a grain bouncing far ahead of the front does not count.
 struct RecorderSetup {
-  Vec3 barrier_normal;      // unit, downstream: a push by the flow is positive
-  Vec3 deflector_normal;    // unit, away from the base: a push up from below is positive
-  Real plane_u_x = 0;       // m, x of region U's upstream face on the base
+  Vec3 barrier_normal;                     // unit, downstream: a push by the flow is positive
+  Vec3 deflector_normal;                   // unit, away from the base: a push up from below is positive
+  Real plane_u_x = 0;                      // m, x of region U's upstream face on the base
   std::size_t min_overflow_particles = 3;  // region D speeds count from this many particles
 };
 

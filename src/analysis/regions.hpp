@@ -11,10 +11,10 @@ namespace talus::analysis {
 /// Points whose signed distance s = (x - point) . normal lies in [s_min, s_max], at any height
 /// (the full flow depth) and across the whole periodic width.
 struct Slab {
-  Vec3 point;        // m, a point of the reference plane (the barrier foot)
-  Vec3 normal;       // unit, in the x-z plane, pointing downstream
-  Real s_min = 0;    // m
-  Real s_max = 0;    // m
+  Vec3 point;      // m, a point of the reference plane (the barrier foot)
+  Vec3 normal;     // unit, in the x-z plane, pointing downstream
+  Real s_min = 0;  // m
+  Real s_max = 0;  // m
 
   bool contains(const Vec3& x) const {
     const Real s = dot(x - point, normal);

@@ -20,15 +20,15 @@ template <class L>
 struct BasicContactInput {
   using T = typename L::T;
   using V3 = typename L::V3;
-  V3 n;            // unit normal from j to i
-  T delta;         // overlap, m (> 0)
-  T rstar;         // effective radius, m (R for a wall)
-  T mstar;         // effective mass, kg (m for a wall)
-  T cri, crj;      // lever arms R - delta/2 (0 for a wall's crj)
-  V3 vrel;         // v_i - v_j, m/s
-  V3 wi, wj;       // angular velocities, rad/s
-  T inertia_r;     // EPSD rolling inertia, kg m^2 (set by the loops only when Rolling is EPSD)
-  T rolling_lever; // m: lever_factor * R* between particles, cr_i at a wall (LIGGGHTS)
+  V3 n;             // unit normal from j to i
+  T delta;          // overlap, m (> 0)
+  T rstar;          // effective radius, m (R for a wall)
+  T mstar;          // effective mass, kg (m for a wall)
+  T cri, crj;       // lever arms R - delta/2 (0 for a wall's crj)
+  V3 vrel;          // v_i - v_j, m/s
+  V3 wi, wj;        // angular velocities, rad/s
+  T inertia_r;      // EPSD rolling inertia, kg m^2 (set by the loops only when Rolling is EPSD)
+  T rolling_lever;  // m: lever_factor * R* between particles, cr_i at a wall (LIGGGHTS)
 };
 
 template <class L>
@@ -81,14 +81,20 @@ template <class Fn>
 decltype(auto) dispatch_contact_model(NormalKind nk, RollingKind rk, Fn&& fn) {
   auto with_rolling = [&]<class N>() -> decltype(auto) {
     switch (rk) {
-      case RollingKind::cdt: return fn.template operator()<N, CdtRolling>();
-      case RollingKind::epsd: return fn.template operator()<N, EpsdRolling>();
-      default: return fn.template operator()<N, NoRolling>();
+      case RollingKind::cdt:
+        return fn.template operator()<N, CdtRolling>();
+      case RollingKind::epsd:
+        return fn.template operator()<N, EpsdRolling>();
+      default:
+        return fn.template operator()<N, NoRolling>();
     }
   };
   switch (nk) {
-    case NormalKind::hooke_moduli: return with_rolling.template operator()<HookeModuliNormal>();
-    case NormalKind::hertz: return with_rolling.template operator()<HertzNormal>();
-    default: return with_rolling.template operator()<HookeNormal>();
+    case NormalKind::hooke_moduli:
+      return with_rolling.template operator()<HookeModuliNormal>();
+    case NormalKind::hertz:
+      return with_rolling.template operator()<HertzNormal>();
+    default:
+      return with_rolling.template operator()<HookeNormal>();
   }
 }

@@ -31,13 +31,14 @@ struct Moduli {
   Real g_eff;
 };
 
-Moduli effective_moduli(const MaterialDescription& a, const MaterialDescription& b, const std::string& where) {
+Moduli effective_moduli(const MaterialDescription& a, const MaterialDescription& b,
+                        const std::string& where) {
   for (const auto* m : {&a, &b}) {
     if (!m->youngs_modulus || !m->poisson_ratio)
-      throw ConfigError(fmt::format(
-          "{} needs youngs_modulus and poisson_ratio on material '{}' (the law derives its "
-          "stiffness from them), or give normal_stiffness",
-          where, m->name));
+      throw ConfigError(
+          fmt::format("{} needs youngs_modulus and poisson_ratio on material '{}' (the law derives its "
+                      "stiffness from them), or give normal_stiffness",
+                      where, m->name));
   }
   const Real ya = *a.youngs_modulus, na = *a.poisson_ratio;
   const Real yb = *b.youngs_modulus, nb = *b.poisson_ratio;
@@ -60,10 +61,10 @@ void set_hooke(const ContactDescription& c, const MaterialDescription& ma, const
   }
   const Moduli mod = effective_moduli(ma, mb, c.label);
   if (c.tangential_stiffness)
-    throw ConfigError(fmt::format(
-        "{} tangential_stiffness = {} cannot be combined with a Hooke stiffness derived from "
-        "moduli (expected: give normal_stiffness too, or omit tangential_stiffness)",
-        c.label, *c.tangential_stiffness));
+    throw ConfigError(
+        fmt::format("{} tangential_stiffness = {} cannot be combined with a Hooke stiffness derived from "
+                    "moduli (expected: give normal_stiffness too, or omit tangential_stiffness)",
+                    c.label, *c.tangential_stiffness));
   p.normal = NormalKind::hooke_moduli;
   p.hooke_moduli = {mod.y_eff, char_velocity, 1.0, two_zeta, damp_t, c.tensile_damping};
 }
@@ -94,7 +95,8 @@ void set_hertz(const ContactDescription& c, const MaterialDescription& ma, const
 void set_rolling(const ContactDescription& c, ContactParams& p) {
   p.rolling = c.rolling;
   if (c.rolling == RollingKind::cdt) p.cdt = {c.rolling_friction, c.rolling_lever_factor};
-  if (c.rolling == RollingKind::epsd) p.epsd = {c.rolling_friction, c.rolling_damping, c.rolling_lever_factor};
+  if (c.rolling == RollingKind::epsd)
+    p.epsd = {c.rolling_friction, c.rolling_damping, c.rolling_lever_factor};
 }
 
 }  // namespace
@@ -129,18 +131,20 @@ namespace {
 // The normal force of law p at overlap d and approach speed u (> 0 closing).
 Real normal_force(const ContactParams& p, Real d, Real u, Real rstar, Real mstar) {
   switch (p.normal) {
-    case NormalKind::hertz: return HertzNormal::eval<ScalarLanes>(p.hertz, d, -u, rstar, mstar).fn;
+    case NormalKind::hertz:
+      return HertzNormal::eval<ScalarLanes>(p.hertz, d, -u, rstar, mstar).fn;
     case NormalKind::hooke_moduli:
       return HookeModuliNormal::eval<ScalarLanes>(p.hooke_moduli, d, -u, rstar, mstar).fn;
-    default: return HookeNormal::eval<ScalarLanes>(p.hooke, d, -u, rstar, mstar).fn;
+    default:
+      return HookeNormal::eval<ScalarLanes>(p.hooke, d, -u, rstar, mstar).fn;
   }
 }
 
 // The elastic time scale of law p at approach speed v: linear 1/omega0, Hertz delta0/v.
 Real impact_time_scale(const ContactParams& p, Real rstar, Real mstar, Real v) {
   if (p.normal == NormalKind::hertz) return std::pow(mstar * v * v / (p.hertz.K * std::sqrt(rstar)), 0.4) / v;
-  const Real kn =
-      p.normal == NormalKind::hooke ? p.hooke.k_n : HookeModuliNormal::stiffness(p.hooke_moduli, rstar, mstar);
+  const Real kn = p.normal == NormalKind::hooke ? p.hooke.k_n
+                                                : HookeModuliNormal::stiffness(p.hooke_moduli, rstar, mstar);
   return std::sqrt(mstar / kn);
 }
 

@@ -45,8 +45,8 @@ class ContactTable {
   ContactTable() = default;
   /// Builds from the materials and the pairs' laws. Throws ConfigError for an unknown material
   /// or a missing elastic modulus the chosen law needs.
-  ContactTable(const std::vector<MaterialDescription>& materials, const std::vector<ContactDescription>& contacts,
-               Real characteristic_velocity);
+  ContactTable(const std::vector<MaterialDescription>& materials,
+               const std::vector<ContactDescription>& contacts, Real characteristic_velocity);
 
   std::size_t n_materials() const { return n_; }
   bool has(MaterialIndex a, MaterialIndex b) const { return defined_[a * n_ + b] != 0; }

@@ -46,8 +46,7 @@ struct HookeModuliNormal {
   static Real stiffness(const HookeModuliParams& p, Real rstar, Real mstar) {
     const Real sr = std::sqrt(rstar);
     return (16.0 / 15.0) * sr * p.youngs_eff *
-           std::pow(15.0 * mstar * p.char_velocity * p.char_velocity / (16.0 * sr * p.youngs_eff),
-                    0.2);
+           std::pow(15.0 * mstar * p.char_velocity * p.char_velocity / (16.0 * sr * p.youngs_eff), 0.2);
   }
   template <class L, class P, class T = typename L::T>
   TALUS_INLINE static NormalResult<L> eval(const P& p, T delta, T vn, T rstar, T mstar) {

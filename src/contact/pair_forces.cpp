@@ -46,8 +46,8 @@ constexpr std::size_t kScanAhead = 16;
 // mispredicted on a good share of them. A vector of pairs at a time, the due pairs' numbers
 // packed to the front (!(t_up < recheck): a NaN recheck is due, as in the scalar rest). Returns
 // how many; `due` has room for p1 - p0 and the last vector's full store.
-HWY_INLINE std::size_t list_due(const float* __restrict recheck, float t_up, std::uint32_t p0, std::uint32_t p1,
-                                std::uint32_t* __restrict due) {
+HWY_INLINE std::size_t list_due(const float* __restrict recheck, float t_up, std::uint32_t p0,
+                                std::uint32_t p1, std::uint32_t* __restrict due) {
   const hn::ScalableTag<float> df;
   const hn::RebindToUnsigned<decltype(df)> du;
   const auto lanes = static_cast<std::uint32_t>(hn::Lanes(df));
@@ -217,10 +217,10 @@ struct LaneBatch {
   using V3 = L::V3;
   static constexpr std::size_t kRow = sizeof(ContactParams) / sizeof(Real);
   static_assert(sizeof(ContactParams) % sizeof(Real) == 0, "ContactParams rows are read by Real");
-  HWY_ALIGN std::int64_t at[kSides][kMaxRealLanes];   // particle and pair numbers
+  HWY_ALIGN std::int64_t at[kSides][kMaxRealLanes];  // particle and pair numbers
   // 3 times those: a Vec3's first Real; for kPair the first Real of the pair's history slot
   HWY_ALIGN std::int64_t at3[kSides][kMaxRealLanes];
-  HWY_ALIGN std::int64_t row[kMaxRealLanes];          // the pair's ContactParams, in Reals
+  HWY_ALIGN std::int64_t row[kMaxRealLanes];  // the pair's ContactParams, in Reals
   // the pair's flags as lanes of all ones or zero (a load is a mask: no bits to expand)
   HWY_ALIGN std::int64_t tensile[kMaxRealLanes], rotate[kMaxRealLanes];
   HWY_ALIGN std::int64_t only_i_fixed[kMaxRealLanes], only_k_fixed[kMaxRealLanes];
@@ -261,12 +261,13 @@ struct LaneBatch {
   template <class Normal>
   auto normal() const {
     if constexpr (std::is_same_v<Normal, HertzNormal>) {
-      return BasicHertzParams<T, L::M>{TALUS_FIELD(hertz.K), TALUS_FIELD(hertz.sn_coef), TALUS_FIELD(hertz.kt_coef),
-                                       TALUS_FIELD(hertz.damp_n), TALUS_FIELD(hertz.damp_t), mask(tensile)};
+      return BasicHertzParams<T, L::M>{TALUS_FIELD(hertz.K),       TALUS_FIELD(hertz.sn_coef),
+                                       TALUS_FIELD(hertz.kt_coef), TALUS_FIELD(hertz.damp_n),
+                                       TALUS_FIELD(hertz.damp_t),  mask(tensile)};
     } else {
       static_assert(std::is_same_v<Normal, HookeNormal>, "a normal law without lanes");
-      return BasicHookeParams<T, L::M>{TALUS_FIELD(hooke.k_n), TALUS_FIELD(hooke.k_t), TALUS_FIELD(hooke.damp_n),
-                                       TALUS_FIELD(hooke.damp_t), mask(tensile)};
+      return BasicHookeParams<T, L::M>{TALUS_FIELD(hooke.k_n), TALUS_FIELD(hooke.k_t),
+                                       TALUS_FIELD(hooke.damp_n), TALUS_FIELD(hooke.damp_t), mask(tensile)};
     }
   }
   BasicTangentialParams<T, L::M> tangential() const { return {TALUS_FIELD(tangential.mu), mask(rotate)}; }
@@ -275,7 +276,8 @@ struct LaneBatch {
     if constexpr (std::is_same_v<Rolling, CdtRolling>) {
       return BasicCdtParams<T>{TALUS_FIELD(cdt.mu_r), TALUS_FIELD(cdt.lever_factor)};
     } else if constexpr (std::is_same_v<Rolling, EpsdRolling>) {
-      return BasicEpsdParams<T>{TALUS_FIELD(epsd.mu_r), TALUS_FIELD(epsd.eta_r), TALUS_FIELD(epsd.lever_factor)};
+      return BasicEpsdParams<T>{TALUS_FIELD(epsd.mu_r), TALUS_FIELD(epsd.eta_r),
+                                TALUS_FIELD(epsd.lever_factor)};
     } else {
       return NoRollingParams{};
     }
@@ -287,8 +289,8 @@ struct LaneBatch {
 /// geometry, the contact law, its histories written back. The same operations in the same order
 /// for either, so a pair gets the same bits in any lane.
 template <class Normal, class Rolling, class L, class G>
-TALUS_INLINE BasicContactOutput<L> closed_pair(const G& g, const PairArrays& a, Real dt, typename L::M only_i_fixed,
-                                  typename L::M only_k_fixed) {
+TALUS_INLINE BasicContactOutput<L> closed_pair(const G& g, const PairArrays& a, Real dt,
+                                               typename L::M only_i_fixed, typename L::M only_k_fixed) {
   using T = typename L::T;
   using V3 = typename L::V3;
   const T zero = L::splat(0);
@@ -355,10 +357,10 @@ struct ClosedArrays {
 /// The per-pair steps that both loops of stage 1b share (lambdas of i_sides, inlined).
 template <class Moving, class Fetch, class Take, class Row>
 struct PairOps {
-  Moving& moving;       // moving(k): the particle whose velocity and spin are k's
-  Fetch& fetch_ahead;   // fetch_ahead(pair): prefetch a closed pair ahead
-  Take& take;           // take(c, f_i, t_i, t_j): the result of closed pair c, in pair order
-  Row& param_row;       // param_row(i, k): the pair's row of the ContactTable
+  Moving& moving;      // moving(k): the particle whose velocity and spin are k's
+  Fetch& fetch_ahead;  // fetch_ahead(pair): prefetch a closed pair ahead
+  Take& take;          // take(c, f_i, t_i, t_j): the result of closed pair c, in pair order
+  Row& param_row;      // param_row(i, k): the pair's row of the ContactTable
 };
 
 // Stage 1b in lanes: a vector of closed pairs at a time; `take` then takes them one by one in
@@ -421,9 +423,13 @@ HWY_INLINE void one_pairs(const ClosedArrays& c, Real dt, Ops& ops) {
     const std::uint32_t i = rows[e], p = pairs[e], k = partner[p];
     if (e + kPrefetchAhead < m) ops.fetch_ahead(pairs[e + kPrefetchAhead]);
     const bool fixed_i = fixed[i] != 0, fixed_k = fixed[k] != 0;
-    const OnePair one{{i, k, ops.moving(k), p}, kSlot * p, &params[ops.param_row(i, k)], fixed_i && !fixed_k,
+    const OnePair one{{i, k, ops.moving(k), p},
+                      kSlot * p,
+                      &params[ops.param_row(i, k)],
+                      fixed_i && !fixed_k,
                       fixed_k && !fixed_i};
-    const auto out = closed_pair<Normal, Rolling, ScalarLanes>(one, c.arrays, dt, one.only_i_fixed, one.only_k_fixed);
+    const auto out =
+        closed_pair<Normal, Rolling, ScalarLanes>(one, c.arrays, dt, one.only_i_fixed, one.only_k_fixed);
     ops.take(e, out.force_i, out.torque_i, out.torque_j);
   }
 }
@@ -441,7 +447,7 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
   const std::uint32_t* __restrict const ghost_owner = ps.ghost_owner.data();
   // Raw restrict pointers, copied into the loop's own locals: through vectors or lambda captures
   // the compiler must reload every data pointer after each store that may alias them.
-  const PairArrays arrays{ps.x.data(),    ps.v.data(), ps.omega.data(),    ps.radius.data(),
+  const PairArrays arrays{ps.x.data(),    ps.v.data(),  ps.omega.data(),  ps.radius.data(),
                           ps.mass.data(), table.data(), pl.history.data()};
   const MaterialIndex* __restrict const material = ps.material.data();
   Vec3* __restrict const f = ps.f.data();
@@ -485,8 +491,8 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
   auto param_row = [&](std::uint32_t i, std::uint32_t k) {
     return material[i] * static_cast<std::uint32_t>(nmat) + material[k];
   };
-  PairOps<decltype(moving), decltype(fetch_ahead), decltype(take), decltype(param_row)> ops{moving, fetch_ahead,
-                                                                                            take, param_row};
+  PairOps<decltype(moving), decltype(fetch_ahead), decltype(take), decltype(param_row)> ops{
+      moving, fetch_ahead, take, param_row};
   const ClosedArrays c{arrays, ps.fixed.data(), partner, rows, pairs, m};
   if constexpr (Normal::kLanes) {
     if (lanes && hn::Lanes(DReal()) > 1) {

@@ -27,9 +27,9 @@ std::size_t compute_pair_forces(ParticleStore& ps, PairList& pairs, const Contac
 /// first stage, pairs.prepare_j_sides(T) for a team of T; between the stages, a barrier. The list
 /// keeps the law's history slot (System sizes it so).
 /// 1. The closed pairs of share t's rows: i sides added to f / torque, j sides queued (after
-///    emptying thread t's queues) in pairs.jside[t][d] for the share d that owns the partner (or the partner's owner, for a
-///    ghost). Returns the number of closed pairs of those rows. `travel` bounds how far any
-///    particle has moved since the list was built: open pairs that cannot have closed since their
+///    emptying thread t's queues) in pairs.jside[t][d] for the share d that owns the partner (or the
+///    partner's owner, for a ghost). Returns the number of closed pairs of those rows. `travel` bounds how
+///    far any particle has moved since the list was built: open pairs that cannot have closed since their
 ///    last check are skipped (PairList::recheck).
 ///    With fold_images (the images are periodic copies held here), a term on an image is queued
 ///    for its owner: images take no force, and need no reduction afterwards.

@@ -48,9 +48,9 @@ struct EpsdRolling {
   static const EpsdParams& of(const ContactParams& c) { return c.epsd; }
   template <class L, class P, class T = typename L::T, class V3 = typename L::V3>
   TALUS_INLINE static V3 eval(const P& p, const V3& w, const V3& n, T fn_elastic, T lever, T kn, T inertia_r,
-                 T dt, V3& spring) {
+                              T dt, V3& spring) {
     const T zero = L::splat(0);
-    const V3 wr = w - n * dot(w, n);  // no twisting resistance
+    const V3 wr = w - n * dot(w, n);     // no twisting resistance
     V3 s = spring - n * dot(spring, n);  // keep the spring in the tangent plane as the contact turns
     const T kr = L::splat(2.25) * kn * p.mu_r * p.mu_r * lever * lever;
     s = s - wr * (kr * dt);

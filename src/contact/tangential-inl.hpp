@@ -10,7 +10,8 @@ struct TangentialHistory {
   /// Returns the tangential force on i. `vt` is the tangential slip velocity of i relative to j at
   /// the contact point, `n` the unit normal, `shear` the accumulated tangential displacement.
   template <class L, class P, class T = typename L::T, class V3 = typename L::V3>
-  TALUS_INLINE static V3 eval(const P& p, const NormalResult<L>& nr, const V3& n, const V3& vt, T dt, V3& shear) {
+  TALUS_INLINE static V3 eval(const P& p, const NormalResult<L>& nr, const V3& n, const V3& vt, T dt,
+                              V3& shear) {
     const T zero = L::splat(0);
     // 1. Keep the spring in the current tangent plane, then accumulate the slip. LIGGGHTS adds
     //    the slip and projects (the magnitude shrinks as the contact turns); `rotate` turns the

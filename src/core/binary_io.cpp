@@ -50,7 +50,8 @@ std::string BinaryWriter::finish() {
   return std::move(out_);
 }
 
-BinaryReader::BinaryReader(std::string bytes, std::string what) : bytes_(std::move(bytes)), what_(std::move(what)) {
+BinaryReader::BinaryReader(std::string bytes, std::string what)
+    : bytes_(std::move(bytes)), what_(std::move(what)) {
   section_ = "header";
   if (bytes_.size() < sizeof(kMagic) + sizeof(std::uint32_t) ||
       std::memcmp(bytes_.data(), kMagic, sizeof(kMagic)) != 0)
@@ -58,8 +59,9 @@ BinaryReader::BinaryReader(std::string bytes, std::string what) : bytes_(std::mo
   std::uint32_t version = 0;
   std::memcpy(&version, bytes_.data() + sizeof(kMagic), sizeof(version));
   if (version != kFormatVersion)
-    fail(fmt::format("format version {} (this build reads version {}: resume it with the build that wrote it)",
-                     version, kFormatVersion));
+    fail(
+        fmt::format("format version {} (this build reads version {}: resume it with the build that wrote it)",
+                    version, kFormatVersion));
   next_ = sizeof(kMagic) + sizeof(version);
 }
 
@@ -76,17 +78,20 @@ void BinaryReader::section(const std::string& name) {
   };
   std::uint32_t name_size = 0;
   frame(&name_size, sizeof(name_size));
-  if (name_size > 64) fail(fmt::format("a section name of {} bytes where '{}' was expected (damaged)", name_size, name));
+  if (name_size > 64)
+    fail(fmt::format("a section name of {} bytes where '{}' was expected (damaged)", name_size, name));
   std::string found(name_size, '\0');
   frame(found.data(), name_size);
   if (found != name)
-    fail(fmt::format("found section '{}' where '{}' was expected after '{}' (damaged, or another build's file)",
-                     found, name, previous));
+    fail(fmt::format(
+        "found section '{}' where '{}' was expected after '{}' (damaged, or another build's file)", found,
+        name, previous));
   std::uint64_t size = 0, sum = 0;
   frame(&size, sizeof(size));
   frame(&sum, sizeof(sum));
   if (size > bytes_.size() - next_)
-    fail(fmt::format("it claims {} bytes, the file has {} left (truncated or damaged)", size, bytes_.size() - next_));
+    fail(fmt::format("it claims {} bytes, the file has {} left (truncated or damaged)", size,
+                     bytes_.size() - next_));
   const std::string_view payload(bytes_.data() + next_, size);
   if (checksum64(payload) != sum) fail("its checksum does not match its bytes (the file is damaged)");
   at_ = next_;

@@ -71,7 +71,8 @@ class BinaryReader {
   void vector(std::vector<T, Alloc>& v) {
     static_assert(std::is_trivially_copyable_v<T>);
     const auto n = value<std::uint64_t>();
-    if (n > left() / sizeof(T)) fail("an array claims " + std::to_string(n) + " elements, more than the section holds");
+    if (n > left() / sizeof(T))
+      fail("an array claims " + std::to_string(n) + " elements, more than the section holds");
     v.resize(n);
     if (n) take(v.data(), n * sizeof(T));
   }

@@ -34,7 +34,8 @@ Vec3 GravitySchedule::at(Real t) const {
   Vec3 g = initial_;
   for (const auto& c : changes_) {
     if (t < c.time) break;
-    if (c.ramp_duration > 0 && t < c.time + c.ramp_duration) return turn(g, c.vector, (t - c.time) / c.ramp_duration);
+    if (c.ramp_duration > 0 && t < c.time + c.ramp_duration)
+      return turn(g, c.vector, (t - c.time) / c.ramp_duration);
     g = c.vector;
   }
   return g;

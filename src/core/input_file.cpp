@@ -13,7 +13,8 @@
 
 namespace talus {
 
-std::string read_input_file(const std::filesystem::path& path, std::string_view what, std::uintmax_t max_bytes) {
+std::string read_input_file(const std::filesystem::path& path, std::string_view what,
+                            std::uintmax_t max_bytes) {
   auto refuse = [&](std::string_view verb, const std::string& why) {
     throw InputError(fmt::format("cannot {} {} '{}': {}", verb, what, path.string(), why));
   };
@@ -55,8 +56,10 @@ std::string input_excerpt(std::string_view text, std::size_t max) {
   std::string out;
   for (std::size_t k = 0; k < text.size() && k < max; ++k) {
     const auto ch = static_cast<unsigned char>(text[k]);
-    if (ch >= 0x20 && ch < 0x7F) out += static_cast<char>(ch);
-    else out += fmt::format("\\x{:02X}", ch);
+    if (ch >= 0x20 && ch < 0x7F)
+      out += static_cast<char>(ch);
+    else
+      out += fmt::format("\\x{:02X}", ch);
   }
   if (text.size() > max) out += fmt::format("... ({} bytes)", text.size());
   return out;

@@ -15,7 +15,8 @@ inline constexpr std::uintmax_t kMaxDataInputBytes = 8ull << 30;   // particle C
 
 /// The bytes of `path`; throws InputError naming `what` (e.g. "config file") and the path when it
 /// is missing, not a regular file, larger than `max_bytes` or unreadable.
-std::string read_input_file(const std::filesystem::path& path, std::string_view what, std::uintmax_t max_bytes);
+std::string read_input_file(const std::filesystem::path& path, std::string_view what,
+                            std::uintmax_t max_bytes);
 
 /// Text of an input file as a message shows it: at most `max` bytes, control and non-ASCII bytes
 /// as \xNN, "... (N bytes)" after a longer text, so that a binary or huge line cannot flood or

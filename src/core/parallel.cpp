@@ -29,9 +29,10 @@ int threads_granted(int requested) {
 }
 
 void throw_short_team(int shares, int threads) {
-  throw Error(fmt::format("a parallel region of {} threads got {} (a thread limit such as OMP_THREAD_LIMIT, or "
-                          "threads the machine could not start); run with --threads {}",
-                          shares, threads, threads));
+  throw Error(
+      fmt::format("a parallel region of {} threads got {} (a thread limit such as OMP_THREAD_LIMIT, or "
+                  "threads the machine could not start); run with --threads {}",
+                  shares, threads, threads));
 }
 
 Split even_split(std::size_t n, int nt) {

@@ -156,7 +156,8 @@ class SpinBarrier {
   // would hold up the one it waits for.
   explicit SpinBarrier(int threads)
       : arrivals_(static_cast<std::size_t>(threads)),
-        spins_before_yield_(static_cast<unsigned>(threads) <= std::thread::hardware_concurrency() ? 1 << 10 : 0) {}
+        spins_before_yield_(static_cast<unsigned>(threads) <= std::thread::hardware_concurrency() ? 1 << 10
+                                                                                                  : 0) {}
   /// Thread t of the team (0 <= t < threads) arrives; returns once every thread has arrived as
   /// often.
   void wait(int t) {

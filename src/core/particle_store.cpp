@@ -13,14 +13,34 @@ namespace talus {
 
 template <typename Fn>
 void ParticleStore::for_each_array(Fn&& fn) {
-  fn(id); fn(x); fn(v); fn(omega); fn(f); fn(torque);
-  fn(radius); fn(mass); fn(inv_mass); fn(inv_inertia); fn(material); fn(fixed);
+  fn(id);
+  fn(x);
+  fn(v);
+  fn(omega);
+  fn(f);
+  fn(torque);
+  fn(radius);
+  fn(mass);
+  fn(inv_mass);
+  fn(inv_inertia);
+  fn(material);
+  fn(fixed);
 }
 
 template <typename Fn>
 void ParticleStore::for_each_array(Fn&& fn) const {
-  fn(id); fn(x); fn(v); fn(omega); fn(f); fn(torque);
-  fn(radius); fn(mass); fn(inv_mass); fn(inv_inertia); fn(material); fn(fixed);
+  fn(id);
+  fn(x);
+  fn(v);
+  fn(omega);
+  fn(f);
+  fn(torque);
+  fn(radius);
+  fn(mass);
+  fn(inv_mass);
+  fn(inv_inertia);
+  fn(material);
+  fn(fixed);
 }
 
 void ParticleStore::save(BinaryWriter& w) const {
@@ -67,8 +87,10 @@ void ParticleStore::load(BinaryReader& r, std::size_t n_materials) {
       r.fail(fmt::format("particle id {} has material {} of {}", id[i].value, material[i], n_materials));
     if (!(radius[i] > 0 && std::isfinite(radius[i]) && mass[i] > 0 && std::isfinite(mass[i])) ||
         !is_finite(x[i]) || !is_finite(v[i]) || !is_finite(omega[i]) || fixed[i] > 1 ||
-        !(inv_mass[i] >= 0 && std::isfinite(inv_mass[i]) && inv_inertia[i] >= 0 && std::isfinite(inv_inertia[i])))
-      r.fail(fmt::format("particle id {} has a radius, mass, position, velocity or spin that is not finite", id[i].value));
+        !(inv_mass[i] >= 0 && std::isfinite(inv_mass[i]) && inv_inertia[i] >= 0 &&
+          std::isfinite(inv_inertia[i])))
+      r.fail(fmt::format("particle id {} has a radius, mass, position, velocity or spin that is not finite",
+                         id[i].value));
   }
   n_owned_ = n;
 }
@@ -187,7 +209,8 @@ void ParticleStore::update_image_positions(std::size_t begin, std::size_t end) {
   Vec3* __restrict const px = x.data();
   const std::uint32_t* __restrict const owner = ghost_owner.data();
   const Vec3* __restrict const shift = ghost_shift.data();
-  for (std::size_t g = images_offset[begin], g_end = images_offset[end]; g < g_end; ++g) px[n + g] = px[owner[g]] + shift[g];
+  for (std::size_t g = images_offset[begin], g_end = images_offset[end]; g < g_end; ++g)
+    px[n + g] = px[owner[g]] + shift[g];
 }
 
 void ParticleStore::permute_owned(std::span<const std::uint32_t> perm) {

@@ -35,10 +35,14 @@ struct LineAligned {
   LineAligned() = default;
   template <class U>
   LineAligned(const LineAligned<U>&) noexcept {}
-  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{kLine})); }
-  void deallocate(T* p, std::size_t) noexcept { ::operator delete(p, std::align_val_t{kLine}); }
+  T* allocate(std::size_t n) {
+    return static_cast<T*>(::operator new (n * sizeof(T), std::align_val_t{kLine}));
+  }
+  void deallocate(T* p, std::size_t) noexcept { ::operator delete (p, std::align_val_t{kLine}); }
   template <class U>
-  bool operator==(const LineAligned<U>&) const noexcept { return true; }
+  bool operator==(const LineAligned<U>&) const noexcept {
+    return true;
+  }
 };
 template <class T>
 using LineArray = std::vector<T, LineAligned<T>>;
@@ -46,27 +50,27 @@ using LineArray = std::vector<T, LineAligned<T>>;
 /// What a caller supplies to create one owned particle.
 struct ParticleInit {
   ParticleId id;
-  Vec3 position;         // m
-  Vec3 velocity;         // m/s
-  Vec3 angular_velocity; // rad/s
-  Real radius = 0;       // m
-  Real density = 0;      // kg/m^3
+  Vec3 position;          // m
+  Vec3 velocity;          // m/s
+  Vec3 angular_velocity;  // rad/s
+  Real radius = 0;        // m
+  Real density = 0;       // kg/m^3
   MaterialIndex material = 0;
-  bool fixed = false;    // takes part in contacts, never moves
+  bool fixed = false;  // takes part in contacts, never moves
 };
 
 class ParticleStore {
  public:
   // Per-particle arrays (owned then ghosts).
   LineArray<ParticleId> id;
-  LineArray<Vec3> x;       // position, m
-  LineArray<Vec3> v;       // velocity, m/s
-  LineArray<Vec3> omega;   // angular velocity, rad/s
-  LineArray<Vec3> f;       // force, N
-  LineArray<Vec3> torque;  // torque, N m
-  LineArray<Real> radius;  // m
-  LineArray<Real> mass;    // kg (true mass, also for fixed particles; against a fixed
-                           // particle a contact takes the free one's mass as m*)
+  LineArray<Vec3> x;            // position, m
+  LineArray<Vec3> v;            // velocity, m/s
+  LineArray<Vec3> omega;        // angular velocity, rad/s
+  LineArray<Vec3> f;            // force, N
+  LineArray<Vec3> torque;       // torque, N m
+  LineArray<Real> radius;       // m
+  LineArray<Real> mass;         // kg (true mass, also for fixed particles; against a fixed
+                                // particle a contact takes the free one's mass as m*)
   LineArray<Real> inv_mass;     // 1/kg, 0 for fixed particles
   LineArray<Real> inv_inertia;  // 1/(kg m^2), 0 for fixed particles; I = 2/5 m R^2
   LineArray<MaterialIndex> material;

@@ -17,16 +17,22 @@ namespace {
 std::string name_of(std::int64_t target) {
   switch (target) {
 #if HWY_ARCH_X86
-    case HWY_AVX3: return "avx512";
-    case HWY_AVX3_DL: return "avx512dl";  // compiled only by TALUS_NATIVE builds
-    case HWY_AVX2: return "avx2";
+    case HWY_AVX3:
+      return "avx512";
+    case HWY_AVX3_DL:
+      return "avx512dl";  // compiled only by TALUS_NATIVE builds
+    case HWY_AVX2:
+      return "avx2";
 #endif
 #if HWY_ARCH_ARM
-    case HWY_NEON: return "neon";
+    case HWY_NEON:
+      return "neon";
 #endif
     case HWY_EMU128:
-    case HWY_SCALAR: return "scalar";
-    default: return fmt::format("{}", hwy::TargetName(target));
+    case HWY_SCALAR:
+      return "scalar";
+    default:
+      return fmt::format("{}", hwy::TargetName(target));
   }
 }
 

@@ -7,8 +7,9 @@
 ///
 /// Targets by name: "avx512" (x86 AVX-512 F/VL/DQ/BW: Highway's AVX3), "avx2" (x86 AVX2 with FMA),
 /// "neon" (ARMv8 Advanced SIMD), "scalar" (one lane, any CPU); and, only in builds tuned for
-/// the build machine (TALUS_NATIVE), "avx512dl" (AVX-512 with VNNI, VBMI2: Highway's AVX3_DL). SVE is not compiled: a contact's
-/// vectors are held in structs, which SVE's sizeless vectors cannot be; NEON serves ARM instead.
+/// the build machine (TALUS_NATIVE), "avx512dl" (AVX-512 with VNNI, VBMI2: Highway's AVX3_DL). SVE is not
+/// compiled: a contact's vectors are held in structs, which SVE's sizeless vectors cannot be; NEON serves ARM
+/// instead.
 #include <string>
 #include <vector>
 

@@ -26,7 +26,8 @@ Split ThreadBalance::split(const std::vector<std::uint32_t>& weight, int nt) {
   Split s = weighted_split(weight, capacity_, kShareGrain);
   share_weight_.assign(static_cast<std::size_t>(nt), 0);
   for (int t = 0; t < nt; ++t)
-    for (std::size_t i = s.begin(t); i < s.end(t); ++i) share_weight_[static_cast<std::size_t>(t)] += weight[i];
+    for (std::size_t i = s.begin(t); i < s.end(t); ++i)
+      share_weight_[static_cast<std::size_t>(t)] += weight[i];
   busy_.assign(static_cast<std::size_t>(nt), 0);
   return s;
 }

@@ -54,8 +54,9 @@ void uniform_models(const ContactTable& table, const ParticleStore& ps, const st
       if (!used[b]) continue;
       const auto mb = static_cast<MaterialIndex>(b);
       if (!table.has(ma, mb))
-        throw ConfigError(fmt::format("no [[contact]] for materials '{}' and '{}' (both are used by particles)",
-                                      table.name_of(ma), table.name_of(mb)));
+        throw ConfigError(
+            fmt::format("no [[contact]] for materials '{}' and '{}' (both are used by particles)",
+                        table.name_of(ma), table.name_of(mb)));
       pp.take(table, ma, mb);
     }
     for (const Wall& w : walls) {
@@ -133,7 +134,8 @@ void System::rebuild() {
   wall_list_.restore_history(ps_, saved_walls);
   x_at_build_.resize(ps_.n_owned());
   for (std::size_t i = 0; i < ps_.n_owned(); ++i)
-    x_at_build_[i] = {static_cast<float>(ps_.x[i].x), static_cast<float>(ps_.x[i].y), static_cast<float>(ps_.x[i].z)};
+    x_at_build_[i] = {static_cast<float>(ps_.x[i].x), static_cast<float>(ps_.x[i].y),
+                      static_cast<float>(ps_.x[i].z)};
   set_travel_margins();
   update_split();
   ++n_builds_;
@@ -141,7 +143,8 @@ void System::rebuild() {
 }
 
 void System::set_travel_margins() {
-  const TravelMargins m = travel_margins(std::span<const Vec3>(ps_.x.data(), ps_.x.size()), settings_.skin, cutoff_);
+  const TravelMargins m =
+      travel_margins(std::span<const Vec3>(ps_.x.data(), ps_.x.size()), settings_.skin, cutoff_);
   drift_margin_ = m.drift;
   skin_limit2_ = m.skin_limit2;
   pairs_.recheck_margin = m.recheck;
@@ -158,7 +161,8 @@ Real System::advance_travel(Real travel, const KickFlags& k, std::size_t begin, 
 void System::update_split() {
   const std::size_t n = ps_.n_owned();
   const int nt = threaded(n) ? omp_get_max_threads() : 1;
-  if (nt == 1 || pairs_.n_rows() != n || wall_list_.offset.size() != n + 1) {  // lists not (yet) built: by count
+  if (nt == 1 || pairs_.n_rows() != n ||
+      wall_list_.offset.size() != n + 1) {  // lists not (yet) built: by count
     split_ = even_split(n, nt);
     return;
   }
@@ -181,11 +185,11 @@ void System::init_forces(const Vec3& g) {
 
 void System::compute_forces() {
   // Owned forces start at the weight (set in the first half-kick or init_forces). Local images
-  // take no force (their terms go to their owners); other ghosts start at zero (below). Two passes, each thread on its own share of the particles: (1)
-  // the i sides of its rows' pairs and its particles' wall contacts; (2) after the barrier, the j
-  // sides of its particles, their images' folded onto them when the images are held locally
-  // (otherwise each image's sum goes to its owner through the Comm afterwards). Every particle
-  // sums in the same order for any thread count: weight, i sides in row order, walls, j sides in
+  // take no force (their terms go to their owners); other ghosts start at zero (below). Two passes, each
+  // thread on its own share of the particles: (1) the i sides of its rows' pairs and its particles' wall
+  // contacts; (2) after the barrier, the j sides of its particles, their images' folded onto them when the
+  // images are held locally (otherwise each image's sum goes to its owner through the Comm afterwards). Every
+  // particle sums in the same order for any thread count: weight, i sides in row order, walls, j sides in
   // pair order.
   const auto start = std::chrono::steady_clock::now();
   if (comm_->local_images()) {
@@ -219,12 +223,13 @@ void System::compute_forces() {
 
 System::ShareCounts System::force_share_i(int t, Real travel, double& wall_seconds) {
   ShareCounts c;
-  c.pairs = pair_i_sides(ps_, pairs_, table_, pp_normal_, pp_rolling_, settings_.dt, travel, comm_->local_images(),
-                         split_, t);
+  c.pairs = pair_i_sides(ps_, pairs_, table_, pp_normal_, pp_rolling_, settings_.dt, travel,
+                         comm_->local_images(), split_, t);
   const auto walls_start = std::chrono::steady_clock::now();
   c.walls = wall_forces_of(ps_, wall_list_, walls_, table_, pw_normal_, pw_rolling_, settings_.dt,
                            split_.begin(t), split_.end(t));
-  if (t == 0) wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - walls_start).count();
+  if (t == 0)
+    wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - walls_start).count();
   return c;
 }
 
@@ -277,8 +282,13 @@ struct System::FusedRun {
     ShareCounts counts;
   };
   FusedRun(int team_, std::int64_t max_steps_, bool finish_previous_, std::int64_t step0_, Real time0_)
-      : team(team_), max_steps(max_steps_), finish_previous(finish_previous_), step0(step0_), time0(time0_),
-        slots(static_cast<std::size_t>(team_)), barrier(team_) {}
+      : team(team_),
+        max_steps(max_steps_),
+        finish_previous(finish_previous_),
+        step0(step0_),
+        time0(time0_),
+        slots(static_cast<std::size_t>(team_)),
+        barrier(team_) {}
   const int team;
   const std::int64_t max_steps;
   const bool finish_previous;
@@ -369,13 +379,13 @@ void System::finish_fused(const FusedRun& run) {
 }
 
 KickFlags System::kick_share(bool finish_previous, std::int64_t next_step, std::size_t begin,
-                                      std::size_t end) {
+                             std::size_t end) {
   const Real dt = settings_.dt;
   const KickParams p{dt, gravity_.at(static_cast<Real>(next_step) * dt), skin_limit2_,
                      settings_.max_velocity * settings_.max_velocity};
-  const KickArrays a{ps_.x.data(),        ps_.v.data(),           ps_.omega.data(),
-                     ps_.f.data(),        ps_.torque.data(),      ps_.inv_mass.data(),
-                     ps_.inv_inertia.data(), ps_.mass.data(),     x_at_build_.data()};
+  const KickArrays a{ps_.x.data(),           ps_.v.data(),      ps_.omega.data(),
+                     ps_.f.data(),           ps_.torque.data(), ps_.inv_mass.data(),
+                     ps_.inv_inertia.data(), ps_.mass.data(),   x_at_build_.data()};
   const KickFlags r = kick_drift(finish_previous, begin, end, a, p);
   // Images held locally are moved here, by the thread that has just moved their owners (wasted
   // on a step that rebuilds, which makes new ones: one step in hundreds); the pair loop reads
@@ -430,8 +440,8 @@ void System::report_instability() const {
           "v = ({:.6g}, {:.6g}, {:.6g}) m/s, omega = ({:.6g}, {:.6g}, {:.6g}) rad/s, "
           "F = ({:.6g}, {:.6g}, {:.6g}) N, radius {:.6g} m (limit simulation.max_velocity = {} m/s; "
           "a time step too large for the stiffness, or overlapping initial particles, are the usual causes)",
-          nan ? "non-finite state" : "runaway velocity", step_, time_, ps_.id[i].value, x.x, x.y, x.z,
-          v.x, v.y, v.z, w.x, w.y, w.z, f.x, f.y, f.z, ps_.radius[i], settings_.max_velocity));
+          nan ? "non-finite state" : "runaway velocity", step_, time_, ps_.id[i].value, x.x, x.y, x.z, v.x,
+          v.y, v.z, w.x, w.y, w.z, f.x, f.y, f.z, ps_.radius[i], settings_.max_velocity));
     }
   }
   throw InstabilityError(fmt::format("unstable state at step {} (no particle found on rescan)", step_));

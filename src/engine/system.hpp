@@ -30,10 +30,10 @@
 namespace talus {
 
 struct SystemSettings {
-  Real dt = 1e-6;            // s
-  Real skin = 1e-3;          // m
-  int sort_every = 1;        // neighbour builds between cell-order sorts (0: never)
-  Real max_velocity = 100;   // m/s
+  Real dt = 1e-6;           // s
+  Real skin = 1e-3;         // m
+  int sort_every = 1;       // neighbour builds between cell-order sorts (0: never)
+  Real max_velocity = 100;  // m/s
 };
 
 struct Energy {
@@ -102,8 +102,14 @@ class System {
   std::size_t removed_count() const { return removed_count_; }
   Real removed_mass() const { return removed_mass_; }
   /// Restores clock and counters (checkpoints; tests).
-  void set_clock(Real time, std::int64_t step) { time_ = time; step_ = step; }
-  void set_removed(std::size_t count, Real mass) { removed_count_ = count; removed_mass_ = mass; }
+  void set_clock(Real time, std::int64_t step) {
+    time_ = time;
+    step_ = step;
+  }
+  void set_removed(std::size_t count, Real mass) {
+    removed_count_ = count;
+    removed_mass_ = mass;
+  }
   /// Forces a neighbour rebuild before the next force evaluation.
   void request_rebuild() { rebuild_requested_ = true; }
   /// Largest particle radius, m (sets the cell size and ghost cutoff).
@@ -172,7 +178,7 @@ class System {
   PairList pairs_;
   WallContactList wall_list_;
   LineArray<Vec3f> x_at_build_;  // positions at the last build (KickArrays::x0)
-  Real skin_limit2_ = 0;           // KickParams::limit2 (TravelMargins::skin_limit2)
+  Real skin_limit2_ = 0;         // KickParams::limit2 (TravelMargins::skin_limit2)
   // Bound on the distance any particle has moved since the last build relative to the centre of
   // each step's velocity box, m: the sum over steps of the box's half-diagonal times dt, each term
   // rounded up to whole kTravelQuantum so that the sum is exact (PairList::recheck).

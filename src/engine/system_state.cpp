@@ -42,14 +42,15 @@ void System::resume(BinaryReader& r) {
   if (r.value<std::uint32_t>() != sizeof(Real)) r.fail("written with another floating-point type");
   const Real dt = r.value<Real>(), skin = r.value<Real>();
   if (dt != settings_.dt || skin != settings_.skin)
-    r.fail(fmt::format("time step {} s and skin {} m differ from the configuration's {} s and {} m", dt,
-                       skin, settings_.dt, settings_.skin));
+    r.fail(fmt::format("time step {} s and skin {} m differ from the configuration's {} s and {} m", dt, skin,
+                       settings_.dt, settings_.skin));
   const auto n_walls = r.value<std::uint64_t>();
   if (n_walls != walls_.size())
     r.fail(fmt::format("{} walls, the configuration has {}", n_walls, walls_.size()));
   for (Wall& wall : walls_) {
     const std::string name = r.string();
-    if (name != wall.name()) r.fail(fmt::format("wall '{}' where the configuration has '{}'", name, wall.name()));
+    if (name != wall.name())
+      r.fail(fmt::format("wall '{}' where the configuration has '{}'", name, wall.name()));
     const Real add = r.value<Real>(), remove = r.value<Real>();
     wall.set_lifetime(add, remove);
   }

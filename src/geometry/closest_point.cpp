@@ -9,8 +9,7 @@ namespace {
 
 // Closest point on segment [s0, s1]; edge `edge`, end vertices `v0`, `v1`. A zero-length segment
 // gives its start vertex.
-ClosestPoint closest_on_segment(const Vec3& p, const Vec3& s0, const Vec3& s1, int edge, int v0,
-                                int v1) {
+ClosestPoint closest_on_segment(const Vec3& p, const Vec3& s0, const Vec3& s1, int edge, int v0, int v1) {
   const Vec3 e = s1 - s0;
   const Real len2 = norm2(e);
   const Real t = len2 > 0 ? dot(p - s0, e) / len2 : 0;

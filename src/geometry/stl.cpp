@@ -24,7 +24,9 @@ namespace {
 constexpr std::size_t kBinaryHeader = 84;  // 80-byte header + uint32 triangle count
 constexpr std::size_t kBinaryFacet = 50;   // normal, 3 vertices (12 float32), uint16 attribute
 
-std::string read_file(const std::string& path) { return read_input_file(path, "STL file", kMaxDataInputBytes); }
+std::string read_file(const std::string& path) {
+  return read_input_file(path, "STL file", kMaxDataInputBytes);
+}
 
 bool is_space(char ch) {
   return ch == ' ' || ch == '\t' || ch == '\n' || ch == '\r' || ch == '\f' || ch == '\v';
@@ -49,8 +51,7 @@ bool looks_ascii(std::string_view data) {
 void check_triangle(const Triangle& t, const std::string& where) {
   if (!is_finite(t.a) || !is_finite(t.b) || !is_finite(t.c)) {
     throw InputError(fmt::format(
-        "{} has a non-finite (NaN or infinite) vertex coordinate (expected finite numbers)",
-        where));
+        "{} has a non-finite (NaN or infinite) vertex coordinate (expected finite numbers)", where));
   }
   const Real longest2 = std::max({norm2(t.b - t.a), norm2(t.c - t.b), norm2(t.a - t.c)});
   const Real twice_area = norm(cross(t.b - t.a, t.c - t.a));
@@ -134,8 +135,7 @@ class AsciiParser {
   Real number() {
     std::string_view tok = next();
     std::string_view digits = tok;
-    if (!digits.empty() && digits.front() == '+')
-      digits.remove_prefix(1);  // from_chars rejects '+'
+    if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);  // from_chars rejects '+'
     Real value = 0;
     const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
     if (tok.empty() || ec != std::errc{} || end != digits.data() + digits.size()) {
@@ -151,8 +151,8 @@ class AsciiParser {
     if (!found.empty())
       shown = fmt::format("'{}'{}", input_excerpt(found.substr(0, 40), 40),
                           found.size() > 40 ? fmt::format("... ({} bytes)", found.size()) : "");
-    throw InputError(fmt::format("STL file '{}', line {}: expected {}, found {}", path_, tok_line_,
-                                 what, shown));
+    throw InputError(
+        fmt::format("STL file '{}', line {}: expected {}, found {}", path_, tok_line_, what, shown));
   }
 
   std::string_view text_;
@@ -172,10 +172,10 @@ Real read_f32_le(const char* p) { return std::bit_cast<float>(read_u32_le(p)); }
 
 std::vector<Triangle> parse_binary(std::string_view data, const std::string& path) {
   if (data.size() < kBinaryHeader) {
-    throw InputError(fmt::format(
-        "STL file '{}' is neither ASCII (starting with 'solid', no NUL bytes) nor binary "
-        "({} bytes, shorter than the 84-byte binary header)",
-        path, data.size()));
+    throw InputError(
+        fmt::format("STL file '{}' is neither ASCII (starting with 'solid', no NUL bytes) nor binary "
+                    "({} bytes, shorter than the 84-byte binary header)",
+                    path, data.size()));
   }
   const std::uint32_t n = read_u32_le(data.data() + 80);
   const std::uint64_t expected = kBinaryHeader + std::uint64_t{kBinaryFacet} * n;
@@ -187,8 +187,7 @@ std::vector<Triangle> parse_binary(std::string_view data, const std::string& pat
   }
   std::vector<Triangle> tris(n);
   for (std::uint32_t i = 0; i < n; ++i) {
-    const char* f =
-        data.data() + kBinaryHeader + std::size_t{kBinaryFacet} * i + 12;  // skip normal
+    const char* f = data.data() + kBinaryHeader + std::size_t{kBinaryFacet} * i + 12;  // skip normal
     Triangle& t = tris[i];
     int k = 0;
     for (Vec3* v : {&t.a, &t.b, &t.c}) {
@@ -207,11 +206,9 @@ std::vector<Triangle> read_stl(const std::string& path) { return parse_stl(read_
 
 std::vector<Triangle> parse_stl(std::string_view data, const std::string& path) {
   if (data.empty()) throw InputError(fmt::format("STL file '{}' is empty", path));
-  std::vector<Triangle> tris =
-      looks_ascii(data) ? AsciiParser(data, path).parse() : parse_binary(data, path);
+  std::vector<Triangle> tris = looks_ascii(data) ? AsciiParser(data, path).parse() : parse_binary(data, path);
   if (tris.empty())
-    throw InputError(
-        fmt::format("STL file '{}' contains no triangles (expected at least one facet)", path));
+    throw InputError(fmt::format("STL file '{}' contains no triangles (expected at least one facet)", path));
   return tris;
 }
 

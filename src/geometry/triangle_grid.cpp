@@ -20,8 +20,7 @@ bool overlaps(const Vec3& lo0, const Vec3& hi0, const Vec3& lo1, const Vec3& hi1
 
 void TriangleGrid::build(std::span<const Triangle> tris, Real cell_size) {
   if (!(cell_size > 0) || !std::isfinite(cell_size)) {
-    throw Error(
-        fmt::format("triangle grid: cell size {} m (expected a finite value > 0)", cell_size));
+    throw Error(fmt::format("triangle grid: cell size {} m (expected a finite value > 0)", cell_size));
   }
   if (tris.size() > std::numeric_limits<std::uint32_t>::max()) {
     throw Error(fmt::format("triangle grid: {} triangles (at most 2^32 - 1)", tris.size()));
@@ -102,10 +101,10 @@ void TriangleGrid::fill_cells() {
         }
   }
   if (n_items > std::numeric_limits<std::uint32_t>::max()) {
-    throw Error(fmt::format(
-        "triangle grid: {} cell entries for {} triangles at cell size {} m (too many; use a "
-        "larger cell size)",
-        n_items, n, cell_));
+    throw Error(
+        fmt::format("triangle grid: {} cell entries for {} triangles at cell size {} m (too many; use a "
+                    "larger cell size)",
+                    n_items, n, cell_));
   }
   cell_start_.assign(n_cells + 1, 0);
   for (std::size_t c = 0; c < n_cells; ++c) {
@@ -150,8 +149,7 @@ void TriangleGrid::query(const Vec3& lo, const Vec3& hi, std::vector<std::uint32
           // A triangle spanning several queried cells is reported only from the lowest of them,
           // so no duplicate removal is needed.
           const std::array<int, 3>& f = first_cell_[t];
-          if (x != std::max(f[0], q0[0]) || y != std::max(f[1], q0[1]) ||
-              z != std::max(f[2], q0[2])) {
+          if (x != std::max(f[0], q0[0]) || y != std::max(f[1], q0[1]) || z != std::max(f[2], q0[2])) {
             continue;
           }
           if (overlaps(lo, hi, lo_[t], hi_[t])) out.push_back(t);

@@ -65,13 +65,16 @@ Wall Wall::mesh(std::string name, MaterialIndex m, std::vector<geometry::Triangl
 
 geometry::ClosestPoint Wall::closest(const Vec3& x, std::uint32_t prim) const {
   switch (shape_) {
-    case WallShape::rectangle: return geometry::closest_point_rectangle(x, corner_, edge_a_, edge_b_);
-    case WallShape::polygon: return geometry::closest_point_convex_polygon(x, vertices_, normal_);
+    case WallShape::rectangle:
+      return geometry::closest_point_rectangle(x, corner_, edge_a_, edge_b_);
+    case WallShape::polygon:
+      return geometry::closest_point_convex_polygon(x, vertices_, normal_);
     case WallShape::mesh: {
       const auto& t = tris_[prim];
       return geometry::closest_point_triangle(x, t.a, t.b, t.c);
     }
-    default: return {x - normal_ * dot(x - point_, normal_), geometry::Feature::face, 0};
+    default:
+      return {x - normal_ * dot(x - point_, normal_), geometry::Feature::face, 0};
   }
 }
 
@@ -141,7 +144,8 @@ std::vector<std::vector<Vec3>> Wall::outline(Real extent) const {
   switch (shape_) {
     case WallShape::rectangle:
       return {{corner_, corner_ + edge_a_, corner_ + edge_a_ + edge_b_, corner_ + edge_b_}};
-    case WallShape::polygon: return {vertices_};
+    case WallShape::polygon:
+      return {vertices_};
     case WallShape::mesh: {
       std::vector<std::vector<Vec3>> polys;
       for (const auto& t : tris_) polys.push_back({t.a, t.b, t.c});
@@ -153,7 +157,8 @@ std::vector<std::vector<Vec3>> Wall::outline(Real extent) const {
       u = u / norm(u);
       const Vec3 v = cross(normal_, u);
       const Real h = 0.5 * extent;
-      return {{point_ - u * h - v * h, point_ + u * h - v * h, point_ + u * h + v * h, point_ - u * h + v * h}};
+      return {
+          {point_ - u * h - v * h, point_ + u * h - v * h, point_ + u * h + v * h, point_ - u * h + v * h}};
     }
   }
 }

@@ -18,9 +18,9 @@ enum class WallShape : std::uint8_t { plane, rectangle, polygon, mesh };
 
 /// Where a sphere touches one primitive of a wall.
 struct WallTouch {
-  Vec3 n;       // unit normal from the wall to the particle centre
-  Real delta;   // overlap, m
-  Vec3 point;   // closest point on the wall, m
+  Vec3 n;                                               // unit normal from the wall to the particle centre
+  Real delta;                                           // overlap, m
+  Vec3 point;                                           // closest point on the wall, m
   geometry::Feature feature = geometry::Feature::face;  // face, edge or vertex of the primitive
 };
 
@@ -37,7 +37,10 @@ class Wall {
   WallShape shape() const { return shape_; }
   std::size_t n_primitives() const { return shape_ == WallShape::mesh ? tris_.size() : 1; }
 
-  void set_lifetime(Real add_time, Real remove_time) { add_time_ = add_time; remove_time_ = remove_time; }
+  void set_lifetime(Real add_time, Real remove_time) {
+    add_time_ = add_time;
+    remove_time_ = remove_time;
+  }
   Real add_time() const { return add_time_; }
   Real remove_time() const { return remove_time_; }
   bool active_at(Real t) const { return t >= add_time_ && t < remove_time_; }
@@ -57,9 +60,9 @@ class Wall {
   std::string name_;
   MaterialIndex material_ = 0;
   WallShape shape_ = WallShape::plane;
-  Vec3 point_, normal_;           // plane; also the unit normal of rectangle / polygon
-  Vec3 corner_, edge_a_, edge_b_;  // rectangle
-  std::vector<Vec3> vertices_;     // polygon
+  Vec3 point_, normal_;                   // plane; also the unit normal of rectangle / polygon
+  Vec3 corner_, edge_a_, edge_b_;         // rectangle
+  std::vector<Vec3> vertices_;            // polygon
   std::vector<geometry::Triangle> tris_;  // mesh
   geometry::TriangleGrid grid_;
   Real add_time_ = -std::numeric_limits<Real>::infinity();

@@ -30,12 +30,14 @@ void WallContactList::load(BinaryReader& r, std::size_t n_owned, const std::vect
     r.fail("wall contact arrays of different lengths");
   if (offset.size() != n_owned + 1 || offset.front() != 0 || offset.back() != m ||
       !std::is_sorted(offset.begin(), offset.end()))
-    r.fail(fmt::format("row offsets that do not rise from 0 to the {} entries over {} particles", m, n_owned));
+    r.fail(
+        fmt::format("row offsets that do not rise from 0 to the {} entries over {} particles", m, n_owned));
   for (std::size_t e = 0; e < m; ++e)
     if (wall[e] >= walls.size() || prim[e] >= walls[wall[e]].n_primitives() || !is_finite(state[e].shear) ||
         !is_finite(state[e].rolling) || !is_finite(force[e]))
-      r.fail(fmt::format("entry {} names wall {} primitive {} ({} walls), or holds a value that is not finite", e,
-                         wall[e], prim[e], walls.size()));
+      r.fail(
+          fmt::format("entry {} names wall {} primitive {} ({} walls), or holds a value that is not finite",
+                      e, wall[e], prim[e], walls.size()));
   for (std::size_t k = 0; k < near.size(); ++k)
     if (near[k] >= n_owned || (k > 0 && near[k] <= near[k - 1]))
       r.fail(fmt::format("near particle {} is {} of {}, or out of order", k, near[k], n_owned));
@@ -48,8 +50,7 @@ bool key_less(const SavedWallContact& a, const SavedWallContact& b) {
 }
 }  // namespace
 
-void WallContactList::build(const ParticleStore& ps, const std::vector<Wall>& walls, Real time,
-                            Real skin) {
+void WallContactList::build(const ParticleStore& ps, const std::vector<Wall>& walls, Real time, Real skin) {
   const std::size_t n = ps.n_owned();
   std::vector<std::vector<std::pair<std::uint16_t, std::uint32_t>>> per(n);
   parallel_for(n, [&](std::size_t i) {
@@ -88,8 +89,7 @@ std::vector<SavedWallContact> WallContactList::save_history(const ParticleStore&
   return saved;
 }
 
-void WallContactList::restore_history(const ParticleStore& ps,
-                                      const std::vector<SavedWallContact>& saved) {
+void WallContactList::restore_history(const ParticleStore& ps, const std::vector<SavedWallContact>& saved) {
   if (saved.empty()) return;
   const std::size_t n = offset.size() - 1;
   parallel_for(n, [&](std::size_t i) {
@@ -225,8 +225,8 @@ void sum_wall_forces(const WallContactList& wc, std::vector<Vec3>& wall_force) {
 }
 
 std::size_t compute_wall_forces(ParticleStore& ps, WallContactList& wc, const std::vector<Wall>& walls,
-                                const ContactTable& table, NormalKind normal, RollingKind rolling,
-                                Real dt, std::vector<Vec3>& wall_force) {
+                                const ContactTable& table, NormalKind normal, RollingKind rolling, Real dt,
+                                std::vector<Vec3>& wall_force) {
   // Each thread the near particles within its own share of the particles.
   std::size_t contacts = 0;
   parallel_ranges(ps.n_owned(), [&](std::size_t begin, std::size_t end) {

@@ -37,7 +37,7 @@ class WallContactList {
   std::vector<std::uint16_t> wall;
   std::vector<std::uint32_t> prim;
   std::vector<ContactState> state;
-  std::vector<Vec3> force;  // force on the particle at the last evaluation, per entry
+  std::vector<Vec3> force;          // force on the particle at the last evaluation, per entry
   std::vector<std::uint32_t> near;  // the particles that have entries, in index order
 };
 
@@ -45,8 +45,8 @@ class WallContactList {
 /// total force each wall takes (minus the sum on particles), summed in entry order.
 /// Returns the number of closed wall contacts.
 std::size_t compute_wall_forces(ParticleStore& ps, WallContactList& wc, const std::vector<Wall>& walls,
-                                const ContactTable& table, NormalKind normal, RollingKind rolling,
-                                Real dt, std::vector<Vec3>& wall_force);
+                                const ContactTable& table, NormalKind normal, RollingKind rolling, Real dt,
+                                std::vector<Vec3>& wall_force);
 /// compute_wall_forces in two pieces, for callers that run the first inside a pass of their own:
 /// the forces on the owned particles [begin, end) (called by the thread that owns that share;
 /// returns the closed contacts among them), then, once every share is done, the total on each

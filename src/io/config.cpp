@@ -26,8 +26,7 @@ using namespace detail;  // Reader, Keys and the typed readers of config_parse.h
 template <typename E>
 using Choices = std::vector<std::pair<std::string_view, E>>;
 
-const Choices<NormalModel> kNormalModels{{"hooke", NormalModel::hooke},
-                                         {"hertz", NormalModel::hertz}};
+const Choices<NormalModel> kNormalModels{{"hooke", NormalModel::hooke}, {"hertz", NormalModel::hertz}};
 const Choices<TangentialFrame> kFrames{{"project", TangentialFrame::project},
                                        {"rotate", TangentialFrame::rotate}};
 const Choices<RollingModel> kRolling{
@@ -41,20 +40,18 @@ const Choices<WallKind> kWallKinds{{"plane", WallKind::plane},
                                    {"polygon", WallKind::polygon},
                                    {"stl", WallKind::stl}};
 
-const Keys kTopKeys{"simulation", "domain", "gravity", "material", "contact",
-                    "insert",     "wall",   "neighbor", "output", "flume"};
+const Keys kTopKeys{"simulation", "domain", "gravity",  "material", "contact",
+                    "insert",     "wall",   "neighbor", "output",   "flume"};
 const Keys kSimulationKeys{
-    "time_step", "time_step_fraction", "max_time_step_fraction", "duration", "steps",
+    "time_step", "time_step_fraction", "max_time_step_fraction",  "duration",    "steps",
     "seed",      "max_velocity",       "characteristic_velocity", "warmup_steps"};
 const Keys kMaterialKeys{"name", "density", "youngs_modulus", "poisson_ratio"};
-const Keys kContactKeys{
-    "materials",        "normal",   "normal_stiffness",   "tangential_stiffness",
-    "restitution",      "friction", "tangential_damping", "tensile_damping",
-    "tangential_frame", "rolling",  "rolling_friction",   "rolling_damping",
-    "rolling_lever"};
-const Keys kInsertKeys{"name",     "kind",           "material", "lo",         "hi",
-                       "count",    "solid_fraction", "radius",   "radius_min", "radius_max",
-                       "velocity", "seed",           "path",     "fixed"};
+const Keys kContactKeys{"materials",        "normal",   "normal_stiffness",   "tangential_stiffness",
+                        "restitution",      "friction", "tangential_damping", "tensile_damping",
+                        "tangential_frame", "rolling",  "rolling_friction",   "rolling_damping",
+                        "rolling_lever"};
+const Keys kInsertKeys{"name",   "kind",       "material",   "lo",       "hi",   "count", "solid_fraction",
+                       "radius", "radius_min", "radius_max", "velocity", "seed", "path",  "fixed"};
 const Keys kInsertFileKeys{"name", "kind", "material", "path", "fixed"};
 const Keys kWallCommonKeys{"name", "kind", "material", "add_time", "remove_time"};
 const Keys kWallPlaneKeys{"point", "normal"};
@@ -102,9 +99,9 @@ Simulation parse_simulation(const Reader& top, bool flume) {
     return s;
   }
   if (s.duration && s.steps) {
-    r.error(fmt::format(
-        "duration = {} and steps = {} are both given (expected exactly one of duration / steps)",
-        show_real(*s.duration), *s.steps));
+    r.error(
+        fmt::format("duration = {} and steps = {} are both given (expected exactly one of duration / steps)",
+                    show_real(*s.duration), *s.steps));
   }
   if (!s.duration && !s.steps) {
     r.error("neither duration nor steps is given (expected exactly one of duration / steps)");
@@ -153,8 +150,8 @@ Gravity parse_gravity(const Reader& top) {
     if (k > 0) {
       const GravityChange& prev = g.changes.back();
       expect(c, "time", ch.time > prev.time,
-             fmt::format("time > {} of [gravity.change.{}] (changes sorted by time)",
-                         show_real(prev.time), k - 1));
+             fmt::format("time > {} of [gravity.change.{}] (changes sorted by time)", show_real(prev.time),
+                         k - 1));
       // The tolerance lets a change start exactly where the previous ramp ends although
       // 0.1 + 0.05 > 0.15 in floating point.
       const Real ramp_end = prev.time + prev.ramp_duration;
@@ -179,15 +176,13 @@ std::vector<Material> parse_materials(const Reader& top) {
     m.name = required<std::string>(r, "name", "a non-empty string", &Reader::string);
     expect(r, "name", !m.name.empty(), "a non-empty string");
     for (std::size_t j = 0; j < out.size(); ++j) {
-      expect(r, "name", out[j].name != m.name,
-             fmt::format("a unique name; material {} already has it", j));
+      expect(r, "name", out[j].name != m.name, fmt::format("a unique name; material {} already has it", j));
     }
     set_positive(r, "density", " (kg/m^3)", m.density);
     m.youngs_modulus = optional_positive(r, "youngs_modulus", " (Pa)");
     m.poisson_ratio = r.real("poisson_ratio");
     if (m.poisson_ratio) {
-      expect(r, "poisson_ratio", *m.poisson_ratio > -1 && *m.poisson_ratio < 0.5,
-             "-1 < poisson_ratio < 0.5");
+      expect(r, "poisson_ratio", *m.poisson_ratio > -1 && *m.poisson_ratio < 0.5, "-1 < poisson_ratio < 0.5");
     }
     out.push_back(m);
   }
@@ -202,16 +197,15 @@ void check_contact_pair(const Reader& r, const ContactPair& c, const std::vector
   for (const std::string& name : {c.material_a, c.material_b}) {
     if (find_material(materials, name)) continue;
     std::string expected = fmt::format("declared material names; '{}' is not declared", name);
-    if (const auto s = detail::closest(name, names))
-      expected += fmt::format(" (did you mean '{}'?)", *s);
+    if (const auto s = detail::closest(name, names)) expected += fmt::format(" (did you mean '{}'?)", *s);
     r.fail("materials", expected);
   }
   for (const auto& prev : out) {
     const bool same = (prev.material_a == c.material_a && prev.material_b == c.material_b) ||
                       (prev.material_a == c.material_b && prev.material_b == c.material_a);
     expect(r, "materials", !same,
-           fmt::format("each unordered pair once; [contact.{}-{}] already gives it",
-                       prev.material_a, prev.material_b));
+           fmt::format("each unordered pair once; [contact.{}-{}] already gives it", prev.material_a,
+                       prev.material_b));
   }
 }
 
@@ -254,11 +248,11 @@ void check_contact_moduli(const Reader& r, const ContactPair& c, const std::vect
                            : !m.poisson_ratio ? "poisson_ratio"
                                               : nullptr;
       if (absent) {
-        r.error(fmt::format(
-            "normal = {} without normal_stiffness needs youngs_modulus and poisson_ratio on "
-            "both materials; [material.{}] has no {} (expected normal_stiffness > 0 or both "
-            "moduli)",
-            quote(to_string(c.normal)), name, absent));
+        r.error(
+            fmt::format("normal = {} without normal_stiffness needs youngs_modulus and poisson_ratio on "
+                        "both materials; [material.{}] has no {} (expected normal_stiffness > 0 or both "
+                        "moduli)",
+                        quote(to_string(c.normal)), name, absent));
       }
     }
   }
@@ -272,8 +266,7 @@ std::vector<ContactPair> parse_contacts(const Reader& top, const std::vector<Mat
     // The location names the pair when `materials` is readable.
     std::string location = fmt::format("[contact.{}]", k);
     const auto* mats = t["materials"].as_array();
-    const bool pair_ok =
-        mats && mats->size() == 2 && mats->get(0)->is_string() && mats->get(1)->is_string();
+    const bool pair_ok = mats && mats->size() == 2 && mats->get(0)->is_string() && mats->get(1)->is_string();
     if (pair_ok) {
       location = fmt::format("[contact.{}-{}]", *mats->get(0)->value<std::string_view>(),
                              *mats->get(1)->value<std::string_view>());
@@ -313,8 +306,7 @@ void parse_radius(const Reader& r, Insert& in) {
     r.missing("radius", "radius > 0 in m, or radius_min and radius_max");
   }
   if (!in.radius_max) r.missing("radius_max", "radius_max >= radius_min when radius_min is given");
-  if (!in.radius_min)
-    r.missing("radius_min", "0 < radius_min <= radius_max when radius_max is given");
+  if (!in.radius_min) r.missing("radius_min", "0 < radius_min <= radius_max when radius_max is given");
   expect(r, "radius_min", *in.radius_min > 0, "radius_min > 0 (m)");
   expect(r, "radius_max", *in.radius_max >= *in.radius_min,
          fmt::format("radius_max >= radius_min = {}", show_real(*in.radius_min)));
@@ -325,8 +317,7 @@ void parse_region(const Reader& r, const Domain& domain, Insert& in) {
   in.hi = required_vec3(r, "hi", "an array of 3 numbers [x, y, z] in m");
   for (int a = 0; a < 3; ++a) {
     if (!(in.lo[a] < in.hi[a])) {
-      r.fail("hi",
-             fmt::format("hi > lo = {} on every axis; {} is not", show_vec3(in.lo), "xyz"[a]));
+      r.fail("hi", fmt::format("hi > lo = {} on every axis; {} is not", show_vec3(in.lo), "xyz"[a]));
     }
   }
   const std::string box =
@@ -384,7 +375,8 @@ std::vector<Insert> parse_inserts(const Reader& top, const std::vector<Material>
             "solid_fraction)");
       }
       if (in.count)
-        expect(r, "count", *in.count > 0 && *in.count <= kMaxParticles, fmt::format("0 < count <= {}", kMaxParticles));
+        expect(r, "count", *in.count > 0 && *in.count <= kMaxParticles,
+               fmt::format("0 < count <= {}", kMaxParticles));
       if (in.solid_fraction) {
         const Real phi_max = in.kind == InsertKind::random ? kRandomFillMax : 0.74;
         expect(r, "solid_fraction", *in.solid_fraction > 0 && *in.solid_fraction <= phi_max,
@@ -425,9 +417,8 @@ void check_polygon(const Reader& r, const std::vector<Vec3>& v) {
   Vec3 area;  // Newell's method: twice the vector area, along the normal of the winding
   for (std::size_t i = 0; i < n; ++i) area += cross(v[i], v[(i + 1) % n]);
   for (std::size_t i = 0; i < n; ++i) {
-    expect(
-        r, "vertices", norm(v[(i + 1) % n] - v[i]) > 1e-12 * size,
-        fmt::format("distinct consecutive vertices; vertices {} and {} coincide", i, (i + 1) % n));
+    expect(r, "vertices", norm(v[(i + 1) % n] - v[i]) > 1e-12 * size,
+           fmt::format("distinct consecutive vertices; vertices {} and {} coincide", i, (i + 1) % n));
   }
   expect(r, "vertices", norm(area) > 1e-12 * size * size, "a polygon with non-zero area");
   const Vec3 normal = area / norm(area);
@@ -479,8 +470,8 @@ void parse_wall_shape(const Reader& r, Wall& w, const std::string& base_dir) {
       break;
     }
     case WallKind::polygon:
-      w.vertices = required<std::vector<Vec3>>(r, "vertices", "an array of >= 3 [x, y, z] points",
-                                               &Reader::vec3_list);
+      w.vertices =
+          required<std::vector<Vec3>>(r, "vertices", "an array of >= 3 [x, y, z] points", &Reader::vec3_list);
       check_polygon(r, w.vertices);
       break;
     case WallKind::stl:
@@ -507,8 +498,7 @@ std::vector<Wall> parse_walls(const Reader& top, const std::vector<Material>& ma
     w.name = required<std::string>(r, "name", "a non-empty string", &Reader::string);
     expect(r, "name", !w.name.empty(), "a non-empty string");
     for (std::size_t j = 0; j < out.size(); ++j) {
-      expect(r, "name", out[j].name != w.name,
-             fmt::format("a unique name; wall {} already has it", j));
+      expect(r, "name", out[j].name != w.name, fmt::format("a unique name; wall {} already has it", j));
     }
     if (const auto v = r.choice("kind", kWallKinds)) w.kind = *v;
     const Keys* shape = w.kind == WallKind::plane       ? &kWallPlaneKeys
@@ -570,8 +560,7 @@ void check_contact_coverage(const RunConfig& cfg) {
     }
   }
   for (const auto& w : cfg.walls) {
-    if (std::none_of(walls.begin(), walls.end(),
-                     [&](const User& u) { return u.material == w.material; })) {
+    if (std::none_of(walls.begin(), walls.end(), [&](const User& u) { return u.material == w.material; })) {
       walls.push_back({w.material, fmt::format("wall '{}'", w.name)});
     }
   }
@@ -583,10 +572,10 @@ void check_contact_coverage(const RunConfig& cfg) {
       }
     }
     const std::string users = &a == &b ? a.who : fmt::format("{} and {}", a.who, b.who);
-    throw ConfigError(fmt::format(
-        "[contact] missing pair {}-{}, needed by {} (expected a [[contact]] with materials = "
-        "[{}, {}])",
-        a.material, b.material, users, quote(a.material), quote(b.material)));
+    throw ConfigError(
+        fmt::format("[contact] missing pair {}-{}, needed by {} (expected a [[contact]] with materials = "
+                    "[{}, {}])",
+                    a.material, b.material, users, quote(a.material), quote(b.material)));
   };
   for (std::size_t i = 0; i < particles.size(); ++i) {
     for (std::size_t j = i; j < particles.size(); ++j) need(particles[i], particles[j]);
@@ -607,10 +596,10 @@ RunConfig parse_root(const toml::table& root, const std::string& base_dir) {
   if (flume) {
     for (const std::string_view key : {"domain", "gravity", "insert", "wall"}) {
       if (top.has(key)) {
-        throw ConfigError(fmt::format(
-            "[{}] is given together with [flume] (expected no [{}]: the flume builds its domain, "
-            "gravity, particles and walls from the [flume] keys, see docs/flume.md)",
-            key, key));
+        throw ConfigError(
+            fmt::format("[{}] is given together with [flume] (expected no [{}]: the flume builds its domain, "
+                        "gravity, particles and walls from the [flume] keys, see docs/flume.md)",
+                        key, key));
       }
     }
     cfg.flume = parse_flume(top, cfg.materials, base_dir);
@@ -639,8 +628,7 @@ RunConfig parse_root(const toml::table& root, const std::string& base_dir) {
     const Material& m = *find_material(cfg.materials, in.material);
     if (!(m.density > 0)) {
       Reader(nullptr, fmt::format("[material.{}]", m.name))
-          .missing("density",
-                   fmt::format("density > 0 in kg/m^3: insert '{}' uses this material", in.name));
+          .missing("density", fmt::format("density > 0 in kg/m^3: insert '{}' uses this material", in.name));
     }
   }
   check_contact_coverage(cfg);
@@ -650,14 +638,13 @@ RunConfig parse_root(const toml::table& root, const std::string& base_dir) {
 }  // namespace
 
 RunConfig load_config_string(std::string_view toml_text, std::string_view source_name,
-                             const std::string& base_dir,
-                             const std::vector<std::string>& overrides) {
+                             const std::string& base_dir, const std::vector<std::string>& overrides) {
   toml::table root;
   try {
     root = toml::parse(toml_text, std::string(source_name));
   } catch (const toml::parse_error& e) {
-    throw ConfigError(fmt::format("{}:{}:{}: TOML syntax error: {}", source_name,
-                                  e.source().begin.line, e.source().begin.column, e.description()));
+    throw ConfigError(fmt::format("{}:{}:{}: TOML syntax error: {}", source_name, e.source().begin.line,
+                                  e.source().begin.column, e.description()));
   }
   for (const auto& ov : overrides) detail::apply_override(root, ov);
   RunConfig cfg = parse_root(root, base_dir);

@@ -83,41 +83,44 @@ void parse_deflector(const Reader& r, Flume& f) {
   f.deflector_horizontal_length = optional_positive(r, "deflector_horizontal_length", " (m)");
   f.effective_height = optional_positive(r, "effective_height", " (m)");
   std::vector<std::string> given;
-  if (f.deflector_length) given.push_back(fmt::format("deflector_length = {}", show_real(*f.deflector_length)));
+  if (f.deflector_length)
+    given.push_back(fmt::format("deflector_length = {}", show_real(*f.deflector_length)));
   if (f.deflector_horizontal_length)
-    given.push_back(fmt::format("deflector_horizontal_length = {}", show_real(*f.deflector_horizontal_length)));
-  if (f.effective_height) given.push_back(fmt::format("effective_height = {}", show_real(*f.effective_height)));
+    given.push_back(
+        fmt::format("deflector_horizontal_length = {}", show_real(*f.deflector_horizontal_length)));
+  if (f.effective_height)
+    given.push_back(fmt::format("effective_height = {}", show_real(*f.effective_height)));
   if (given.size() > 1) {
     std::string both = given[0];
-    for (std::size_t k = 1; k < given.size(); ++k) both += (k + 1 == given.size() ? " and " : ", ") + given[k];
-    r.error(fmt::format(
-        "{} are given (expected at most one of deflector_length (l), deflector_horizontal_length "
-        "(L) and effective_height (R_c): the others follow from it, docs/flume.md)",
-        both));
+    for (std::size_t k = 1; k < given.size(); ++k)
+      both += (k + 1 == given.size() ? " and " : ", ") + given[k];
+    r.error(
+        fmt::format("{} are given (expected at most one of deflector_length (l), deflector_horizontal_length "
+                    "(L) and effective_height (R_c): the others follow from it, docs/flume.md)",
+                    both));
   }
   if (f.deflector_angle_deg) {
     const Real a = *f.deflector_angle_deg;
     expect(r, "deflector_angle_deg", a > 0 && a <= 90,
            "0 < deflector_angle_deg <= 90 (degrees from the barrier; 90 = orthogonal plate)");
     if (given.empty()) {
-      r.error(fmt::format(
-          "deflector_angle_deg = {} is given without a deflector size (expected one of "
-          "deflector_length, deflector_horizontal_length or effective_height; no deflector keys "
-          "at all for a control barrier)",
-          show_real(a)));
+      r.error(
+          fmt::format("deflector_angle_deg = {} is given without a deflector size (expected one of "
+                      "deflector_length, deflector_horizontal_length or effective_height; no deflector keys "
+                      "at all for a control barrier)",
+                      show_real(a)));
     }
   } else if (!given.empty()) {
-    r.error(fmt::format(
-        "{} is given without deflector_angle_deg (expected deflector_angle_deg in (0, 90] with "
-        "it, or no deflector keys for a control barrier)",
-        given[0]));
+    r.error(
+        fmt::format("{} is given without deflector_angle_deg (expected deflector_angle_deg in (0, 90] with "
+                    "it, or no deflector keys for a control barrier)",
+                    given[0]));
   }
 }
 
 }  // namespace
 
-Flume parse_flume(const Reader& top, const std::vector<Material>& materials,
-                  const std::string& base_dir) {
+Flume parse_flume(const Reader& top, const std::vector<Material>& materials, const std::string& base_dir) {
   const Reader r(top.table("flume"), "[flume]");
   r.check_keys(kFlumeKeys);
   Flume f;
@@ -125,8 +128,8 @@ Flume parse_flume(const Reader& top, const std::vector<Material>& materials,
   if (!(find_material(materials, f.material)->density > 0)) {
     r.fail("material", fmt::format("a material with density > 0; [material.{}] has no density", f.material));
   }
-  f.wall_material = required<std::string>(r, "wall_material", "the name of a declared [[material]]",
-                                          &Reader::string);
+  f.wall_material =
+      required<std::string>(r, "wall_material", "the name of a declared [[material]]", &Reader::string);
   if (!find_material(materials, f.wall_material)) {
     Keys names;
     for (const auto& m : materials) names.push_back(m.name);

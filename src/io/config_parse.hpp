@@ -62,8 +62,7 @@ inline void set_non_negative(const Reader& r, std::string_view key, Real& out) {
     out = *v;
   }
 }
-inline std::optional<Real> optional_positive(const Reader& r, std::string_view key,
-                                      std::string_view unit) {
+inline std::optional<Real> optional_positive(const Reader& r, std::string_view key, std::string_view unit) {
   const auto v = r.real(key);
   if (v) expect(r, key, *v > 0, fmt::format("{} > 0{}", key, unit));
   return v;
@@ -77,11 +76,11 @@ inline std::optional<std::uint64_t> optional_seed(const Reader& r) {
 
 /// Keys present in `r`'s table that belong to the table's schema but not to the chosen kind.
 inline void check_kind_keys(const Reader& r, const toml::table& t, std::string_view kind,
-                     const Keys& kind_keys) {
+                            const Keys& kind_keys) {
   for (const auto& [key, value] : t) {
     if (!contains(kind_keys, key.str())) {
-      r.error(fmt::format("key '{}' does not apply to kind = {} (keys for {}: {})", key.str(),
-                          quote(kind), kind, join(kind_keys)));
+      r.error(fmt::format("key '{}' does not apply to kind = {} (keys for {}: {})", key.str(), quote(kind),
+                          kind, join(kind_keys)));
     }
   }
 }
@@ -103,10 +102,9 @@ inline std::string resolve_path(const std::string& base_dir, const std::string& 
 }
 
 /// A file-path key: required, resolved against base_dir, and the file must exist.
-inline std::string existing_path_key(const Reader& r, std::string_view key,
-                                     const std::string& base_dir) {
-  const std::string p = required<std::string>(
-      r, key, "a file path (relative to the config file)", &Reader::string);
+inline std::string existing_path_key(const Reader& r, std::string_view key, const std::string& base_dir) {
+  const std::string p =
+      required<std::string>(r, key, "a file path (relative to the config file)", &Reader::string);
   expect(r, key, !p.empty(), "a non-empty file path");
   const std::string resolved = resolve_path(base_dir, p);
   std::error_code ec;
@@ -136,15 +134,12 @@ inline std::string declared_material(const Reader& r, const std::vector<Material
   for (const auto& m : ms) names.push_back(m.name);
   std::string expected = names.empty() ? std::string("a declared material (none is declared)")
                                        : fmt::format("a declared material: {}", join(names));
-  if (const auto s = detail::closest(name, names))
-    expected += fmt::format("; did you mean '{}'?", *s);
+  if (const auto s = detail::closest(name, names)) expected += fmt::format("; did you mean '{}'?", *s);
   r.fail("material", expected);
 }
 
-
 /// Parses the [flume] table (config_flume.cpp): key-level checks (types, ranges, conflicting
 /// deflector keys); checks that need the derived geometry run when the flume is planned.
-Flume parse_flume(const Reader& top, const std::vector<Material>& materials,
-                  const std::string& base_dir);
+Flume parse_flume(const Reader& top, const std::vector<Material>& materials, const std::string& base_dir);
 
 }  // namespace talus::config::detail

@@ -157,9 +157,7 @@ std::string join(const std::vector<std::string_view>& words, std::string_view se
 Reader::Reader(const toml::table* table, std::string location)
     : table_(table), location_(std::move(location)) {}
 
-const toml::node* Reader::get(std::string_view key) const {
-  return table_ ? table_->get(key) : nullptr;
-}
+const toml::node* Reader::get(std::string_view key) const { return table_ ? table_->get(key) : nullptr; }
 
 void Reader::check_keys(const std::vector<std::string_view>& allowed) const {
   if (!table_) return;
@@ -184,9 +182,7 @@ void Reader::missing(std::string_view key, std::string_view expected) const {
   error(fmt::format("missing required key '{}' (expected {})", key, expected));
 }
 
-void Reader::error(std::string_view message) const {
-  throw ConfigError(prefixed(location_, message));
-}
+void Reader::error(std::string_view message) const { throw ConfigError(prefixed(location_, message)); }
 
 void Reader::fail_choice(std::string_view key, const std::vector<std::string_view>& names) const {
   std::vector<std::string> quoted;
@@ -330,15 +326,15 @@ const toml::array* Reader::table_array(std::string_view key) const {
   if (a && std::all_of(a->begin(), a->end(), [](const toml::node& e) { return e.is_table(); })) {
     return a;
   }
-  fail(key, fmt::format("an array of tables, written [[...]], got {}",
-                        a ? "an array of values" : type_name(*n)));
+  fail(key,
+       fmt::format("an array of tables, written [[...]], got {}", a ? "an array of values" : type_name(*n)));
 }
 
 std::string shortest_floats(std::string_view text) {
   const auto digit = [](char c) { return c >= '0' && c <= '9'; };
   const auto word = [&](char c) {
-    return digit(c) || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_' || c == '-' ||
-           c == '+' || c == '.';
+    return digit(c) || (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_' || c == '-' || c == '+' ||
+           c == '.';
   };
   std::string out;
   out.reserve(text.size());
@@ -366,8 +362,8 @@ std::string shortest_floats(std::string_view text) {
     Real x = 0;
     const char* first = token.data() + (token[0] == '+' ? 1 : 0);
     const auto [ptr, ec] = std::from_chars(first, token.data() + token.size(), x);
-    const bool is_float = token.find_first_of(".eE") != std::string_view::npos &&
-                          token.find('_') == std::string_view::npos;
+    const bool is_float =
+        token.find_first_of(".eE") != std::string_view::npos && token.find('_') == std::string_view::npos;
     if (is_float && ec == std::errc() && ptr == token.data() + token.size()) {
       out += show_real(x);
     } else {
@@ -409,8 +405,8 @@ toml::table* select_element(toml::array& arr, std::string_view array_path, std::
   const auto [ptr, ec] = std::from_chars(segment.data(), segment.data() + segment.size(), index);
   if (ec == std::errc() && ptr == segment.data() + segment.size()) {
     if (index >= arr.size()) {
-      throw ConfigError(fmt::format("override '{}': [[{}]] has no element {} (it has {})",
-                                    override_text, array_path, index, arr.size()));
+      throw ConfigError(fmt::format("override '{}': [[{}]] has no element {} (it has {})", override_text,
+                                    array_path, index, arr.size()));
     }
     if (auto* t = arr.get(index)->as_table()) return t;
   } else {
@@ -425,17 +421,16 @@ toml::table* select_element(toml::array& arr, std::string_view array_path, std::
       if (const auto* m = (*t)["materials"].as_array(); m && m->size() == 2) {
         const auto a = m->get(0)->value<std::string_view>();
         const auto b = m->get(1)->value<std::string_view>();
-        if (a && b &&
-            (segment == fmt::format("{}-{}", *a, *b) || segment == fmt::format("{}-{}", *b, *a))) {
+        if (a && b && (segment == fmt::format("{}-{}", *a, *b) || segment == fmt::format("{}-{}", *b, *a))) {
           return t;
         }
       }
     }
-    throw ConfigError(fmt::format("override '{}': no [[{}]] element named '{}'", override_text,
-                                  array_path, segment));
+    throw ConfigError(
+        fmt::format("override '{}': no [[{}]] element named '{}'", override_text, array_path, segment));
   }
-  throw ConfigError(fmt::format("override '{}': element {} of '{}' is not a table", override_text,
-                                segment, array_path));
+  throw ConfigError(
+      fmt::format("override '{}': element {} of '{}' is not a table", override_text, segment, array_path));
 }
 
 }  // namespace
@@ -443,9 +438,9 @@ toml::table* select_element(toml::array& arr, std::string_view array_path, std::
 void apply_override(toml::table& root, std::string_view override_text) {
   const auto eq = override_text.find('=');
   const auto malformed = [&](std::string_view why) {
-    return ConfigError(fmt::format(
-        "override '{}' is malformed ({}; expected key=value, e.g. simulation.duration=0.5)",
-        override_text, why));
+    return ConfigError(
+        fmt::format("override '{}' is malformed ({}; expected key=value, e.g. simulation.duration=0.5)",
+                    override_text, why));
   };
   if (eq == std::string_view::npos) throw malformed("no '='");
   const std::string_view key = trim(override_text.substr(0, eq));
@@ -481,18 +476,18 @@ void apply_override(toml::table& root, std::string_view override_text) {
       ++k;
     } else if (auto* a = child->as_array()) {
       if (k + 2 >= segments.size()) {
-        throw ConfigError(fmt::format(
-            "override '{}': '{}' is an array of tables; address a key of one element, e.g. "
-            "{}.0.<key>=<value> or {}.<name>.<key>=<value>",
-            override_text, path, path, path));
+        throw ConfigError(
+            fmt::format("override '{}': '{}' is an array of tables; address a key of one element, e.g. "
+                        "{}.0.<key>=<value> or {}.<name>.<key>=<value>",
+                        override_text, path, path, path));
       }
       current = select_element(*a, path, segments[k + 1], override_text);
       path += '.';
       path += segments[k + 1];
       k += 2;
     } else {
-      throw ConfigError(fmt::format("override '{}': '{}' is {}, not a table", override_text, path,
-                                    type_name(*child)));
+      throw ConfigError(
+          fmt::format("override '{}': '{}' is {}, not a table", override_text, path, type_name(*child)));
     }
   }
   const std::string_view last = segments.back();

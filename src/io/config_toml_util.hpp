@@ -76,8 +76,7 @@ class Reader {
   [[noreturn]] void error(std::string_view message) const;
 
  private:
-  [[noreturn]] void fail_choice(std::string_view key,
-                                const std::vector<std::string_view>& names) const;
+  [[noreturn]] void fail_choice(std::string_view key, const std::vector<std::string_view>& names) const;
 
   const toml::table* table_;
   std::string location_;

@@ -114,8 +114,8 @@ toml::table gravity_table(const Gravity& g) {
   if (!g.changes.empty()) {
     toml::array changes;
     for (const auto& c : g.changes) {
-      changes.push_back(toml::table{
-          {"time", c.time}, {"vector", vec(c.vector)}, {"ramp_duration", c.ramp_duration}});
+      changes.push_back(
+          toml::table{{"time", c.time}, {"vector", vec(c.vector)}, {"ramp_duration", c.ramp_duration}});
     }
     grav.insert_or_assign("change", std::move(changes));
   }
@@ -219,10 +219,8 @@ toml::table contact_table(const ContactPair& c) {
 }
 
 toml::table insert_table(const Insert& in) {
-  toml::table t{{"name", in.name},
-                {"kind", to_string(in.kind)},
-                {"material", in.material},
-                {"fixed", in.fixed}};
+  toml::table t{
+      {"name", in.name}, {"kind", to_string(in.kind)}, {"material", in.material}, {"fixed", in.fixed}};
   if (in.kind == InsertKind::file) {
     t.insert_or_assign("path", in.path);
   } else {
@@ -299,8 +297,7 @@ std::string to_toml(const RunConfig& cfg) {
   put_opt(nb, "skin", cfg.neighbor.skin);
   root.insert_or_assign("neighbor", std::move(nb));
 
-  toml::table out{{"interval", cfg.output.interval},
-                  {"write_final_state", cfg.output.write_final_state}};
+  toml::table out{{"interval", cfg.output.interval}, {"write_final_state", cfg.output.write_final_state}};
   put_opt(out, "vtk_interval", cfg.output.vtk_interval);
   root.insert_or_assign("output", std::move(out));
 

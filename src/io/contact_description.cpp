@@ -31,7 +31,8 @@ ContactDescription describe_contact(const config::ContactPair& c) {
 }
 
 ContactTable make_contact_table(const std::vector<config::Material>& materials,
-                                const std::vector<config::ContactPair>& contacts, Real characteristic_velocity) {
+                                const std::vector<config::ContactPair>& contacts,
+                                Real characteristic_velocity) {
   std::vector<MaterialDescription> m;
   m.reserve(materials.size());
   for (const auto& x : materials) m.push_back(describe_material(x));

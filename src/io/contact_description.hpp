@@ -12,6 +12,7 @@ MaterialDescription describe_material(const config::Material& m);
 ContactDescription describe_contact(const config::ContactPair& c);
 /// The table of every material pair's law, from the configuration's materials and contacts.
 ContactTable make_contact_table(const std::vector<config::Material>& materials,
-                                const std::vector<config::ContactPair>& contacts, Real characteristic_velocity);
+                                const std::vector<config::ContactPair>& contacts,
+                                Real characteristic_velocity);
 
 }  // namespace talus

@@ -41,8 +41,9 @@ CsvWriter CsvWriter::resume(const std::filesystem::path& path, std::vector<std::
   std::error_code ec;
   const std::uintmax_t have = std::filesystem::file_size(path, ec);
   if (ec || have < size)
-    throw InputError(fmt::format("cannot resume CSV '{}': {} (the checkpoint expects at least {} bytes)", path.string(),
-                            ec ? ec.message() : fmt::format("only {} bytes", have), size));
+    throw InputError(fmt::format("cannot resume CSV '{}': {} (the checkpoint expects at least {} bytes)",
+                                 path.string(), ec ? ec.message() : fmt::format("only {} bytes", have),
+                                 size));
   std::filesystem::resize_file(path, size);
   CsvWriter w(path, std::move(columns), size);
   return w;
@@ -56,8 +57,8 @@ CsvWriter::CsvWriter(const std::filesystem::path& path, std::vector<std::string>
 
 void CsvWriter::check_count(std::size_t n) const {
   if (n != columns_.size()) {
-    throw Error(fmt::format("CSV '{}': row has {} values, expected {} (one per column)",
-                            path_.string(), n, columns_.size()));
+    throw Error(fmt::format("CSV '{}': row has {} values, expected {} (one per column)", path_.string(), n,
+                            columns_.size()));
   }
 }
 

@@ -96,11 +96,11 @@ bool draw_with_gnuplot(const fs::path& dir, const std::string& stem, const std::
     return false;
   }
   const bool ran = run_gnuplot(program, dir, gp, log_name);
-  const bool made = std::all_of(outputs.begin(), outputs.end(), [&](const std::string& o) {
-    return fs::exists(dir / o, ec);
-  });
+  const bool made = std::all_of(outputs.begin(), outputs.end(),
+                                [&](const std::string& o) { return fs::exists(dir / o, ec); });
   if (!ran || !made) {
-    log::warn("gnuplot failed on {} (see {} there; the script and its data are kept)", (dir / gp).string(), log_name);
+    log::warn("gnuplot failed on {} (see {} there; the script and its data are kept)", (dir / gp).string(),
+              log_name);
     return false;
   }
   fs::remove(dir / log_name, ec);

@@ -1,8 +1,8 @@
 #pragma once
 /// gnuplot, driven without a shell: the one place talus starts it (the flume's pictures,
-/// analysis/pictures, and the study report's figures, study/report). Text from configurations, case names or paths reaches it only inside
-/// gnuplot_string literals, where gnuplot substitutes no command and no macro, and paths only as
-/// argument vectors, where no shell reads them.
+/// analysis/pictures, and the study report's figures, study/report). Text from configurations, case names or
+/// paths reaches it only inside gnuplot_string literals, where gnuplot substitutes no command and no macro,
+/// and paths only as argument vectors, where no shell reads them.
 #include <filesystem>
 #include <string>
 #include <string_view>

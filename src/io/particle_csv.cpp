@@ -17,9 +17,8 @@ namespace talus::io {
 
 namespace {
 
-constexpr std::array<std::string_view, 11> kColumns = {"id",       "x_m",      "y_m",     "z_m",
-                                                       "radius_m", "vx_m_s",   "vy_m_s",  "vz_m_s",
-                                                       "wx_rad_s", "wy_rad_s", "wz_rad_s"};
+constexpr std::array<std::string_view, 11> kColumns = {
+    "id", "x_m", "y_m", "z_m", "radius_m", "vx_m_s", "vy_m_s", "vz_m_s", "wx_rad_s", "wy_rad_s", "wz_rad_s"};
 
 /// Text of the file as shown in a message (input_excerpt): at most 60 bytes.
 std::string shown(std::string_view text) { return input_excerpt(text, 60); }
@@ -76,12 +75,12 @@ std::vector<CsvParticle> parse_particles_csv(std::string_view content, const std
     p.velocity = {val[5], val[6], val[7]};
     p.angular_velocity = {val[8], val[9], val[10]};
     if (!(p.radius > 0))
-      in.fail(fmt::format("column 'radius_m': radius must be > 0, found {} (id {})", shown(trim_cell(cells[4])),
-                          p.id.value));
+      in.fail(fmt::format("column 'radius_m': radius must be > 0, found {} (id {})",
+                          shown(trim_cell(cells[4])), p.id.value));
     const auto [it, inserted] = first_line.emplace(p.id.value, in.line_number());
     if (!inserted)
-      in.fail(fmt::format("column 'id': duplicate id {} (first on line {}; expected each id once)", p.id.value,
-                          it->second));
+      in.fail(fmt::format("column 'id': duplicate id {} (first on line {}; expected each id once)",
+                          p.id.value, it->second));
     out.push_back(p);
   }
   return out;
@@ -91,16 +90,14 @@ void write_particles_csv(const std::filesystem::path& path, const ParticleStore&
   std::string text;
   const std::size_t n = ps.n_owned();
   text.reserve(64 + n * 11 * 24);
-  fmt::format_to(std::back_inserter(text), "{},{}\n", kParticleCsvHeader,
-                 kParticleCsvAngularColumns);
+  fmt::format_to(std::back_inserter(text), "{},{}\n", kParticleCsvHeader, kParticleCsvAngularColumns);
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& x = ps.x[i];
     const Vec3& v = ps.v[i];
     const Vec3& w = ps.omega[i];
-    fmt::format_to(
-        std::back_inserter(text),
-        "{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
-        ps.id[i].value, x.x, x.y, x.z, ps.radius[i], v.x, v.y, v.z, w.x, w.y, w.z);
+    fmt::format_to(std::back_inserter(text),
+                   "{},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g},{:.17g}\n",
+                   ps.id[i].value, x.x, x.y, x.z, ps.radius[i], v.x, v.y, v.z, w.x, w.y, w.z);
   }
   write_file_atomic(path, text);
 }

@@ -24,8 +24,7 @@ struct CsvParticle {
 };
 
 /// The eight required columns, joined by commas.
-inline constexpr std::string_view kParticleCsvHeader =
-    "id,x_m,y_m,z_m,radius_m,vx_m_s,vy_m_s,vz_m_s";
+inline constexpr std::string_view kParticleCsvHeader = "id,x_m,y_m,z_m,radius_m,vx_m_s,vy_m_s,vz_m_s";
 /// The optional angular velocity columns that may follow them.
 inline constexpr std::string_view kParticleCsvAngularColumns = "wx_rad_s,wy_rad_s,wz_rad_s";
 

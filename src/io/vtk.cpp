@@ -22,13 +22,12 @@ constexpr std::string_view byte_order() {
 }
 
 void append_base64(std::string& out, const unsigned char* data, std::size_t n) {
-  static constexpr char kAlphabet[] =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   out.reserve(out.size() + (n + 2) / 3 * 4);
   std::size_t i = 0;
   for (; i + 3 <= n; i += 3) {
-    const std::uint32_t v = (std::uint32_t{data[i]} << 16) | (std::uint32_t{data[i + 1]} << 8) |
-                            std::uint32_t{data[i + 2]};
+    const std::uint32_t v =
+        (std::uint32_t{data[i]} << 16) | (std::uint32_t{data[i + 1]} << 8) | std::uint32_t{data[i + 2]};
     out += kAlphabet[(v >> 18) & 63];
     out += kAlphabet[(v >> 12) & 63];
     out += kAlphabet[(v >> 6) & 63];
@@ -64,11 +63,10 @@ constexpr std::string_view vtk_type_name<std::int32_t>() {
 template <typename T>
 void data_array(std::string& out, std::string_view indent, std::string_view name, int components,
                 const std::vector<T>& values) {
-  fmt::format_to(
-      std::back_inserter(out),
-      "{}<DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"binary\">\n"
-      "{}  ",
-      indent, vtk_type_name<T>(), name, components, indent);
+  fmt::format_to(std::back_inserter(out),
+                 "{}<DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"binary\">\n"
+                 "{}  ",
+                 indent, vtk_type_name<T>(), name, components, indent);
   const std::uint64_t nbytes = values.size() * sizeof(T);
   unsigned char header[sizeof nbytes];
   std::memcpy(header, &nbytes, sizeof nbytes);
@@ -113,8 +111,7 @@ void write_particles_vtp(const std::filesystem::path& path, const ParticleStore&
     offsets[i] = static_cast<std::int64_t>(i + 1);
     speed[i] = norm(ps.v[i]);
   }
-  const std::vector<double> radius(ps.radius.begin(),
-                                   ps.radius.begin() + static_cast<std::ptrdiff_t>(n));
+  const std::vector<double> radius(ps.radius.begin(), ps.radius.begin() + static_cast<std::ptrdiff_t>(n));
 
   std::string out;
   out.reserve(1024 + n * 200);
@@ -147,8 +144,8 @@ void write_walls_vtp(const std::filesystem::path& path, std::span<const WallPoly
   for (std::size_t k = 0; k < polys.size(); ++k) {
     const WallPolygon& p = polys[k];
     if (p.vertices.size() < 3) {
-      throw Error(fmt::format("wall polygon {} '{}' has {} vertices (a polygon needs at least 3)",
-                              k, p.name, p.vertices.size()));
+      throw Error(fmt::format("wall polygon {} '{}' has {} vertices (a polygon needs at least 3)", k, p.name,
+                              p.vertices.size()));
     }
     for (const Vec3& v : p.vertices) {
       connectivity.push_back(static_cast<std::int64_t>(points.size()));
@@ -186,8 +183,7 @@ PvdSeries::PvdSeries(std::filesystem::path pvd_path, std::vector<std::pair<doubl
 
 void PvdSeries::add(double time, const std::string& relative_file) {
   if (!std::isfinite(time)) {
-    throw Error(fmt::format("PVD '{}': time {} for '{}' is not finite", path_.string(), time,
-                            relative_file));
+    throw Error(fmt::format("PVD '{}': time {} for '{}' is not finite", path_.string(), time, relative_file));
   }
   entries_.emplace_back(time, relative_file);
   write();

@@ -31,8 +31,9 @@ namespace {
 // (sorted[q]) go to out, in q order; returns how many. out has room for q1 - q0 + kMaxRealLanes
 // more. The distance is fma(dz, dz, fma(dy, dy, dx dx)) in every lane and in the one-lane loop,
 // so every target lists the same pairs.
-HWY_INLINE std::size_t partners_in_run(const PairList::CellOrder& c, std::size_t q0, std::size_t q1, const Vec3& xi,
-                            Real reach_i, std::uint32_t idi, std::uint32_t* __restrict out) {
+HWY_INLINE std::size_t partners_in_run(const PairList::CellOrder& c, std::size_t q0, std::size_t q1,
+                                       const Vec3& xi, Real reach_i, std::uint32_t idi,
+                                       std::uint32_t* __restrict out) {
   const Real* __restrict const px = c.x;
   const Real* __restrict const py = c.y;
   const Real* __restrict const pz = c.z;
@@ -68,7 +69,8 @@ HWY_INLINE std::size_t partners_in_run(const PairList::CellOrder& c, std::size_t
     const auto d2 = fma(d, dz, dz, fma(d, dy, dy, dx * dx));
     const auto r = ri + hn::MaskedLoad(in, d, reach + q);
     // the distance test's mask, moved to the 32-bit lanes (all ones or zero, narrowed)
-    const auto near = hn::MaskFromVec(hn::TruncateTo(d32, hn::BitCast(du, hn::VecFromMask(d, hn::And(in, d2 < r * r)))));
+    const auto near =
+        hn::MaskFromVec(hn::TruncateTo(d32, hn::BitCast(du, hn::VecFromMask(d, hn::And(in, d2 < r * r)))));
     const auto in32 = hn::MaskFromVec(hn::TruncateTo(d32, hn::BitCast(du, hn::VecFromMask(d, in))));
     const auto m = hn::And(near, idv < hn::MaskedLoad(in32, d32, id + q));
     found += compress_store(hn::MaskedLoad(in32, d32, sorted + q), m, d32, out + found);
@@ -153,10 +155,12 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
   offset.assign(n + 1, 0);
   const int nt = threaded(n) ? omp_get_max_threads() : 1;
   if (scratch_.size() < static_cast<std::size_t>(nt)) scratch_.resize(nt);
-  std::vector<std::size_t> used(static_cast<std::size_t>(nt), 0);  // a thread the team may not start lists none
+  std::vector<std::size_t> used(static_cast<std::size_t>(nt),
+                                0);  // a thread the team may not start lists none
   parallel_ranges(n, [&](std::size_t begin, std::size_t end) {
     const int t = threaded(n) ? omp_get_thread_num() : 0;
-    const std::size_t count = HWY_DYNAMIC_DISPATCH(ListRows)(cells, grid, ps, skin, begin, end, scratch_[t], offset.data());
+    const std::size_t count =
+        HWY_DYNAMIC_DISPATCH(ListRows)(cells, grid, ps, skin, begin, end, scratch_[t], offset.data());
     used[static_cast<std::size_t>(t)] = count;
   });
   std::size_t base = 0;
@@ -209,12 +213,14 @@ void PairList::load(BinaryReader& r, std::size_t n_owned, std::size_t n_particle
     r.fail("neighbour list arrays of different lengths");
   if (offset.size() != n_owned + 1 || offset.front() != 0 || offset.back() != j.size() ||
       !std::is_sorted(offset.begin(), offset.end()))
-    r.fail(fmt::format("row offsets that do not rise from 0 to the {} entries over {} particles", j.size(), n_owned));
+    r.fail(fmt::format("row offsets that do not rise from 0 to the {} entries over {} particles", j.size(),
+                       n_owned));
   for (std::size_t p = 0; p < j.size(); ++p) {
-    const bool finite = std::all_of(slot(p), slot(p) + history_size_, [](Real h) { return std::isfinite(h); });
+    const bool finite =
+        std::all_of(slot(p), slot(p) + history_size_, [](Real h) { return std::isfinite(h); });
     if (j[p] >= n_particles || touching[p] > 1 || !finite)
-      r.fail(fmt::format("entry {} has partner {} of {} particles, or a flag or history out of range", p, j[p],
-                         n_particles));
+      r.fail(fmt::format("entry {} has partner {} of {} particles, or a flag or history out of range", p,
+                         j[p], n_particles));
   }
   recheck.assign(j.size(), 0);  // not stored: the first evaluation checks every pair again
   set_rows();
@@ -254,7 +260,8 @@ SavedHistories PairList::save_history(const ParticleStore& ps) const {
 
 // Row i's contacts with history, from saved.contacts[q] on: listed, sorted by id_b, their slots
 // copied in that order, and the row indexed by its id.
-void PairList::save_row(const ParticleStore& ps, std::size_t i, std::uint32_t q, SavedHistories& saved) const {
+void PairList::save_row(const ParticleStore& ps, std::size_t i, std::uint32_t q,
+                        SavedHistories& saved) const {
   const std::uint32_t q0 = q;
   for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p)
     if (touching[p] && has_history(p)) saved.contacts[q++] = {ps.id[i], ps.id[j[p]], p};
@@ -268,7 +275,8 @@ void PairList::save_row(const ParticleStore& ps, std::size_t i, std::uint32_t q,
 
 void PairList::restore_history(const ParticleStore& ps, const SavedHistories& saved) {
   if (saved.empty()) return;
-  if (saved.history_size != history_size_) throw Error("PairList::restore_history: histories of another size");
+  if (saved.history_size != history_size_)
+    throw Error("PairList::restore_history: histories of another size");
   const std::size_t n = n_rows();
   parallel_for(n, [&](std::size_t i) {
     const std::size_t a = ps.id[i].value;
@@ -277,8 +285,7 @@ void PairList::restore_history(const ParticleStore& ps, const SavedHistories& sa
     const auto last = first + saved.count[a];
     for (std::uint32_t p = offset[i]; p < offset[i + 1]; ++p) {
       const ParticleId b = ps.id[j[p]];
-      auto it = std::lower_bound(first, last, b,
-                                 [](const SavedContact& s, ParticleId v) { return s.b < v; });
+      auto it = std::lower_bound(first, last, b, [](const SavedContact& s, ParticleId v) { return s.b < v; });
       if (it != last && it->b == b) {
         const auto c = static_cast<std::size_t>(it - saved.contacts.begin());
         std::copy_n(saved.history.data() + c * history_size_, history_size_, slot(p));

@@ -56,9 +56,9 @@ class PairList {
   void load(BinaryReader& r, std::size_t n_owned, std::size_t n_particles);
   std::size_t n_rows() const { return offset.empty() ? 0 : offset.size() - 1; }
 
-  std::vector<std::uint32_t> offset;   // row i: pairs [offset[i], offset[i+1])
-  std::vector<std::uint32_t> j;        // partner index of each pair
-  std::vector<std::uint32_t> row;      // and its row (the owned particle i)
+  std::vector<std::uint32_t> offset;  // row i: pairs [offset[i], offset[i+1])
+  std::vector<std::uint32_t> j;       // partner index of each pair
+  std::vector<std::uint32_t> row;     // and its row (the owned particle i)
   // Pair p's history: history_size() Reals from history[p * history_size()] (all zero while the
   // pair is open). One array, the slots side by side: the force loop streams only what its law
   // keeps (three Reals a pair without a rolling spring).
@@ -97,7 +97,11 @@ class PairList {
     std::vector<std::uint32_t> k;  // the partner index
     std::vector<Vec3> force;       // on k, N
     std::vector<Vec3> torque;      // on k, N m
-    void clear() { k.clear(); force.clear(); torque.clear(); }
+    void clear() {
+      k.clear();
+      force.clear();
+      torque.clear();
+    }
   };
   /// jside[t][d]: from the rows of thread t's share to the particles of share d.
   std::vector<std::vector<JSide>> jside;

@@ -20,9 +20,15 @@ std::vector<Wall> build_walls(const config::RunConfig& cfg, const ContactTable& 
     const MaterialIndex m = table.index_of(w.material);
     Wall wall;
     switch (w.kind) {
-      case config::WallKind::plane: wall = Wall::plane(w.name, m, w.point, w.normal); break;
-      case config::WallKind::rectangle: wall = Wall::rectangle(w.name, m, w.corner, w.edge_a, w.edge_b); break;
-      case config::WallKind::polygon: wall = Wall::polygon(w.name, m, w.vertices); break;
+      case config::WallKind::plane:
+        wall = Wall::plane(w.name, m, w.point, w.normal);
+        break;
+      case config::WallKind::rectangle:
+        wall = Wall::rectangle(w.name, m, w.corner, w.edge_a, w.edge_b);
+        break;
+      case config::WallKind::polygon:
+        wall = Wall::polygon(w.name, m, w.vertices);
+        break;
       case config::WallKind::stl: {
         auto tris = geometry::read_stl(w.path);
         for (auto& t : tris)
@@ -61,10 +67,11 @@ std::vector<ParticleInit> insert_all(const config::RunConfig& cfg, const Contact
   for (const auto& p : particles)
     for (int a = 0; a < 3; ++a)
       if (p.position[a] < cfg.domain.lo[a] || p.position[a] > cfg.domain.hi[a])
-        throw ConfigError(fmt::format(
-            "[domain] particle id {} at ({}, {}, {}) m lies outside the domain [{}, {}] along {} "
-            "(expected every inserted particle inside lo..hi)",
-            p.id.value, p.position.x, p.position.y, p.position.z, cfg.domain.lo[a], cfg.domain.hi[a], "xyz"[a]));
+        throw ConfigError(
+            fmt::format("[domain] particle id {} at ({}, {}, {}) m lies outside the domain [{}, {}] along {} "
+                        "(expected every inserted particle inside lo..hi)",
+                        p.id.value, p.position.x, p.position.y, p.position.z, cfg.domain.lo[a],
+                        cfg.domain.hi[a], "xyz"[a]));
   return particles;
 }
 
@@ -121,22 +128,23 @@ void choose_time_step(const config::RunConfig& cfg, const std::string& shortest_
       throw ConfigError(fmt::format(
           "[simulation] time_step = {} (expected time_step <= max_time_step_fraction * t_c = {} * {:.6g} "
           "= {:.6g} s, the shortest contact time being that of {} at {} m/s)",
-          d.time_step, cfg.simulation.max_time_step_fraction, d.shortest_contact_time, bound,
-          shortest_pair, v));
+          d.time_step, cfg.simulation.max_time_step_fraction, d.shortest_contact_time, bound, shortest_pair,
+          v));
   } else {
     d.time_step = cfg.simulation.time_step_fraction * d.shortest_contact_time;
   }
   d.contact_time_over_dt = d.shortest_contact_time / d.time_step;
   d.skin = cfg.neighbor.skin.value_or(0.3 * d.max_radius);
-  d.steps = cfg.simulation.steps ? *cfg.simulation.steps
-                                 : static_cast<std::int64_t>(std::llround(*cfg.simulation.duration / d.time_step));
-
+  d.steps = cfg.simulation.steps
+                ? *cfg.simulation.steps
+                : static_cast<std::int64_t>(std::llround(*cfg.simulation.duration / d.time_step));
 }
 
 }  // namespace
 
 BuiltSystem build_system(const config::RunConfig& cfg) {
-  ContactTable table = make_contact_table(cfg.materials, cfg.contacts, cfg.simulation.characteristic_velocity);
+  ContactTable table =
+      make_contact_table(cfg.materials, cfg.contacts, cfg.simulation.characteristic_velocity);
   std::vector<Wall> walls = build_walls(cfg, table);
 
   const std::vector<ParticleInit> particles = insert_all(cfg, table, walls);

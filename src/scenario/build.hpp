@@ -12,16 +12,16 @@ namespace talus {
 
 /// The quantities `talus check` prints and summary.json records.
 struct ContactTimeInfo {
-  std::string pair;     // "sand-sand" or "sand-steel (wall)"
-  Real duration;        // s, head-on impact at the characteristic velocity
-  Real max_overlap;     // m
-  Real restitution;     // measured on the estimate (tensile choice included)
+  std::string pair;  // "sand-sand" or "sand-steel (wall)"
+  Real duration;     // s, head-on impact at the characteristic velocity
+  Real max_overlap;  // m
+  Real restitution;  // measured on the estimate (tensile choice included)
 };
 
 struct DerivedQuantities {
   std::size_t particles = 0;
   std::size_t fixed_particles = 0;
-  Real total_mass = 0;            // kg
+  Real total_mass = 0;                  // kg
   Real min_radius = 0, max_radius = 0;  // m
   std::vector<ContactTimeInfo> contact_times;
   Real shortest_contact_time = 0;  // s

@@ -73,7 +73,8 @@ std::string stopped_message(std::int64_t step, double time, const std::filesyste
 namespace {
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_stop(int sig) { g_signal = sig; }
-struct sigaction g_old_int {}, g_old_term {};
+struct sigaction g_old_int {
+}, g_old_term{};
 }  // namespace
 
 StopRequest::StopRequest() {

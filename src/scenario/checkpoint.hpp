@@ -46,7 +46,8 @@ class CheckpointClock {
  public:
   explicit CheckpointClock(double every_s) : every_s_(every_s), last_(std::chrono::steady_clock::now()) {}
   bool due() const {
-    return every_s_ > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - last_).count() > every_s_;
+    return every_s_ > 0 &&
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - last_).count() > every_s_;
   }
   void reset() { last_ = std::chrono::steady_clock::now(); }
 

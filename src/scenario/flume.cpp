@@ -19,8 +19,8 @@ constexpr Real kRandomClosePacking = 0.64;
 
 /// A plate from a to b (side view), spanning the periodic width with a margin on either side so
 /// no particle ever meets its y edges.
-config::Wall plate(const std::string& name, const std::string& material, SidePoint a, SidePoint b,
-                   Real width, Real margin) {
+config::Wall plate(const std::string& name, const std::string& material, SidePoint a, SidePoint b, Real width,
+                   Real margin) {
   config::Wall w;
   w.name = name;
   w.kind = config::WallKind::rectangle;
@@ -88,17 +88,19 @@ void plan_sizes(const config::RunConfig& cfg, FlumePlan& p) {
   // area, i.e. 0.06 m^3 over the flume's 0.2 m, 0.02 m^3 over the simulated third (Ng et al. 2017).
   p.hopper_volume = f.hopper_volume.value_or(0.3 * f.width);
   if (v_solid / kRandomClosePacking > p.hopper_volume) {
-    throw ConfigError(fmt::format(
-        "[flume] hopper_volume = {:.6g} m^3{} is too small for particles = {} of radius = {} m "
-        "(expected hopper_volume >= N (4/3) pi r^3 / 0.64 = {:.6g} m^3, the volume they fill at "
-        "the densest random packing; or fewer particles)",
-        p.hopper_volume, f.hopper_volume ? "" : fmt::format(" (the default, 0.3 m^2 x width = {} m)", f.width), f.particles, f.radius,
-        v_solid / kRandomClosePacking));
+    throw ConfigError(
+        fmt::format("[flume] hopper_volume = {:.6g} m^3{} is too small for particles = {} of radius = {} m "
+                    "(expected hopper_volume >= N (4/3) pi r^3 / 0.64 = {:.6g} m^3, the volume they fill at "
+                    "the densest random packing; or fewer particles)",
+                    p.hopper_volume,
+                    f.hopper_volume ? "" : fmt::format(" (the default, 0.3 m^2 x width = {} m)", f.width),
+                    f.particles, f.radius, v_solid / kRandomClosePacking));
   }
   p.hopper_height = p.hopper_volume / (f.hopper_length * f.width);
   if (f.hopper_length < 2 * p.delta) {
-    throw ConfigError(fmt::format("[flume] hopper_length = {} m (expected hopper_length >= 2 diameters = {} m)",
-                                  f.hopper_length, 2 * p.delta));
+    throw ConfigError(
+        fmt::format("[flume] hopper_length = {} m (expected hopper_length >= 2 diameters = {} m)",
+                    f.hopper_length, 2 * p.delta));
   }
   // Random generation keeps centres a radius inside the box: solve
   // (Lh - 2r)(W - 2r)(H - 2r) phi = N V for the column height H.
@@ -169,7 +171,8 @@ void plan_flow(const config::Flume& f, const config::RunConfig& base, FlumePlan&
   p.flow = base;
   // Tilting the channel by theta about y is turning gravity from -z to (sin theta, 0, -cos theta).
   p.flow.gravity.vector = {0, 0, -f.gravity};
-  p.flow.gravity.changes = {{0.0, Vec3{std::sin(g.slope), 0, -std::cos(g.slope)} * f.gravity, f.tilt_duration}};
+  p.flow.gravity.changes = {
+      {0.0, Vec3{std::sin(g.slope), 0, -std::cos(g.slope)} * f.gravity, f.tilt_duration}};
   p.flow.simulation.duration = p.release_time + f.max_flow_time + f.run_after_impact;
   for (auto& w : p.flow.walls)
     if (w.name == "gate") w.remove_time = p.release_time;
@@ -223,9 +226,10 @@ void check_settled_state(const FlumePlan& plan, const config::Flume& f, const st
       refuse(fmt::format("particle id {} has radius {} m, radius = {} m", c.id.value, c.radius, f.radius));
     const Vec3& x = c.position;
     if (x.x < x_back || x.x > 0 || x.y < 0 || x.y > f.width || x.z < 0 || x.z > plan.wall_height)
-      refuse(fmt::format("particle id {} at ({:.4g}, {:.4g}, {:.4g}) m is outside the hopper x in [{}, 0], "
-                         "y in [0, {}], z in [0, {:.4g}] m",
-                         c.id.value, x.x, x.y, x.z, x_back, f.width, plan.wall_height));
+      refuse(
+          fmt::format("particle id {} at ({:.4g}, {:.4g}, {:.4g}) m is outside the hopper x in [{}, 0], "
+                      "y in [0, {}], z in [0, {:.4g}] m",
+                      c.id.value, x.x, x.y, x.z, x_back, f.width, plan.wall_height));
   }
 }
 

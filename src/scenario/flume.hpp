@@ -16,17 +16,17 @@ namespace talus {
 
 struct FlumePlan {
   FlumeGeometry geometry;
-  Real delta = 0;              // particle diameter, m
-  Real hopper_volume = 0;      // m^3
-  Real hopper_height = 0;      // m, hopper_volume / (hopper_length width)
-  Real column_height = 0;      // m, where the particles are generated (solid fraction fill_solid_fraction)
-  Real wall_height = 0;        // m, of the hopper back wall and the gate
-  Real fill_time = 0;          // s, free fall of the column top to the base: sqrt(2 H / g)
-  Real release_time = 0;       // s on the flow clock: tilt_duration + tilt_hold
-  Real channel_end = 0;        // m, x where the channel base ends
+  Real delta = 0;          // particle diameter, m
+  Real hopper_volume = 0;  // m^3
+  Real hopper_height = 0;  // m, hopper_volume / (hopper_length width)
+  Real column_height = 0;  // m, where the particles are generated (solid fraction fill_solid_fraction)
+  Real wall_height = 0;    // m, of the hopper back wall and the gate
+  Real fill_time = 0;      // s, free fall of the column top to the base: sqrt(2 H / g)
+  Real release_time = 0;   // s on the flow clock: tilt_duration + tilt_hold
+  Real channel_end = 0;    // m, x where the channel base ends
   analysis::Slab region_u, region_d;
-  config::RunConfig fill;      // random generation, fill friction, gravity normal to the base
-  config::RunConfig flow;      // particles from the settled state (path set by the runner)
+  config::RunConfig fill;  // random generation, fill friction, gravity normal to the base
+  config::RunConfig flow;  // particles from the settled state (path set by the runner)
 };
 
 /// Plans the flume of `cfg.flume`. Throws ConfigError naming the keys, the values and what is

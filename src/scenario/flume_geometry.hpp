@@ -21,7 +21,7 @@ struct SidePoint {
 };
 
 struct FlumeGeometry {
-  Real slope = 0;            // theta, rad
+  Real slope = 0;  // theta, rad
   bool has_deflector = false;
   Real alpha_deg = 0;        // deflector angle from the barrier, degrees (0 without deflector)
   Real B = 0;                // barrier height, m

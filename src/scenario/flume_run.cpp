@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <exception>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <limits>
 #include <numbers>
@@ -76,7 +76,8 @@ class FlumeRun final : public StageHooks {
   json run_flow(const RunFacts& base_facts);
   std::string flow_stages(RunLoop& loop, System& sys);
   std::vector<StepEvent> flow_events(const System& sys, bool resume);
-  std::int64_t stage(RunLoop& loop, const std::string& name, std::int64_t last, std::function<bool()> done = {});
+  std::int64_t stage(RunLoop& loop, const std::string& name, std::int64_t last,
+                     std::function<bool()> done = {});
   bool finished_before_checkpoint(const std::string& name) const;
   std::int64_t step_after_release(const System& sys, Real after) const {
     return static_cast<std::int64_t>(std::llround((plan_.release_time + after) / sys.dt()));
@@ -84,9 +85,11 @@ class FlumeRun final : public StageHooks {
 
   // Start, stop, end.
   void start(System& sys, bool resume);
-  void write_stopped_summary(const System& sys, const DerivedQuantities& d, RunFacts facts, const StoppedError& e);
+  void write_stopped_summary(const System& sys, const DerivedQuantities& d, RunFacts facts,
+                             const StoppedError& e);
   void write_end_outputs(const System& sys, bool completed);
-  json summary(const System& sys, const DerivedQuantities& d, RunFacts facts, const std::string& end_condition);
+  json summary(const System& sys, const DerivedQuantities& d, RunFacts facts,
+               const std::string& end_condition);
   json dimensionless_numbers() const;
   json geometry() const;
 
@@ -105,12 +108,12 @@ class FlumeRun final : public StageHooks {
   FlumePlan plan_;
   RunClocks clocks_;
   std::filesystem::path checkpoint_file_;
-  FlumeRunState st_;                                  // what the checkpoint keeps (run_state.hpp)
-  std::string resume_stage_, resumed_phase_;          // the checkpoint's stage and system
-  std::optional<analysis::FlumeRecorder> recorder_;   // from the first system run (or resumed)
-  std::optional<analysis::MassLedger> ledger_;        // of the system running
+  FlumeRunState st_;                                 // what the checkpoint keeps (run_state.hpp)
+  std::string resume_stage_, resumed_phase_;         // the checkpoint's stage and system
+  std::optional<analysis::FlumeRecorder> recorder_;  // from the first system run (or resumed)
+  std::optional<analysis::MassLedger> ledger_;       // of the system running
   std::optional<SnapshotSeries> snapshots_;
-  RunLoop* loop_ = nullptr;                           // of the system running
+  RunLoop* loop_ = nullptr;  // of the system running
   // This segment's clocks (the flow loop is the timed phase).
   std::chrono::steady_clock::time_point wall_start_{}, loop_start_{};
   bool timing_ = false;
@@ -121,11 +124,14 @@ class FlumeRun final : public StageHooks {
 bool FlumeRun::finished_before_checkpoint(const std::string& name) const {
   if (resume_stage_.empty()) return false;
   static const std::vector<std::string> order{"fill", "settle", "tilt", "flow", "after_impact"};
-  const auto at = [&](const std::string& s) { return std::find(order.begin(), order.end(), s) - order.begin(); };
+  const auto at = [&](const std::string& s) {
+    return std::find(order.begin(), order.end(), s) - order.begin();
+  };
   return at(name) < at(resume_stage_);
 }
 
-std::int64_t FlumeRun::stage(RunLoop& loop, const std::string& name, std::int64_t last, std::function<bool()> done) {
+std::int64_t FlumeRun::stage(RunLoop& loop, const std::string& name, std::int64_t last,
+                             std::function<bool()> done) {
   st_.stage = name;
   return loop.run({name, last, std::move(done)});
 }
@@ -136,9 +142,9 @@ void FlumeRun::checkpoint(const System& sys) {
   s.events_done.clear();
   for (const StepEvent& e : loop_->events()) s.events_done.push_back(e.done);
   // The timing of the segments so far travels too: summary.json's totals cover every segment.
-  s.earlier_segments = st_.earlier_segments.plus(seconds_since(wall_start_), timing_ ? seconds_since(loop_start_) : 0.0,
-                                                 timing_ ? sys.step_count() - first_timed_step_ : 0, sys.timers(),
-                                                 timing_);
+  s.earlier_segments =
+      st_.earlier_segments.plus(seconds_since(wall_start_), timing_ ? seconds_since(loop_start_) : 0.0,
+                                timing_ ? sys.step_count() - first_timed_step_ : 0, sys.timers(), timing_);
   write_checkpoint(checkpoint_file_, sys, json(s), [&](BinaryWriter& w) {
     w.section("recorder");
     recorder_->save(w);
@@ -151,7 +157,8 @@ void FlumeRun::checkpoint(const System& sys) {
 /// and the ledger from there.
 void FlumeRun::start(System& sys, bool resume) {
   const auto ledger = [&] {
-    return analysis::MassLedger(sys.particles(), plan_.geometry.foot.x, plan_.geometry.tip.x, plan_.geometry.tip.z);
+    return analysis::MassLedger(sys.particles(), plan_.geometry.foot.x, plan_.geometry.tip.x,
+                                plan_.geometry.tip.z);
   };
   if (!resume) {
     sys.setup();
@@ -230,10 +237,11 @@ void FlumeRun::write_deadzone(const System& sys, Real after) const {
   for (const auto& p : line)
     csv += fmt::format("{:.6g},{:.6g},{:.6g},{:.6g},{}\n", p.x, p.z, p.x / D, p.z / D, p.count);
   io::write_file_atomic(opt_.out_dir / fmt::format("deadzone_{}.csv", t), csv);
-  log::info("deadzone at t = {} s after release: {} columns, surface up to {:.4g} m from the barrier "
-            "(speed < {} m/s) -> deadzone_{}.csv",
-            t, line.size(), line.empty() ? 0.0 : plan_.geometry.foot.x - line.back().x + plan_.delta / 2,
-            f_.deadzone_speed, t);
+  log::info(
+      "deadzone at t = {} s after release: {} columns, surface up to {:.4g} m from the barrier "
+      "(speed < {} m/s) -> deadzone_{}.csv",
+      t, line.size(), line.empty() ? 0.0 : plan_.geometry.foot.x - line.back().x + plan_.delta / 2,
+      f_.deadzone_speed, t);
 }
 
 void FlumeRun::picture(const System& sys, const std::string& stem, const std::string& title) {
@@ -243,7 +251,8 @@ void FlumeRun::picture(const System& sys, const std::string& stem, const std::st
   // Up to the highest grain (not the tall hopper walls of the fill column), the structure always in.
   Real z_hi = plan_.geometry.highest + 2 * plan_.delta;
   const ParticleStore& ps = sys.particles();
-  for (std::size_t i = 0; i < ps.n_owned(); ++i) z_hi = std::max(z_hi, ps.x[i].z + ps.radius[i] + plan_.delta);
+  for (std::size_t i = 0; i < ps.n_owned(); ++i)
+    z_hi = std::max(z_hi, ps.x[i].z + ps.radius[i] + plan_.delta);
   if (analysis::side_view(dir, stem, sys.particles(), side_segments(plan_, gate), title,
                           -f_.hopper_length - plan_.delta, plan_.channel_end, z_hi))
     st_.pictures.push_back((dir / (stem + ".png")).string());
@@ -275,7 +284,8 @@ void FlumeRun::run_fill(const RunFacts& base_facts) {
   BuiltSystem fill = build_system(plan_.fill);
   System& sys = *fill.system;
   start(sys, resume);
-  RunLoop loop(sys, *this, clocks_, cfg_.output.interval, cfg_.output.vtk_interval.value_or(0.0), *snapshots_);
+  RunLoop loop(sys, *this, clocks_, cfg_.output.interval, cfg_.output.vtk_interval.value_or(0.0),
+               *snapshots_);
   loop_ = &loop;
   try {
     if (!resume) {
@@ -285,8 +295,9 @@ void FlumeRun::run_fill(const RunFacts& base_facts) {
     const auto fill_end = static_cast<std::int64_t>(std::ceil(plan_.fill_time / sys.dt()));
     if (!finished_before_checkpoint("fill")) {
       stage(loop, "fill", fill_end);
-      log::info("fill: ended at t = {:.4f} s, the free-fall time sqrt(2 H / g) of the column top (H = {:.4g} m)",
-                sys.time(), plan_.column_height);
+      log::info(
+          "fill: ended at t = {:.4f} s, the free-fall time sqrt(2 H / g) of the column top (H = {:.4g} m)",
+          sys.time(), plan_.column_height);
     }
     write_settled(sys, settle(loop, sys));
   } catch (const StoppedError& e) {
@@ -302,7 +313,8 @@ void FlumeRun::run_fill(const RunFacts& base_facts) {
 /// The settle stage: until the mean kinetic energy per particle falls below
 /// settle_ke_per_particle, or settle_max_time; returns that energy at the end.
 Real FlumeRun::settle(RunLoop& loop, System& sys) {
-  const auto settle_end = static_cast<std::int64_t>(std::ceil((plan_.fill_time + f_.settle_max_time) / sys.dt()));
+  const auto settle_end =
+      static_cast<std::int64_t>(std::ceil((plan_.fill_time + f_.settle_max_time) / sys.dt()));
   const Real n = static_cast<Real>(f_.particles);
   // Set at every sample of the stage, its last included (a resumed settle samples again before it
   // can end).
@@ -313,13 +325,15 @@ Real FlumeRun::settle(RunLoop& loop, System& sys) {
     return ke_per < f_.settle_ke_per_particle;
   });
   if (ke_per < f_.settle_ke_per_particle)
-    log::info("settle: ended at t = {:.4f} s, kinetic energy per particle {:.3g} J < settle_ke_per_particle = "
-              "{:.3g} J",
-              sys.time(), ke_per, f_.settle_ke_per_particle);
+    log::info(
+        "settle: ended at t = {:.4f} s, kinetic energy per particle {:.3g} J < settle_ke_per_particle = "
+        "{:.3g} J",
+        sys.time(), ke_per, f_.settle_ke_per_particle);
   else
-    log::warn("settle: not settled by t = {:.4f} s (fill time + settle_max_time): kinetic energy per particle "
-              "{:.3g} J >= settle_ke_per_particle = {:.3g} J; going on from this state",
-              sys.time(), ke_per, f_.settle_ke_per_particle);
+    log::warn(
+        "settle: not settled by t = {:.4f} s (fill time + settle_max_time): kinetic energy per particle "
+        "{:.3g} J >= settle_ke_per_particle = {:.3g} J; going on from this state",
+        sys.time(), ke_per, f_.settle_ke_per_particle);
   return ke_per;
 }
 
@@ -395,19 +409,21 @@ std::string FlumeRun::flow_stages(RunLoop& loop, System& sys) {
   if (!finished_before_checkpoint("flow"))
     stage(loop, "flow", flow_end, [&] { return recorder_->impact_detected(); });
   if (!recorder_->impact_detected()) {
-    const std::string end = f_.flow_duration
-                                ? fmt::format("flow_duration = {} s after release, no impact", *f_.flow_duration)
-                                : fmt::format("no impact by max_flow_time = {} s after release", f_.max_flow_time);
+    const std::string end =
+        f_.flow_duration ? fmt::format("flow_duration = {} s after release, no impact", *f_.flow_duration)
+                         : fmt::format("no impact by max_flow_time = {} s after release", f_.max_flow_time);
     log::warn("flow: {}", end);
     return end;
   }
   const Real ti = *recorder_->impact_time();
   if (!finished_before_checkpoint("after_impact"))
-    log::info("flow: impact at t = {:.4f} s after release (the flow pushes the structure), front at plane U at "
-              "{:.4f} s with {:.3f} m/s, flow depth at U {:.4f} m",
-              ti, *recorder_->plane_u_time(), recorder_->front_velocity_before_impact(),
-              recorder_->depth_at_impact());
-  stage(loop, "after_impact", f_.flow_duration ? flow_end : step_after_release(sys, ti + f_.run_after_impact));
+    log::info(
+        "flow: impact at t = {:.4f} s after release (the flow pushes the structure), front at plane U at "
+        "{:.4f} s with {:.3f} m/s, flow depth at U {:.4f} m",
+        ti, *recorder_->plane_u_time(), recorder_->front_velocity_before_impact(),
+        recorder_->depth_at_impact());
+  stage(loop, "after_impact",
+        f_.flow_duration ? flow_end : step_after_release(sys, ti + f_.run_after_impact));
   return f_.flow_duration ? fmt::format("flow_duration = {} s after release", *f_.flow_duration)
                           : fmt::format("run_after_impact = {} s after impact", f_.run_after_impact);
 }
@@ -424,7 +440,8 @@ json FlumeRun::run_flow(const RunFacts& base_facts) {
     st_.mass_in_kg = sys.particles().owned_mass();
   }
   st_.in_flow = true;
-  RunLoop loop(sys, *this, clocks_, cfg_.output.interval, cfg_.output.vtk_interval.value_or(0.0), *snapshots_);
+  RunLoop loop(sys, *this, clocks_, cfg_.output.interval, cfg_.output.vtk_interval.value_or(0.0),
+               *snapshots_);
   loop_ = &loop;
   loop.events() = flow_events(sys, resume);
   loop_start_ = std::chrono::steady_clock::now();
@@ -570,27 +587,31 @@ std::string check_flume(const config::RunConfig& cfg, DerivedQuantities& derived
   derived = built.derived;
   // The longest the stages can take, fill and settle included (the run usually stops earlier).
   const Real flow = f.flow_duration ? *f.flow_duration : f.max_flow_time + f.run_after_impact;
-  const Real longest = (f.settled_state.empty() ? plan.fill_time + f.settle_max_time : 0.0) + plan.release_time + flow;
+  const Real longest =
+      (f.settled_state.empty() ? plan.fill_time + f.settle_max_time : 0.0) + plan.release_time + flow;
   derived.steps = static_cast<std::int64_t>(std::ceil(longest / derived.time_step));
   const FlumeGeometry& g = plan.geometry;
   std::string s;
   s += fmt::format("flume: slope {} deg, width {} m, barrier {} at {} m from the gate, channel to x = {} m\n",
                    f.slope_deg, f.width, config::to_string(f.barrier_orientation), f.gate_to_barrier,
                    plan.channel_end);
-  s += fmt::format("B = {:.4f} m, l = {:.4f} m, L = {:.4f} m, R_c = {:.4f} m, alpha = {} deg{}\n", g.B, g.l, g.L,
-                   g.Rc, g.alpha_deg, g.has_deflector ? "" : " (no deflector: control barrier)");
-  s += fmt::format("highest point of the structure: {:.4f} m above the barrier foot, at x = {:.4f} m, z = {:.4f} m\n",
-                   g.highest, g.tip.x, g.tip.z);
-  s += fmt::format("hopper: {:.5g} m^3 ({} m long, {:.4g} m high), walls {:.4g} m high; fill column {:.4g} m at "
-                   "solid fraction {}\n",
-                   plan.hopper_volume, f.hopper_length, plan.hopper_height, plan.wall_height, plan.column_height,
-                   f.fill_solid_fraction);
+  s += fmt::format("B = {:.4f} m, l = {:.4f} m, L = {:.4f} m, R_c = {:.4f} m, alpha = {} deg{}\n", g.B, g.l,
+                   g.L, g.Rc, g.alpha_deg, g.has_deflector ? "" : " (no deflector: control barrier)");
+  s += fmt::format(
+      "highest point of the structure: {:.4f} m above the barrier foot, at x = {:.4f} m, z = {:.4f} m\n",
+      g.highest, g.tip.x, g.tip.z);
+  s += fmt::format(
+      "hopper: {:.5g} m^3 ({} m long, {:.4g} m high), walls {:.4g} m high; fill column {:.4g} m at "
+      "solid fraction {}\n",
+      plan.hopper_volume, f.hopper_length, plan.hopper_height, plan.wall_height, plan.column_height,
+      f.fill_solid_fraction);
   s += fmt::format("region U: {:.4g} .. {:.4g} m from the barrier; region D: {:.4g} .. {:.4g} m\n",
                    plan.region_u.s_min, plan.region_u.s_max, plan.region_d.s_min, plan.region_d.s_max);
-  s += fmt::format("stages: fill {:.4g} s, settle up to {} s{}, tilt {} s + hold {} s, flow up to {} s, then {} s "
-                   "after impact\n",
-                   plan.fill_time, f.settle_max_time, f.settled_state.empty() ? "" : " (skipped: settled_state)",
-                   f.tilt_duration, f.tilt_hold, f.max_flow_time, f.run_after_impact);
+  s += fmt::format(
+      "stages: fill {:.4g} s, settle up to {} s{}, tilt {} s + hold {} s, flow up to {} s, then {} s "
+      "after impact\n",
+      plan.fill_time, f.settle_max_time, f.settled_state.empty() ? "" : " (skipped: settled_state)",
+      f.tilt_duration, f.tilt_hold, f.max_flow_time, f.run_after_impact);
   s += fmt::format("flume particles: {} (steps above: the longest the stages can take)\n", f.particles);
   return s;
 }

@@ -132,8 +132,9 @@ struct Placement {
   Placement(const config::Insert& ins, const std::vector<ParticleInit>& existing, std::uint64_t default_seed)
       : rmin(ins.radius_min.value_or(ins.radius)),
         rmax(ins.radius_max.value_or(ins.radius)),
-        mean_vol(rmin == rmax ? sphere_volume(rmin)
-                              : std::numbers::pi / 3.0 * (std::pow(rmax, 4) - std::pow(rmin, 4)) / (rmax - rmin)),
+        mean_vol(rmin == rmax
+                     ? sphere_volume(rmin)
+                     : std::numbers::pi / 3.0 * (std::pow(rmax, 4) - std::pow(rmin, 4)) / (rmax - rmin)),
         volume((ins.hi - ins.lo).x * (ins.hi - ins.lo).y * (ins.hi - ins.lo).z),
         ext(ins.hi - ins.lo),
         rng(ins.seed.value_or(default_seed) ^ 0x7A15ull),
@@ -193,34 +194,39 @@ std::vector<ParticleInit> insert_from_file(const InsertSource& src, const std::v
     out.push_back(src.make(c.id, c.position, c.radius, c.velocity, c.angular_velocity));
   }
   if (deep)
-    log::warn("{} {} pairs of particles overlap by more than {} of the smaller radius (ids and overlap/radius: "
-              "{}{}): the contact law will push them apart at the start",
-              where, deep, kMaxOverlap, deep_ids, deep > 5 ? ", ..." : "");
+    log::warn(
+        "{} {} pairs of particles overlap by more than {} of the smaller radius (ids and overlap/radius: "
+        "{}{}): the contact law will push them apart at the start",
+        where, deep, kMaxOverlap, deep_ids, deep > 5 ? ", ..." : "");
   return out;
 }
 
-std::vector<ParticleInit> insert_random(const InsertSource& src, Placement& pl, const std::vector<Wall>& walls) {
+std::vector<ParticleInit> insert_random(const InsertSource& src, Placement& pl,
+                                        const std::vector<Wall>& walls) {
   const config::Insert& ins = src.ins;
   const std::string& where = src.where;
   const Real rmin = pl.rmin, mean_vol = pl.mean_vol, volume = pl.volume;
   const Vec3 ext = pl.ext;
   std::vector<ParticleInit> out;
   const std::int64_t target =
-      ins.count ? *ins.count : static_cast<std::int64_t>(std::llround(*ins.solid_fraction * volume / mean_vol));
+      ins.count ? *ins.count
+                : static_cast<std::int64_t>(std::llround(*ins.solid_fraction * volume / mean_vol));
   // Random insertion cannot fill beyond config::kRandomFillMax (random sequential addition
   // jams): a count beyond that can never be placed, so it is refused before trying.
   constexpr Real kJamming = config::kRandomFillMax;
   if (2 * rmin > ext.x || 2 * rmin > ext.y || 2 * rmin > ext.z)
-    throw ConfigError(fmt::format("{} cannot place a particle of radius {} m in a region of {} x {} x {} m (its "
-                                  "diameter is larger than a side)",
-                                  where, rmin, ext.x, ext.y, ext.z));
+    throw ConfigError(
+        fmt::format("{} cannot place a particle of radius {} m in a region of {} x {} x {} m (its "
+                    "diameter is larger than a side)",
+                    where, rmin, ext.x, ext.y, ext.z));
   // An upper bound: the walls of the region lower the jamming fraction further, and the rest of
   // what cannot be placed is found by the run of rejections below.
   const Real reachable = kJamming * volume / mean_vol;
   if (static_cast<Real>(target) > reachable)
     throw ConfigError(fmt::format(
         "{} asks for {} particles (mean volume {:.4g} m^3) in a region of {:.4g} x {:.4g} x {:.4g} m: random "
-        "insertion jams below a solid fraction of {}, at most about {:.0f} particles there; enlarge the region, lower "
+        "insertion jams below a solid fraction of {}, at most about {:.0f} particles there; enlarge the "
+        "region, lower "
         "the count or use kind = \"lattice\"",
         where, target, mean_vol, ext.x, ext.y, ext.z, kJamming, std::floor(reachable)));
   // Near jamming almost every try is rejected: a long run of rejections ends the fill at once
@@ -262,7 +268,8 @@ std::vector<ParticleInit> insert_random(const InsertSource& src, Placement& pl, 
   return out;
 }
 
-std::vector<ParticleInit> insert_lattice(const InsertSource& src, Placement& pl, const std::vector<Wall>& walls) {
+std::vector<ParticleInit> insert_lattice(const InsertSource& src, Placement& pl,
+                                         const std::vector<Wall>& walls) {
   const config::Insert& ins = src.ins;
   const std::string& where = src.where;
   const Real rmax = pl.rmax, mean_vol = pl.mean_vol;
@@ -309,17 +316,17 @@ std::vector<ParticleInit> insert_lattice(const InsertSource& src, Placement& pl,
     out.push_back(src.make(ParticleId{pl.id++}, x, r, ins.velocity, {}));
   }
   if (static_cast<std::int64_t>(out.size()) < target)
-    throw ConfigError(fmt::format(
-        "{} lattice holds only {} of the {} particles requested (region {} x {} x {} m, lattice "
-        "spacing {} m; enlarge the region or lower count / solid_fraction)",
-        where, out.size(), target, ext.x, ext.y, ext.z, a));
+    throw ConfigError(
+        fmt::format("{} lattice holds only {} of the {} particles requested (region {} x {} x {} m, lattice "
+                    "spacing {} m; enlarge the region or lower count / solid_fraction)",
+                    where, out.size(), target, ext.x, ext.y, ext.z, a));
   return out;
 }
 
 }  // namespace
 
-std::vector<ParticleInit> insert_particles(const config::Insert& ins, MaterialIndex material,
-                                           Real density, const std::vector<ParticleInit>& existing,
+std::vector<ParticleInit> insert_particles(const config::Insert& ins, MaterialIndex material, Real density,
+                                           const std::vector<ParticleInit>& existing,
                                            const std::vector<Wall>& walls, std::uint64_t default_seed) {
   const InsertSource src{ins, material, density, fmt::format("[insert.{}]", ins.name)};
   if (ins.kind == config::InsertKind::file) return insert_from_file(src, existing, walls);

@@ -14,8 +14,8 @@ namespace talus {
 /// (never overlapped); `walls` active at t = 0 are avoided by generated particles, and a file
 /// particle through a wall is an error. New ids start after the largest id in `existing`.
 /// Throws ConfigError naming the insert when the request cannot be met.
-std::vector<ParticleInit> insert_particles(const config::Insert& ins, MaterialIndex material,
-                                           Real density, const std::vector<ParticleInit>& existing,
+std::vector<ParticleInit> insert_particles(const config::Insert& ins, MaterialIndex material, Real density,
+                                           const std::vector<ParticleInit>& existing,
                                            const std::vector<Wall>& walls, std::uint64_t default_seed);
 
 /// A small, portable pseudo-random generator (SplitMix64): the same draws on every platform.

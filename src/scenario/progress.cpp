@@ -42,10 +42,15 @@ void ProgressLine::update(std::string_view label, Real time, std::int64_t step, 
   const double left = steps_left < 0 ? -1.0 : static_cast<double>(steps_left) / rate;
   const std::string eta = format_eta(left);
   if (!json_path_.empty()) {
-    const Real end_time = steps_left < 0 ? time : time * static_cast<double>(step + steps_left) /
-                                                        static_cast<double>(std::max<std::int64_t>(step, 1));
-    nlohmann::json j{{"stage", std::string(label)}, {"time_s", time}, {"step", step}, {"steps", steps_total},
-                     {"steps_per_s", std::isfinite(rate) ? rate : 0.0}, {"end_time_s", end_time}};
+    const Real end_time = steps_left < 0 ? time
+                                         : time * static_cast<double>(step + steps_left) /
+                                               static_cast<double>(std::max<std::int64_t>(step, 1));
+    nlohmann::json j{{"stage", std::string(label)},
+                     {"time_s", time},
+                     {"step", step},
+                     {"steps", steps_total},
+                     {"steps_per_s", std::isfinite(rate) ? rate : 0.0},
+                     {"end_time_s", end_time}};
     if (std::isfinite(left) && left >= 0) j["eta_s"] = left;
     io::write_file_atomic(json_path_, j.dump() + "\n");
   }

@@ -16,8 +16,8 @@ std::int64_t steps_for(double interval, double dt) {
   return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(interval / dt)));
 }
 
-RunLoop::RunLoop(System& sys, StageHooks& hooks, RunClocks& clocks, double sample_interval, double vtk_interval,
-                 SnapshotSeries& snapshots)
+RunLoop::RunLoop(System& sys, StageHooks& hooks, RunClocks& clocks, double sample_interval,
+                 double vtk_interval, SnapshotSeries& snapshots)
     : sys_(sys),
       hooks_(hooks),
       clocks_(clocks),
@@ -55,8 +55,8 @@ void RunLoop::outputs_at(std::int64_t step, const Stage& stage, bool sampled) {
     }
   if (sampled) sample();
   if (step % kProgressEvery == 0)
-    clocks_.progress.update(stage.name.empty() ? "" : fmt::format("[{}]", stage.name), hooks_.run_time(sys_), step,
-                            stage.last, stage.last - step);
+    clocks_.progress.update(stage.name.empty() ? "" : fmt::format("[{}]", stage.name), hooks_.run_time(sys_),
+                            step, stage.last, stage.last - step);
 }
 
 std::int64_t RunLoop::run(const Stage& stage) {

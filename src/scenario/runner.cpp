@@ -44,7 +44,9 @@ int apply_threads(int threads) {
 json derived_json(const DerivedQuantities& d) {
   json ct = json::array();
   for (const auto& c : d.contact_times)
-    ct.push_back({{"pair", c.pair}, {"duration_s", c.duration}, {"max_overlap_m", c.max_overlap},
+    ct.push_back({{"pair", c.pair},
+                  {"duration_s", c.duration},
+                  {"max_overlap_m", c.max_overlap},
                   {"restitution", c.restitution}});
   return {{"particles", d.particles},
           {"fixed_particles", d.fixed_particles},
@@ -79,7 +81,8 @@ void remove_stale_temporaries(const fs::path& dir) {
     if (!fs::is_directory(d, ec)) continue;
     for (const auto& e : fs::directory_iterator(d, ec)) {
       const std::string name = e.path().filename().string();
-      if (is_atomic_temporary(name) && !name.ends_with(mine) && e.is_regular_file(ec)) stale.push_back(e.path());
+      if (is_atomic_temporary(name) && !name.ends_with(mine) && e.is_regular_file(ec))
+        stale.push_back(e.path());
     }
   }
   for (const auto& p : stale) fs::remove(p, ec);
@@ -104,17 +107,20 @@ void claim_out_dir(const fs::path& dir, bool replace) {
     } catch (const std::exception&) {
     }
     if (fs::exists(dir / kCheckpointFile, ec))
-      throw InputError(fmt::format(
-          "--out {} already holds a run that can be resumed ({}{}): continue it with `talus run --resume {}`, "
-          "or start over with --force (deletes its results)",
-          d, kCheckpointFile, status.empty() ? "" : ", summary.json says \"" + status + "\"", d));
+      throw InputError(
+          fmt::format("--out {} already holds a run that can be resumed ({}{}): continue it with `talus run "
+                      "--resume {}`, "
+                      "or start over with --force (deletes its results)",
+                      d, kCheckpointFile, status.empty() ? "" : ", summary.json says \"" + status + "\"", d));
     if (!status.empty())
-      throw InputError(fmt::format("--out {} already holds a {} run (summary.json says status \"{}\"): choose "
-                                   "another --out, or pass --force to replace it (deletes its results)",
-                                   d, status == "completed" ? "finished" : status, status));
-    throw InputError(fmt::format("--out {} already holds the files of a run that has no checkpoint to resume "
-                                 "from ({}): choose another --out, or pass --force to start over (deletes them)",
-                                 d, fmt::join(found, ", ")));
+      throw InputError(
+          fmt::format("--out {} already holds a {} run (summary.json says status \"{}\"): choose "
+                      "another --out, or pass --force to replace it (deletes its results)",
+                      d, status == "completed" ? "finished" : status, status));
+    throw InputError(
+        fmt::format("--out {} already holds the files of a run that has no checkpoint to resume "
+                    "from ({}): choose another --out, or pass --force to start over (deletes them)",
+                    d, fmt::join(found, ", ")));
   }
   // The earlier run's results, so that nothing of it is taken for the new run's.
   for (const char* f : kRunMarkers) fs::remove(dir / f, ec);
@@ -140,7 +146,8 @@ json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& 
     return s > 0 ? static_cast<double>(d.particles) * static_cast<double>(steps) / s : 0.0;
   };
   json timers = json::object();
-  for (int p = 0; p < static_cast<int>(Phase::count); ++p) timers[std::string(kPhaseNames[p])] = all.timers_s[p];
+  for (int p = 0; p < static_cast<int>(Phase::count); ++p)
+    timers[std::string(kPhaseNames[p])] = all.timers_s[p];
   return {{"status", f.status},
           {"talus_version", TALUS_VERSION},
           {"simd_target", simd::active()},
@@ -209,9 +216,9 @@ class PlainRun final : public StageHooks {
 };
 
 const std::vector<std::string>& PlainRun::columns() {
-  static const std::vector<std::string> c{"time_s",   "step",    "ke_translational_J", "ke_rotational_J",
-                                          "contacts", "wall_contacts", "particles", "removed",
-                                          "removed_mass_kg", "mass_present_kg"};
+  static const std::vector<std::string> c{
+      "time_s",    "step",    "ke_translational_J", "ke_rotational_J", "contacts", "wall_contacts",
+      "particles", "removed", "removed_mass_kg",    "mass_present_kg"};
   return c;
 }
 
@@ -271,7 +278,8 @@ void PlainRun::checkpoint(const System& sys) {
 json PlainRun::run() {
   start();
   const DerivedQuantities& d = built_.derived;
-  RunLoop loop(sys_, *this, clocks_, cfg_.output.interval, cfg_.output.vtk_interval.value_or(0.0), *snapshots_);
+  RunLoop loop(sys_, *this, clocks_, cfg_.output.interval, cfg_.output.vtk_interval.value_or(0.0),
+               *snapshots_);
   const StopRequest stop_request;  // SIGINT/SIGTERM: checkpoint and stop at the next chunk's end
   std::string status = "completed", error;
   try {
@@ -302,9 +310,9 @@ json PlainRun::finish(const std::string& status, const std::string& error) {
   const double loop_s = seconds_since(loop_start_), wall_s = seconds_since(wall_start_);
   if (cfg_.output.write_final_state && status == "completed")
     io::write_particles_csv(opt_.out_dir / "final_state.csv", sys_.particles());
-  json summary = run_summary(sys_, built_.derived,
-                             {status, wall_s, loop_s, threads_, segment_timed_steps(), state_.mass_in_kg,
-                              state_.earlier_segments});
+  json summary = run_summary(
+      sys_, built_.derived,
+      {status, wall_s, loop_s, threads_, segment_timed_steps(), state_.mass_in_kg, state_.earlier_segments});
   if (!error.empty()) summary["error"] = error;
   io::write_file_atomic(opt_.out_dir / "summary.json", summary.dump(2) + "\n");
   if (status == "stopped") throw StoppedError(error);

@@ -18,9 +18,9 @@ namespace talus {
 
 struct RunOptions {
   std::filesystem::path out_dir = "out";
-  int threads = 0;        // 0: OpenMP's default
-  bool progress = true;   // progress line on stderr
-  bool resume = false;    // continue the stopped run in out_dir from its checkpoint
+  int threads = 0;       // 0: OpenMP's default
+  bool progress = true;  // progress line on stderr
+  bool resume = false;   // continue the stopped run in out_dir from its checkpoint
   // A fresh run whose out_dir already holds a run (claim_out_dir): true deletes that run's results
   // first, false refuses (InputError). `talus run` passes its --force; library callers replace.
   bool replace = true;
@@ -37,8 +37,8 @@ nlohmann::json run_simulation(const config::RunConfig& cfg, const RunOptions& op
 
 /// The files whose presence says that a folder holds a run (finished, stopped or killed).
 inline constexpr std::array<const char*, 8> kRunMarkers{
-    "checkpoint.bin", "summary.json",  "config.resolved.toml", "timeseries.csv",
-    "progress.json",  "final_state.csv", "failure.json",       "last_good_state.csv"};
+    "checkpoint.bin", "summary.json",    "config.resolved.toml", "timeseries.csv",
+    "progress.json",  "final_state.csv", "failure.json",         "last_good_state.csv"};
 
 /// Makes `dir` ready for a fresh run. An absent folder, or one with none of kRunMarkers, is fine.
 /// Otherwise, without `replace`, throws InputError naming what the folder holds and how to go on
@@ -53,13 +53,13 @@ void remove_stale_temporaries(const std::filesystem::path& dir);
 
 /// What summary.json records beside the system's own state.
 struct RunFacts {
-  std::string status;         // "completed", "failed" or "stopped"
-  double wall_s = 0;          // s, set-up to end, this segment (this process)
-  double timed_s = 0;         // s, the timed phase, this segment
+  std::string status;  // "completed", "failed" or "stopped"
+  double wall_s = 0;   // s, set-up to end, this segment (this process)
+  double timed_s = 0;  // s, the timed phase, this segment
   int threads = 0;
   std::int64_t timed_steps = 0;  // this segment
-  Real mass_in = 0;           // kg at the start
-  SegmentTotals earlier;      // the segments before this one (none for a fresh run)
+  Real mass_in = 0;              // kg at the start
+  SegmentTotals earlier;         // the segments before this one (none for a fresh run)
 };
 
 /// The summary keys every run writes (status, steps, timing, energies, mass, timers, derived).

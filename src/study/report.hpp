@@ -20,10 +20,10 @@
 namespace talus::study {
 
 struct ReportResult {
-  std::filesystem::path dir;            // DIR/report
-  std::vector<std::string> figures;     // drawn (base names)
-  std::vector<std::string> not_drawn;   // with the reason
-  std::vector<std::string> missing;     // cases without results
+  std::filesystem::path dir;           // DIR/report
+  std::vector<std::string> figures;    // drawn (base names)
+  std::vector<std::string> not_drawn;  // with the reason
+  std::vector<std::string> missing;    // cases without results
 };
 
 /// Throws InputError when DIR holds no sweep (no study.json), or when a file of it that is there is
@@ -37,7 +37,7 @@ ReportResult write_report(const std::filesystem::path& study_dir);
 
 /// One case of study.json.
 struct PlannedCase {
-  std::string name;                             // its folder under cases/
+  std::string name;  // its folder under cases/
   std::string role = "case", control_of;
   std::map<std::string, std::string> controls;  // kind ("same_effective_height", ...) -> case
 };

@@ -13,24 +13,24 @@
 namespace talus::study {
 
 struct Case {
-  std::string name;                    // also its folder name under cases/
-  std::vector<std::string> overrides;  // "dotted.key=value" (TOML value), after the study's own
-  std::string role = "case";           // "case", or the kind of control ("control_rc", ...)
-  std::string control_of;              // for a control: the cases it serves, comma separated
-  std::filesystem::path base;          // its own base config instead of the study's (optional)
-  bool common = true;                  // whether [study.set] applies to it
+  std::string name;                             // also its folder name under cases/
+  std::vector<std::string> overrides;           // "dotted.key=value" (TOML value), after the study's own
+  std::string role = "case";                    // "case", or the kind of control ("control_rc", ...)
+  std::string control_of;                       // for a control: the cases it serves, comma separated
+  std::filesystem::path base;                   // its own base config instead of the study's (optional)
+  bool common = true;                           // whether [study.set] applies to it
   std::map<std::string, std::string> controls;  // kind ("same_effective_height", ...) -> control case
   std::optional<config::RunConfig> derived;     // a derived control's configuration
 };
 
 struct Study {
   std::string name;
-  std::filesystem::path source;           // the study file
-  std::filesystem::path base;             // the base case's config file
-  std::vector<std::string> common;        // overrides applied to every case first
-  std::vector<std::string> control_kinds; // which derived controls to add
-  bool share_settled_state = true;        // settle the hopper once for all cases (flume)
-  int jobs = 1;                           // cases run at once (default of --jobs)
+  std::filesystem::path source;            // the study file
+  std::filesystem::path base;              // the base case's config file
+  std::vector<std::string> common;         // overrides applied to every case first
+  std::vector<std::string> control_kinds;  // which derived controls to add
+  bool share_settled_state = true;         // settle the hopper once for all cases (flume)
+  int jobs = 1;                            // cases run at once (default of --jobs)
   std::vector<Case> cases;
 };
 

@@ -14,10 +14,10 @@ namespace talus::study {
 
 struct SweepOptions {
   std::filesystem::path out = "study";
-  int jobs = 0;             // cases at once; 0: the study's `jobs`
-  int cores = 0;            // cores to fill; 0: all of this machine's
+  int jobs = 0;   // cases at once; 0: the study's `jobs`
+  int cores = 0;  // cores to fill; 0: all of this machine's
   bool retry_failed = false;
-  bool progress = true;     // status table on stderr
+  bool progress = true;         // status table on stderr
   std::filesystem::path talus;  // the executable to run cases with (this one)
 };
 

@@ -77,11 +77,12 @@ TEST(FlowFront, MeanOfTheFarthestFractionIgnoresALoneGrain) {
   ParticleStore ps;
   for (std::uint32_t k = 0; k < 1000; ++k) add(ps, k + 1, {0.001 * k, 0, 0.01}, {2.0, 0, 0});
   add(ps, 2000, {0.9999, 0, 0.01}, {9.0, 0, 0});  // a grain bouncing ahead
-  add(ps, 3000, {1.5, 0, 0.01}, {0, 0, 0});     // beyond the limit (downstream of the barrier)
-  const Front f = flow_front(ps, 1.0, 0.01);    // the 10 farthest of 1001 upstream of x = 1
+  add(ps, 3000, {1.5, 0, 0.01}, {0, 0, 0});       // beyond the limit (downstream of the barrier)
+  const Front f = flow_front(ps, 1.0, 0.01);      // the 10 farthest of 1001 upstream of x = 1
   EXPECT_EQ(f.count, 10u);
   // 0.9999 and 0.999 .. 0.991; velocities 9 and nine times 2.
-  EXPECT_NEAR(f.position, (0.9999 + 0.001 * (999 + 998 + 997 + 996 + 995 + 994 + 993 + 992 + 991)) / 10, 1e-12);
+  EXPECT_NEAR(f.position, (0.9999 + 0.001 * (999 + 998 + 997 + 996 + 995 + 994 + 993 + 992 + 991)) / 10,
+              1e-12);
   EXPECT_NEAR(f.velocity, (9.0 + 9 * 2.0) / 10, 1e-12);
   EXPECT_LT(f.velocity, 3.0);  // the lone grain moves the front's velocity little
 }
@@ -173,8 +174,10 @@ TEST(Deadzone, SurfaceOfStaticGrainsFromTheBarrierUpstream) {
   ParticleStore ps;
   std::uint32_t id = 1;
   for (int k = 0; k < 4; ++k)
-    for (int layer = 0; layer < 4 - k; ++layer) add(ps, id++, {1.0 - (2 * k + 1) * r, r, (2 * layer + 1) * r}, {}, r);
-  for (int k = 0; k < 4; ++k) add(ps, id++, {1.0 - (2 * k + 1) * r, r, (2 * (4 - k) + 1) * r}, {1.0, 0, 0}, r);
+    for (int layer = 0; layer < 4 - k; ++layer)
+      add(ps, id++, {1.0 - (2 * k + 1) * r, r, (2 * layer + 1) * r}, {}, r);
+  for (int k = 0; k < 4; ++k)
+    add(ps, id++, {1.0 - (2 * k + 1) * r, r, (2 * (4 - k) + 1) * r}, {1.0, 0, 0}, r);
   add(ps, id++, {0.5, r, r}, {}, r);
   const auto line = deadzone_surface(ps, 0.0, 1.0, 2 * r, 0.01);
   ASSERT_EQ(line.size(), 4u);

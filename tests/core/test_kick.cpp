@@ -20,8 +20,8 @@ struct State {
   std::vector<Vec3f> x0;
   std::vector<Real> inv_mass, inv_inertia, mass;
   KickArrays arrays() {
-    return {x.data(), v.data(), omega.data(), f.data(), torque.data(), inv_mass.data(), inv_inertia.data(),
-            mass.data(), x0.data()};
+    return {x.data(),        v.data(),           omega.data(), f.data(), torque.data(),
+            inv_mass.data(), inv_inertia.data(), mass.data(),  x0.data()};
   }
 };
 

@@ -24,7 +24,8 @@ TEST(Split, EvenSplitIsTheSplitOfParallelRanges) {
   for (const int nt : {1, 2, 3, 7}) {
     const Split s = even_split(1001, nt);
     expect_cover(s, 1001, nt);
-    for (int t = 0; t <= nt; ++t) EXPECT_EQ(s.bounds[static_cast<std::size_t>(t)], detail::share_begin(1001, t, nt));
+    for (int t = 0; t <= nt; ++t)
+      EXPECT_EQ(s.bounds[static_cast<std::size_t>(t)], detail::share_begin(1001, t, nt));
   }
 }
 

@@ -36,13 +36,18 @@ TEST(ParticleStore, EveryArrayStartsOnACacheLine) {
     ParticleStore s = owned(n);
     const ParticleStore copy = s;
     for (const ParticleStore* p : {static_cast<const ParticleStore*>(&s), &copy}) {
-      const std::pair<const char*, const void*> arrays[] = {
-          {"id", p->id.data()},         {"x", p->x.data()},
-          {"v", p->v.data()},           {"omega", p->omega.data()},
-          {"f", p->f.data()},           {"torque", p->torque.data()},
-          {"radius", p->radius.data()}, {"mass", p->mass.data()},
-          {"inv_mass", p->inv_mass.data()}, {"inv_inertia", p->inv_inertia.data()},
-          {"material", p->material.data()}, {"fixed", p->fixed.data()}};
+      const std::pair<const char*, const void*> arrays[] = {{"id", p->id.data()},
+                                                            {"x", p->x.data()},
+                                                            {"v", p->v.data()},
+                                                            {"omega", p->omega.data()},
+                                                            {"f", p->f.data()},
+                                                            {"torque", p->torque.data()},
+                                                            {"radius", p->radius.data()},
+                                                            {"mass", p->mass.data()},
+                                                            {"inv_mass", p->inv_mass.data()},
+                                                            {"inv_inertia", p->inv_inertia.data()},
+                                                            {"material", p->material.data()},
+                                                            {"fixed", p->fixed.data()}};
       for (const auto& [name, data] : arrays) EXPECT_TRUE(on_line(data)) << name << ", " << n << " particles";
     }
   }

@@ -29,8 +29,8 @@ TEST(SystemAdvance, SameBitsAsSingleSteps) {
   ASSERT_EQ(pa.n_owned(), pb.n_owned());
   std::size_t differ = 0;
   for (std::size_t i = 0; i < pa.n_owned(); ++i)
-    if (!(pa.id[i] == pb.id[i] && pa.x[i] == pb.x[i] && pa.v[i] == pb.v[i] &&
-          pa.omega[i] == pb.omega[i] && pa.f[i] == pb.f[i]))
+    if (!(pa.id[i] == pb.id[i] && pa.x[i] == pb.x[i] && pa.v[i] == pb.v[i] && pa.omega[i] == pb.omega[i] &&
+          pa.f[i] == pb.f[i]))
       ++differ;
   EXPECT_EQ(differ, 0u);
   EXPECT_EQ(a->kinetic_energy().translational, b->kinetic_energy().translational);

@@ -114,10 +114,8 @@ void expect_feature_consistent(const ClosestPoint& r, const Vec3& p, const std::
 const Vec3 kA{0, 0, 0}, kB{1, 0, 0}, kC{0, 1, 0};
 
 TEST(ClosestPointTriangle, AboveAndBelowFaceProjects) {
-  expect_result(closest_point_triangle({0.25, 0.25, 2}, kA, kB, kC), {0.25, 0.25, 0}, Feature::face,
-                0);
-  expect_result(closest_point_triangle({0.1, 0.6, -3}, kA, kB, kC), {0.1, 0.6, 0}, Feature::face,
-                0);
+  expect_result(closest_point_triangle({0.25, 0.25, 2}, kA, kB, kC), {0.25, 0.25, 0}, Feature::face, 0);
+  expect_result(closest_point_triangle({0.1, 0.6, -3}, kA, kB, kC), {0.1, 0.6, 0}, Feature::face, 0);
 }
 
 TEST(ClosestPointTriangle, VertexRegions) {
@@ -154,8 +152,7 @@ TEST(ClosestPointTriangle, VertexOrderRelabelsFeatures) {
 TEST(ClosestPointTriangle, TiltedTriangleMatchesHandComputation) {
   // Triangle in the plane x + y + z = 1; the origin projects to its centroid.
   const Vec3 a{1, 0, 0}, b{0, 1, 0}, c{0, 0, 1};
-  expect_result(closest_point_triangle({0, 0, 0}, a, b, c), {1.0 / 3, 1.0 / 3, 1.0 / 3},
-                Feature::face, 0);
+  expect_result(closest_point_triangle({0, 0, 0}, a, b, c), {1.0 / 3, 1.0 / 3, 1.0 / 3}, Feature::face, 0);
   expect_result(closest_point_triangle({2, 2, -5}, a, b, c), {0.5, 0.5, 0}, Feature::edge, 0);
   expect_result(closest_point_triangle({-1, -1, 5}, a, b, c), c, Feature::vertex, 2);
 }
@@ -238,8 +235,7 @@ TEST(ClosestPointTriangle, RandomSliversAgainstReference) {
     const Vec3 p = 2 * rv();
     const ClosestPoint r = closest_point_triangle(p, a, b, c);
     ASSERT_TRUE(is_finite(r.point));
-    EXPECT_NEAR(norm(p - r.point), norm(p - reference_triangle(p, a, b, c)), 1e-9)
-        << "trial " << trial;
+    EXPECT_NEAR(norm(p - r.point), norm(p - reference_triangle(p, a, b, c)), 1e-9) << "trial " << trial;
     expect_feature_consistent(r, p, {a, b, c}, cross(b - a, c - a), 1e-9);
   }
 }
@@ -267,13 +263,11 @@ TEST(ClosestPointPolygon, WindingAndNormalSignDoNotMatter) {
   // Clockwise order about +z, and the opposite normal: same points, indices of the new order.
   const std::vector<Vec3> cw{{0, 0, 0}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}};
   for (const Vec3& n : {kUp, -kUp}) {
-    expect_result(closest_point_convex_polygon({0.3, 0.7, 5}, cw, n), {0.3, 0.7, 0}, Feature::face,
-                  0);
+    expect_result(closest_point_convex_polygon({0.3, 0.7, 5}, cw, n), {0.3, 0.7, 0}, Feature::face, 0);
     expect_result(closest_point_convex_polygon({0.5, -1, 1}, cw, n), {0.5, 0, 0}, Feature::edge, 3);
     expect_result(closest_point_convex_polygon({2, 0.5, 1}, cw, n), {1, 0.5, 0}, Feature::edge, 2);
     expect_result(closest_point_convex_polygon({2, -1, 0}, cw, n), {1, 0, 0}, Feature::vertex, 3);
-    expect_result(closest_point_convex_polygon({0.3, 0.7, 5}, kSquare, n), {0.3, 0.7, 0},
-                  Feature::face, 0);
+    expect_result(closest_point_convex_polygon({0.3, 0.7, 5}, kSquare, n), {0.3, 0.7, 0}, Feature::face, 0);
   }
 }
 
@@ -295,16 +289,15 @@ struct Pentagon {
 
 TEST(ClosestPointPolygon, PentagonRegions) {
   const Pentagon pg;
-  expect_result(closest_point_convex_polygon(pg.center + 2 * pg.normal, pg.verts, pg.normal),
-                pg.center, Feature::face, 0);
+  expect_result(closest_point_convex_polygon(pg.center + 2 * pg.normal, pg.verts, pg.normal), pg.center,
+                Feature::face, 0);
   const Vec3 inside = pg.center + 0.2 * pg.u - 0.1 * pg.v;
   expect_result(closest_point_convex_polygon(inside - 0.4 * pg.normal, pg.verts, pg.normal), inside,
                 Feature::face, 0);
   for (int k = 0; k < 5; ++k) {
     // Radially beyond vertex k: inside its vertex region (between the adjacent edge normals).
     const Vec3 pv = pg.center + 2 * (pg.verts[k] - pg.center) + 0.5 * pg.normal;
-    expect_result(closest_point_convex_polygon(pv, pg.verts, pg.normal), pg.verts[k],
-                  Feature::vertex, k);
+    expect_result(closest_point_convex_polygon(pv, pg.verts, pg.normal), pg.verts[k], Feature::vertex, k);
     // Radially beyond the midpoint of edge k: the foot is that midpoint.
     const Vec3 mid = 0.5 * (pg.verts[k] + pg.verts[(k + 1) % 5]);
     const Vec3 pe = pg.center + 3 * (mid - pg.center) - 0.7 * pg.normal;

@@ -29,8 +29,8 @@ class StlFiles : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / (std::string("talus_stl_") + info->name() + "_" +
-                                        std::to_string(std::random_device{}()));
+    dir_ = fs::temp_directory_path() /
+           (std::string("talus_stl_") + info->name() + "_" + std::to_string(std::random_device{}()));
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -65,8 +65,8 @@ std::string binary_stl(const std::string& header, const std::vector<std::array<f
 }
 
 std::string ascii_facet(const std::string& v0, const std::string& v1, const std::string& v2) {
-  return "facet normal 0 0 1\n outer loop\n  vertex " + v0 + "\n  vertex " + v1 + "\n  vertex " +
-         v2 + "\n endloop\nendfacet\n";
+  return "facet normal 0 0 1\n outer loop\n  vertex " + v0 + "\n  vertex " + v1 + "\n  vertex " + v2 +
+         "\n endloop\nendfacet\n";
 }
 
 // Expects read_stl(path) to throw talus::Error whose message contains every one of `parts`.
@@ -146,9 +146,7 @@ TEST_F(StlFiles, AsciiVariantsAccepted) {
   EXPECT_TRUE(same(tris[1], {{0, 0, 1}, {1, 0, 1}, {0, 1, 1}}));
 }
 
-TEST_F(StlFiles, MissingFile) {
-  expect_error((dir_ / "nope.stl").string(), {"nope.stl", "cannot open"});
-}
+TEST_F(StlFiles, MissingFile) { expect_error((dir_ / "nope.stl").string(), {"nope.stl", "cannot open"}); }
 
 TEST_F(StlFiles, EmptyFile) { expect_error(write("empty.stl", ""), {"empty.stl", "empty"}); }
 
@@ -162,8 +160,7 @@ TEST_F(StlFiles, DirectoryIsUnreadable) {
 }
 
 TEST_F(StlFiles, TruncatedBinary) {
-  std::string bytes =
-      binary_stl("solid cube", {{0, 0, 0, 1, 0, 0, 0, 1, 0}, {0, 0, 1, 1, 0, 1, 0, 1, 1}}, 2);
+  std::string bytes = binary_stl("solid cube", {{0, 0, 0, 1, 0, 0, 0, 1, 0}, {0, 0, 1, 1, 0, 1, 0, 1, 1}}, 2);
   bytes.resize(bytes.size() - 7);
   expect_error(write("truncated.stl", bytes),
                {"truncated.stl", "declares 2 triangles", "184 bytes", "177 bytes"});
@@ -188,16 +185,14 @@ TEST_F(StlFiles, NoTriangles) {
 TEST_F(StlFiles, BadAsciiKeywordNamesTheLine) {
   const std::string text = "solid s\n" + ascii_facet("0 0 0", "1 0 0", "0 1 0") +
                            "facet normal 0 0 1\n outer loop\n  vertex 0 0 0\n  vertx 1 0 0\n";
-  expect_error(write("keyword.stl", text),
-               {"keyword.stl", "line 12", "expected 'vertex'", "found 'vertx'"});
+  expect_error(write("keyword.stl", text), {"keyword.stl", "line 12", "expected 'vertex'", "found 'vertx'"});
 }
 
 TEST_F(StlFiles, BadAsciiNumberNamesTheLine) {
   const std::string text = "solid s\n" + ascii_facet("0 0 0", "1 0 0", "0 1.0.3 0");
   expect_error(write("number.stl", text), {"number.stl", "line 6", "a number", "'1.0.3'"});
   const std::string short_vertex = "solid s\n" + ascii_facet("0 0 0", "1 0", "0 1 0");
-  expect_error(write("short_vertex.stl", short_vertex),
-               {"line 6", "expected a number", "found 'vertex'"});
+  expect_error(write("short_vertex.stl", short_vertex), {"line 6", "expected a number", "found 'vertex'"});
 }
 
 TEST_F(StlFiles, AsciiUnexpectedEndOfFile) {
@@ -215,15 +210,13 @@ TEST_F(StlFiles, ZeroAreaTriangleAscii) {
   const std::string rounded = "solid s\n" + ascii_facet("0 0 0", "0.1 0.2 0.3", "0.3 0.6 0.9");
   expect_error(write("rounded.stl", rounded), {"rounded.stl", "line 2", "zero area"});
   // A thin but genuine sliver (relative thickness 1e-6) is kept.
-  const std::string sliver =
-      "solid s\n" + ascii_facet("0 0 0", "1 0 0", "0.5 1e-6 0") + "endsolid s\n";
+  const std::string sliver = "solid s\n" + ascii_facet("0 0 0", "1 0 0", "0.5 1e-6 0") + "endsolid s\n";
   EXPECT_EQ(read_stl(write("sliver.stl", sliver)).size(), 1u);
 }
 
 TEST_F(StlFiles, ZeroAreaTriangleBinary) {
   // Repeated vertex.
-  const std::string bytes =
-      binary_stl("x", {{0, 0, 0, 1, 0, 0, 0, 1, 0}, {0, 0, 0, 1, 0, 0, 1, 0, 0}}, 2);
+  const std::string bytes = binary_stl("x", {{0, 0, 0, 1, 0, 0, 0, 1, 0}, {0, 0, 0, 1, 0, 0, 1, 0, 0}}, 2);
   expect_error(write("flat.bin", bytes), {"flat.bin", "triangle 2 of 2", "zero area"});
 }
 
@@ -247,7 +240,8 @@ TEST_F(StlFiles, EveryRefusalIsInputErrorSayingWhatWasExpected) {
       {binary_stl("x", {{0, 0, 0, 1, 0, 0, 0, 1, 0}}, 0xFFFFFFFFu),
        {"declares 4294967295 triangles", "214748364834 bytes", "134 bytes"}},
       {std::string("\x7f\x45\x4c\x46 garbage", 12), {"neither ASCII", "12 bytes"}},
-      {"solid s\n" + ascii_facet("0 0 0", "1 0 0", "0 1 0").substr(0, 31), {"expected 'vertex'", "end of file"}},
+      {"solid s\n" + ascii_facet("0 0 0", "1 0 0", "0 1 0").substr(0, 31),
+       {"expected 'vertex'", "end of file"}},
       {"solid s\n" + ascii_facet("0 0 0", "1 1 1", "2 2 2"), {"zero area", "expected three vertices"}},
       {"solid s\nendsolid s\n", {"no triangles", "expected at least one facet"}},
   };
@@ -270,13 +264,15 @@ TEST_F(StlFiles, EveryRefusalIsInputErrorSayingWhatWasExpected) {
 // The bytes of a damaged file are shown in a message as at most 40 printable characters, so
 // that a huge or binary token can neither flood nor garble the terminal.
 TEST(Stl, AMessageShowsAtMostAShortPrintableToken) {
-  const std::string junk = "solid s\nfacet normal 0 0 1\n outer loop\n vertex 0 0 \x1b[31m" + std::string(5000, 'x');
+  const std::string junk =
+      "solid s\nfacet normal 0 0 1\n outer loop\n vertex 0 0 \x1b[31m" + std::string(5000, 'x');
   try {
     parse_stl(junk, "junk.stl");
     FAIL() << "accepted";
   } catch (const InputError& e) {
     const std::string msg = e.what();
-    EXPECT_NE(msg.find("junk.stl', line 4: expected a number, found '\\x1B[31mxxx"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("junk.stl', line 4: expected a number, found '\\x1B[31mxxx"), std::string::npos)
+        << msg;
     EXPECT_NE(msg.find("... (5005 bytes)"), std::string::npos) << msg;
     EXPECT_LT(msg.size(), 200u) << msg;
   }

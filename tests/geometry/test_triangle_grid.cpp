@@ -12,16 +12,13 @@ namespace talus::geometry {
 namespace {
 
 Vec3 tri_lo(const Triangle& t) {
-  return {std::min({t.a.x, t.b.x, t.c.x}), std::min({t.a.y, t.b.y, t.c.y}),
-          std::min({t.a.z, t.b.z, t.c.z})};
+  return {std::min({t.a.x, t.b.x, t.c.x}), std::min({t.a.y, t.b.y, t.c.y}), std::min({t.a.z, t.b.z, t.c.z})};
 }
 Vec3 tri_hi(const Triangle& t) {
-  return {std::max({t.a.x, t.b.x, t.c.x}), std::max({t.a.y, t.b.y, t.c.y}),
-          std::max({t.a.z, t.b.z, t.c.z})};
+  return {std::max({t.a.x, t.b.x, t.c.x}), std::max({t.a.y, t.b.y, t.c.y}), std::max({t.a.z, t.b.z, t.c.z})};
 }
 
-std::vector<std::uint32_t> brute_force(const std::vector<Triangle>& tris, const Vec3& lo,
-                                       const Vec3& hi) {
+std::vector<std::uint32_t> brute_force(const std::vector<Triangle>& tris, const Vec3& lo, const Vec3& hi) {
   std::vector<std::uint32_t> out;
   for (std::uint32_t i = 0; i < tris.size(); ++i) {
     const Vec3 tl = tri_lo(tris[i]), th = tri_hi(tris[i]);
@@ -50,8 +47,8 @@ std::vector<Triangle> random_soup(std::mt19937_64& rng, int n, Real max_size) {
 
 // Random boxes: small and large, partly or wholly outside the soup, degenerate (a point), and
 // boxes with faces exactly on triangle AABB faces (touching counts as overlap).
-void check_random_queries(const TriangleGrid& grid, const std::vector<Triangle>& tris,
-                          std::mt19937_64& rng, int n_queries) {
+void check_random_queries(const TriangleGrid& grid, const std::vector<Triangle>& tris, std::mt19937_64& rng,
+                          int n_queries) {
   std::uniform_real_distribution<Real> pos(-3, 13);
   std::uniform_real_distribution<Real> log_size(-3, 1.2);
   std::uniform_int_distribution<int> kind(0, 9);
@@ -74,8 +71,8 @@ void check_random_queries(const TriangleGrid& grid, const std::vector<Triangle>&
     }
     grid.query(lo, hi, got);
     const std::vector<std::uint32_t> want = brute_force(tris, lo, hi);
-    ASSERT_EQ(got, want) << "query " << q << " lo (" << lo.x << ", " << lo.y << ", " << lo.z
-                         << ") hi (" << hi.x << ", " << hi.y << ", " << hi.z << ")";
+    ASSERT_EQ(got, want) << "query " << q << " lo (" << lo.x << ", " << lo.y << ", " << lo.z << ") hi ("
+                         << hi.x << ", " << hi.y << ", " << hi.z << ")";
     empty += want.empty();
     several += want.size() >= 3;
   }

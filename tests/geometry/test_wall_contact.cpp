@@ -100,8 +100,8 @@ TEST(WallContact, SphereHittingAPlateEdgeReboundsAlongTheEdgeNormal) {
   // docs/physics.md, "Time-step error of damped impacts": at tc/dt = 50 and e = 0.9 the error is
   // -4.4e-4; e = 0.7 lies between.
   expect_rel("plate edge: rebound e vs nominal (tc/dt = 50)", e_edge, e, 1e-2);
-  expect_abs("plate edge: velocity along the edge kept (m/s)",
-             norm(out_edge - n * dot(out_edge, n) - along), 0, 1e-12);
+  expect_abs("plate edge: velocity along the edge kept (m/s)", norm(out_edge - n * dot(out_edge, n) - along),
+             0, 1e-12);
 }
 
 // ---- STL meshes
@@ -116,8 +116,7 @@ std::string facet(const Vec3& a, const Vec3& b, const Vec3& c) {
 }
 
 /// Writes the facets as an ASCII STL and reads it back through the STL reader.
-Wall mesh_wall(const TempDir& dir, const std::string& name,
-               const std::vector<std::array<Vec3, 3>>& tris) {
+Wall mesh_wall(const TempDir& dir, const std::string& name, const std::vector<std::array<Vec3, 3>>& tris) {
   std::string text = "solid " + name + "\n";
   for (const auto& t : tris) text += facet(t[0], t[1], t[2]);
   text += "endsolid " + name + "\n";
@@ -193,9 +192,7 @@ TEST(WallContact, MeshSphereOnSharedEdgesAndVerticesTouchesOnce) {
   } cases[] = {
       {"square, face", &sq, {0.02, -0.01, z}},
       {"square, on the shared diagonal", &sq, {0.013, 0.013, z}},
-      {"square, beside the diagonal (face of one, edge of the other)",
-       &sq,
-       {0.013 + 0.02 * kR, 0.013, z}},
+      {"square, beside the diagonal (face of one, edge of the other)", &sq, {0.013 + 0.02 * kR, 0.013, z}},
       {"square, beside the diagonal on the other side", &sq, {0.013, 0.013 + 0.025 * kR, z}},
       {"square, on the corner vertex shared by both triangles", &sq, {kH, kH, z}},
       {"fan, on the vertex shared by four triangles", &fan, {0, 0, z}},
@@ -222,8 +219,7 @@ TEST(WallContact, MeshCubeEdgeAndVertex) {
     const Resting r = resting_on(box, Vec3{0.6 * a, 0, a} + n * d);
     EXPECT_EQ(r.contacts, 1u) << "cube edge";
     const Vec3 f = r.force - Vec3{0, 0, -kG * m};
-    EXPECT_NEAR(norm(f - n * (kKn * (kR - d))), 0, 1e-12)
-        << "edge force k_n delta along the edge normal";
+    EXPECT_NEAR(norm(f - n * (kKn * (kR - d))), 0, 1e-12) << "edge force k_n delta along the edge normal";
   }
   // Over the vertex (a, a, a): six triangles meet there, one contact.
   {
@@ -250,13 +246,11 @@ TEST(WallContact, DropOnMeshReboundsLikeOnAPlane) {
   Scene plane = wall_scene(e, 0.3);
   plane.walls = {Wall::plane("plane", 1, {0, 0, 0}, up)};
   const Real e_plane = dot(impact(plane, {0.01, -0.02, 0}, up, v, {}), up) / v;
-  for (const Vec3& at :
-       {Vec3{0.01, -0.02, 0}, Vec3{0.02, 0.02, 0}, Vec3{0.02 + 0.2 * kR, 0.02, 0}}) {
+  for (const Vec3& at : {Vec3{0.01, -0.02, 0}, Vec3{0.02, 0.02, 0}, Vec3{0.02 + 0.2 * kR, 0.02, 0}}) {
     Scene mesh = wall_scene(e, 0.3);
     mesh.walls = {square2(dir)};
     const Real e_mesh = dot(impact(mesh, at, up, v, {}), up) / v;
-    expect_rel(fmt::format("mesh drop at ({}, {}): e vs plane", at.x, at.y), e_mesh, e_plane,
-               1e-12);
+    expect_rel(fmt::format("mesh drop at ({}, {}): e vs plane", at.x, at.y), e_mesh, e_plane, 1e-12);
   }
   // docs/physics.md, "Time-step error of damped impacts": e = 0.5 at tc/dt = 50 is +1.4e-2 high
   // (first order in dt).
@@ -289,8 +283,7 @@ TEST(WallContact, RemovedGateLetsTheSphereFall) {
   while (sys->time() < t_remove + 0.05) sys->step();
   EXPECT_EQ(sys->wall_contacts(), 0u);
   const Real fall = 0.5 * kG * (sys->time() - t_open) * (sys->time() - t_open);
-  expect_rel("gate: free fall after the removal", z0 - sys->particles().x[0].z, fall,
-             4 * dt / 0.05);
+  expect_rel("gate: free fall after the removal", z0 - sys->particles().x[0].z, fall, 4 * dt / 0.05);
 }
 
 TEST(WallContact, AddedShelfCatchesOnlyWhatArrivesAfterItsAddTime) {
@@ -300,8 +293,7 @@ TEST(WallContact, AddedShelfCatchesOnlyWhatArrivesAfterItsAddTime) {
   Wall shelf = Wall::rectangle("shelf", 1, {-0.1, -0.1, 0}, {0.2, 0, 0}, {0, 0.2, 0});
   shelf.set_lifetime(0.2, std::numeric_limits<Real>::infinity());
   s.walls = {shelf};
-  s.particles = {sphere(1, {-0.05, 0, 0.05 + kR}, kR, kRho),
-                 sphere(2, {0.05, 0, 0.3 + kR}, kR, kRho)};
+  s.particles = {sphere(1, {-0.05, 0, 0.05 + kR}, kR, kRho), sphere(2, {0.05, 0, 0.3 + kR}, kR, kRho)};
   auto sys = s.build();
   Real v2_rebound = 0;
   bool touched = false;
@@ -311,8 +303,7 @@ TEST(WallContact, AddedShelfCatchesOnlyWhatArrivesAfterItsAddTime) {
     if (sys->time() < 0.2) contacts_before += sys->wall_contacts();
     const ParticleStore& ps = sys->particles();
     if (sys->wall_contacts() > 0) touched = true;
-    if (touched && v2_rebound == 0 && sys->wall_contacts() == 0)
-      v2_rebound = ps.v[index_of(ps, 2)].z;
+    if (touched && v2_rebound == 0 && sys->wall_contacts() == 0) v2_rebound = ps.v[index_of(ps, 2)].z;
   }
   const ParticleStore& ps = sys->particles();
   EXPECT_EQ(contacts_before, 0u);

@@ -45,8 +45,7 @@ materials = ["sand", "steel"]
 normal_stiffness = 1e4
 )";
 const std::string kBedHead = "\n[[insert]]\nname = \"bed\"\nmaterial = \"sand\"\n";
-const std::string kBedBody =
-    "lo = [0.1, 0.1, 0.1]\nhi = [0.9, 0.9, 0.9]\ncount = 10\nradius = 0.01\n";
+const std::string kBedBody = "lo = [0.1, 0.1, 0.1]\nhi = [0.9, 0.9, 0.9]\ncount = 10\nradius = 0.01\n";
 const std::string kWallHead = "\n[[wall]]\nname = \"gate\"\nmaterial = \"steel\"\n";
 const std::string kWallBody = "point = [0, 0, 0]\nnormal = [0, 0, 1]\n";
 const std::string kBase = kHead + kBedHead + kBedBody + kWallHead + kWallBody;
@@ -85,12 +84,8 @@ std::string edit(std::string text, const std::string& from, const std::string& t
   return text.replace(p, from.size(), to);
 }
 
-std::string with_insert(const std::string& body) {
-  return kHead + kBedHead + body + kWallHead + kWallBody;
-}
-std::string with_wall(const std::string& body) {
-  return kHead + kBedHead + kBedBody + kWallHead + body;
-}
+std::string with_insert(const std::string& body) { return kHead + kBedHead + body + kWallHead + kWallBody; }
+std::string with_wall(const std::string& body) { return kHead + kBedHead + kBedBody + kWallHead + body; }
 
 /// A fresh empty folder under the test temp dir.
 fs::path temp_folder(const std::string& name) {
@@ -197,7 +192,8 @@ TEST(ConfigFlume, RoundTripKeepsEveryFlumeKey) {
       text, "quick", ".",
       {"flume.deflector_length=0.07", "flume.hopper_volume=0.02", "flume.barrier_orientation=bed_normal",
        "flume.region_u_length=0.05", "flume.region_d_length=0.06", "flume.region_d_offset=0.01",
-       "flume.flow_duration=1.5", "flume.front_fraction=0.01", "flume.plots=false", "flume.picture_times=[0.1]"});
+       "flume.flow_duration=1.5", "flume.front_fraction=0.01", "flume.plots=false",
+       "flume.picture_times=[0.1]"});
   ASSERT_TRUE(c.flume);
   EXPECT_EQ(c.flume->barrier_orientation, BarrierOrientation::bed_normal);
   EXPECT_EQ(c.flume->flow_duration, 1.5);
@@ -224,16 +220,15 @@ TEST(ConfigRoundTrip, FillsDefaultsAndOmitsAbsentOptionals) {
   const std::string text = to_toml(c);
   for (const char* key :
        {"time_step_fraction = ", "max_time_step_fraction = ", "seed = 12345", "max_velocity = ",
-        "characteristic_velocity = ", "restitution = ", "tangential_frame = 'project'",
-        "rolling = 'none'", "sort_every = 1",
-        "write_final_state = true", "periodic = [ false, false, false ]", "name = 'bed'",
+        "characteristic_velocity = ", "restitution = ", "tangential_frame = 'project'", "rolling = 'none'",
+        "sort_every = 1", "write_final_state = true", "periodic = [ false, false, false ]", "name = 'bed'",
         "kind = 'random'", "kind = 'plane'", "warmup_steps = 0"}) {
     EXPECT_NE(text.find(key), std::string::npos) << key << " not in\n" << text;
   }
   // (rolling = 'none': its rolling keys are defaults, not written, and the loader refuses them)
-  for (const char* key : {"time_step =", "\nsteps", "skin", "vtk_interval", "tangential_stiffness",
-                          "solid_fraction", "radius_min", "add_time", "remove_time", "rolling_lever",
-                          "rolling_friction", "rolling_damping"}) {
+  for (const char* key :
+       {"time_step =", "\nsteps", "skin", "vtk_interval", "tangential_stiffness", "solid_fraction",
+        "radius_min", "add_time", "remove_time", "rolling_lever", "rolling_friction", "rolling_damping"}) {
     EXPECT_EQ(text.find(key), std::string::npos) << key << " in\n" << text;
   }
   EXPECT_EQ(load(text), c);
@@ -376,7 +371,8 @@ TEST(ConfigParse, MissingFileIsAConfigError) {
     load_config_file("/nonexistent/run.toml");
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "config error: cannot open config file '/nonexistent/run.toml': No such file or directory");
+    EXPECT_STREQ(e.what(),
+                 "config error: cannot open config file '/nonexistent/run.toml': No such file or directory");
   }
 }
 
@@ -465,10 +461,9 @@ TEST(ConfigSimulation, TimeStepRules) {
   EXPECT_CONFIG_ERROR(
       edit(kBase, "duration = 1.0", "duration = 1.0\nmax_time_step_fraction = 0.6"),
       "[simulation] max_time_step_fraction = 0.6 (expected 0 < max_time_step_fraction <= 0.5)");
-  EXPECT_CONFIG_ERROR(
-      edit(kBase, "duration = 1.0", "duration = 1.0\nmax_time_step_fraction = 0.01"),
-      "[simulation] max_time_step_fraction = 0.01 (expected max_time_step_fraction >= "
-      "time_step_fraction = 0.02 (the default; lower time_step_fraction too))");
+  EXPECT_CONFIG_ERROR(edit(kBase, "duration = 1.0", "duration = 1.0\nmax_time_step_fraction = 0.01"),
+                      "[simulation] max_time_step_fraction = 0.01 (expected max_time_step_fraction >= "
+                      "time_step_fraction = 0.02 (the default; lower time_step_fraction too))");
   const RunConfig ok = load(edit(kBase, "duration = 1.0",
                                  "duration = 1.0\ntime_step_fraction = 0.3\n"
                                  "max_time_step_fraction = 0.5"));
@@ -499,8 +494,7 @@ TEST(ConfigDomain, RequiredAndOrdered) {
   EXPECT_CONFIG_ERROR(edit(kBase, "hi = [1, 1, 1]", "hi = [1, 1, 1]\nperiodic = [true, false]"),
                       "[domain] periodic = [true, false] (expected an array of 3 booleans [x, y, "
                       "z])");
-  const RunConfig c =
-      load(edit(kBase, "hi = [1, 1, 1]", "hi = [1, 1, 1]\nperiodic = [true, false, true]"));
+  const RunConfig c = load(edit(kBase, "hi = [1, 1, 1]", "hi = [1, 1, 1]\nperiodic = [true, false, true]"));
   EXPECT_EQ(c.domain.periodic, (std::array<bool, 3>{true, false, true}));
 }
 
@@ -545,9 +539,8 @@ TEST(ConfigMaterial, NamesAndRanges) {
                       "[material.steel] poisson_ratio = 0.5 (expected -1 < poisson_ratio < 0.5)");
   EXPECT_CONFIG_ERROR(edit(kBase, "poisson_ratio = 0.3", "poisson_ratio = -1"),
                       "[material.steel] poisson_ratio = -1 (expected -1 < poisson_ratio < 0.5)");
-  EXPECT_EQ(
-      load(edit(kBase, "poisson_ratio = 0.3", "poisson_ratio = -0.9")).materials[1].poisson_ratio,
-      -0.9);
+  EXPECT_EQ(load(edit(kBase, "poisson_ratio = 0.3", "poisson_ratio = -0.9")).materials[1].poisson_ratio,
+            -0.9);
 }
 
 TEST(ConfigMaterial, DensityRequiredOnlyForParticleMaterials) {
@@ -573,10 +566,9 @@ TEST(ConfigContact, MaterialsMustBeDeclaredPairs) {
 }
 
 TEST(ConfigContact, UnorderedPairOnlyOnce) {
-  EXPECT_CONFIG_ERROR(
-      kBase + "[[contact]]\nmaterials = [\"steel\", \"sand\"]\nnormal_stiffness = 1\n",
-      "[contact.steel-sand] materials = [\"steel\", \"sand\"] (expected each "
-      "unordered pair once; [contact.sand-steel] already gives it)");
+  EXPECT_CONFIG_ERROR(kBase + "[[contact]]\nmaterials = [\"steel\", \"sand\"]\nnormal_stiffness = 1\n",
+                      "[contact.steel-sand] materials = [\"steel\", \"sand\"] (expected each "
+                      "unordered pair once; [contact.sand-steel] already gives it)");
 }
 
 TEST(ConfigContact, ChoicesAndRanges) {
@@ -607,9 +599,8 @@ TEST(ConfigContact, ChoicesAndRanges) {
   EXPECT_EQ(load(with("restitution = 1")).contacts[0].restitution, 1.0);
   EXPECT_CONFIG_ERROR(with("friction = -0.1"),
                       "[contact.sand-sand] friction = -0.1 (expected friction >= 0)");
-  EXPECT_CONFIG_ERROR(
-      with("rolling_friction = -0.1"),
-      "[contact.sand-sand] rolling_friction = -0.1 (expected rolling_friction >= 0)");
+  EXPECT_CONFIG_ERROR(with("rolling_friction = -0.1"),
+                      "[contact.sand-sand] rolling_friction = -0.1 (expected rolling_friction >= 0)");
   EXPECT_CONFIG_ERROR(with("rolling_damping = -1"),
                       "[contact.sand-sand] rolling_damping = -1 (expected rolling_damping >= 0)");
   EXPECT_CONFIG_ERROR(with("tensile_damping = \"yes\""),
@@ -660,20 +651,19 @@ TEST(ConfigContact, EveryUsedPairNeedsAnEntry) {
                       "[contact] missing pair sand-sand, needed by insert 'bed' (expected a "
                       "[[contact]] with materials = [\"sand\", \"sand\"])");
   // Two particle materials: the cross pair is needed too.
-  const std::string glass =
-      kBase +
-      "[[material]]\nname = \"glass\"\ndensity = 2500\n"
-      "[[contact]]\nmaterials = [\"glass\", \"glass\"]\nnormal_stiffness = 1\n"
-      "[[contact]]\nmaterials = [\"glass\", \"steel\"]\nnormal_stiffness = 1\n"
-      "[[insert]]\nname = \"beads\"\nmaterial = \"glass\"\n" +
-      kBedBody;
+  const std::string glass = kBase +
+                            "[[material]]\nname = \"glass\"\ndensity = 2500\n"
+                            "[[contact]]\nmaterials = [\"glass\", \"glass\"]\nnormal_stiffness = 1\n"
+                            "[[contact]]\nmaterials = [\"glass\", \"steel\"]\nnormal_stiffness = 1\n"
+                            "[[insert]]\nname = \"beads\"\nmaterial = \"glass\"\n" +
+                            kBedBody;
   EXPECT_CONFIG_ERROR(glass,
                       "[contact] missing pair sand-glass, needed by insert 'bed' and insert "
                       "'beads' (expected a [[contact]] with materials = [\"sand\", "
                       "\"glass\"])");
-  EXPECT_EQ(load(glass + "[[contact]]\nmaterials = [\"glass\", \"sand\"]\nnormal_stiffness = 1\n")
-                .contacts.size(),
-            5u);
+  EXPECT_EQ(
+      load(glass + "[[contact]]\nmaterials = [\"glass\", \"sand\"]\nnormal_stiffness = 1\n").contacts.size(),
+      5u);
   // A material nobody uses needs no contact.
   EXPECT_NO_THROW(load(kBase + "[[material]]\nname = \"spare\"\n"));
 }
@@ -808,15 +798,13 @@ TEST(ConfigInsert, FileKindResolvesAnExistingPath) {
 TEST(ConfigWall, NameKindAndMaterial) {
   EXPECT_CONFIG_ERROR(edit(kBase, "name = \"gate\"\n", ""),
                       "[wall.0] missing required key 'name' (expected a non-empty string)");
-  EXPECT_CONFIG_ERROR(
-      kBase + kWallHead + kWallBody,
-      "[wall.gate] name = \"gate\" (expected a unique name; wall 0 already has it)");
+  EXPECT_CONFIG_ERROR(kBase + kWallHead + kWallBody,
+                      "[wall.gate] name = \"gate\" (expected a unique name; wall 0 already has it)");
   EXPECT_CONFIG_ERROR(with_wall("kind = \"plain\"\n" + kWallBody),
                       "[wall.gate] kind = \"plain\" (expected one of \"plane\", \"rectangle\", "
                       "\"polygon\", \"stl\"; did you mean \"plane\"?)");
-  EXPECT_CONFIG_ERROR(
-      edit(kBase, "material = \"steel\"", "material = \"iron\""),
-      "[wall.gate] material = \"iron\" (expected a declared material: sand, steel)");
+  EXPECT_CONFIG_ERROR(edit(kBase, "material = \"steel\"", "material = \"iron\""),
+                      "[wall.gate] material = \"iron\" (expected a declared material: sand, steel)");
   EXPECT_CONFIG_ERROR(with_wall("kind = \"rectangle\"\n" + kWallBody),
                       "[wall.gate] key 'normal' does not apply to kind = \"rectangle\" (keys for "
                       "rectangle: name, kind, material, add_time, remove_time, corner, edge_a, "
@@ -829,13 +817,11 @@ TEST(ConfigWall, Plane) {
   EXPECT_CONFIG_ERROR(with_wall("normal = [0, 0, 1]\n"),
                       "[wall.gate] missing required key 'point' (expected an array of 3 numbers "
                       "[x, y, z] in m)");
-  EXPECT_EQ(load(with_wall("point = [0, 0, 0.5]\nnormal = [0, 0, -3]\n")).walls[0].normal,
-            (Vec3{0, 0, -3}));
+  EXPECT_EQ(load(with_wall("point = [0, 0, 0.5]\nnormal = [0, 0, -3]\n")).walls[0].normal, (Vec3{0, 0, -3}));
 }
 
 TEST(ConfigWall, Rectangle) {
-  const std::string rect =
-      "kind = \"rectangle\"\ncorner = [0, 0, 0]\nedge_a = [1, 0, 0]\nedge_b = B\n";
+  const std::string rect = "kind = \"rectangle\"\ncorner = [0, 0, 0]\nedge_a = [1, 0, 0]\nedge_b = B\n";
   EXPECT_EQ(load(with_wall(edit(rect, "B", "[0, 0.5, 0]"))).walls[0].edge_b, (Vec3{0, 0.5, 0}));
   EXPECT_CONFIG_ERROR(with_wall(edit(rect, "B", "[0.001, 1, 0]")),
                       "[wall.gate] edge_a = [1.0, 0.0, 0.0] and edge_b = [0.001, 1.0, 0.0] are "
@@ -861,17 +847,15 @@ TEST(ConfigWall, Polygon) {
                       "[wall.gate] vertices = [[0, 0, 0], [1, 0, 0], [1, 1, 0.01], [0, 1, 0]] "
                       "(expected planar vertices (within 1e-9 of the polygon size); vertex 0 is "
                       "0.0025 m off the plane)");
-  EXPECT_CONFIG_ERROR(
-      poly("[[0, 0, 0], [2, 0, 0], [1, 0.5, 0], [2, 2, 0], [0, 2, 0]]"),
-      "[wall.gate] vertices = [[0, 0, 0], [2, 0, 0], [1, 0.5, 0], [2, 2, 0], [0, "
-      "2, 0]] (expected a convex polygon; the turn at vertex 2 goes the other way)");
+  EXPECT_CONFIG_ERROR(poly("[[0, 0, 0], [2, 0, 0], [1, 0.5, 0], [2, 2, 0], [0, 2, 0]]"),
+                      "[wall.gate] vertices = [[0, 0, 0], [2, 0, 0], [1, 0.5, 0], [2, 2, 0], [0, "
+                      "2, 0]] (expected a convex polygon; the turn at vertex 2 goes the other way)");
   // A pentagram turns the same way at every vertex but winds twice.
   const std::string star =
       "[[1, 0, 0], [-0.809017, -0.587785, 0], [0.309017, 0.951057, 0], "
       "[0.309017, -0.951057, 0], [-0.809017, 0.587785, 0]]";
   const std::string msg = error_of(poly(star));
-  EXPECT_NE(msg.find("(expected a convex polygon; the outline crosses itself)"), std::string::npos)
-      << msg;
+  EXPECT_NE(msg.find("(expected a convex polygon; the outline crosses itself)"), std::string::npos) << msg;
   EXPECT_CONFIG_ERROR(poly("[[0, 0, 0], [1, 0, 0], [2, 0, 0]]"),
                       "[wall.gate] vertices = [[0, 0, 0], [1, 0, 0], [2, 0, 0]] (expected a "
                       "polygon with non-zero area)");
@@ -917,8 +901,7 @@ TEST(ConfigWall, AddAndRemoveTimes) {
 // ------------------------------------------------------------------------
 
 TEST(ConfigNeighborOutput, Ranges) {
-  EXPECT_CONFIG_ERROR(kBase + "[neighbor]\nskin = 0\n",
-                      "[neighbor] skin = 0 (expected skin > 0 (m))");
+  EXPECT_CONFIG_ERROR(kBase + "[neighbor]\nskin = 0\n", "[neighbor] skin = 0 (expected skin > 0 (m))");
   EXPECT_CONFIG_ERROR(kBase + "[neighbor]\nsort_every = -1\n",
                       "[neighbor] sort_every = -1 (expected 0 <= sort_every <= 2147483647 (0: "
                       "never))");
@@ -947,15 +930,14 @@ TEST(ConfigNeighborOutput, Ranges) {
 // -----------------------------------------------------------------------------------
 
 TEST(ConfigOverride, DottedKeys) {
-  const RunConfig c = load(kBase, {"simulation.duration=0.5", "output.vtk_interval=0.01",
-                                   "domain.periodic=[true,false,false]"});
+  const RunConfig c = load(
+      kBase, {"simulation.duration=0.5", "output.vtk_interval=0.01", "domain.periodic=[true,false,false]"});
   EXPECT_EQ(c.simulation.duration, 0.5);
   EXPECT_EQ(c.output.vtk_interval, 0.01);
   EXPECT_EQ(c.domain.periodic, (std::array<bool, 3>{true, false, false}));
   // Later overrides win; spaces around the parts are ignored.
-  EXPECT_EQ(
-      load(kBase, {"simulation.duration=0.5", " simulation.duration = 0.25 "}).simulation.duration,
-      0.25);
+  EXPECT_EQ(load(kBase, {"simulation.duration=0.5", " simulation.duration = 0.25 "}).simulation.duration,
+            0.25);
 }
 
 TEST(ConfigOverride, ArrayElementsByIndexAndByName) {
@@ -964,8 +946,7 @@ TEST(ConfigOverride, ArrayElementsByIndexAndByName) {
   EXPECT_EQ(load(kBase, {"wall.gate.normal=[0,0,2]"}).walls[0].normal, (Vec3{0, 0, 2}));
   EXPECT_EQ(load(kBase, {"contact.sand-steel.friction=0.3"}).contacts[1].friction, 0.3);
   EXPECT_EQ(load(kBase, {"contact.steel-sand.friction=0.3"}).contacts[1].friction, 0.3);
-  EXPECT_EQ(load(edit(kBase, "name = \"bed\"\n", ""), {"insert.insert0.count=5"}).inserts[0].count,
-            5);
+  EXPECT_EQ(load(edit(kBase, "name = \"bed\"\n", ""), {"insert.insert0.count=5"}).inserts[0].count, 5);
 }
 
 TEST(ConfigOverride, BareWordIsAString) {
@@ -1105,7 +1086,8 @@ TEST(ConfigContact, RollingKeysWithoutARollingModelAreRefused) {
   EXPECT_NE(msg.find("rolling_friction = 0.1"), std::string::npos) << msg;
   EXPECT_NE(msg.find("rolling = \"none\" ignores it"), std::string::npos) << msg;
   // with a rolling model it is read
-  const RunConfig c = load(edit(with_friction, "rolling_friction = 0.1", "rolling_friction = 0.1\nrolling = \"cdt\""));
+  const RunConfig c =
+      load(edit(with_friction, "rolling_friction = 0.1", "rolling_friction = 0.1\nrolling = \"cdt\""));
   EXPECT_EQ(c.contacts.at(0).rolling_friction, 0.1);
   // an explicit 0 changes nothing and is accepted
   EXPECT_NO_THROW(load(edit(with_friction, "rolling_friction = 0.1", "rolling_friction = 0.0")));

@@ -30,8 +30,7 @@ class ParticleCsv : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("talus_pcsv_" + std::to_string(::getpid()) + "_" + info->name());
+    dir_ = fs::temp_directory_path() / ("talus_pcsv_" + std::to_string(::getpid()) + "_" + info->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -45,8 +44,7 @@ class ParticleCsv : public ::testing::Test {
       read_particles_csv(p);
     } catch (const talus::Error& e) {
       const std::string msg = e.what();
-      EXPECT_NE(msg.find(p.string()), std::string::npos)
-          << "message does not name the file: " << msg;
+      EXPECT_NE(msg.find(p.string()), std::string::npos) << "message does not name the file: " << msg;
       return msg;
     }
     ADD_FAILURE() << "no error for:\n" << content;
@@ -225,7 +223,8 @@ TEST_F(ParticleCsv, RefusesIdsAboveTheLimit) {
 TEST_F(ParticleCsv, ALongDamagedLineIsCountedNotSplitOrEchoed) {
   const std::string msg = error_for(std::string(kHeader) + std::string(100000, ',') + "\n");
   EXPECT_CONTAINS(msg, "expected 8 columns, found 100001");
-  const std::string long_cell = error_for(std::string(kHeader) + "1,0,0,0,1,0,0," + std::string(5000, '7') + "x\n");
+  const std::string long_cell =
+      error_for(std::string(kHeader) + "1,0,0,0,1,0,0," + std::string(5000, '7') + "x\n");
   EXPECT_CONTAINS(long_cell, "... (5001 bytes)");
   EXPECT_LT(long_cell.size(), 400u) << long_cell;
 }

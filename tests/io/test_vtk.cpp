@@ -57,8 +57,7 @@ class Vtk : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("talus_vtk_" + std::to_string(::getpid()) + "_" + info->name());
+    dir_ = fs::temp_directory_path() / ("talus_vtk_" + std::to_string(::getpid()) + "_" + info->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -242,9 +241,7 @@ TEST_F(Vtk, PvdSeriesIsValidAfterEveryAdd) {
   fs::create_directories(dir_ / "frames");
   talus::io::write_particles_vtp(dir_ / "frames" / "particles_001.vtp", ps);
   series.add(0.5, "frames/particles_001.vtp");
-  EXPECT_EQ(
-      check_vtk(pvd, {"--datasets", "2", "--times", "0,0.5", "--points", "3", "--array", "speed"}),
-      0);
+  EXPECT_EQ(check_vtk(pvd, {"--datasets", "2", "--times", "0,0.5", "--points", "3", "--array", "speed"}), 0);
   EXPECT_EQ(check_vtk(pvd, {"--datasets", "3"}), 1);
   EXPECT_EQ(check_vtk(pvd, {"--times", "0,0.25"}), 1);
   ASSERT_EQ(series.entries().size(), 2u);

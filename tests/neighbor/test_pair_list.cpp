@@ -82,7 +82,7 @@ TEST(PairList, RestoredContactThatOpensStartsAfreshWhenItClosesAgain) {
 
   Pair p(-1e-5, {0, 0.1, 0});
   for (int s = 0; s < 5; ++s) p.force_on_smaller_id();  // a spring builds up
-  p.rebuild();                                           // and is restored
+  p.rebuild();                                          // and is restored
   ASSERT_GT(norm(p.shear()), 0);
   p.ps.x[1].x += 2e-5;  // apart, still within the skin: the entry stays
   p.force_on_smaller_id();

@@ -48,13 +48,11 @@ void expect_abs(const std::string& what, Real got, Real expected, Real tol) {
 ContactModel contact_model_from_toml(std::string_view materials_and_contact) {
   // The smallest complete run config around the caller's tables; only materials and contacts
   // are taken from it.
-  std::string text =
-      "[simulation]\nsteps = 1\n[domain]\nlo = [-1.0, -1.0, -1.0]\nhi = [1.0, 1.0, 1.0]\n";
+  std::string text = "[simulation]\nsteps = 1\n[domain]\nlo = [-1.0, -1.0, -1.0]\nhi = [1.0, 1.0, 1.0]\n";
   text += materials_and_contact;
   const config::RunConfig cfg = config::load_config_string(text, "<collision test>");
   if (cfg.materials.size() != 2 || cfg.contacts.size() != 1)
-    throw std::invalid_argument(
-        "contact_model_from_toml expects two [[material]] and one [[contact]]");
+    throw std::invalid_argument("contact_model_from_toml expects two [[material]] and one [[contact]]");
   ContactModel m;
   m.sphere = cfg.materials[0];
   m.other = cfg.materials[1];
@@ -115,8 +113,8 @@ CollisionRig::CollisionRig(const ContactModel& model, std::vector<ParticleInit> 
   s.skin = 0.3 * rmax;
   s.sort_every = 1;
   s.max_velocity = 1e4;
-  sys_ = std::make_unique<System>(box, std::move(table), std::move(walls),
-                                  GravitySchedule(Vec3{0, 0, 0}, {}), s);
+  sys_ = std::make_unique<System>(box, std::move(table), std::move(walls), GravitySchedule(Vec3{0, 0, 0}, {}),
+                                  s);
   for (auto& p : spheres) {
     p.density = cfg.materials[p.material].density;
     sys_->particles().add(p);
@@ -142,8 +140,8 @@ Vec3 CollisionRig::angular_momentum() const {
   const auto& ps = sys_->particles();
   Vec3 l{};
   for (std::size_t i = 0; i < ps.n_owned(); ++i)
-    l += cross(ps.x[i], ps.v[i] * ps.mass[i]) +
-         ps.omega[i] * (0.4 * ps.mass[i] * ps.radius[i] * ps.radius[i]);
+    l +=
+        cross(ps.x[i], ps.v[i] * ps.mass[i]) + ps.omega[i] * (0.4 * ps.mass[i] * ps.radius[i] * ps.radius[i]);
   return l;
 }
 
@@ -269,8 +267,8 @@ CollisionResult collide_two(const ContactModel& model, Real ra, Real rb, const I
   return run(rig, true, model, v_rel, opt, observe);
 }
 
-CollisionResult collide_wall(const ContactModel& model, Real r, const Impact& impact,
-                             const RunOptions& opt, const StepObserver& observe) {
+CollisionResult collide_wall(const ContactModel& model, Real r, const Impact& impact, const RunOptions& opt,
+                             const StepObserver& observe) {
   const Real vn = impact.speed * std::cos(impact.angle);
   const Real vt = impact.speed * std::sin(impact.angle);
   const Vec3 v{vt, 0, -vn};

@@ -48,8 +48,8 @@ struct Impact {
 enum class WallGeometry { plane, rectangle };
 
 struct RunOptions {
-  Real dt = 0;             // s, required
-  Real gap_steps = 10.37;  // initial gap, in steps of normal approach (sets the entry phase)
+  Real dt = 0;                          // s, required
+  Real gap_steps = 10.37;               // initial gap, in steps of normal approach (sets the entry phase)
   std::int64_t max_steps = 20'000'000;  // the contact must have opened by then
   WallGeometry wall = WallGeometry::plane;
 };
@@ -59,9 +59,9 @@ struct CollisionResult {
   Real approach_normal_speed;  // m/s, -(v_a - v_b).n before the impact (> 0)
   Real rebound_normal_speed;   // m/s, (v_a - v_b).n after the impact
   Real restitution;            // rebound / approach
-  Real duration;          // s, first touch to separation, both interpolated linearly in the overlap
-  Real max_overlap;       // m, peak (parabola through the three samples around the largest)
-  Real max_normal_force;  // N, peak normal force on a (same refinement)
+  Real duration;               // s, first touch to separation, both interpolated linearly in the overlap
+  Real max_overlap;            // m, peak (parabola through the three samples around the largest)
+  Real max_normal_force;       // N, peak normal force on a (same refinement)
   Vec3 v_a0, v_b0, omega_a0, omega_b0;  // before (b: zero for a wall)
   Vec3 v_a, v_b, omega_a, omega_b;      // after the contact opened
   Real mass_a = 0, mass_b = 0;          // kg
@@ -79,8 +79,8 @@ struct CollisionResult {
 /// (a plane through the origin with normal +z, or a rectangle in z = 0 around the origin).
 class CollisionRig {
  public:
-  CollisionRig(const ContactModel& model, std::vector<ParticleInit> spheres,
-               std::optional<WallGeometry> wall, Real dt);
+  CollisionRig(const ContactModel& model, std::vector<ParticleInit> spheres, std::optional<WallGeometry> wall,
+               Real dt);
 
   System& system() { return *sys_; }
   const System& system() const { return *sys_; }

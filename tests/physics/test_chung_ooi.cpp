@@ -41,15 +41,13 @@ HertzElastic hertz_elastic(Real ystar, Real rstar, Real mstar, Real v) {
 
 /// A simulated elastic impact against the closed forms h (F_max and delta_max 0.5 %, t_c 1 %)
 /// and the published values (F_max and delta_max within tol_published, t_c 1 %).
-void expect_elastic_impact(const std::string& what, const CollisionResult& res,
-                           const HertzElastic& h, const HertzElastic& published,
-                           Real tol_published) {
+void expect_elastic_impact(const std::string& what, const CollisionResult& res, const HertzElastic& h,
+                           const HertzElastic& published, Real tol_published) {
   expect_rel(what + " F_max (N) closed form", res.max_normal_force, h.f_max, 5e-3);
   expect_rel(what + " delta_max (m) closed form", res.max_overlap, h.delta_max, 5e-3);
   expect_rel(what + " t_c (s) closed form", res.duration, h.t_c, 1e-2);
   expect_rel(what + " F_max (N) published", res.max_normal_force, published.f_max, tol_published);
-  expect_rel(what + " delta_max (m) published", res.max_overlap, published.delta_max,
-             tol_published);
+  expect_rel(what + " delta_max (m) published", res.max_overlap, published.delta_max, tol_published);
   expect_rel(what + " t_c (s) published", res.duration, published.t_c, 1e-2);
 }
 
@@ -137,8 +135,7 @@ TEST(ChungOoi, Test2SphereOnRigidPlaneElastic) {
     Real f_digitised, t_digitised;  // Chung & Ooi's figure (0: none)
   };
   const Case cases[] = {
-      {"Al alloy", material("al_alloy", 2699, 7.0e10, 0.30), 11.370e3, 49.72e-6, 731.7e-6, 11.36e3,
-       727.5e-6},
+      {"Al alloy", material("al_alloy", 2699, 7.0e10, 0.30), 11.370e3, 49.72e-6, 731.7e-6, 11.36e3, 727.5e-6},
       {"Mg alloy", material("mg_alloy", 1800, 4.0e10, 0.35), 7.233e3, 52.12e-6, 767.1e-6, 0, 0}};
   constexpr Real r = 0.10, v = 0.2;
   for (const auto& c : cases) {
@@ -182,12 +179,10 @@ TEST(ChungOoi, Test3RestitutionSweep) {
       std::snprintf(what, sizeof what, "C&O T3 %s e=%.1f", c.name, e);
       RunOptions opt;
       opt.dt = c.t_c / 1000;
-      const CollisionResult res =
-          collide_wall(on_stiff_wall(c.m, e, 0.0), r, Impact{v, 0, {}, {}, {}}, opt);
+      const CollisionResult res = collide_wall(on_stiff_wall(c.m, e, 0.0), r, Impact{v, 0, {}, {}, {}}, opt);
       expect_rel(std::string(what) + " e_out", res.restitution, e, 1e-2);
       if (e == 1.0) {
-        expect_rel(std::string(what) + " delta_max (m) published", res.max_overlap, c.delta_max,
-                   1e-2);
+        expect_rel(std::string(what) + " delta_max (m) published", res.max_overlap, c.delta_max, 1e-2);
         expect_rel(std::string(what) + " F_max (N) published", res.max_normal_force, c.f_max, 1e-2);
         expect_rel(std::string(what) + " t_c (s) published", res.duration, c.t_c, 1e-2);
       }
@@ -232,10 +227,7 @@ Oblique impulse_theory(Real theta_deg) {
   const Real th = theta_deg * pi / 180;
   const Real vn = kT4Speed * std::cos(th), vt = kT4Speed * std::sin(th);
   const Real dvt = kT4Mu * (1 + kT4E) * vn;
-  return {1 - dvt / vt,
-          2.5 * dvt / kT4Radius,
-          std::atan((vt - 3.5 * dvt) / (kT4E * vn)) * 180 / pi,
-          {}};
+  return {1 - dvt / vt, 2.5 * dvt / kT4Radius, std::atan((vt - 3.5 * dvt) / (kT4E * vn)) * 180 / pi, {}};
 }
 
 TEST(ChungOoi, Test4ObliqueImpactGrossSliding) {
@@ -253,8 +245,7 @@ TEST(ChungOoi, Test4ObliqueImpactGrossSliding) {
     expect_rel(std::string(what) + " rebound angle (deg)", got.rebound, th.rebound, 1e-2);
     // Gross sliding: the spring never sticks (F_n > 0 and |F_t| < mu F_n in no step). Steps at
     // entry and exit may exceed mu |F_n| through the tangential dashpot (LIGGGHTS convention).
-    expect_abs(std::string(what) + " sticking steps", static_cast<Real>(got.raw.below_limit_steps),
-               0, 0);
+    expect_abs(std::string(what) + " sticking steps", static_cast<Real>(got.raw.below_limit_steps), 0, 0);
   }
 }
 

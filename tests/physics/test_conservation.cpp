@@ -73,8 +73,7 @@ TEST(Conservation, LinearAndAngularMomentumOfAPairContact) {
       l0 = rig.angular_momentum();
       for (std::uint32_t id : {0u, 1u}) {
         p_scale += rig.mass(id) * norm(rig.v(id));
-        l_scale += norm(cross(rig.x(id), rig.v(id) * rig.mass(id))) +
-                   rig.inertia(id) * norm(rig.omega(id));
+        l_scale += norm(cross(rig.x(id), rig.v(id) * rig.mass(id))) + rig.inertia(id) * norm(rig.omega(id));
       }
       first = false;
     }
@@ -132,8 +131,8 @@ TEST(Conservation, WallTangentialLeverArmIsRMinusHalfOverlap) {
       });
   const Real mass = res.mass_a, inertia = 0.4 * mass * r * r;
   expect_rel("wall contact m dv_x / sum dt F_x", mass * (res.v_a.x - res.v_a0.x), impulse, 1e-9);
-  expect_rel("wall contact I dw_y / -sum dt (R - delta/2) F_x",
-             inertia * (res.omega_a.y - res.omega_a0.y), -angular_impulse, 1e-9);
+  expect_rel("wall contact I dw_y / -sum dt (R - delta/2) F_x", inertia * (res.omega_a.y - res.omega_a0.y),
+             -angular_impulse, 1e-9);
   EXPECT_GT(std::abs(angular_impulse / (r * impulse) - 1), 1e-4);
 }
 
@@ -162,14 +161,12 @@ TEST(Conservation, KineticEnergyOfAnElasticFrictionlessImpact) {
       // The contact time of this very impact, measured at a fine step (only sets dt).
       RunOptions fine;
       fine.dt = 1e-8;
-      const Real tc = wall ? collide_wall(m, kRa, imp, fine).duration
-                           : collide_two(m, kRa, kRb, imp, fine).duration;
-      for (const auto& [steps, table] :
-           {std::pair{20.0, law.err20}, std::pair{100.0, law.err100}}) {
+      const Real tc =
+          wall ? collide_wall(m, kRa, imp, fine).duration : collide_two(m, kRa, kRb, imp, fine).duration;
+      for (const auto& [steps, table] : {std::pair{20.0, law.err20}, std::pair{100.0, law.err100}}) {
         RunOptions opt;
         opt.dt = tc / steps;
-        const CollisionResult r =
-            wall ? collide_wall(m, kRa, imp, opt) : collide_two(m, kRa, kRb, imp, opt);
+        const CollisionResult r = wall ? collide_wall(m, kRa, imp, opt) : collide_two(m, kRa, kRb, imp, opt);
         auto ke = [&](const Vec3& va, const Vec3& wa, const Vec3& vb, const Vec3& wb) {
           Real e = 0.5 * ma * norm2(va) + 0.5 * 0.4 * ma * kRa * kRa * norm2(wa);
           if (!wall) e += 0.5 * mb * norm2(vb) + 0.5 * 0.4 * mb * kRb * kRb * norm2(wb);
@@ -178,8 +175,8 @@ TEST(Conservation, KineticEnergyOfAnElasticFrictionlessImpact) {
         const Real e0 = ke(r.v_a0, r.omega_a0, r.v_b0, r.omega_b0);
         const Real e1 = ke(r.v_a, r.omega_a, r.v_b, r.omega_b);
         char what[80];
-        std::snprintf(what, sizeof what, "%s %s tc/dt=%.0f dE/(m* v_n^2/2)", law.name,
-                      wall ? "pw" : "pp", steps);
+        std::snprintf(what, sizeof what, "%s %s tc/dt=%.0f dE/(m* v_n^2/2)", law.name, wall ? "pw" : "pp",
+                      steps);
         expect_abs(what, (e1 - e0) / (0.5 * mstar * vn * vn), 0, 3 * table);
         // Without friction the spin is untouched.
         EXPECT_NEAR(norm(r.omega_a - r.omega_a0), 0, 1e-12 * norm(r.omega_a0));
@@ -206,13 +203,12 @@ TEST(Conservation, EnergyDuringALinearContactStaysWithinTheVerletBound) {
   opt.dt = pi / w0 / 50;
   const Real v = 1.0;
   Real e_dev = 0, e_max_seen = 0;
-  const CollisionResult r =
-      collide_wall(m, kRa, Impact{v, 0, {}, {}, {}}, opt, [&](const CollisionRig& rig) {
-        const Real delta = std::max(0.0, kRa - rig.x(0).z);
-        const Real e = 0.5 * mass * norm2(rig.v(0)) + 0.5 * 1e6 * delta * delta;
-        e_dev = std::max(e_dev, std::abs(e / (0.5 * mass * v * v) - 1));
-        e_max_seen = std::max(e_max_seen, delta);
-      });
+  const CollisionResult r = collide_wall(m, kRa, Impact{v, 0, {}, {}, {}}, opt, [&](const CollisionRig& rig) {
+    const Real delta = std::max(0.0, kRa - rig.x(0).z);
+    const Real e = 0.5 * mass * norm2(rig.v(0)) + 0.5 * 1e6 * delta * delta;
+    e_dev = std::max(e_dev, std::abs(e / (0.5 * mass * v * v) - 1));
+    e_max_seen = std::max(e_max_seen, delta);
+  });
   ASSERT_GT(r.contact_steps, 40);
   const Real bound = (w0 * opt.dt) * (w0 * opt.dt) / 4;
   expect_abs("hooke in-contact energy deviation / (m v^2/2)", e_dev, 0, 1.1 * bound);
@@ -250,8 +246,7 @@ TEST(Conservation, TimeReversibilityOfElasticFrictionlessContacts) {
   ASSERT_GT(pair_contact_steps, 50u);  // both contacts happened, fully resolved
   ASSERT_GT(wall_contact_steps, 50u);
   Real travelled = 0;
-  for (std::uint32_t id : {0u, 1u})
-    travelled = std::max(travelled, norm(rig.x(id) - s[id].position));
+  for (std::uint32_t id : {0u, 1u}) travelled = std::max(travelled, norm(rig.x(id) - s[id].position));
   auto& ps = rig.system().particles();
   for (std::size_t i = 0; i < ps.n_owned(); ++i) {
     ps.v[i] = -ps.v[i];
@@ -260,13 +255,10 @@ TEST(Conservation, TimeReversibilityOfElasticFrictionlessContacts) {
   for (int k = 0; k < n; ++k) rig.system().step();
   for (std::uint32_t id : {0u, 1u}) {
     const std::string what = std::string("reversibility sphere ") + (id == 0 ? "a" : "b");
-    expect_abs(what + " |x - x0| / travelled", norm(rig.x(id) - s[id].position) / travelled, 0,
-               1e-10);
-    expect_abs(what + " |v + v0| / |v0|", norm(rig.v(id) + s[id].velocity) / norm(s[id].velocity),
-               0, 1e-10);
+    expect_abs(what + " |x - x0| / travelled", norm(rig.x(id) - s[id].position) / travelled, 0, 1e-10);
+    expect_abs(what + " |v + v0| / |v0|", norm(rig.v(id) + s[id].velocity) / norm(s[id].velocity), 0, 1e-10);
     expect_abs(what + " |w + w0| / |w0|",
-               norm(rig.omega(id) + s[id].angular_velocity) / norm(s[id].angular_velocity), 0,
-               1e-10);
+               norm(rig.omega(id) + s[id].angular_velocity) / norm(s[id].angular_velocity), 0, 1e-10);
   }
 }
 

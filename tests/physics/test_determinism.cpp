@@ -53,13 +53,12 @@ TEST(Determinism, SameBytesForAnyThreadCount) {
     const auto summary = run_simulation(cfg, opt);
     EXPECT_EQ(summary["threads"].get<int>(), threads);
     if (threads == 1) summary1 = summary;
-    out[fmt::format("{} threads in process", threads)] = {
-        read_text(opt.out_dir / "timeseries.csv"), read_text(opt.out_dir / "final_state.csv")};
+    out[fmt::format("{} threads in process", threads)] = {read_text(opt.out_dir / "timeseries.csv"),
+                                                          read_text(opt.out_dir / "final_state.csv")};
   }
   {
-    const std::string cmd =
-        fmt::format("OMP_WAIT_POLICY=passive '{}' -q run '{}' --threads 2 --out '{}'", TALUS_BINARY,
-                    kPourPath, (tmp / "bin2").string());
+    const std::string cmd = fmt::format("OMP_WAIT_POLICY=passive '{}' -q run '{}' --threads 2 --out '{}'",
+                                        TALUS_BINARY, kPourPath, (tmp / "bin2").string());
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
     out["2 threads, talus binary"] = {read_text(tmp / "bin2" / "timeseries.csv"),
                                       read_text(tmp / "bin2" / "final_state.csv")};
@@ -96,16 +95,14 @@ constexpr Real kR = 0.004, kRho = 2650, kKn = 1e4;
 /// the cell-order sort permutes the particles while the pair is in contact.
 Scene corner_train(Real skin) {
   Scene s;
-  s.materials = {material("slow", kRho), material("fast", kRho), material("floor"),
-                 material("side")};
+  s.materials = {material("slow", kRho), material("fast", kRho), material("floor"), material("side")};
   s.contacts = {hooke("slow", "slow", kKn, 0.5, 0.4),  hooke("slow", "fast", kKn, 0.5, 0.4),
                 hooke("fast", "fast", kKn, 0.5, 0.4),  hooke("slow", "floor", kKn, 0.5, 0.3),
                 hooke("fast", "floor", kKn, 0.5, 0.3), hooke("slow", "side", kKn, 0.5, 0.5),
                 hooke("fast", "side", kKn, 0.5, 0.0)};
   s.gravity = {2.0, -3.0, -9.0};
   s.box = Box{{-0.5, -0.5, -0.5}, {0.5, 0.5, 0.5}, {false, false, false}};
-  s.walls = {Wall::plane("floor", 2, {0, 0, 0}, {0, 0, 1}),
-             Wall::plane("side", 3, {0, 0, 0}, {0, 1, 0})};
+  s.walls = {Wall::plane("floor", 2, {0, 0, 0}, {0, 0, 1}), Wall::plane("side", 3, {0, 0, 0}, {0, 1, 0})};
   s.settings.dt = hooke_contact_time(kKn, 0.5 * sphere_mass(kR, kRho), 0.5) / 50;
   s.settings.skin = skin;
   s.settings.sort_every = 1;
@@ -129,8 +126,7 @@ std::map<std::uint32_t, Snapshot> snapshot(const System& sys) {
 
 std::vector<std::uint32_t> id_order(const System& sys) {
   std::vector<std::uint32_t> ids;
-  for (std::size_t i = 0; i < sys.particles().n_owned(); ++i)
-    ids.push_back(sys.particles().id[i].value);
+  for (std::size_t i = 0; i < sys.particles().n_owned(); ++i) ids.push_back(sys.particles().id[i].value);
   return ids;
 }
 
@@ -174,8 +170,7 @@ TEST(Determinism, HistorySurvivesRebuildsAndSortsBitwise) {
   EXPECT_EQ(mismatches, 0);
   EXPECT_EQ(ref->n_builds(), 1u) << "the reference never rebuilds";
   EXPECT_GT(sys->n_builds(), requested + 10) << "rebuilds from motion as well as requested";
-  EXPECT_GE(pair_steps, n - 10)
-      << "spheres 1 and 2 stay in contact throughout (from the first steps)";
+  EXPECT_GE(pair_steps, n - 10) << "spheres 1 and 2 stay in contact throughout (from the first steps)";
   EXPECT_GT(permuting_rebuilds, 0) << "a rebuild during the contact permuted the particles";
   EXPECT_GT(slipping_steps, n / 10) << "the pair contact slips (history at the Coulomb limit)";
   EXPECT_GT(snapshot(*ref).at(1).x.x, 0.01) << "the pair rolled down the slope";

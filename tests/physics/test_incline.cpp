@@ -72,8 +72,7 @@ void expect_rolls(Real theta_deg) {
   EXPECT_EQ(r.wall_contacts, 1u);
   const Real a = 5.0 / 7.0 * kG * std::sin(th);
   expect_rel(fmt::format("incline {} deg: rolling a = 5/7 g sin", theta_deg), r.accel, a, 5e-3);
-  expect_rel(fmt::format("incline {} deg: rolling dw/dt = a/R", theta_deg), r.spin_accel, a / kR,
-             5e-3);
+  expect_rel(fmt::format("incline {} deg: rolling dw/dt = a/R", theta_deg), r.spin_accel, a / kR, 5e-3);
   // Rolling without slip: the contact point is at rest (up to the tangential spring's creep).
   EXPECT_LT(std::abs(r.slip), 1e-4 * r.speed) << "theta " << theta_deg << ": slip " << r.slip;
 }
@@ -85,11 +84,10 @@ void expect_slides(Real theta_deg) {
   EXPECT_EQ(r.wall_contacts, 1u);
   expect_rel(fmt::format("incline {} deg: sliding a = g (sin - mu cos)", theta_deg), r.accel,
              kG * (std::sin(th) - kMu * std::cos(th)), 5e-3);
-  expect_rel(fmt::format("incline {} deg: sliding dw/dt = 5 mu g cos / (2R)", theta_deg),
-             r.spin_accel, 5 * kMu * kG * std::cos(th) / (2 * kR), 5e-3);
+  expect_rel(fmt::format("incline {} deg: sliding dw/dt = 5 mu g cos / (2R)", theta_deg), r.spin_accel,
+             5 * kMu * kG * std::cos(th) / (2 * kR), 5e-3);
   // Sliding: the slip grows at a - R dw/dt = g (sin - 3.5 mu cos) > 0.
-  EXPECT_GT(r.slip, 0.5 * kG * (std::sin(th) - 3.5 * kMu * std::cos(th)) * 0.2)
-      << "theta " << theta_deg;
+  EXPECT_GT(r.slip, 0.5 * kG * (std::sin(th) - 3.5 * kMu * std::cos(th)) * 0.2) << "theta " << theta_deg;
 }
 
 TEST(Incline, RollsWithoutSlipAt30Degrees) {

@@ -45,8 +45,7 @@ std::string too_large_step() {
   return c.text();
 }
 
-void expect_names_step_particle_and_state(const std::string& m, std::int64_t& step,
-                                          std::uint32_t& id) {
+void expect_names_step_particle_and_state(const std::string& m, std::int64_t& step, std::uint32_t& id) {
   std::smatch s;
   ASSERT_TRUE(std::regex_search(m, s, std::regex(R"(at step (\d+) \(t = [0-9.eE+-]+ s\))"))) << m;
   step = std::stoll(s[1]);
@@ -59,8 +58,7 @@ void expect_names_step_particle_and_state(const std::string& m, std::int64_t& st
 }
 
 /// Runs `text` through run_simulation in a temp dir and checks the failure files.
-void expect_failed_run(const std::string& text, const std::string& base_dir,
-                       std::size_t particles) {
+void expect_failed_run(const std::string& text, const std::string& base_dir, std::size_t particles) {
   const auto cfg = config::load_config_string(text, "<unstable>", base_dir);
   {
     // Straight through the System: the step that blows up throws.
@@ -120,8 +118,7 @@ void expect_failed_run(const std::string& text, const std::string& base_dir,
   EXPECT_EQ(summary["status"].get<std::string>(), "failed");
   EXPECT_EQ(summary["error"].get<std::string>(), message);
   EXPECT_EQ(summary["steps"].get<std::int64_t>(), step);
-  EXPECT_FALSE(std::filesystem::exists(tmp / "final_state.csv"))
-      << "no final state for a failed run";
+  EXPECT_FALSE(std::filesystem::exists(tmp / "final_state.csv")) << "no final state for a failed run";
 }
 
 TEST(Instability, TimeStepFarTooLargeStopsTheRun) {

@@ -61,9 +61,8 @@ Real clamped_restitution(Real e) {
 struct HertzRow {
   Real e, tc_over_t, dmax_over_d0;
 };
-constexpr HertzRow kHertzTable[] = {{0.1, 4.8614, 0.631}, {0.3, 3.8452, 0.756},
-                                    {0.5, 3.5185, 0.861}, {0.7, 3.3529, 0.958},
-                                    {0.9, 3.2537, 1.049}, {1.0, 3.2181, 1.0934}};
+constexpr HertzRow kHertzTable[] = {{0.1, 4.8614, 0.631}, {0.3, 3.8452, 0.756}, {0.5, 3.5185, 0.861},
+                                    {0.7, 3.3529, 0.958}, {0.9, 3.2537, 1.049}, {1.0, 3.2181, 1.0934}};
 
 // ---- the laws under test ----
 
@@ -116,8 +115,7 @@ Real hertz_k(Law law, const Geometry& g) {
 
 Analytic analytic(Law law, const Geometry& g, Real e) {
   if (law == Law::hooke)
-    return {linear_duration(kHookeK, g.mstar(), e),
-            linear_max_overlap(kHookeK, g.mstar(), e, kSpeed)};
+    return {linear_duration(kHookeK, g.mstar(), e), linear_max_overlap(kHookeK, g.mstar(), e, kSpeed)};
   const Real d0 = std::pow(g.mstar() * kSpeed * kSpeed / hertz_k(law, g), 0.4);
   for (const auto& row : kHertzTable)
     if (row.e == e) return {row.tc_over_t * d0 / kSpeed, row.dmax_over_d0 * d0};
@@ -162,8 +160,7 @@ TEST(NormalImpact, RestitutionDurationOverlapTensile) {
       for (const Real e : kRestitutions) {
         const Geometry g{pair};
         // The plane and the bounded rectangle must both reproduce the closed forms.
-        const WallGeometry wall =
-            law == Law::hertz_moduli ? WallGeometry::rectangle : WallGeometry::plane;
+        const WallGeometry wall = law == Law::hertz_moduli ? WallGeometry::rectangle : WallGeometry::plane;
         const std::string what = label(law, pair, e);
         const CollisionResult r = collide(law, g, e, true, kStepsPerContact, wall);
         const Analytic a = analytic(law, g, e);
@@ -180,14 +177,13 @@ TEST(NormalImpact, RestitutionErrorIsFirstOrderInDt) {
   struct Row {
     Real e, err100, err1000;
   };
-  for (const Row row :
-       {Row{0.9, 1.9e-4, 1.7e-5}, Row{0.5, 6.8e-3, 6.8e-4}, Row{0.1, 2.0e-2, 1.9e-3}}) {
+  for (const Row row : {Row{0.9, 1.9e-4, 1.7e-5}, Row{0.5, 6.8e-3, 6.8e-4}, Row{0.1, 2.0e-2, 1.9e-3}}) {
     const Geometry g{false};
     const std::string what = label(Law::hooke, false, row.e);
-    expect_rel(what + " e_out tc/dt=100", collide(Law::hooke, g, row.e, true, 100).restitution,
-               row.e, 3 * row.err100);
-    expect_rel(what + " e_out tc/dt=1000", collide(Law::hooke, g, row.e, true, 1000).restitution,
-               row.e, 3 * row.err1000);
+    expect_rel(what + " e_out tc/dt=100", collide(Law::hooke, g, row.e, true, 100).restitution, row.e,
+               3 * row.err100);
+    expect_rel(what + " e_out tc/dt=1000", collide(Law::hooke, g, row.e, true, 1000).restitution, row.e,
+               3 * row.err1000);
   }
 }
 
@@ -223,8 +219,7 @@ TEST(NormalImpact, ClampedNormalForceFollowsSchwagerPoeschel) {
   };
   for (const Law law : kLaws)
     for (const bool pair : {false, true})
-      for (const Row row :
-           {Row{0.1, 0.2527}, Row{0.3, 0.3971}, Row{0.5, 0.5503}, Row{0.9, 0.9020}}) {
+      for (const Row row : {Row{0.1, 0.2527}, Row{0.3, 0.3971}, Row{0.5, 0.5503}, Row{0.9, 0.9020}}) {
         const std::string what = label(law, pair, row.e) + " clamped";
         const Real expected = law == Law::hooke ? clamped_restitution(row.e) : row.table;
         const CollisionResult r = collide(law, Geometry{pair}, row.e, false, kStepsPerContact);
@@ -241,8 +236,7 @@ TEST(NormalImpact, ClampedMatchesLiggghtsReference) {
   expect_rel("LIGGGHTS hooke e=0.5 clamped e_out",
              collide(Law::hooke, g, 0.5, false, kStepsPerContact).restitution, 0.550267, 2e-3);
   expect_rel("LIGGGHTS hertz e=0.5 clamped e_out",
-             collide(Law::hertz_moduli, g, 0.5, false, kStepsPerContact).restitution, 0.550281,
-             2e-3);
+             collide(Law::hertz_moduli, g, 0.5, false, kStepsPerContact).restitution, 0.550281, 2e-3);
 }
 
 // Hooke with the stiffness derived from the moduli (LIGGGHTS `hooke`, docs/verification.md R1):
@@ -294,8 +288,7 @@ TEST(NormalImpact, HookeFromModuliStiffnessMatchesLiggghts) {
 TEST(NormalImpact, LiggghtsReferenceContactTimes) {
   const Geometry g{false};
   const Real m = g.mstar();
-  const Real kn =
-      liggghts_hooke_stiffness(kYoung / (2 * (1 - kPoisson * kPoisson)), g.rstar(), m, kSpeed);
+  const Real kn = liggghts_hooke_stiffness(kYoung / (2 * (1 - kPoisson * kPoisson)), g.rstar(), m, kSpeed);
 
   ContactModel hooke = model(Law::hooke, 0.5, true);
   hooke.pair.normal_stiffness.reset();  // from the moduli at characteristic_velocity
@@ -311,8 +304,8 @@ TEST(NormalImpact, LiggghtsReferenceContactTimes) {
 
   for (const auto& [e, tc] : {std::pair{0.5, 30.38e-6}, std::pair{0.9, 28.09e-6}}) {
     opt.dt = tc / kStepsPerContact;
-    const CollisionResult rz = collide_wall(model(Law::hertz_moduli, e, true), kRadius,
-                                            Impact{kSpeed, 0, {}, {}, {}}, opt);
+    const CollisionResult rz =
+        collide_wall(model(Law::hertz_moduli, e, true), kRadius, Impact{kSpeed, 0, {}, {}, {}}, opt);
     const std::string what = label(Law::hertz_moduli, false, e);
     expect_rel("LIGGGHTS " + what + " t_c (s)", rz.duration, tc, 1e-2);
     expect_rel(what + " e_out", rz.restitution, e, kTolRestitution);

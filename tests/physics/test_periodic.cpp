@@ -88,8 +88,7 @@ TEST(Periodic, ContactAcrossTheFaceEqualsTheInteriorContact) {
     fmax = std::max(fmax, norm(q.f1));
   }
   EXPECT_EQ(inside->pair_contacts(), 0u) << "the pair has separated by the end";
-  expect_abs("periodic: force across the face vs inside, relative to the peak", worst_f / fmax, 0,
-             1e-12);
+  expect_abs("periodic: force across the face vs inside, relative to the peak", worst_f / fmax, 0, 1e-12);
   expect_abs("periodic: trajectory across the face vs inside (m)", worst_x, 0, 1e-13);
 }
 
@@ -140,8 +139,7 @@ TEST(Periodic, TangentialHistorySurvivesCrossingTheFace) {
     }
     x_prev = p.x1.x;
     auto diff = [&](const PairState& a) {
-      return std::max(
-          {norm(a.f1 - r.f1), norm(a.f2 - r.f2), norm(a.t1 - r.t1) / kR, norm(a.t2 - r.t2) / kR});
+      return std::max({norm(a.f1 - r.f1), norm(a.f2 - r.f2), norm(a.t1 - r.t1) / kR, norm(a.t2 - r.t2) / kR});
     };
     worst_across = std::max(worst_across, diff(p));
     worst_inside = std::max(worst_inside, diff(q));
@@ -156,9 +154,8 @@ TEST(Periodic, TangentialHistorySurvivesCrossingTheFace) {
   EXPECT_GT(sliding, 0) << "the contact reached the Coulomb limit";
   EXPECT_LT(sliding, contact_steps) << "and stuck part of the time";
   EXPECT_GT(ft_max, 0.05 * fmax);
-  expect_abs(
-      "periodic: history across the face and rebuilds, force vs unrebuilt reference (rel. to peak)",
-      worst_across / fmax, 0, 1e-10);
+  expect_abs("periodic: history across the face and rebuilds, force vs unrebuilt reference (rel. to peak)",
+             worst_across / fmax, 0, 1e-10);
   expect_abs("periodic: history through rebuilds inside the box, force vs reference (rel. to peak)",
              worst_inside / fmax, 0, 1e-10);
 }
@@ -180,8 +177,7 @@ TEST(Periodic, ShiftedSystemGivesTheSameTrajectories) {
       if (norm(min_image(x - y)) < r + ry) ok = false;
     if (!ok) continue;
     placed.emplace_back(x, r);
-    base.push_back(sphere(id++, x, r, kRho, 0,
-                          {rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)},
+    base.push_back(sphere(id++, x, r, kRho, 0, {rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)},
                           {rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(-50, 50)}));
   }
   auto make = [&](const Vec3& s_shift) {

@@ -63,8 +63,7 @@ TEST(RollingResistance, CdtSlidingThenRollingOnAFlatPlane) {
   const Real v_star = v0 - kMu * kG * t_star;
   const Real a_roll = 5.0 / 7.0 * kMuR * kG;
   const Real t_stop = t_star + v_star / a_roll;
-  const Real distance =
-      v0 * t_star - 0.5 * kMu * kG * t_star * t_star + v_star * v_star / (2 * a_roll);
+  const Real distance = v0 * t_star - 0.5 * kMu * kG * t_star * t_star + v_star * v_star / (2 * a_roll);
 
   const ParticleStore& ps = sys->particles();
   const Real x0 = ps.x[0].x;
@@ -147,8 +146,7 @@ TEST(RollingResistance, CdtInclineAboveThresholdRolls) {
 
 /// Two equal spheres overlapping by delta along z, sphere 1 spinning about x, no gravity and no
 /// friction (so the rolling torque is the only torque). Returns the torques after setup().
-std::pair<Vec3, Vec3> pair_rolling_torques(config::RollingLever lever, Real kn, Real delta,
-                                           Real mu_r) {
+std::pair<Vec3, Vec3> pair_rolling_torques(config::RollingLever lever, Real kn, Real delta, Real mu_r) {
   Scene s;
   s.materials = {material("grain", kRho)};
   auto c = hooke("grain", "grain", kn, 0.5, 0.0);
@@ -171,18 +169,16 @@ TEST(RollingResistance, CdtLeverBetweenEqualSpheres) {
   const Real rstar = kR / 2;  // R* = R R / (R + R)
   {
     // effective_radius (LIGGGHTS): |M| = mu_r k_n delta R*
-    const auto [t1, t2] =
-        pair_rolling_torques(config::RollingLever::effective_radius, kn, delta, mu_r);
-    expect_rel("CDT pair lever effective_radius: |M| = mu_r k_n delta R*", -t1.x,
-               mu_r * kn * delta * rstar, 1e-9);
+    const auto [t1, t2] = pair_rolling_torques(config::RollingLever::effective_radius, kn, delta, mu_r);
+    expect_rel("CDT pair lever effective_radius: |M| = mu_r k_n delta R*", -t1.x, mu_r * kn * delta * rstar,
+               1e-9);
     EXPECT_EQ(t1.y, 0.0);
     EXPECT_EQ(t1.z, 0.0);
     EXPECT_EQ(t2.x, -t1.x) << "equal and opposite couple";
   }
   {
     // particle_radius (seed paper Eq. 3): |M| = mu_r k_n delta R = mu_r k_n delta 2 R*
-    const auto [t1, t2] =
-        pair_rolling_torques(config::RollingLever::particle_radius, kn, delta, mu_r);
+    const auto [t1, t2] = pair_rolling_torques(config::RollingLever::particle_radius, kn, delta, mu_r);
     expect_rel("CDT pair lever particle_radius: |M| = mu_r k_n delta 2R*", -t1.x,
                mu_r * kn * delta * 2 * rstar, 1e-9);
     EXPECT_EQ(t2.x, -t1.x);
@@ -219,8 +215,7 @@ Real spin_decay_on_glued_sphere(config::RollingLever lever, Real& stop_residual)
   stop_residual = 0;
   for (std::int64_t k = 0; k < n_more; ++k) {
     sys->step();
-    if (sys->time() > 0.035)
-      stop_residual = std::max(stop_residual, std::abs(ps.omega[index_of(ps, 2)].x));
+    if (sys->time() > 0.035) stop_residual = std::max(stop_residual, std::abs(ps.omega[index_of(ps, 2)].x));
   }
   EXPECT_EQ(ps.x[index_of(ps, 1)].z, 0.0) << "the glued sphere never moves";
   (void)top;
@@ -306,8 +301,7 @@ TEST(RollingResistance, EpsdSpringSlopeAndPeriod) {
   std::vector<Real> crossings;
   for (std::size_t k = 1; k < tr.omega.size(); ++k)
     if (tr.omega[k - 1] > 0 && tr.omega[k] <= 0)
-      crossings.push_back(
-          tr.dt * (static_cast<Real>(k) + tr.omega[k - 1] / (tr.omega[k - 1] - tr.omega[k])));
+      crossings.push_back(tr.dt * (static_cast<Real>(k) + tr.omega[k - 1] / (tr.omega[k - 1] - tr.omega[k])));
   ASSERT_GE(crossings.size(), 2u);
   expect_rel("EPSD: oscillation period 2 pi sqrt(I/k_r)", crossings[1] - crossings[0],
              2 * std::numbers::pi * std::sqrt(tr.inertia / kr), 2e-3);
@@ -323,8 +317,7 @@ TEST(RollingResistance, EpsdTorqueCapsAtMuRRFn) {
   std::size_t first_capped = tr.torque.size();
   for (std::size_t k = 0; k < tr.torque.size(); ++k) {
     peak = std::max(peak, std::abs(tr.torque[k]));
-    if (first_capped == tr.torque.size() && std::abs(tr.torque[k]) >= 0.999 * mmax)
-      first_capped = k;
+    if (first_capped == tr.torque.size() && std::abs(tr.torque[k]) >= 0.999 * mmax) first_capped = k;
   }
   // The wall lever is the contact radius R - delta/2 (delta/R = 1.7e-4 here).
   expect_rel("EPSD: torque cap mu_r R F_n", peak, mmax, 1e-3);
@@ -332,8 +325,7 @@ TEST(RollingResistance, EpsdTorqueCapsAtMuRRFn) {
   const std::size_t a = first_capped + 2, b = tr.torque.size() - 1;
   ASSERT_GT(tr.omega[b], 0.0) << "still spinning forward at the end of the window";
   expect_rel("EPSD: capped deceleration mu_r R F_n / I",
-             (tr.omega[b] - tr.omega[a]) / (tr.dt * static_cast<Real>(b - a)), -mmax / tr.inertia,
-             1e-3);
+             (tr.omega[b] - tr.omega[a]) / (tr.dt * static_cast<Real>(b - a)), -mmax / tr.inertia, 1e-3);
 }
 
 }  // namespace

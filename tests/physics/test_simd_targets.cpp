@@ -48,7 +48,8 @@ void expect_same_bytes_on_every_target(const std::string& path, const std::vecto
   ASSERT_TRUE(final_state.count("scalar")) << "the scalar target always runs";
   ASSERT_GT(final_state["scalar"].size(), 1000u);
   for (const auto& [target, text] : final_state) {
-    EXPECT_TRUE(text == final_state["scalar"]) << path << ": final state on " << target << " differs from scalar's";
+    EXPECT_TRUE(text == final_state["scalar"])
+        << path << ": final state on " << target << " differs from scalar's";
     EXPECT_TRUE(series[target] == series["scalar"]) << path << ": time series on " << target << " differs";
   }
 }

@@ -187,14 +187,16 @@ TEST(FlumeConfig, RefusesBadInputNamingKeyAndValue) {
       // A deflector longer than the channel between gate and barrier.
       {{"flume.deflector_angle_deg=30", "flume.deflector_length=0.5"},
        {"deflector tip lies at x = ", "upstream of the gate", "deflector_length = 0.5"}},
-      {{"flume.deflector_length=0.5"}, {"deflector tip ends", "below the channel base", "deflector_length = 0.5"}},
+      {{"flume.deflector_length=0.5"},
+       {"deflector tip ends", "below the channel base", "deflector_length = 0.5"}},
       {{"flume.particles=3000"}, {"hopper_volume = 0.0003", "too small for particles = 3000", "0.64"}},
       {{"flume.region_u_length=0.4"}, {"region U", "upstream of the gate", "region_u_length"}},
       {{"flume.region_d_offset=0.29"}, {"region D", "past the channel end", "region_d_offset"}},
       {{"flume.effective_height=0.05", "flume.deflector_length=0.0"}, {"deflector_length = 0"}},
       {{"flume.particles=0"}, {"particles = 0"}},
       {{"flume.slope_deg=95"}, {"slope_deg = 95"}},
-      {{"flume.barrier_orientation=slanted"}, {"barrier_orientation = \"slanted\"", "\"vertical\", \"bed_normal\""}},
+      {{"flume.barrier_orientation=slanted"},
+       {"barrier_orientation = \"slanted\"", "\"vertical\", \"bed_normal\""}},
       {{"flume.deadzone_times=[0.5, 0.2]"}, {"deadzone_times", "increasing"}},
       {{"flume.widht=0.1"}, {"unknown key 'widht'", "did you mean 'width'"}},
       {{"simulation.duration=1"}, {"[simulation] duration is given", "[flume] stages set the run length"}},
@@ -224,8 +226,8 @@ TEST(FlumeConfig, RefusesBadInputNamingKeyAndValue) {
 // The default hopper volume follows the width: a width too narrow for the periodic images is the
 // cause named, not the hopper it leaves too small.
 TEST(FlumeConfig, ANarrowWidthIsNamedBeforeTheDefaultHopper) {
-  const config::RunConfig cfg = config::load_config_string(config::builtin_quick_look_config(), "<quick look>", ".",
-                                                           {"flume.width=0.02"});
+  const config::RunConfig cfg = config::load_config_string(config::builtin_quick_look_config(),
+                                                           "<quick look>", ".", {"flume.width=0.02"});
   try {
     plan_flume(cfg);
     ADD_FAILURE() << "accepted";
@@ -249,7 +251,8 @@ TEST(FlumeConfig, RefusesAnUnreadableOrMismatchedSettledState) {
   std::string msg = refusal({"flume.settled_state=\"" + (dir / "garbage.csv").string() + "\""});
   EXPECT_NE(msg.find("cannot be used"), std::string::npos) << msg;
   msg = refusal({"flume.settled_state=\"" + (dir / "three.csv").string() + "\""});
-  EXPECT_NE(msg.find("does not match this flume: it holds 3 particles, particles = 300"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("does not match this flume: it holds 3 particles, particles = 300"), std::string::npos)
+      << msg;
   msg = refusal({"flume.particles=3", "flume.settled_state=\"" + (dir / "three.csv").string() + "\""});
   EXPECT_NE(msg.find("particle id 3 at (0.2"), std::string::npos) << msg;
   msg = refusal({"flume.settled_state=\"" + (dir / "missing.csv").string() + "\""});
@@ -317,12 +320,13 @@ TEST(FlumeRun, ReducedCaseConservesMassDetectsImpactAndReusesTheSettledState) {
   EXPECT_NEAR(in, present + removed, 1e-12 * in);
   EXPECT_NEAR(s["retained_mass_kg"].get<double>() + s["overflow_mass_kg"].get<double>(),
               in - s["mass_removed_elsewhere_kg"].get<double>(), 1e-12 * in);
-  for (const char* key : {"impact_time_s", "front_velocity_at_impact_m_s", "flow_depth_at_U_m", "froude_number",
-                          "bulk_density_kg_m3", "peak_ke_U_J", "peak_overflow_velocity_m_s", "peak_overflow_time_s",
-                          "retained_mass_kg", "overflow_mass_kg", "savage_number", "peak_barrier_force_N",
-                          "geometry", "particle_steps_per_s", "derived", "timers_s"})
+  for (const char* key : {"impact_time_s", "front_velocity_at_impact_m_s", "flow_depth_at_U_m",
+                          "froude_number", "bulk_density_kg_m3", "peak_ke_U_J", "peak_overflow_velocity_m_s",
+                          "peak_overflow_time_s", "retained_mass_kg", "overflow_mass_kg", "savage_number",
+                          "peak_barrier_force_N", "geometry", "particle_steps_per_s", "derived", "timers_s"})
     EXPECT_TRUE(s.contains(key)) << key;
-  for (const char* key : {"B_m", "l_m", "L_m", "Rc_m", "alpha_deg", "slope_deg"}) EXPECT_TRUE(s["geometry"].contains(key)) << key;
+  for (const char* key : {"B_m", "l_m", "L_m", "Rc_m", "alpha_deg", "slope_deg"})
+    EXPECT_TRUE(s["geometry"].contains(key)) << key;
 
   const Series ts = read_csv(opt.out_dir / "timeseries.csv");
   ASSERT_GT(ts.rows.size(), 50u);
@@ -349,9 +353,10 @@ TEST(FlumeRun, ReducedCaseConservesMassDetectsImpactAndReusesTheSettledState) {
   // The second case starts from the first one's settled hopper: no fill, same packing.
   RunOptions again = opt;
   again.out_dir = out / "second";
-  const auto s2 = run_flume(tiny({"flume.settled_state=\"" + (opt.out_dir / "settled_state.csv").string() + "\"",
-                                  "flume.barrier_height=0.03"}),
-                            again);
+  const auto s2 =
+      run_flume(tiny({"flume.settled_state=\"" + (opt.out_dir / "settled_state.csv").string() + "\"",
+                      "flume.barrier_height=0.03"}),
+                again);
   EXPECT_EQ(s2["status"], "completed");
   EXPECT_FALSE(s2["stages"].contains("settle_end_s"));
   EXPECT_DOUBLE_EQ(s2["bulk_density_kg_m3"].get<double>(), s["bulk_density_kg_m3"].get<double>());

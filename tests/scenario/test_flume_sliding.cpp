@@ -56,7 +56,8 @@ void write_layer(const fs::path& file) {
   std::ofstream out(file);
   out << "id,x_m,y_m,z_m,radius_m,vx_m_s,vy_m_s,vz_m_s\n";
   int id = 1;
-  for (const Sphere& s : layer()) out << fmt::format("{},{},{},{},{},0,0,0\n", id++, s.x, s.y, kRadius, kRadius);
+  for (const Sphere& s : layer())
+    out << fmt::format("{},{},{},{},{},0,0,0\n", id++, s.x, s.y, kRadius, kRadius);
 }
 
 std::string sliding_flume(const fs::path& settled) {
@@ -124,7 +125,8 @@ TEST(FlumeSliding, FrontDepthImpactAndEnergyInUFollowTheSlidingLayer) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   write_layer(dir / "layer.csv");
-  const config::RunConfig cfg = config::load_config_string(sliding_flume(dir / "layer.csv"), "sliding", ".", {});
+  const config::RunConfig cfg =
+      config::load_config_string(sliding_flume(dir / "layer.csv"), "sliding", ".", {});
   RunOptions opt;
   opt.out_dir = dir / "run";
   opt.progress = false;
@@ -162,7 +164,8 @@ TEST(FlumeSliding, FrontDepthImpactAndEnergyInUFollowTheSlidingLayer) {
     for (const Sphere& sp : layer())
       if (sp.x + shift >= x_u_in && sp.x + shift <= x_u_out) ++in_u;
     const double expected = in_u * mass * (a * t) * (a * t) / 2;
-    EXPECT_NEAR(r.ke_u, expected, 1e-6 * mass * a * a * t * t + 1e-15) << "at t = " << t << " s, " << in_u << " in U";
+    EXPECT_NEAR(r.ke_u, expected, 1e-6 * mass * a * a * t * t + 1e-15)
+        << "at t = " << t << " s, " << in_u << " in U";
     EXPECT_NEAR(r.ke_u_rot, 0.0, 1e-15) << "at t = " << t << " s";
     if (in_u > 0) ++compared;
   }

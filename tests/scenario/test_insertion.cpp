@@ -77,20 +77,18 @@ Real volume(const std::vector<ParticleInit>& ps) {
 void expect_inside(const std::vector<ParticleInit>& ps, const Vec3& lo, const Vec3& hi) {
   for (const auto& p : ps)
     for (int a = 0; a < 3; ++a) {
-      ASSERT_GE(p.position[a] - p.radius, lo[a] - 1e-15)
-          << "particle " << p.id.value << " axis " << a;
-      ASSERT_LE(p.position[a] + p.radius, hi[a] + 1e-15)
-          << "particle " << p.id.value << " axis " << a;
+      ASSERT_GE(p.position[a] - p.radius, lo[a] - 1e-15) << "particle " << p.id.value << " axis " << a;
+      ASSERT_LE(p.position[a] + p.radius, hi[a] + 1e-15) << "particle " << p.id.value << " axis " << a;
     }
 }
 
 TEST(Insertion, RandomCountReachedWithoutOverlaps) {
   // 900 spheres of 2 mm in (5 cm)^3: solid fraction 0.24.
-  const auto ps = inserted(config_with({toml::insert("cloud", "random", "grain", {0.02, 0.02, 0.02},
-                                                     {0.07, 0.07, 0.07})
-                                            .set("count", 900)
-                                            .set("radius", 0.002)
-                                            .set("velocity", Vec3{0.1, -0.2, 0.3})}));
+  const auto ps =
+      inserted(config_with({toml::insert("cloud", "random", "grain", {0.02, 0.02, 0.02}, {0.07, 0.07, 0.07})
+                                .set("count", 900)
+                                .set("radius", 0.002)
+                                .set("velocity", Vec3{0.1, -0.2, 0.3})}));
   ASSERT_EQ(ps.size(), 900u);
   EXPECT_GE(min_gap(ps), 0.0);
   expect_inside(ps, {0.02, 0.02, 0.02}, {0.07, 0.07, 0.07});
@@ -107,12 +105,10 @@ TEST(Insertion, RandomSolidFractionAndPolydisperseRadii) {
   const Real box = 0.06 * 0.06 * 0.05;
   {
     // Monodisperse: N = round(phi V / v), so phi is met to half a sphere's volume.
-    const auto ps = inserted(config_with({toml::insert("mono", "random", "grain", lo, hi)
-                                              .set("solid_fraction", 0.25)
-                                              .set("radius", 0.0015)}));
+    const auto ps = inserted(config_with(
+        {toml::insert("mono", "random", "grain", lo, hi).set("solid_fraction", 0.25).set("radius", 0.0015)}));
     const Real v1 = 4.0 / 3.0 * std::numbers::pi * 0.0015 * 0.0015 * 0.0015;
-    expect_abs("random insert: solid fraction 0.25 (monodisperse)", volume(ps) / box, 0.25,
-               0.5 * v1 / box);
+    expect_abs("random insert: solid fraction 0.25 (monodisperse)", volume(ps) / box, 0.25, 0.5 * v1 / box);
     EXPECT_GE(min_gap(ps), 0.0);
     expect_inside(ps, lo, hi);
     for (const auto& p : ps) EXPECT_GE(p.position.z, p.radius) << "clear of the floor";
@@ -148,10 +144,9 @@ TEST(Insertion, RandomSolidFractionAndPolydisperseRadii) {
 TEST(Insertion, LatticeIsDenseAndNonOverlapping) {
   // FCC at the default spacing a = 2 sqrt(2) 1.02 R: phi = 4 (4/3 pi R^3) / a^3 = 0.698.
   const Real r = 0.002;
-  const auto ps = inserted(
-      config_with({toml::insert("bed", "lattice", "grain", {0, 0, 0}, {0.04, 0.04, 0.1})
-                       .set("count", 2000)
-                       .set("radius", r)}));
+  const auto ps = inserted(config_with({toml::insert("bed", "lattice", "grain", {0, 0, 0}, {0.04, 0.04, 0.1})
+                                            .set("count", 2000)
+                                            .set("radius", r)}));
   ASSERT_EQ(ps.size(), 2000u);
   EXPECT_GE(min_gap(ps), 0.0);
   expect_inside(ps, {0, 0, 0}, {0.04, 0.04, 0.1});
@@ -168,8 +163,7 @@ TEST(Insertion, LatticeIsDenseAndNonOverlapping) {
     inside += in ? 1 : 0;
   }
   EXPECT_EQ(inside, 4u * nc * nc * nc) << "four sites per cell";
-  const Real phi =
-      static_cast<Real>(inside) * 4.0 / 3.0 * std::numbers::pi * r * r * r / std::pow(nc * a, 3);
+  const Real phi = static_cast<Real>(inside) * 4.0 / 3.0 * std::numbers::pi * r * r * r / std::pow(nc * a, 3);
   EXPECT_GT(phi, 0.55);
   expect_rel("lattice insert: local solid fraction", phi,
              4 * 4.0 / 3.0 * std::numbers::pi * r * r * r / (a * a * a), 1e-12);
@@ -184,8 +178,7 @@ TEST(Insertion, LatticeIsDenseAndNonOverlapping) {
 }
 
 TEST(Insertion, CsvFileOfTheBenchmarkBed) {
-  const std::filesystem::path csv =
-      std::filesystem::path(TALUS_SOURCE_DIR) / "bench" / "start.csv";
+  const std::filesystem::path csv = std::filesystem::path(TALUS_SOURCE_DIR) / "bench" / "start.csv";
   ASSERT_TRUE(std::filesystem::exists(csv)) << csv << " is missing from this checkout";
   toml::Config c = toml::granular({.grain = "sand", .wall = "base", .kn = 1e8});
   c.set("simulation.duration", 0.01)
@@ -206,16 +199,14 @@ TEST(Insertion, CsvFileOfTheBenchmarkBed) {
 
 TEST(Insertion, InsertThatCannotFitNamesTheInsert) {
   // 500 spheres of 5 mm cannot go into (5 cm)^3 (solid fraction 2.1).
-  expect_refused(
-      config_with({toml::insert("crowd", "random", "grain", {0, 0, 0}, {0.05, 0.05, 0.05})
-                       .set("count", 500)
-                       .set("radius", 0.005)}),
-      {"[insert.crowd]", "asks for 500 particles"});
-  expect_refused(
-      config_with({toml::insert("stack", "lattice", "grain", {0, 0, 0}, {0.05, 0.05, 0.05})
-                       .set("count", 2000)
-                       .set("radius", 0.004)}),
-      {"[insert.stack]", "of the 2000 particles"});
+  expect_refused(config_with({toml::insert("crowd", "random", "grain", {0, 0, 0}, {0.05, 0.05, 0.05})
+                                  .set("count", 500)
+                                  .set("radius", 0.005)}),
+                 {"[insert.crowd]", "asks for 500 particles"});
+  expect_refused(config_with({toml::insert("stack", "lattice", "grain", {0, 0, 0}, {0.05, 0.05, 0.05})
+                                  .set("count", 2000)
+                                  .set("radius", 0.004)}),
+                 {"[insert.stack]", "of the 2000 particles"});
 }
 
 TEST(Insertion, FileParticleThroughAWallNamesParticleAndWall) {

@@ -77,14 +77,14 @@ TEST(SystemEvents, GravityRampTurnsAtConfiguredTimesKeepingItsMagnitude) {
   const Real T = 0.05;
   const Vec3 ramp = (u * std::sin(total) + w * (1 - std::cos(total))) * (mag * T / total);
   const Vec3 at_029 = v0 + g0 * 0.1 + ramp + g1 * 0.14;
-  expect_abs("gravity ramp: velocity of a free particle at 0.29 s (m/s)",
-             norm(sys.particles().v[0] - at_029), 0, 1e-7);
+  expect_abs("gravity ramp: velocity of a free particle at 0.29 s (m/s)", norm(sys.particles().v[0] - at_029),
+             0, 1e-7);
   // The jump at 0.3 s falls on a step boundary; velocity Verlet averages the force over that
   // step, so up to half a step of the jump, dt |g2 - g1| / 2, is unavoidable.
   while (sys.time() < 0.35 - 0.5 * dt) sys.step();
   const Vec3 at_035 = at_029 + g1 * 0.01 + g2 * 0.05;
-  expect_abs("gravity jump: velocity of a free particle at 0.35 s (m/s)",
-             norm(sys.particles().v[0] - at_035), 0, 0.5 * dt * norm(g2 - g1) * 1.01 + 1e-7);
+  expect_abs("gravity jump: velocity of a free particle at 0.35 s (m/s)", norm(sys.particles().v[0] - at_035),
+             0, 0.5 * dt * norm(g2 - g1) * 1.01 + 1e-7);
 }
 
 // 200 spheres thrown out of a closed-free box: every face open, no walls, no periodic axis.
@@ -126,8 +126,8 @@ TEST(SystemEvents, ParticlesLeavingTheBoxAreRemovedAndCounted) {
     EXPECT_EQ(ps.n_owned() + sys.removed_count(), n_in);
     const Real balance = ps.owned_mass() + sys.removed_mass();
     if (std::abs(balance - mass_in) > 1e-14 * mass_in)
-      ADD_FAILURE() << "t = " << sys.time() << ": mass present + removed = " << balance
-                    << " kg, in " << mass_in;
+      ADD_FAILURE() << "t = " << sys.time() << ": mass present + removed = " << balance << " kg, in "
+                    << mass_in;
     if (sys.removed_count() > 0 && ps.n_owned() > 0) partial = true;
     ++checks;
   }

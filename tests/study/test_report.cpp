@@ -46,7 +46,8 @@ class ReportFiles : public ::testing::Test {
     } catch (const InputError& e) {
       const std::string msg = e.what();
       EXPECT_NE(msg.find((dir_ / file).string()), std::string::npos) << msg;
-      for (const auto& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+      for (const auto& p : parts)
+        EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
       return msg;
     } catch (const std::exception& e) {
       ADD_FAILURE() << "not an InputError: " << e.what();
@@ -103,7 +104,8 @@ TEST_F(ReportFiles, SummaryFieldsOfTheWrongType) {
 TEST_F(ReportFiles, ANumberBeyondDoubleIsBadInput) {
   write("study.json", kOneCase);
   write("cases/c/summary.json", R"({"status": "completed", "bulk_density_kg_m3": 5e806})");
-  const std::string msg = refusal("cases/c/summary.json", {"not valid JSON", "number overflow parsing '5e806'"});
+  const std::string msg =
+      refusal("cases/c/summary.json", {"not valid JSON", "number overflow parsing '5e806'"});
   EXPECT_EQ(msg.find("[json.exception"), std::string::npos) << msg;
   write("study.json", R"({"cases": [], "x": -1e400})");
   refusal("study.json", {"not valid JSON", "number overflow"});

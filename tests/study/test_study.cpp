@@ -13,7 +13,8 @@ namespace talus::study {
 namespace {
 
 std::string write_study(const std::string& body) {
-  const auto path = std::filesystem::temp_directory_path() / ("talus_study_" + std::to_string(::getpid()) + ".toml");
+  const auto path =
+      std::filesystem::temp_directory_path() / ("talus_study_" + std::to_string(::getpid()) + ".toml");
   std::ofstream(path) << "[study]\nbase = \"" << TALUS_SOURCE_DIR << "/tests/data/pour.toml\"\n" << body;
   return path.string();
 }

@@ -33,16 +33,14 @@ class Value {
     if (text_.find_first_of(".eni") == std::string::npos) text_ += ".0";
   }
   template <std::integral I>
-    requires(!std::same_as<I, bool>)
-  Value(I i) : text_(fmt::format("{}", i)) {}  // NOLINT
-  Value(bool b) : text_(b ? "true" : "false") {}  // NOLINT
+  requires(!std::same_as<I, bool>) Value(I i) : text_(fmt::format("{}", i)) {}  // NOLINT
+  Value(bool b) : text_(b ? "true" : "false") {}                                // NOLINT
   /// A quoted string (no escapes needed in the tests' names and paths).
   Value(const char* s) : text_(fmt::format("\"{}\"", s)) {}  // NOLINT
   Value(const std::string& s) : Value(s.c_str()) {}          // NOLINT
   /// [x, y, z] of floats.
   Value(const Vec3& v)  // NOLINT
-      : text_(fmt::format("[{}, {}, {}]", Value(v.x).text(), Value(v.y).text(),
-                          Value(v.z).text())) {}
+      : text_(fmt::format("[{}, {}, {}]", Value(v.x).text(), Value(v.y).text(), Value(v.z).text())) {}
   /// An array of the given values.
   static Value array(const std::vector<Value>& items) {
     std::string t = "[";
@@ -154,8 +152,7 @@ class Config {
     return *this;
   }
   Config& domain(const Vec3& lo, const Vec3& hi, std::array<bool, 3> periodic) {
-    domain(lo, hi).table("domain").set(
-        "periodic", Value::array({periodic[0], periodic[1], periodic[2]}));
+    domain(lo, hi).table("domain").set("periodic", Value::array({periodic[0], periodic[1], periodic[2]}));
     return *this;
   }
 
@@ -176,8 +173,7 @@ inline Table material(const std::string& name, double density = 0) {
   return t;
 }
 /// [[material]] with Young's modulus and Poisson ratio.
-inline Table elastic_material(const std::string& name, double density, double youngs,
-                              double poisson) {
+inline Table elastic_material(const std::string& name, double density, double youngs, double poisson) {
   return material(name, density).set("youngs_modulus", youngs).set("poisson_ratio", poisson);
 }
 /// [[contact]] between a and b, Hooke with k_n given (the config's default law); the other keys
@@ -191,10 +187,9 @@ inline Table hertz_contact(const std::string& a, const std::string& b, double e)
                {{"materials", Value::array({a, b})}, {"normal", "hertz"}, {"restitution", e}});
 }
 /// [[wall]] of kind plane (the default kind) through `point` with normal `normal`.
-inline Table plane_wall(const std::string& name, const std::string& material,
-                        const Vec3& point = {0, 0, 0}, const Vec3& normal = {0, 0, 1}) {
-  return Table("wall", true,
-               {{"name", name}, {"material", material}, {"point", point}, {"normal", normal}});
+inline Table plane_wall(const std::string& name, const std::string& material, const Vec3& point = {0, 0, 0},
+                        const Vec3& normal = {0, 0, 1}) {
+  return Table("wall", true, {{"name", name}, {"material", material}, {"point", point}, {"normal", normal}});
 }
 /// [[insert]] of `kind` (random, lattice) into the box lo..hi; count or solid_fraction, radius or
 /// radius_min/radius_max still to set.
@@ -204,10 +199,8 @@ inline Table insert(const std::string& name, const std::string& kind, const std:
                {{"name", name}, {"kind", kind}, {"material", material}, {"lo", lo}, {"hi", hi}});
 }
 /// [[insert]] of kind file.
-inline Table file_insert(const std::string& name, const std::string& material,
-                         const std::string& path) {
-  return Table("insert", true,
-               {{"name", name}, {"kind", "file"}, {"material", material}, {"path", path}});
+inline Table file_insert(const std::string& name, const std::string& material, const std::string& path) {
+  return Table("insert", true, {{"name", name}, {"kind", "file"}, {"material", material}, {"path", path}});
 }
 
 /// The usual granular set-up.

@@ -21,16 +21,15 @@
 #include "contact/contact_table.hpp"
 #include "core/gravity.hpp"
 #include "core/particle_store.hpp"
-#include "engine/system.hpp"
 #include "domain/box.hpp"
+#include "engine/system.hpp"
 #include "geometry/wall.hpp"
 #include "io/config.hpp"
 #include "io/contact_description.hpp"
 
 namespace talus::test_support {
 
-inline config::Material material(std::string name, Real density = 0,
-                                 std::optional<Real> youngs = {},
+inline config::Material material(std::string name, Real density = 0, std::optional<Real> youngs = {},
                                  std::optional<Real> poisson = {}) {
   config::Material m;
   m.name = std::move(name);
@@ -41,8 +40,8 @@ inline config::Material material(std::string name, Real density = 0,
 }
 
 /// The [[contact]] of materials a and b with normal law `law`, restitution e and friction mu.
-inline config::ContactPair contact_pair(std::string a, std::string b, config::NormalModel law,
-                                        Real e, Real mu) {
+inline config::ContactPair contact_pair(std::string a, std::string b, config::NormalModel law, Real e,
+                                        Real mu) {
   config::ContactPair c;
   c.material_a = std::move(a);
   c.material_b = std::move(b);
@@ -54,8 +53,7 @@ inline config::ContactPair contact_pair(std::string a, std::string b, config::No
 
 /// Linear spring-dashpot with k_n given (k_t = k_n, gamma_t = gamma_n: LIGGGHTS hooke/stiffness).
 inline config::ContactPair hooke(std::string a, std::string b, Real kn, Real e, Real mu) {
-  config::ContactPair c =
-      contact_pair(std::move(a), std::move(b), config::NormalModel::hooke, e, mu);
+  config::ContactPair c = contact_pair(std::move(a), std::move(b), config::NormalModel::hooke, e, mu);
   c.normal_stiffness = kn;
   return c;
 }
@@ -96,8 +94,8 @@ struct Scene {
   ContactTable table() const { return make_contact_table(materials, contacts, characteristic_velocity); }
   /// The System with every particle added and setup() done.
   std::unique_ptr<System> build() const {
-    auto sys = std::make_unique<System>(box, table(), walls,
-                                        GravitySchedule(gravity, gravity_changes), settings);
+    auto sys =
+        std::make_unique<System>(box, table(), walls, GravitySchedule(gravity, gravity_changes), settings);
     for (const auto& p : particles) sys->particles().add(p);
     sys->setup();
     return sys;
@@ -120,17 +118,13 @@ inline Real hooke_contact_time(Real kn, Real mstar, Real e) {
   return std::numbers::pi / (std::sqrt(kn / mstar) * std::sqrt(1 - zeta * zeta));
 }
 
-inline Real rel_error(Real got, Real expected) {
-  return std::abs(got - expected) / std::abs(expected);
-}
+inline Real rel_error(Real got, Real expected) { return std::abs(got - expected) / std::abs(expected); }
 
 /// With TALUS_PHYSICS_REPORT set, prints "what | expected | got | error | tol" for the tables
 /// of docs/validation.md.
-inline void report(const std::string& what, Real got, Real expected, Real err, Real tol,
-                   const char* kind) {
+inline void report(const std::string& what, Real got, Real expected, Real err, Real tol, const char* kind) {
   if (std::getenv("TALUS_PHYSICS_REPORT"))
-    std::printf("| %s | %.8g | %.8g | %.3g (%s) | %.3g |\n", what.c_str(), expected, got, err, kind,
-                tol);
+    std::printf("| %s | %.8g | %.8g | %.3g (%s) | %.3g |\n", what.c_str(), expected, got, err, kind, tol);
 }
 inline void expect_rel(const std::string& what, Real got, Real expected, Real tol) {
   const Real err = rel_error(got, expected);
@@ -150,8 +144,7 @@ class TempDir {
  public:
   explicit TempDir(const std::string& tag) {
     std::random_device rd;
-    path_ = std::filesystem::temp_directory_path() /
-            fmt::format("talus_{}_{:08x}{:08x}", tag, rd(), rd());
+    path_ = std::filesystem::temp_directory_path() / fmt::format("talus_{}_{:08x}{:08x}", tag, rd(), rd());
     std::filesystem::create_directories(path_);
   }
   ~TempDir() {
