@@ -108,26 +108,37 @@ int rank(geometry::Feature f) {
   return f == geometry::Feature::face ? 2 : f == geometry::Feature::edge ? 1 : 0;
 }
 
-// A sphere touches a mesh once where its triangles meet. On a shared edge or vertex every
-// triangle that has it reports the same point; beside a shared edge (or vertex) one triangle
-// reports its face and the neighbour a point on the edge, which is also on the first triangle.
-// So a contact (entry e, touch t) is dropped when another closed contact of the same mesh
-// outranks it: a face over an edge over a vertex whose triangle holds t's point, or the same
-// point found at an earlier entry with the same rank. Edges and corners of a mesh that nothing
-// else covers (a cube's convex edge) keep one contact.
-bool shadowed(const Wall& w, const Vec3& x, Real r, const WallContactList& wc, std::uint32_t e0,
-              std::uint32_t e1, std::uint32_t e, const WallTouch& t) {
+// A sphere touches a surface once where its pieces meet: the triangles of a mesh, and walls
+// that share an edge or a corner (the flume's barrier and deflector plates meet at the barrier's
+// top). On a shared edge or vertex every piece that has it reports the same point; beside a
+// shared edge (or vertex) one piece reports its face and the neighbour a point on the edge, which
+// is also on the first piece. So a contact (entry e, touch t) is dropped when another closed
+// contact of the particle outranks it: a face over an edge over a vertex whose piece holds t's
+// point, or the same point found at an earlier entry with the same rank. Two faces of a concave
+// corner touch at two points and stay two contacts; edges and corners that nothing else covers
+// (a cube's convex edge, a lone plate's rim) keep one contact.
+bool shadowed(const std::vector<Wall>& walls, const Vec3& x, Real r, const WallContactList& wc,
+              std::uint32_t e0, std::uint32_t e1, std::uint32_t e, const WallTouch& t) {
   const Real tol2 = 1e-18 * r * r;
   const int re = rank(t.feature);
   for (std::uint32_t q = e0; q < e1; ++q) {
-    if (q == e || wc.wall[q] != wc.wall[e] || (re == 2 && q > e)) continue;
+    if (q == e || (re == 2 && q > e)) continue;
+    const Wall& wq = walls[wc.wall[q]];
     WallTouch tq;
-    if (!w.touch(x, r, wc.prim[q], tq)) continue;
+    if (!wq.touch(x, r, wc.prim[q], tq)) continue;
     const int rq = rank(tq.feature);
-    if (rq > re ? w.distance2(t.point, wc.prim[q]) <= tol2
+    if (rq > re ? wq.distance2(t.point, wc.prim[q]) <= tol2
                 : rq == re && q < e && norm2(tq.point - t.point) <= tol2)
       return true;
   }
+  return false;
+}
+
+/// Whether the entries [e0, e1) can shadow each other: a mesh's triangles, or more than one wall.
+bool may_shadow(const std::vector<Wall>& walls, const WallContactList& wc, std::uint32_t e0,
+                std::uint32_t e1) {
+  for (std::uint32_t q = e0; q < e1; ++q)
+    if (wc.wall[q] != wc.wall[e0] || walls[wc.wall[q]].shape() == WallShape::mesh) return true;
   return false;
 }
 
@@ -140,11 +151,12 @@ std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<
     const Vec3 xi = ps.x[i];
     const Real ri = ps.radius[i];
     Vec3 fi{}, ti{};
+    const bool overlapping_pieces = e1 - e0 > 1 && may_shadow(walls, wc, e0, e1);
     for (std::uint32_t e = e0; e < e1; ++e) {
       const Wall& w = walls[wc.wall[e]];
       WallTouch t;
       bool closed = w.touch(xi, ri, wc.prim[e], t);
-      if (closed && w.shape() == WallShape::mesh) closed = !shadowed(w, xi, ri, wc, e0, e1, e, t);
+      if (closed && overlapping_pieces) closed = !shadowed(walls, xi, ri, wc, e0, e1, e, t);
       if (!closed) {
         wc.state[e] = ContactState{};
         wc.force[e] = Vec3{};

@@ -1,6 +1,7 @@
 // Sphere-wall contact geometry and dynamics: a bounded rectangle (both faces, edges, corners), STL
 // meshes (one contact where a sphere touches several triangles at one point, or a face and the
-// edge of its neighbour), and walls that appear or vanish at their times.
+// edge of its neighbour), walls that share an edge (one contact there, two in a concave corner),
+// and walls that appear or vanish at their times.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -165,15 +166,16 @@ struct Resting {
   std::size_t contacts;
 };
 
-/// A sphere at rest at `x` (gravity along -z) touching `wall`: contacts and force after setup().
-Resting resting_on(const Wall& wall, const Vec3& x) {
+/// A sphere at rest at `x` (gravity along -z) touching `walls`: contacts and force after setup().
+Resting resting_on(const std::vector<Wall>& walls, const Vec3& x) {
   Scene s = wall_scene(0.5, 0.5);
   s.box = Box{{-0.2, -0.2, -0.2}, {0.2, 0.2, 0.2}, {false, false, false}};
-  s.walls = {wall};
+  s.walls = walls;
   s.particles = {sphere(1, x, kR, kRho)};
   auto sys = s.build();
   return {sys->particles().f[0], sys->wall_contacts()};
 }
+Resting resting_on(const Wall& wall, const Vec3& x) { return resting_on(std::vector<Wall>{wall}, x); }
 
 TEST(WallContact, MeshSphereOnSharedEdgesAndVerticesTouchesOnce) {
   TempDir dir("wall_mesh");
@@ -235,6 +237,68 @@ TEST(WallContact, MeshCubeEdgeAndVertex) {
     EXPECT_EQ(r.contacts, 1u) << "cube face diagonal";
     EXPECT_LT(norm(r.force), 1e-12);
   }
+}
+
+// ---- walls that meet: one contact where they share an edge or corner
+// ---------------------------------------------------------
+
+// The flume's barrier (x = 0, up to z = T) and its deflector (z = T, pointing upstream), two plates
+// sharing the edge x = 0, z = T: on the convex side a sphere touches that edge once, with the
+// force of one edge contact, k_n delta along the edge normal (as on the barrier alone); in the
+// concave corner it touches both faces, two contacts, each k_n delta along its own normal.
+TEST(WallContact, PlatesSharingAnEdgeTouchItOnceAndBothFacesOfTheCorner) {
+  const Real T = 0.1, m = sphere_mass(kR, kRho);
+  const Wall barrier = Wall::rectangle("barrier", 1, {0, -0.05, 0}, {0, 0, T}, {0, 0.1, 0});
+  const Wall deflector = Wall::rectangle("deflector", 1, {0, -0.05, T}, {-0.05, 0, 0}, {0, 0.1, 0});
+  const Real d = 0.7 * kR;
+  const Vec3 n = Vec3{1, 0, 1} / std::sqrt(2.0);
+  const Vec3 convex = Vec3{0, 0, T} + n * d;
+  const Vec3 edge_force = n * (kKn * (kR - d));
+  for (const auto& walls : {std::vector<Wall>{barrier}, std::vector<Wall>{barrier, deflector},
+                            std::vector<Wall>{deflector, barrier}}) {
+    const Resting r = resting_on(walls, convex);
+    EXPECT_EQ(r.contacts, 1u) << walls.size() << " walls, convex edge";
+    EXPECT_NEAR(norm(r.force - Vec3{0, 0, -kG * m} - edge_force), 0, 1e-12)
+        << walls.size() << " walls: the edge force once, k_n delta along the edge normal";
+  }
+  // Beside the edge on the deflector's top: its face, and the barrier's edge point, which lies on
+  // the deflector too (shared): one contact, the face's.
+  {
+    const Real dz = 0.8 * kR;
+    const Resting r = resting_on({barrier, deflector}, Vec3{-0.01 * kR, 0, T + dz});
+    EXPECT_EQ(r.contacts, 1u) << "deflector face beside the shared edge";
+    EXPECT_NEAR(norm(r.force - Vec3{0, 0, -kG * m} - Vec3{0, 0, kKn * (kR - dz)}), 0, 1e-12);
+  }
+  // In the concave corner below the deflector and upstream of the barrier: both faces.
+  {
+    const Real dx = 0.8 * kR, dz = 0.9 * kR;
+    const Resting r = resting_on({barrier, deflector}, Vec3{-dx, 0, T - dz});
+    EXPECT_EQ(r.contacts, 2u) << "concave corner";
+    const Vec3 faces{-kKn * (kR - dx), 0, -kKn * (kR - dz)};
+    EXPECT_NEAR(norm(r.force - Vec3{0, 0, -kG * m} - faces), 0, 1e-12) << "both face forces";
+  }
+}
+
+// Two meshes that share an edge: two squares side by side in z = 0, [-H, H] x [-H, H] and
+// [H, 3H] x [-H, H]. A sphere resting on the shared edge x = H, or beside it, touches once, with
+// the force of a sphere resting on a plane.
+TEST(WallContact, MeshesSharingAnEdgeTouchItOnce) {
+  TempDir dir("wall_two_meshes");
+  const Wall left = square2(dir);
+  const Wall right = mesh_wall(dir, "right",
+                               {{Vec3{kH, -kH, 0}, Vec3{3 * kH, -kH, 0}, Vec3{3 * kH, kH, 0}},
+                                {Vec3{kH, -kH, 0}, Vec3{3 * kH, kH, 0}, Vec3{kH, kH, 0}}});
+  const Real z = kR - rest_overlap();
+  const Resting ref = resting_on(Wall::plane("plane", 1, {0, 0, 0}, {0, 0, 1}), {0.01, 0.02, z});
+  for (const Real dx : {0.0, 0.01 * kR, -0.01 * kR}) {
+    const Resting r = resting_on({left, right}, {kH + dx, 0.01, z});
+    EXPECT_EQ(r.contacts, 1u) << "shared edge, dx = " << dx;
+    EXPECT_LT(norm(r.force - ref.force), 1e-12 * sphere_mass(kR, kRho) * kG) << "dx = " << dx;
+  }
+  // On the corner both meshes share: (H, H).
+  const Resting c = resting_on({left, right}, {kH, kH, z});
+  EXPECT_EQ(c.contacts, 1u) << "shared corner";
+  EXPECT_LT(norm(c.force - ref.force), 1e-12 * sphere_mass(kR, kRho) * kG);
 }
 
 TEST(WallContact, DropOnMeshReboundsLikeOnAPlane) {
