@@ -67,7 +67,7 @@ TALUS_INLINE BasicContactOutput<L> contact_kernel(const NP& np, const TP& tp, co
   const V3 nxf = cross(c.n, ft);
   BasicContactOutput<L> out{c.n * nr.fn + ft, nxf * L::neg(c.cri), nxf * L::neg(c.crj)};
   if constexpr (!std::is_same_v<Rolling, NoRolling>) {
-    const V3 m = Rolling::template eval<L>(rp, c.wi - c.wj, c.n, nr.fn_elastic, c.rolling_lever,
+    const V3 m = Rolling::template eval<L>(rp, c.wi - c.wj, c.n, nr.fn_elastic, nr.fn, c.rolling_lever,
                                            nr.fn_elastic / c.delta, c.inertia_r, dt, rolling);
     out.torque_i = out.torque_i + m;
     out.torque_j = out.torque_j - m;

@@ -87,6 +87,7 @@ struct BasicEpsdParams {
   T mu_r;          // rolling friction coefficient
   T eta_r;         // viscous damping ratio
   T lever_factor;  // as BasicCdtParams::lever_factor
+  T projected;     // 1: the spring kept in the tangent plane, capped with the elastic force; 0: LIGGGHTS
 };
 
 using HookeParams = BasicHookeParams<Real, bool>;

@@ -96,7 +96,7 @@ void set_rolling(const ContactDescription& c, ContactParams& p) {
   p.rolling = c.rolling;
   if (c.rolling == RollingKind::cdt) p.cdt = {c.rolling_friction, c.rolling_lever_factor};
   if (c.rolling == RollingKind::epsd)
-    p.epsd = {c.rolling_friction, c.rolling_damping, c.rolling_lever_factor};
+    p.epsd = {c.rolling_friction, c.rolling_damping, c.rolling_lever_factor, c.rolling_projected ? 1.0 : 0.0};
 }
 
 }  // namespace

@@ -37,7 +37,8 @@ struct ContactDescription {
   RollingKind rolling = RollingKind::none;
   Real rolling_friction = 0;
   Real rolling_damping = 0;
-  Real rolling_lever_factor = 1;  // rolling lever = factor R* (1: R*, 2: R for equal spheres)
+  Real rolling_lever_factor = 1;   // rolling lever = factor R* (1: R*, 2: R for equal spheres)
+  bool rolling_projected = false;  // EPSD: spring kept in the tangent plane, capped by the elastic force
 };
 
 class ContactTable {

@@ -277,7 +277,7 @@ struct LaneBatch {
       return BasicCdtParams<T>{TALUS_FIELD(cdt.mu_r), TALUS_FIELD(cdt.lever_factor)};
     } else if constexpr (std::is_same_v<Rolling, EpsdRolling>) {
       return BasicEpsdParams<T>{TALUS_FIELD(epsd.mu_r), TALUS_FIELD(epsd.eta_r),
-                                TALUS_FIELD(epsd.lever_factor)};
+                                TALUS_FIELD(epsd.lever_factor), TALUS_FIELD(epsd.projected)};
     } else {
       return NoRollingParams{};
     }

@@ -11,7 +11,7 @@ struct NoRolling {
   static constexpr std::size_t kHistory = NoRollingParams::kHistory;
   static NoRollingParams of(const ContactParams&) { return {}; }
   template <class L, class P, class T = typename L::T, class V3 = typename L::V3>
-  TALUS_INLINE static V3 eval(const P&, const V3&, const V3&, T, T, T, T, T, V3&) {
+  TALUS_INLINE static V3 eval(const P&, const V3&, const V3&, T, T, T, T, T, T, V3&) {
     const T zero = L::splat(0);
     return {zero, zero, zero};
   }
@@ -28,7 +28,7 @@ struct CdtRolling {
   static constexpr std::size_t kHistory = CdtParams::kHistory;
   static const CdtParams& of(const ContactParams& c) { return c.cdt; }
   template <class L, class P, class T = typename L::T, class V3 = typename L::V3>
-  TALUS_INLINE static V3 eval(const P& p, const V3& w, const V3& n, T fn_elastic, T lever, T, T, T, V3&) {
+  TALUS_INLINE static V3 eval(const P& p, const V3& w, const V3& n, T fn_elastic, T, T lever, T, T, T, V3&) {
     const T zero = L::splat(0);
     const T wmag = L::sqrt(norm2(w));
     const V3 wt = w - n * dot(w, n);
@@ -38,23 +38,27 @@ struct CdtRolling {
 };
 
 /// Elastic-plastic spring-dashpot (Ai et al. 2011 model C, LIGGGHTS 3.8 rolling_friction epsd;
-/// docs/physics.md "Rolling resistance"): a rolling spring
-/// k_r = 2.25 k_n mu_r^2 R*^2 on the accumulated relative rotation, capped at M_m = mu_r R* F_n, and
-/// a dashpot C_r = eta_r 2 sqrt(I_r k_r) that is switched off at full mobilisation.
+/// docs/physics.md "Rolling resistance"): a rolling spring k_r = 2.25 k_n mu_r^2 R*^2 on the
+/// accumulated relative rotation (its tangential part: no twisting resistance), capped at the full
+/// mobilisation torque M_m = mu_r R* |F_n|, and a dashpot C_r = eta_r 2 sqrt(I_r k_r) that is
+/// switched off at full mobilisation. As LIGGGHTS: F_n is the total normal force (damping included)
+/// and the stored spring is not turned as the contact turns. `projected` (rolling = "epsd_projected")
+/// keeps the spring in the current tangent plane and caps it with the elastic force instead.
 /// `spring` (the stored spring torque) is the contact's rolling state.
 struct EpsdRolling {
   static constexpr bool kSpring = true;  // the spring torque is a history
   static constexpr std::size_t kHistory = EpsdParams::kHistory;
   static const EpsdParams& of(const ContactParams& c) { return c.epsd; }
   template <class L, class P, class T = typename L::T, class V3 = typename L::V3>
-  TALUS_INLINE static V3 eval(const P& p, const V3& w, const V3& n, T fn_elastic, T lever, T kn, T inertia_r,
-                              T dt, V3& spring) {
+  TALUS_INLINE static V3 eval(const P& p, const V3& w, const V3& n, T fn_elastic, T fn, T lever, T kn,
+                              T inertia_r, T dt, V3& spring) {
     const T zero = L::splat(0);
-    const V3 wr = w - n * dot(w, n);     // no twisting resistance
-    V3 s = spring - n * dot(spring, n);  // keep the spring in the tangent plane as the contact turns
+    const typename L::M projected = L::gt(p.projected, zero);
+    const V3 wr = w - n * dot(w, n);  // no twisting resistance
+    V3 s = L::select(projected, spring - n * dot(spring, n), spring);
     const T kr = L::splat(2.25) * kn * p.mu_r * p.mu_r * lever * lever;
     s = s - wr * (kr * dt);
-    const T mmax = p.mu_r * lever * fn_elastic;
+    const T mmax = p.mu_r * lever * L::select(projected, fn_elastic, L::abs(fn));
     const T m2 = norm2(s);
     const typename L::M full = L::gt(m2, mmax * mmax);
     const T cr = p.eta_r * L::splat(2.0) * L::sqrt(inertia_r * kr);

@@ -29,8 +29,10 @@ using Choices = std::vector<std::pair<std::string_view, E>>;
 const Choices<NormalModel> kNormalModels{{"hooke", NormalModel::hooke}, {"hertz", NormalModel::hertz}};
 const Choices<TangentialFrame> kFrames{{"project", TangentialFrame::project},
                                        {"rotate", TangentialFrame::rotate}};
-const Choices<RollingModel> kRolling{
-    {"none", RollingModel::none}, {"cdt", RollingModel::cdt}, {"epsd", RollingModel::epsd}};
+const Choices<RollingModel> kRolling{{"none", RollingModel::none},
+                                     {"cdt", RollingModel::cdt},
+                                     {"epsd", RollingModel::epsd},
+                                     {"epsd_projected", RollingModel::epsd_projected}};
 const Choices<RollingLever> kLevers{{"effective_radius", RollingLever::effective_radius},
                                     {"particle_radius", RollingLever::particle_radius}};
 const Choices<InsertKind> kInsertKinds{
@@ -229,7 +231,8 @@ void parse_contact_law(const Reader& r, ContactPair& c) {
   // The rolling keys act only through a rolling model: given without one they would be ignored.
   if (c.rolling == RollingModel::none) {
     const auto refuse = [&](const char* key) {
-      r.fail(key, fmt::format("rolling = \"cdt\" or \"epsd\" with {} (rolling = \"none\" ignores it; set a "
+      r.fail(key, fmt::format("rolling = \"cdt\", \"epsd\" or \"epsd_projected\" with {} (rolling = \"none\" "
+                              "ignores it; set a "
                               "rolling model or remove {})",
                               key, key));
     };

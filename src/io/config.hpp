@@ -74,7 +74,7 @@ struct Material {
 
 enum class NormalModel { hooke, hertz };
 enum class TangentialFrame { project, rotate };
-enum class RollingModel { none, cdt, epsd };
+enum class RollingModel { none, cdt, epsd, epsd_projected };
 enum class RollingLever { effective_radius, particle_radius };
 
 /// Contact parameters for one unordered pair of materials (particle-particle or particle-wall).

@@ -37,6 +37,8 @@ std::string_view to_string(RollingModel m) {
       return "cdt";
     case RollingModel::epsd:
       return "epsd";
+    case RollingModel::epsd_projected:
+      return "epsd_projected";
   }
   return "?";
 }

@@ -21,9 +21,12 @@ ContactDescription describe_contact(const config::ContactPair& c) {
   d.tangential_damping = c.tangential_damping;
   d.tensile_damping = c.tensile_damping;
   d.rotate_history = c.tangential_frame == config::TangentialFrame::rotate;
-  d.rolling = c.rolling == config::RollingModel::cdt    ? RollingKind::cdt
-              : c.rolling == config::RollingModel::epsd ? RollingKind::epsd
-                                                        : RollingKind::none;
+  using config::RollingModel;
+  d.rolling = c.rolling == RollingModel::cdt ? RollingKind::cdt
+              : c.rolling == RollingModel::epsd || c.rolling == RollingModel::epsd_projected
+                  ? RollingKind::epsd
+                  : RollingKind::none;
+  d.rolling_projected = c.rolling == RollingModel::epsd_projected;
   d.rolling_friction = c.rolling_friction;
   d.rolling_damping = c.rolling_damping;
   d.rolling_lever_factor = c.rolling_lever == config::RollingLever::particle_radius ? 2.0 : 1.0;

@@ -126,6 +126,9 @@ TEST(PairLanes, HookeWithoutRollingSameBitsOnEveryTarget) {
 TEST(PairLanes, HookeWithEpsdRollingSameBitsOnEveryTarget) {
   expect_same_bits(config::NormalModel::hooke, config::RollingModel::epsd);
 }
+TEST(PairLanes, HookeWithProjectedEpsdRollingSameBitsOnEveryTarget) {
+  expect_same_bits(config::NormalModel::hooke, config::RollingModel::epsd_projected);
+}
 TEST(PairLanes, HertzWithCdtRollingSameBitsOnEveryTarget) {
   expect_same_bits(config::NormalModel::hertz, config::RollingModel::cdt);
 }

@@ -582,7 +582,7 @@ TEST(ConfigContact, ChoicesAndRanges) {
                       "\"project\", \"rotate\")");
   EXPECT_CONFIG_ERROR(with("rolling = \"cdr\""),
                       "[contact.sand-sand] rolling = \"cdr\" (expected one of \"none\", \"cdt\", "
-                      "\"epsd\"; did you mean \"cdt\"?)");
+                      "\"epsd\", \"epsd_projected\"; did you mean \"cdt\"?)");
   EXPECT_CONFIG_ERROR(with("rolling_lever = \"radius\""),
                       "[contact.sand-sand] rolling_lever = \"radius\" (expected one of "
                       "\"effective_radius\", \"particle_radius\")");
@@ -1015,6 +1015,7 @@ TEST(ConfigEnums, NamesMatchTheSchema) {
   EXPECT_EQ(to_string(RollingModel::none), "none");
   EXPECT_EQ(to_string(RollingModel::cdt), "cdt");
   EXPECT_EQ(to_string(RollingModel::epsd), "epsd");
+  EXPECT_EQ(to_string(RollingModel::epsd_projected), "epsd_projected");
   EXPECT_EQ(to_string(RollingLever::effective_radius), "effective_radius");
   EXPECT_EQ(to_string(RollingLever::particle_radius), "particle_radius");
   EXPECT_EQ(to_string(InsertKind::random), "random");
