@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <fmt/format.h>
 
@@ -131,6 +132,19 @@ Real Wall::distance2(const Vec3& x, std::uint32_t prim) const {
     return s * s;
   }
   return norm2(closest(x, prim).point - x);
+}
+
+bool Wall::coplanar_neighbours(std::uint32_t a, std::uint32_t b) const {
+  if (shape_ != WallShape::mesh || a == b) return false;
+  const geometry::Triangle &ta = tris_[a], &tb = tris_[b];
+  bool shared = false;
+  for (const Vec3& p : {ta.a, ta.b, ta.c})
+    for (const Vec3& q : {tb.a, tb.b, tb.c}) shared = shared || p == q;
+  if (!shared) return false;
+  const Vec3 na = cross(ta.b - ta.a, ta.c - ta.a), nb = cross(tb.b - tb.a, tb.c - tb.a);
+  // |cos| of the angle between the normals, either winding
+  const Real c = std::abs(dot(na, nb)) / (norm(na) * norm(nb));
+  return c >= std::cos(kCoplanarDegrees * std::numbers::pi / 180);
 }
 
 Real Wall::distance(const Vec3& x) const {

@@ -53,6 +53,11 @@ class Wall {
   Real distance(const Vec3& x) const;
   /// Squared distance from x to primitive `prim`, m^2.
   Real distance2(const Vec3& x, std::uint32_t prim) const;
+  /// Whether mesh triangles `a` and `b` are neighbours that lie in (nearly) one plane: they share
+  /// a vertex and their normals differ by less than kCoplanarDegrees (either winding). False for
+  /// walls other than meshes.
+  bool coplanar_neighbours(std::uint32_t a, std::uint32_t b) const;
+  static constexpr Real kCoplanarDegrees = 1.0;
   /// The wall as planar polygons for pictures and VTK (a plane is drawn as a square of side `extent`).
   std::vector<std::vector<Vec3>> outline(Real extent) const;
 

@@ -142,6 +142,31 @@ bool may_shadow(const std::vector<Wall>& walls, const WallContactList& wc, std::
   return false;
 }
 
+/// A sphere that rolls or slides from one triangle of a mesh onto a coplanar neighbour keeps its
+/// contact history, as on one flat plate (LIGGGHTS carries it across a mesh's coplanar
+/// neighbours likewise): where a triangle that held a contact (its state active) touches no
+/// longer, or is shadowed by its neighbour, and a coplanar neighbour (Wall::coplanar_neighbours)
+/// that held none touches now, the state moves to the neighbour. Runs before the forces, on the
+/// states of the last step.
+void hand_over_history(const std::vector<Wall>& walls, const Vec3& x, Real r, WallContactList& wc,
+                       std::uint32_t e0, std::uint32_t e1) {
+  const auto touching = [&](std::uint32_t e) {
+    WallTouch t;
+    return walls[wc.wall[e]].touch(x, r, wc.prim[e], t) && !shadowed(walls, x, r, wc, e0, e1, e, t);
+  };
+  for (std::uint32_t q = e0; q < e1; ++q) {
+    const Wall& w = walls[wc.wall[q]];
+    if (!wc.state[q].active() || w.shape() != WallShape::mesh || touching(q)) continue;
+    for (std::uint32_t e = e0; e < e1; ++e) {
+      if (e == q || wc.wall[e] != wc.wall[q] || wc.state[e].active()) continue;
+      if (!w.coplanar_neighbours(wc.prim[q], wc.prim[e]) || !touching(e)) continue;
+      wc.state[e] = wc.state[q];
+      wc.state[q] = ContactState{};
+      break;
+    }
+  }
+}
+
 template <class Normal, class Rolling>
 std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<Wall>& walls,
                       const ContactTable& table, Real dt, std::size_t begin, std::size_t end) {
@@ -152,6 +177,7 @@ std::size_t wall_loop(ParticleStore& ps, WallContactList& wc, const std::vector<
     const Real ri = ps.radius[i];
     Vec3 fi{}, ti{};
     const bool overlapping_pieces = e1 - e0 > 1 && may_shadow(walls, wc, e0, e1);
+    if (overlapping_pieces) hand_over_history(walls, xi, ri, wc, e0, e1);
     for (std::uint32_t e = e0; e < e1; ++e) {
       const Wall& w = walls[wc.wall[e]];
       WallTouch t;

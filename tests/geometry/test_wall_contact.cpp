@@ -301,6 +301,44 @@ TEST(WallContact, MeshesSharingAnEdgeTouchItOnce) {
   EXPECT_LT(norm(c.force - ref.force), 1e-12 * sphere_mass(kR, kRho) * kG);
 }
 
+/// A sphere rolling from rest down `wall` (in z = 0) tilted by 20 degrees (gravity turned:
+/// g (sin, 0, -cos)), friction 0.5, from x = -3 mm, y = -1 mm, after `steps` steps.
+struct Rolled {
+  Vec3 x, v, w;
+};
+Rolled roll_across(const Wall& wall, int steps) {
+  Scene s = wall_scene(0.5, 0.5);
+  s.box = Box{{-0.2, -0.2, -0.2}, {0.2, 0.2, 0.2}, {false, false, false}};
+  const Real th = 20 * std::numbers::pi / 180;
+  s.gravity = Vec3{std::sin(th), 0, -std::cos(th)} * kG;
+  s.walls = {wall};
+  const Real z = kR - sphere_mass(kR, kRho) * kG * std::cos(th) / kKn;
+  s.particles = {sphere(1, {-0.003, -0.001, z}, kR, kRho)};
+  auto sys = s.build();
+  sys->advance(steps);
+  const ParticleStore& ps = sys->particles();
+  return {ps.x[0], ps.v[0], ps.omega[0]};
+}
+
+// Rolling down across the diagonal of a two-triangle square (y = x, crossed at x = -1 mm) goes as
+// on one flat plate. Rolling without slip (mu = 0.5 > 2/7 tan 20 deg) needs a static friction
+// force (2/7) m g sin(theta), held by the stretched tangential spring: the spring moves to the
+// neighbouring triangle with the contact. Started again from zero it would let the sphere slip
+// until it had stretched again (here some 2e-8 m along the slope, a million times the rounding
+// that separates the mesh from the plate).
+TEST(WallContact, RollingAcrossTwoTrianglesGoesAsOnOnePlate) {
+  TempDir dir("wall_roll");
+  const Wall sq = square2(dir);
+  const Wall plate = Wall::rectangle("plate", 1, {-kH, -kH, 0}, {2 * kH, 0, 0}, {0, 2 * kH, 0});
+  const Real dt = hooke_contact_time(kKn, sphere_mass(kR, kRho), 0.5) / 50;
+  const int steps = static_cast<int>(0.06 / dt);  // 60 ms: about 5 mm down, across the diagonal
+  const Rolled a = roll_across(sq, steps), b = roll_across(plate, steps);
+  ASSERT_GT(a.x.x, a.x.y + 0.001) << "the sphere should have crossed the diagonal y = x";
+  EXPECT_LT(norm(a.v - b.v), 1e-12) << "velocity: mesh " << a.v.x << " vs plate " << b.v.x << " m/s";
+  EXPECT_LT(norm(a.w - b.w), 1e-9) << "spin: mesh " << a.w.y << " vs plate " << b.w.y << " rad/s";
+  EXPECT_LT(norm(a.x - b.x), 1e-14) << "position";
+}
+
 TEST(WallContact, DropOnMeshReboundsLikeOnAPlane) {
   // Same approach, same entry phase: the mesh square (hit on a face and on the diagonal) must give
   // the infinite plane's rebound.
