@@ -6,6 +6,8 @@
                                     scripts/make_flume_examples.py), with both kinds of control
   examples/angle-series.toml        the angle series (30, 45, 60, 90 deg, l = 70 mm, B = 100 mm) and
                                     its controls at the built-in quick look's resolution
+  examples/reference/study.toml     the angle series and its controls at the resolution of
+                                    bench/flume.toml (22,500 spheres of 8 mm over half the paper's width)
   examples/quick-study.toml         a tiny angle series (30, 60, 90 deg) and its controls, plus the
                                     convergence chute at two diameters: the whole pipeline in CI
 
@@ -51,6 +53,20 @@ jobs = 1
     return "".join(out)
 
 
+def angle_cases(picked, scale):
+    """One [[case]] per run of the angle series: its barrier, angle and plate length, scaled."""
+    out = []
+    for r in picked:
+        b = float(r["B_computed_mm"]) / 1000 * scale
+        l = float(r["l_mm"]) / 1000 * scale
+        out.append(f'''
+[[case]]
+name = "{r['run_id']}"
+set = {{ "flume.barrier_height" = {b:.6g}, "flume.deflector_angle_deg" = {float(r['angle_deg']):.6g}, "flume.deflector_length" = {l:.6g} }}
+''')
+    return "".join(out)
+
+
 def angle_series(tiny):
     picked = [r for r in rows() if r["series"] == "angle"]
     if tiny:
@@ -83,6 +99,7 @@ jobs = 2
 "flume.settle_max_time" = 0.5
 "flume.deadzone_times" = [0.3, 0.5]
 "flume.picture_times" = []
+"flume.stations" = [0.1, 0.25]
 "flume.plots" = false
 "output.interval" = 0.01
 ''')
@@ -105,14 +122,7 @@ jobs = 2
 "flume.picture_times" = [0.44, 0.56, 1.0, 1.7]
 ''')
         scale = 1.0
-    for r in picked:
-        b = float(r["B_computed_mm"]) / 1000 * scale
-        l = float(r["l_mm"]) / 1000 * scale
-        lines.append(f'''
-[[case]]
-name = "{r['run_id']}"
-set = {{ "flume.barrier_height" = {b:.6g}, "flume.deflector_angle_deg" = {float(r['angle_deg']):.6g}, "flume.deflector_length" = {l:.6g} }}
-''')
+    lines.append(angle_cases(picked, scale))
     if tiny:
         for d_mm in (12, 8):
             r = d_mm / 2000
@@ -126,11 +136,37 @@ set = {{ "insert.bed.radius" = {r:.6g}, "simulation.duration" = 0.3, "domain.hi"
     return "".join(lines)
 
 
+def reference():
+    lines = [HEADER, '''# The reference study: the angle series of Ng et al. (2017) (30, 45, 60, 90 deg; l = 70 mm on a 100 mm
+# barrier) and its derived controls at the resolution of bench/flume.toml: half the paper's simulated
+# width (0.0333 m), 22,500 spheres of 8 mm (the paper's solid volume per metre of width), kn = 1e6 N/m,
+# dt = 5e-6 s, 2 s of flow after the gate opens. About 6 to 25 minutes a case on 2 cores (12 cases);
+# the sweep resumes, so it can run in parts:
+#   talus sweep examples/reference/study.toml --out reference --jobs 2 && talus report reference
+# Its results: docs/results/reference/report.md.
+
+[study]
+name = "reference"
+base = "../../bench/flume.toml"
+controls = ["same_effective_height", "highest_point"]
+jobs = 2
+
+[study.set]
+"flume.deadzone_times" = [0.56, 1.7]
+"flume.picture_times" = [0.44, 0.56, 1.0, 1.7]
+"flume.stations" = [0.1, 0.2, 0.4, 0.6]
+"flume.plots" = true
+''']
+    lines.append(angle_cases([r for r in rows() if r["series"] == "angle"], 1.0))
+    return "".join(lines)
+
+
 def main():
     targets = {
         ROOT / "examples" / "ng2017" / "study.toml": ng2017(),
         ROOT / "examples" / "angle-series.toml": angle_series(False),
         ROOT / "examples" / "quick-study.toml": angle_series(True),
+        ROOT / "examples" / "reference" / "study.toml": reference(),
     }
     check = "--check" in sys.argv[1:]
     bad = 0

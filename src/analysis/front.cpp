@@ -45,4 +45,19 @@ Real flow_depth(const ParticleStore& ps, const Slab& slab, Real width, Real laye
   return static_cast<Real>(k) * layer;
 }
 
+StationStats flow_station(const ParticleStore& ps, const Slab& slab, Real width, Real layer,
+                          Real solid_fraction) {
+  StationStats s;
+  s.depth = flow_depth(ps, slab, width, layer, solid_fraction);
+  Real mass = 0, momentum = 0;
+  for (std::size_t i = 0; i < ps.n_owned(); ++i) {
+    if (ps.fixed[i] || !slab.contains(ps.x[i]) || ps.x[i].z < 0 || ps.x[i].z >= s.depth) continue;
+    ++s.count;
+    mass += ps.mass[i];
+    momentum += ps.mass[i] * ps.v[i].x;
+  }
+  if (mass > 0) s.velocity = momentum / mass;
+  return s;
+}
+
 }  // namespace talus::analysis

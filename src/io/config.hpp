@@ -216,6 +216,8 @@ struct Flume {
   Real deadzone_speed = 0.01;           // m/s; slower particles behind the barrier are static
   std::vector<Real> deadzone_times;     // s after gate removal
   std::vector<Real> picture_times;      // s after gate removal (side-view PNGs)
+  std::vector<Real> stations;           // m upstream of the barrier foot along the base: depth and
+                                        // depth-averaged velocity there at every sample
   bool plots = true;                    // time-series PNG at the end
 
   bool operator==(const Flume&) const = default;

@@ -49,6 +49,7 @@ const Keys kFlumeKeys{"material",
                       "deadzone_speed",
                       "deadzone_times",
                       "picture_times",
+                      "stations",
                       "plots"};
 
 const std::vector<std::pair<std::string_view, BarrierOrientation>> kOrientations{
@@ -73,6 +74,21 @@ std::vector<Real> times_after_release(const Reader& r, std::string_view key) {
       expect(r, key, (*v)[k] > (*v)[k - 1],
              fmt::format("increasing times; element {} is not after element {}", k, k - 1));
     }
+  }
+  return *v;
+}
+
+/// Distances upstream of the barrier foot, each > 0 and none twice (where each lies on the channel
+/// is checked against the geometry when the flume is planned).
+std::vector<Real> station_distances(const Reader& r) {
+  const auto v = r.real_list("stations");
+  if (!v) return {};
+  for (std::size_t k = 0; k < v->size(); ++k) {
+    expect(r, "stations", (*v)[k] > 0,
+           fmt::format("distances > 0 m upstream of the barrier foot; element {} is not", k));
+    for (std::size_t j = 0; j < k; ++j)
+      expect(r, "stations", (*v)[j] != (*v)[k],
+             fmt::format("distinct distances; elements {} and {} are equal", j, k));
   }
   return *v;
 }
@@ -181,6 +197,7 @@ Flume parse_flume(const Reader& top, const std::vector<Material>& materials, con
   set_positive(r, "deadzone_speed", " (m/s)", f.deadzone_speed);
   f.deadzone_times = times_after_release(r, "deadzone_times");
   f.picture_times = times_after_release(r, "picture_times");
+  f.stations = station_distances(r);
   if (const auto v = r.boolean("plots")) f.plots = *v;
   return f;
 }

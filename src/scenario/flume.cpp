@@ -62,6 +62,17 @@ void check_regions(const config::Flume& f, const FlumePlan& p) {
         p.region_d.s_max, d_end, p.channel_end, f.channel_after_barrier * p.geometry.normal.x,
         f.channel_after_barrier));
   }
+  for (std::size_t k = 0; k < p.stations.size(); ++k) {
+    const analysis::Slab& s = p.stations[k];
+    if (s.x_min_on_base() < 0 || s.x_max_on_base() > p.geometry.foot.x) {
+      throw ConfigError(fmt::format(
+          "[flume] stations[{}] = {} m upstream of the barrier foot spans x = {:.4g} .. {:.4g} m on the "
+          "base (region U's length, {:.4g} m), outside the channel between the gate (x = 0) and the "
+          "foot (x = {:.4g} m): expected {:.4g} <= distance <= {:.4g} m",
+          k, f.stations[k], s.x_min_on_base(), s.x_max_on_base(), s.s_max - s.s_min, p.geometry.foot.x,
+          (s.s_max - s.s_min) / 2, p.geometry.foot.x - (s.s_max - s.s_min) / 2));
+    }
+  }
 }
 
 }  // namespace
@@ -198,6 +209,9 @@ FlumePlan plan_flume(const config::RunConfig& cfg) {
   const Real d_len = f.region_d_length.value_or(5 * p.delta);
   p.region_u = {foot, p.geometry.normal, -(f.region_u_offset + u_len), -f.region_u_offset};
   p.region_d = {foot, p.geometry.normal, f.region_d_offset, f.region_d_offset + d_len};
+  // A station is a bed-normal slab as long as region U, centred at its distance upstream of the foot.
+  for (const Real d : f.stations)
+    p.stations.push_back({Vec3{p.geometry.foot.x - d, 0, 0}, Vec3{1, 0, 0}, -u_len / 2, u_len / 2});
   check_regions(f, p);
   const config::RunConfig base = plan_base(cfg, p);
   plan_fill(f, base, p);

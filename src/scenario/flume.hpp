@@ -25,8 +25,9 @@ struct FlumePlan {
   Real release_time = 0;   // s on the flow clock: tilt_duration + tilt_hold
   Real channel_end = 0;    // m, x where the channel base ends
   analysis::Slab region_u, region_d;
-  config::RunConfig fill;  // random generation, fill friction, gravity normal to the base
-  config::RunConfig flow;  // particles from the settled state (path set by the runner)
+  std::vector<analysis::Slab> stations;  // one per [flume] stations entry, in its order
+  config::RunConfig fill;                // random generation, fill friction, gravity normal to the base
+  config::RunConfig flow;                // particles from the settled state (path set by the runner)
 };
 
 /// Plans the flume of `cfg.flume`. Throws ConfigError naming the keys, the values and what is

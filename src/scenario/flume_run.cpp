@@ -200,6 +200,8 @@ analysis::RecorderSetup FlumeRun::recorder_setup() const {
   if (n.z < 0) n = -n;
   s.deflector_normal = g.has_deflector ? n : Vec3{0, 0, 1};
   s.plane_u_x = plan_.region_u.x_min_on_base();
+  s.station_distance = f_.stations;
+  for (const auto& slab : plan_.stations) s.station_x.push_back(slab.point.x);
   return s;
 }
 
@@ -217,6 +219,8 @@ void FlumeRun::sample(System& sys) {
   s.d = analysis::region_stats(ps, plan_.region_d);
   s.front = analysis::flow_front(ps, plan_.geometry.foot.x, f_.front_fraction);
   s.depth_u = analysis::flow_depth(ps, plan_.region_u, f_.width, plan_.delta, f_.depth_solid_fraction);
+  for (const auto& slab : plan_.stations)
+    s.stations.push_back(analysis::flow_station(ps, slab, f_.width, plan_.delta, f_.depth_solid_fraction));
   s.mass = ledger_->update(ps);
   const std::vector<Vec3> forces = sys.wall_force();
   const std::size_t b = wall_index(sys, "barrier"), d = wall_index(sys, "deflector");

@@ -15,6 +15,7 @@
 #include "io/gnuplot.hpp"
 #include "io/markup.hpp"
 #include "io/particle_csv.hpp"
+#include "study/design_ratios.hpp"
 #include "study/study.hpp"
 
 namespace talus::study {
@@ -44,6 +45,10 @@ const std::vector<std::string> kSummaryKeys{"impact_time_s",
                                             "particles",
                                             "simulated_time_s",
                                             "wall_time_s"};
+// The numbers the report reads of each of a summary's "stations".
+const std::vector<std::string> kStationKeys{"distance_upstream_m", "depth_before_impact_m",
+                                            "velocity_before_impact_m_s", "peak_depth_before_impact_m",
+                                            "peak_velocity_before_impact_m_s"};
 const std::vector<std::string> kGeometryKeys{
     "alpha_deg",         "B_m",     "l_m",    "L_m", "Rc_m", "highest_point_m", "slope_deg",
     "gate_to_barrier_m", "tip_x_m", "tip_z_m"};
@@ -120,16 +125,6 @@ struct CaseData {
 };
 
 // ---- small numerics ---------------------------------------------------------------------------
-
-// Linear interpolation of y(x) at xq (x increasing); NaN outside.
-double interpolate(const std::vector<double>& x, const std::vector<double>& y, double xq) {
-  for (std::size_t i = 1; i < x.size(); ++i)
-    if (x[i - 1] <= xq && xq <= x[i]) {
-      if (x[i] == x[i - 1]) return y[i];
-      return y[i - 1] + (y[i] - y[i - 1]) * (xq - x[i - 1]) / (x[i] - x[i - 1]);
-    }
-  return kNaN;
-}
 
 std::string show(double v, int digits = 3) {
   return std::isfinite(v) ? fmt::format("{:.{}g}", v, digits) : std::string("n/a");
@@ -241,6 +236,14 @@ json parse_case_summary(std::string_view text, const std::string& file) {
         refuse(file, prefix + "\"" + k + "\"", *it, "a number, or null where there is none");
   };
   check_numbers(s, kSummaryKeys, "");
+  if (const auto st = s.find("stations"); st != s.end() && !st->is_null()) {
+    if (!st->is_array()) refuse(file, "\"stations\"", *st, "an array of the flume's stations");
+    for (std::size_t i = 0; i < st->size(); ++i) {
+      const std::string field = fmt::format("\"stations\"[{}]", i);
+      if (!(*st)[i].is_object()) refuse(file, field, (*st)[i], "an object (one station's flow)");
+      check_numbers((*st)[i], kStationKeys, field + ".");
+    }
+  }
   if (const auto g = s.find("geometry"); g != s.end() && !g->is_null()) {
     if (!g->is_object()) refuse(file, "\"geometry\"", *g, "an object (the flume's derived geometry)");
     check_numbers(*g, kGeometryKeys, "\"geometry\".");
@@ -343,30 +346,20 @@ Cases read_cases(const fs::path& study_dir, const StudyPlan& plan, std::vector<s
 
 // A deflector case's E/E_c series against its control of the same R_c, and what it says of the paper.
 void add_energy_ratio(Figure& f, const CaseData& c, const CaseData& ctl) {
-  const auto t = c.ts.column("time_after_release_s"), e = c.ts.column("ke_U_translational_J");
-  const auto tc = ctl.ts.column("time_after_release_s"), ec = ctl.ts.column("ke_U_translational_J");
-  double ec_max = 0;
-  for (double v : ec)
-    if (std::isfinite(v)) ec_max = std::max(ec_max, v);
   Series s{fmt::format("{} ({}, R_c = {} mm)", c.name, alpha_label(c.geo("alpha_deg")),
-                       show(1000 * c.geo("Rc_m")))};
+                       show(1000 * c.geo("Rc_m"))),
+           energy_ratio_series(c.ts, ctl.ts)};
   double before_sum = 0, after_peak = kNaN, at_impact_min = kNaN;
   int before_n = 0;
   const double impact = c.val("impact_time_s");
-  for (std::size_t i = 0; i < t.size(); ++i) {
-    if (!(t[i] >= 0)) continue;
-    const double control_e = interpolate(tc, ec, t[i]);
-    // Only where the control holds a flow (1 % of its peak): the ratio of two near-empty slabs is noise.
-    if (!(control_e > 0.01 * ec_max)) continue;
-    const double r = e[i] / control_e;
-    s.points.emplace_back(t[i], r);
-    if (std::isfinite(impact) && t[i] < impact) {
+  for (const auto& [t, r] : s.points) {
+    if (std::isfinite(impact) && t < impact) {
       before_sum += r;
       ++before_n;
     }
-    if (std::isfinite(impact) && t[i] >= impact && t[i] < impact + 0.1)
+    if (std::isfinite(impact) && t >= impact && t < impact + kSettleAfterImpact)
       at_impact_min = std::isfinite(at_impact_min) ? std::min(at_impact_min, r) : r;
-    if (std::isfinite(impact) && t[i] > impact + 0.1)
+    if (std::isfinite(impact) && t > impact + kSettleAfterImpact)
       after_peak = std::isfinite(after_peak) ? std::max(after_peak, r) : r;
   }
   const double before = before_n ? before_sum / before_n : kNaN;
@@ -666,40 +659,126 @@ void add_figure(Pages& pages, ReportResult& res, const Figure& f) {
   html_body += "</ul>\n";
 }
 
+// One table in both pages: a Markdown table and an HTML one, every cell escaped in the HTML.
+void add_table(Pages& pages, const std::string& title, const std::string& intro,
+               const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows,
+               const std::string& outro) {
+  pages.md += "## " + title + "\n\n" + intro + "\n\n|";
+  pages.html_body +=
+      "<h2>" + io::xml_escape(title) + "</h2>\n<p>" + io::xml_escape(intro) + "</p>\n<table><tr>";
+  for (const auto& h : header) {
+    pages.md += " " + h + " |";
+    pages.html_body += "<th>" + io::xml_escape(h) + "</th>";
+  }
+  pages.md += "\n|";
+  for (std::size_t i = 0; i < header.size(); ++i) pages.md += "---|";
+  pages.md += "\n";
+  pages.html_body += "</tr>\n";
+  for (const auto& row : rows) {
+    pages.md += "|";
+    pages.html_body += "<tr>";
+    for (const auto& cell : row) {
+      pages.md += " " + cell + " |";
+      pages.html_body += "<td>" + io::xml_escape(cell) + "</td>";
+    }
+    pages.md += "\n";
+    pages.html_body += "</tr>\n";
+  }
+  pages.md += "\n" + outro + "\n\n";
+  pages.html_body += "</table>\n<p>" + io::xml_escape(outro) + "</p>\n";
+}
+
+std::string window_label(const Window& w) { return fmt::format("{:g}-{:g} s", w.from, w.to); }
+
+// The overflow-velocity ratio k and E/E_c of each deflector case against its same-R_c control,
+// every way design_ratios takes them; also written whole to ratios.csv.
+void add_design_ratios(Pages& pages, const fs::path& dir, const Cases& cases) {
+  std::vector<std::string> header{"case", "control", "k: peak mean", "k: peak max"};
+  for (const Window& w : k_windows()) header.push_back("k: mean " + window_label(w));
+  header.insert(header.end(), {"E/E_c: peak sample", "E/E_c: peak 0.05 s window"});
+  std::vector<std::vector<std::string>> rows;
+  std::string csv = "case,control,quantity,window_from_s,window_to_s,ratio\n";
+  const auto put = [&csv](const std::string& a, const std::string& b, const char* q, double from, double to,
+                          double v) {
+    csv += fmt::format("{},{},{},{},{},{}\n", a, b, q, std::isfinite(from) ? fmt::format("{:g}", from) : "",
+                       std::isfinite(to) ? fmt::format("{:g}", to) : "",
+                       std::isfinite(v) ? fmt::format("{:.6g}", v) : "");
+  };
+  for (const CaseData& c : cases.list) {
+    if (!c.completed || !c.deflector()) continue;
+    const CaseData* ctl = cases.control(c, "same_effective_height");
+    if (!ctl) continue;
+    const DesignRatios d = design_ratios(c.ts, c.val("impact_time_s"), ctl->ts, ctl->val("impact_time_s"));
+    std::vector<std::string> row{c.name, ctl->name, show(d.k_peak_mean), show(d.k_peak_max)};
+    put(c.name, ctl->name, "k_peak_mean_speed_D", kNaN, kNaN, d.k_peak_mean);
+    put(c.name, ctl->name, "k_peak_max_speed_D", kNaN, kNaN, d.k_peak_max);
+    for (const WindowRatio& k : d.k_window) {
+      row.push_back(show(k.ratio));
+      put(c.name, ctl->name, "k_window_mean_speed_D", k.window.from, k.window.to, k.ratio);
+    }
+    row.insert(row.end(), {show(d.energy_peak), show(d.energy_window_peak)});
+    put(c.name, ctl->name, "energy_ratio_peak_sample", kSettleAfterImpact, kNaN, d.energy_peak);
+    for (const WindowRatio& e : d.energy_window)
+      put(c.name, ctl->name, "energy_ratio_window", e.window.from, e.window.to, e.ratio);
+    rows.push_back(std::move(row));
+  }
+  io::write_file_atomic(dir / "ratios.csv", csv);
+  if (rows.empty()) return;
+  add_table(
+      pages, "Design ratios, taken several ways",
+      "k is the overflow speed of the case over that of its control with the same R_c: from the peaks of "
+      "the mean and of the maximum speed in region D (one particle), and from the mean speed in D over "
+      "windows after each run's own impact. E/E_c (translational kinetic energy in U) is taken sample by "
+      "sample and as the ratio of 0.05 s window means after the case's impact; its peak is sought from "
+      "0.1 s after impact. The paper gives k from peaks and E/E_c sample by sample.",
+      header, rows, "Every window: `ratios.csv`.");
+}
+
+// The flow just before impact as each definition sees it: at region U (the largest depth while
+// the head passes it) and at each station (the sample before impact, and its peak until then).
+void add_approach_flow(Pages& pages, const Cases& cases) {
+  std::vector<std::vector<std::string>> rows;
+  for (const CaseData& c : cases.list) {
+    if (!c.completed || !c.flume() || c.role != "case") continue;
+    rows.push_back({c.name, "region U (u: the front's speed at plane U)", "",
+                    show(1000 * c.val("flow_depth_at_U_m")), show(c.val("front_velocity_at_impact_m_s")),
+                    ""});
+    const auto st = c.summary.find("stations");
+    if (st == c.summary.end() || !st->is_array()) continue;
+    for (const json& s : *st) {
+      const auto num = [&s](const char* k) {
+        return s.contains(k) && s[k].is_number() ? s[k].get<double>() : kNaN;
+      };
+      rows.push_back({c.name, fmt::format("{} m upstream", show(num("distance_upstream_m"))),
+                      show(1000 * num("depth_before_impact_m")),
+                      show(1000 * num("peak_depth_before_impact_m")), show(num("velocity_before_impact_m_s")),
+                      show(num("peak_velocity_before_impact_m_s"))});
+    }
+  }
+  if (rows.empty()) return;
+  add_table(pages, "The flow approaching the barrier",
+            "The paper quotes h = 81 mm and a front speed of 2.6 m/s just before impact. Region U sees the "
+            "head only: its depth is the largest while the front passes it, its speed the front's. A station "
+            "gives the flow depth and the depth-averaged velocity in a slab as long as region U, in the "
+            "sample before impact and at their peak from the gate's removal until impact.",
+            {"case", "where", "h before impact (mm)", "peak h (mm)", "u before impact (m/s)", "peak u (m/s)"},
+            rows, "Station time series: each case's `stations.csv`.");
+}
+
 // The table of the flume cases (Froude, Savage, h, front velocity per case).
 void add_case_table(Pages& pages, const Cases& cases) {
-  std::string& md = pages.md;
-  std::string& html_body = pages.html_body;
-  md +=
-      "## Cases\n\n"
-      "| case | role | alpha (deg) | R_c (mm) | h (mm) | front v (m/s) | Fr | N_Sav "
-      "| peak overflow v (m/s) |\n"
-      "|---|---|---|---|---|---|---|---|---|\n";
-  html_body +=
-      "<h2>Cases</h2>\n<table><tr><th>case</th><th>role</th><th>alpha (deg)</th><th>R_c (mm)</th>"
-      "<th>h (mm)</th><th>front v (m/s)</th><th>Fr</th><th>N_Sav</th><th>peak overflow v (m/s)</th></tr>\n";
+  std::vector<std::vector<std::string>> rows;
   for (const CaseData& c : cases.list) {
     if (!c.flume()) continue;
-    const std::vector<std::string> cells{c.name,
-                                         c.role,
-                                         show(c.geo("alpha_deg")),
-                                         show(1000 * c.geo("Rc_m")),
-                                         show(1000 * c.val("flow_depth_at_U_m")),
-                                         show(c.val("front_velocity_at_impact_m_s")),
-                                         show(c.val("froude_number")),
-                                         show(c.val("savage_number")),
-                                         show(c.val("peak_overflow_velocity_m_s"))};
-    md += "|";
-    html_body += "<tr>";
-    for (const auto& cell : cells) {
-      md += " " + cell + " |";
-      html_body += "<td>" + io::xml_escape(cell) + "</td>";
-    }
-    md += "\n";
-    html_body += "</tr>\n";
+    rows.push_back({c.name, c.role, show(c.geo("alpha_deg")), show(1000 * c.geo("Rc_m")),
+                    show(1000 * c.val("flow_depth_at_U_m")), show(c.val("front_velocity_at_impact_m_s")),
+                    show(c.val("froude_number")), show(c.val("savage_number")),
+                    show(c.val("peak_overflow_velocity_m_s"))});
   }
-  md += "\nAll quantities per case: `cases.csv`.\n";
-  html_body += "</table>\n<p>All quantities per case: cases.csv.</p>\n";
+  add_table(pages, "Cases", "Every flume case of the study.",
+            {"case", "role", "alpha (deg)", "R_c (mm)", "h (mm)", "front v (m/s)", "Fr", "N_Sav",
+             "peak overflow v (m/s)"},
+            rows, "All quantities per case: `cases.csv`.");
 }
 
 // report.md and report.html: the missing cases, every figure, then the table of cases.
@@ -717,6 +796,8 @@ void write_pages(ReportResult& res, const fs::path& study_dir, const std::string
     pages.md += "\n";
   }
   for (const Figure& f : figures) add_figure(pages, res, f);
+  add_design_ratios(pages, res.dir, cases);
+  add_approach_flow(pages, cases);
   add_case_table(pages, cases);
   io::write_file_atomic(res.dir / "report.md", pages.md);
   io::write_file_atomic(

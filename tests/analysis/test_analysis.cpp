@@ -73,6 +73,33 @@ TEST(FlowDepth, CubicBedIsAsDeepAsItsLayers) {
   EXPECT_EQ(flow_depth(ps, s, 8 * r, 2 * r, 0.6), 0.0);
 }
 
+TEST(FlowStation, DepthAveragedVelocityOfALinearProfile) {
+  // 5 layers of a simple cubic packing moving as a simple shear, v_x = c z: the depth average
+  // (1/h) int_0^h v_x dz of the layer centres z_k = (2k + 1) r is c (5 r); a grain above the
+  // surface (saltating, too sparse to count as flow) and one outside the station do not count.
+  const Real r = 0.004, c = 50;
+  ParticleStore ps;
+  std::uint32_t id = 1;
+  for (int k = 0; k < 5; ++k)
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 10; ++i) {
+        const Real z = (2 * k + 1) * r;
+        add(ps, id++, {(2 * i + 1) * r, (2 * j + 1) * r, z}, {c * z, 0, 0}, r);
+      }
+  add(ps, id++, {5 * r, r, 30 * r}, {100, 0, 0}, r);   // above the surface
+  add(ps, id++, {50 * r, r, 3 * r}, {-100, 0, 0}, r);  // downstream of the station
+  const Slab s{{10 * r, 0, 0}, {1, 0, 0}, -10 * r, 10 * r};
+  const StationStats q = flow_station(ps, s, 8 * r, 2 * r, 0.2);
+  EXPECT_NEAR(q.depth, 10 * r, 1e-12);
+  EXPECT_EQ(q.count, 200u);
+  EXPECT_NEAR(q.velocity, c * 5 * r, 1e-12);
+  // No flow (the layers too sparse for the threshold): no depth, no velocity.
+  const StationStats none = flow_station(ps, s, 8 * r, 2 * r, 0.6);
+  EXPECT_EQ(none.depth, 0.0);
+  EXPECT_EQ(none.count, 0u);
+  EXPECT_EQ(none.velocity, 0.0);
+}
+
 TEST(FlowFront, MeanOfTheFarthestFractionIgnoresALoneGrain) {
   ParticleStore ps;
   for (std::uint32_t k = 0; k < 1000; ++k) add(ps, k + 1, {0.001 * k, 0, 0.01}, {2.0, 0, 0});

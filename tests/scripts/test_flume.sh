@@ -49,7 +49,7 @@ ok "scripts/make_flume_examples.py reproduces examples/ng2017 ($n cases)"
 # ---- a reduced run and all its outputs -------------------------------------------------------------------
 small=("${FLUME_REDUCED[@]}" --set flume.picture_times=[0.2])
 "$TALUS" -q run "${small[@]}" --out "$TMP/run" --threads 2 || fail "reduced flume run"
-for f in config.resolved.toml timeseries.csv wall_forces.csv deadzone_0.300.csv summary.json settled_state.csv \
+for f in config.resolved.toml timeseries.csv wall_forces.csv stations.csv deadzone_0.300.csv summary.json settled_state.csv \
   settled_state.json final_state.csv particles.pvd walls.pvd; do
   [[ -s "$TMP/run/$f" ]] || fail "reduced run: $f missing or empty"
 done
@@ -77,6 +77,15 @@ assert max(float(r["barrier_normal_N"]) for r in forces) > 0
 assert "deflector_normal_N" in forces[0] and "overflow_discharge_kg_s" in forces[0]
 dz = list(csv.DictReader(open(f"{run}/deadzone_0.300.csv")))
 assert all(float(r["z_m"]) > 0 for r in dz)
+# Stations: one row per station and output time; the head reaches the farther one first.
+st = list(csv.DictReader(open(f"{run}/stations.csv")))
+assert len(st) == 2 * len(rows), (len(st), len(rows))
+assert [float(r["distance_upstream_m"]) for r in st[:2]] == [0.1, 0.25]
+assert len(s["stations"]) == 2 and all(q["depth_before_impact_m"] is not None for q in s["stations"])
+def arrival(k):
+    return min(float(r["time_after_release_s"]) for r in st if r["station"] == k and float(r["flow_depth_m"]) > 0)
+assert arrival("2") < arrival("1"), (arrival("2"), arrival("1"))
+assert any(float(r["depth_averaged_velocity_m_s"]) > 0.1 for r in st)
 PY
 CHECK_VTK=(python3 "$SRC/tests/scripts/check_vtk.py")
 "${CHECK_VTK[@]}" "$TMP/run/particles.pvd" --points 200 --array id --array speed --min 0 || fail "flume particles.pvd"

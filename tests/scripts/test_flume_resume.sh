@@ -3,7 +3,7 @@
 # the fill, settle and after_impact stages, killed with SIGKILL in the flow stage after a periodic
 # checkpoint, and, from a given settled state, stopped by SIGINT in the tilt stage; each time
 # continued with `talus run --resume DIR`, it writes the same bytes as the uninterrupted run
-# (timeseries.csv, wall_forces.csv, settled_state.csv, final_state.csv, deadzone_*.csv,
+# (timeseries.csv, wall_forces.csv, stations.csv, settled_state.csv, final_state.csv, deadzone_*.csv,
 # particles.pvd, walls.pvd, vtk/*.vtp) and the same summary.json but for wall-clock timings.
 #
 # Usage (ctest does this): bash test_flume_resume.sh <talus binary> <source dir>
@@ -23,7 +23,7 @@ small=("${FLUME_REDUCED[@]}" --set flume.picture_times=[] --set flume.plots=fals
 
 same_outputs() {  # dir what [uninterrupted run's dir]
   local f whole=${3:-$TMP/whole}
-  for f in timeseries.csv wall_forces.csv settled_state.csv final_state.csv deadzone_0.300.csv particles.pvd walls.pvd; do
+  for f in timeseries.csv wall_forces.csv stations.csv settled_state.csv final_state.csv deadzone_0.300.csv particles.pvd walls.pvd; do
     [[ -e $whole/$f ]] || continue  # settled_state.csv: not when reusing one
     cmp -s "$whole/$f" "$1/$f" || fail "$2: $f differs from the uninterrupted run"
   done

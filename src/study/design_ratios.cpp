@@ -1,0 +1,123 @@
+#include "study/design_ratios.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace talus::study {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool counts(const std::vector<double>* count, std::size_t i, double min_count) {
+  return !count || (i < count->size() && (*count)[i] >= min_count);
+}
+
+// The columns of timeseries.csv these ratios read.
+struct Overflow {
+  std::vector<double> t, mean, max, n;
+  explicit Overflow(const io::CsvTable& ts)
+      : t(ts.column("time_after_release_s")),
+        mean(ts.column("mean_speed_D_m_s")),
+        max(ts.column("max_speed_D_m_s")),
+        n(ts.column("particles_D")) {}
+};
+
+double finite_max(const std::vector<double>& v) {
+  double m = 0;
+  for (const double x : v)
+    if (std::isfinite(x)) m = std::max(m, x);
+  return m;
+}
+
+}  // namespace
+
+double interpolate(const std::vector<double>& x, const std::vector<double>& y, double xq) {
+  for (std::size_t i = 1; i < x.size() && i < y.size(); ++i)
+    if (x[i - 1] <= xq && xq <= x[i]) {
+      if (x[i] == x[i - 1]) return y[i];
+      return y[i - 1] + (y[i] - y[i - 1]) * (xq - x[i - 1]) / (x[i] - x[i - 1]);
+    }
+  return kNaN;
+}
+
+double window_mean(const std::vector<double>& t, const std::vector<double>& y, double t0, Window w,
+                   const std::vector<double>* count, double min_count) {
+  double sum = 0;
+  int n = 0;
+  for (std::size_t i = 0; i < t.size() && i < y.size(); ++i) {
+    if (!(t[i] >= t0 + w.from && t[i] < t0 + w.to) || !std::isfinite(y[i]) || !counts(count, i, min_count))
+      continue;
+    sum += y[i];
+    ++n;
+  }
+  return n ? sum / n : kNaN;
+}
+
+double peak_after(const std::vector<double>& t, const std::vector<double>& y, double t0,
+                  const std::vector<double>* count, double min_count) {
+  double best = kNaN;
+  for (std::size_t i = 0; i < t.size() && i < y.size(); ++i)
+    if (t[i] >= t0 && std::isfinite(y[i]) && counts(count, i, min_count))
+      best = std::isfinite(best) ? std::max(best, y[i]) : y[i];
+  return best;
+}
+
+std::vector<std::pair<double, double>> energy_ratio_series(const io::CsvTable& c, const io::CsvTable& ctl) {
+  const auto t = c.column("time_after_release_s"), e = c.column("ke_U_translational_J");
+  const auto tc = ctl.column("time_after_release_s"), ec = ctl.column("ke_U_translational_J");
+  const double ec_max = finite_max(ec);
+  std::vector<std::pair<double, double>> out;
+  for (std::size_t i = 0; i < t.size() && i < e.size(); ++i) {
+    if (!(t[i] >= 0)) continue;
+    const double control_e = interpolate(tc, ec, t[i]);
+    if (control_e > kEnergyFloor * ec_max && std::isfinite(e[i])) out.emplace_back(t[i], e[i] / control_e);
+  }
+  return out;
+}
+
+std::vector<Window> k_windows() { return {{0, 0.1}, {0, 0.25}, {0, 0.5}}; }
+
+std::vector<Window> energy_windows() {
+  std::vector<Window> w;
+  for (int j = 0; j < 10; ++j) w.push_back({0.05 * j, 0.05 * (j + 1)});
+  return w;
+}
+
+DesignRatios design_ratios(const io::CsvTable& c, double c_impact, const io::CsvTable& ctl,
+                           double ctl_impact) {
+  DesignRatios r;
+  const Overflow a(c), b(ctl);
+  const double m = kMinOverflowParticles;
+  // Peaks from the gate's removal on (as the run's summary takes them).
+  r.k_peak_mean = peak_after(a.t, a.mean, 0, &a.n, m) / peak_after(b.t, b.mean, 0, &b.n, m);
+  r.k_peak_max = peak_after(a.t, a.max, 0, &a.n, m) / peak_after(b.t, b.max, 0, &b.n, m);
+  for (const Window w : k_windows())
+    r.k_window.push_back({w, window_mean(a.t, a.mean, c_impact, w, &a.n, m) /
+                                 window_mean(b.t, b.mean, ctl_impact, w, &b.n, m)});
+
+  // E/E_c on the case's clock: both runs are the same flow until impact, so the same time after
+  // release compares the same flow.
+  const auto series = energy_ratio_series(c, ctl);
+  std::vector<double> ts, ratios;
+  for (const auto& [t, q] : series) {
+    ts.push_back(t);
+    ratios.push_back(q);
+  }
+  r.energy_peak = std::isfinite(c_impact) ? peak_after(ts, ratios, c_impact + kSettleAfterImpact) : kNaN;
+  const auto t = c.column("time_after_release_s"), e = c.column("ke_U_translational_J");
+  const auto tc = ctl.column("time_after_release_s"), ec = ctl.column("ke_U_translational_J");
+  const double ec_max = finite_max(ec);
+  r.energy_window_peak = kNaN;
+  for (const Window w : energy_windows()) {
+    const double control = window_mean(tc, ec, c_impact, w);
+    const double q = control > kEnergyFloor * ec_max ? window_mean(t, e, c_impact, w) / control : kNaN;
+    r.energy_window.push_back({w, q});
+    if (w.from >= kSettleAfterImpact - 1e-12 && std::isfinite(q))
+      r.energy_window_peak = std::isfinite(r.energy_window_peak) ? std::max(r.energy_window_peak, q) : q;
+  }
+  return r;
+}
+
+}  // namespace talus::study
