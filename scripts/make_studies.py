@@ -6,14 +6,18 @@
                                     scripts/make_flume_examples.py), with both kinds of control
   examples/angle-series.toml        the angle series (30, 45, 60, 90 deg, l = 70 mm, B = 100 mm) and
                                     its controls at the built-in quick look's resolution
+  examples/angle-replicates.toml    the angle series and its same-R_c controls, three replicates, at the
+                                    quick look's resolution
   examples/reference/study.toml     the angle series and its controls at the resolution of
                                     bench/flume.toml (22,500 spheres of 8 mm over half the paper's width)
+  examples/reference/stiffness.toml A90-L07-H07 and its control at kn = 1e7 N/m (docs/results/stiffness.md)
   examples/quick-study.toml         a tiny angle series (30, 60, 90 deg) and its controls, plus the
                                     convergence chute at two diameters: the whole pipeline in CI
 
 Usage: scripts/make_studies.py [--check]   (--check: fail if a file differs from what it would write)
 """
 import csv
+import math
 import pathlib
 import sys
 
@@ -42,6 +46,8 @@ controls = ["same_effective_height", "highest_point"]
 jobs = 1
 
 [study.set]
+"output.vtk_interval" = 0       # a study writes no VTK snapshots ...
+"flume.animation_interval" = 0  # ... and no animation (set them here to have them)
 "flume.deadzone_times" = [0.56, 1.7]
 "flume.picture_times" = [0.2, 0.44, 0.56, 1.0, 1.7]
 ''']
@@ -86,6 +92,8 @@ controls = ["same_effective_height", "highest_point"]
 jobs = 2
 
 [study.set]
+"output.vtk_interval" = 0       # a study writes no VTK snapshots ...
+"flume.animation_interval" = 0  # ... and no animation (set them here to have them)
 "flume.particles" = 1500
 "flume.radius" = 0.005
 "flume.width" = 0.03
@@ -117,6 +125,8 @@ controls = ["same_effective_height", "highest_point"]
 jobs = 2
 
 [study.set]
+"output.vtk_interval" = 0       # a study writes no VTK snapshots ...
+"flume.animation_interval" = 0  # ... and no animation (set them here to have them)
 "flume.run_after_impact" = 1.3
 "flume.deadzone_times" = [0.56, 1.7]
 "flume.picture_times" = [0.44, 0.56, 1.0, 1.7]
@@ -136,6 +146,32 @@ set = {{ "insert.bed.radius" = {r:.6g}, "simulation.duration" = 0.3, "domain.hi"
     return "".join(lines)
 
 
+def replicates():
+    lines = [HEADER, '''# The angle series of Ng et al. (2017) with its same-R_c controls at the built-in quick look's resolution
+# (4,000 spheres of 16 mm, kn = 1e6 N/m), three times from independent fills (seeds): the spread of k
+# and E/E_c over realisations of a chaotic flow. Run to 0.5 s after impact (the windows the report
+# takes); some 40 minutes on 2 cores:
+#   talus sweep examples/angle-replicates.toml --out angle-replicates --jobs 2 && talus report angle-replicates
+
+[study]
+name = "angle-replicates"
+base = "quick_look.toml"
+controls = ["same_effective_height"]
+replicates = 3
+jobs = 2
+
+[study.set]
+"output.vtk_interval" = 0       # a study writes no VTK snapshots ...
+"flume.animation_interval" = 0  # ... and no animation (set them here to have them)
+"flume.run_after_impact" = 0.5
+"flume.deadzone_times" = []
+"flume.picture_times" = []
+"flume.plots" = false
+''']
+    lines.append(angle_cases([r for r in rows() if r["series"] == "angle"], 1.0))
+    return "".join(lines)
+
+
 def reference():
     lines = [HEADER, '''# The reference study: the angle series of Ng et al. (2017) (30, 45, 60, 90 deg; l = 70 mm on a 100 mm
 # barrier) and its derived controls at the resolution of bench/flume.toml: half the paper's simulated
@@ -152,6 +188,8 @@ controls = ["same_effective_height", "highest_point"]
 jobs = 2
 
 [study.set]
+"output.vtk_interval" = 0       # a study writes no VTK snapshots ...
+"flume.animation_interval" = 0  # ... and no animation (set them here to have them)
 "flume.deadzone_times" = [0.56, 1.7]
 "flume.picture_times" = [0.44, 0.56, 1.0, 1.7]
 "flume.stations" = [0.1, 0.2, 0.4, 0.6]
@@ -161,12 +199,47 @@ jobs = 2
     return "".join(lines)
 
 
+def stiffness():
+    """A90-L07-H07 and its same-R_c control at kn = 1e7 N/m (the reference study holds kn = 1e6)."""
+    a90 = next(r for r in rows() if r["series"] == "angle" and r["angle_deg"] == "90")
+    kn = 1.0e7
+    dt = 5.0e-6 * (1.0e6 / kn) ** 0.5  # t_c ~ sqrt(m / kn): dt scaled to keep t_c / dt
+    sets = [f'"contact.{pair}.{k}_stiffness" = {kn:.6g}' for pair in ("sand-sand", "sand-wall")
+            for k in ("normal", "tangential")]
+    return "".join([HEADER, f'''# What the softening changes (docs/results/stiffness.md): A90-L07-H07 and its control with the same
+# R_c at the reference study's resolution with kn = kt = 1e{round(math.log10(kn))} N/m and the time step scaled to keep
+# t_c / dt (dt = {dt:.6g} s), to 0.4 s after impact (impact comes some 0.45-0.5 s after the gate opens).
+# The kn = 1e6 N/m pair is the reference study's (examples/reference/study.toml).
+#   talus sweep examples/reference/stiffness.toml --out stiffness --jobs 2 && talus report stiffness
+
+[study]
+name = "stiffness"
+base = "../../bench/flume.toml"
+controls = ["same_effective_height"]
+jobs = 2
+
+[study.set]
+"output.vtk_interval" = 0       # a study writes no VTK snapshots ...
+"flume.animation_interval" = 0  # ... and no animation (set them here to have them)
+"flume.flow_duration" = 0.9
+"flume.stations" = [0.1, 0.2, 0.4, 0.6]
+"simulation.time_step" = {dt:.6g}
+{chr(10).join(sets)}
+
+[[case]]
+name = "{a90['run_id']}_kn1e{round(math.log10(kn))}"
+set = {{ "flume.barrier_height" = {float(a90["B_computed_mm"]) / 1000:.6g}, "flume.deflector_angle_deg" = 90, "flume.deflector_length" = {float(a90["l_mm"]) / 1000:.6g} }}
+'''])
+
+
 def main():
     targets = {
         ROOT / "examples" / "ng2017" / "study.toml": ng2017(),
         ROOT / "examples" / "angle-series.toml": angle_series(False),
         ROOT / "examples" / "quick-study.toml": angle_series(True),
         ROOT / "examples" / "reference" / "study.toml": reference(),
+        ROOT / "examples" / "angle-replicates.toml": replicates(),
+        ROOT / "examples" / "reference" / "stiffness.toml": stiffness(),
     }
     check = "--check" in sys.argv[1:]
     bad = 0

@@ -545,7 +545,10 @@ Output parse_output(const Reader& top) {
   r.check_keys({"interval", "vtk_interval", "write_final_state"});
   Output o;
   set_positive(r, "interval", " (s)", o.interval);
-  o.vtk_interval = optional_positive(r, "vtk_interval", " (s)");
+  if (const auto v = r.real("vtk_interval")) {
+    expect(r, "vtk_interval", *v >= 0, "vtk_interval >= 0 (s; 0: no snapshots)");
+    o.vtk_interval = v;
+  }
   if (const auto v = r.boolean("write_final_state")) o.write_final_state = *v;
   return o;
 }

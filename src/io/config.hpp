@@ -216,6 +216,7 @@ struct Flume {
   Real deadzone_speed = 0.01;           // m/s; slower particles behind the barrier are static
   std::vector<Real> deadzone_times;     // s after gate removal
   std::vector<Real> picture_times;      // s after gate removal (side-view PNGs)
+  Real animation_interval = 0.02;       // s between the frames of pictures/flow.gif (0: none)
   std::vector<Real> stations;           // m upstream of the barrier foot along the base: depth and
                                         // depth-averaged velocity there at every sample
   bool plots = true;                    // time-series PNG at the end

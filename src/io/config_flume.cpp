@@ -49,6 +49,7 @@ const Keys kFlumeKeys{"material",
                       "deadzone_speed",
                       "deadzone_times",
                       "picture_times",
+                      "animation_interval",
                       "stations",
                       "plots"};
 
@@ -197,6 +198,7 @@ Flume parse_flume(const Reader& top, const std::vector<Material>& materials, con
   set_positive(r, "deadzone_speed", " (m/s)", f.deadzone_speed);
   f.deadzone_times = times_after_release(r, "deadzone_times");
   f.picture_times = times_after_release(r, "picture_times");
+  set_non_negative(r, "animation_interval", f.animation_interval);
   f.stations = station_distances(r);
   if (const auto v = r.boolean("plots")) f.plots = *v;
   return f;

@@ -157,6 +157,7 @@ toml::table flume_table(const Flume& f) {
                 {"deadzone_speed", f.deadzone_speed},
                 {"deadzone_times", reals(f.deadzone_times)},
                 {"picture_times", reals(f.picture_times)},
+                {"animation_interval", f.animation_interval},
                 {"stations", reals(f.stations)},
                 {"plots", f.plots}};
   put_opt(t, "hopper_volume", f.hopper_volume);

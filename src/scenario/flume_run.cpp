@@ -101,6 +101,12 @@ class FlumeRun final : public StageHooks {
   }
   void write_deadzone(const System& sys, Real after) const;
   void picture(const System& sys, const std::string& stem, const std::string& title);
+  void animation_frame(const System& sys, Real after);
+  void animation();
+  /// A flume writes VTK snapshots unless told otherwise (`output.vtk_interval = 0`): what a user
+  /// opens in ParaView after the built-in quick look.
+  Real vtk_interval() const { return cfg_.output.vtk_interval.value_or(kFlumeVtkInterval); }
+  static constexpr Real kFlumeVtkInterval = 0.02;  // s
 
   const config::RunConfig& cfg_;
   const config::Flume& f_;
@@ -230,6 +236,45 @@ void FlumeRun::sample(System& sys) {
   s.discharge = dt_sample > 0 ? s.mass.crossed / dt_sample : 0.0;
   st_.last_sample_time_s = s.time;
   recorder_->record(s);
+  if (s.after_release >= 0) animation_frame(sys, s.after_release);
+}
+
+// The frames of pictures/flow.gif: the frame of every multiple k of animation_interval that a
+// sample has passed, named by k, so that a resumed run writes on where the stopped one was.
+void FlumeRun::animation_frame(const System& sys, Real after) {
+  if (!(f_.animation_interval > 0)) return;
+  const auto k = static_cast<std::int64_t>(std::floor(after / f_.animation_interval + 1e-9));
+  const fs::path file = opt_.out_dir / "pictures" / "frames" / fmt::format("frame_{:05d}.bin", k);
+  if (fs::exists(file)) return;
+  fs::create_directories(file.parent_path());
+  analysis::write_side_frame(file, sys.particles());
+}
+
+// pictures/flow.gif from the frames written: at half speed, coloured by speed up to about the
+// speed of a frictionless slide from the back of the hopper to the barrier, sqrt(2 g L sin theta).
+void FlumeRun::animation() {
+  const fs::path dir = opt_.out_dir / "pictures";
+  std::error_code ec;
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(dir / "frames", ec))
+    if (e.path().extension() == ".bin") files.push_back(e.path().filename().string());
+  if (files.empty()) return;
+  std::sort(files.begin(), files.end());
+  std::vector<analysis::Frame> frames;
+  for (const auto& name : files) {
+    const Real t = std::stod(name.substr(6, 5)) * f_.animation_interval;
+    frames.push_back({"frames/" + name, fmt::format("t = {:.2f} s after gate removal", t)});
+  }
+  const Real run = f_.hopper_length + f_.gate_to_barrier;
+  const Real v_max = std::ceil(2 * std::sqrt(2 * f_.gravity * run * std::sin(plan_.geometry.slope))) / 2;
+  const Real z_hi = std::max(analysis::side_frame_top(dir / frames.front().file), plan_.geometry.highest) +
+                    2 * plan_.delta;  // the top of the bed at release, the structure always in
+  const int delay = std::clamp(static_cast<int>(std::lround(200 * f_.animation_interval)), 2, 100);
+  if (analysis::side_animation(dir, "flow", frames, side_segments(plan_, false),
+                               -f_.hopper_length - plan_.delta, plan_.channel_end, z_hi, v_max, delay)) {
+    st_.pictures.push_back((dir / "flow.gif").string());
+    log::info("animation: {} frames -> {}", frames.size(), (dir / "flow.gif").string());
+  }
 }
 
 void FlumeRun::write_deadzone(const System& sys, Real after) const {
@@ -288,8 +333,7 @@ void FlumeRun::run_fill(const RunFacts& base_facts) {
   BuiltSystem fill = build_system(plan_.fill);
   System& sys = *fill.system;
   start(sys, resume);
-  RunLoop loop(sys, *this, clocks_, cfg_.output.interval, cfg_.output.vtk_interval.value_or(0.0),
-               *snapshots_);
+  RunLoop loop(sys, *this, clocks_, cfg_.output.interval, vtk_interval(), *snapshots_);
   loop_ = &loop;
   try {
     if (!resume) {
@@ -444,8 +488,7 @@ json FlumeRun::run_flow(const RunFacts& base_facts) {
     st_.mass_in_kg = sys.particles().owned_mass();
   }
   st_.in_flow = true;
-  RunLoop loop(sys, *this, clocks_, cfg_.output.interval, cfg_.output.vtk_interval.value_or(0.0),
-               *snapshots_);
+  RunLoop loop(sys, *this, clocks_, cfg_.output.interval, vtk_interval(), *snapshots_);
   loop_ = &loop;
   loop.events() = flow_events(sys, resume);
   loop_start_ = std::chrono::steady_clock::now();
@@ -490,6 +533,7 @@ void FlumeRun::write_end_outputs(const System& sys, bool completed) {
   if (cfg_.output.write_final_state && completed)
     io::write_particles_csv(opt_.out_dir / "final_state.csv", sys.particles());
   if (completed) picture(sys, "side_final", "end of the run");
+  animation();
   if (!f_.plots) return;
   using analysis::FlumeRecorder;
   const auto c = [](const char* name) { return FlumeRecorder::column(name); };

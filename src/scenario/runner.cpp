@@ -285,7 +285,7 @@ json PlainRun::run() {
   try {
     if (!opt_.resume) {
       loop.sample();
-      if (cfg_.output.vtk_interval) snapshots_->write(sys_, sys_.time());
+      if (cfg_.output.vtk_interval.value_or(0.0) > 0) snapshots_->write(sys_, sys_.time());
     }
     const std::int64_t warmup = cfg_.simulation.warmup_steps;
     loop_start_ = std::chrono::steady_clock::now();

@@ -106,7 +106,8 @@ std::optional<std::string> read_if_present(const fs::path& p) {
 }
 
 struct CaseData {
-  std::string name, role, control_of;
+  std::string name, role, control_of, replicate_of;
+  int replicate = 0;
   std::map<std::string, std::string> controls;
   fs::path dir;
   json summary;  // null when the case has no summary.json
@@ -213,6 +214,12 @@ StudyPlan parse_study_plan(std::string_view text, const std::string& file) {
     if (!names.insert(pc.name).second) refuse(file, field + ".\"name\"", c["name"], "each case named once");
     pc.role = string_member(c, "role", file, field + ".\"role\"", "case");
     pc.control_of = string_member(c, "control_of", file, field + ".\"control_of\"", "");
+    pc.replicate_of = string_member(c, "replicate_of", file, field + ".\"replicate_of\"", "");
+    if (const auto rep = c.find("replicate"); rep != c.end() && !rep->is_null()) {
+      if (!rep->is_number_integer() || rep->get<std::int64_t>() < 0 || rep->get<std::int64_t>() > 1000000)
+        refuse(file, field + ".\"replicate\"", *rep, "an integer from 0 to 1000000 (0: no replicates)");
+      pc.replicate = rep->get<int>();
+    }
     if (const auto ctl = c.find("controls"); ctl != c.end() && !ctl->is_null()) {
       if (!ctl->is_object())
         refuse(file, field + ".\"controls\"", *ctl, "an object: control kind -> case name");
@@ -317,6 +324,8 @@ CaseData read_case(const fs::path& study_dir, const PlannedCase& c, std::vector<
   d.name = c.name;
   d.role = c.role;
   d.control_of = c.control_of;
+  d.replicate_of = c.replicate_of;
+  d.replicate = c.replicate;
   d.controls = c.controls;
   d.dir = study_dir / "cases" / d.name;
   const fs::path summary_file = d.dir / "summary.json";
@@ -690,9 +699,88 @@ void add_table(Pages& pages, const std::string& title, const std::string& intro,
 
 std::string window_label(const Window& w) { return fmt::format("{:g}-{:g} s", w.from, w.to); }
 
+// A deflector case, its same-R_c control and the ratios between them.
+struct CaseRatios {
+  const CaseData* c;
+  const CaseData* ctl;
+  DesignRatios r;
+};
+
+std::vector<CaseRatios> case_ratios(const Cases& cases) {
+  std::vector<CaseRatios> out;
+  for (const CaseData& c : cases.list) {
+    if (!c.completed || !c.deflector()) continue;
+    if (const CaseData* ctl = cases.control(c, "same_effective_height"))
+      out.push_back(
+          {&c, ctl, design_ratios(c.ts, c.val("impact_time_s"), ctl->ts, ctl->val("impact_time_s"))});
+  }
+  return out;
+}
+
+// mean ± sample standard deviation [min - max] of the finite values, and how many there are.
+struct Spread {
+  double mean = kNaN, sd = kNaN, lo = kNaN, hi = kNaN;
+  std::size_t n = 0;
+  explicit Spread(const std::vector<double>& v) {
+    double sum = 0;
+    for (const double x : v) {
+      if (!std::isfinite(x)) continue;
+      ++n;
+      sum += x;
+      lo = std::isfinite(lo) ? std::min(lo, x) : x;
+      hi = std::isfinite(hi) ? std::max(hi, x) : x;
+    }
+    if (n == 0) return;
+    mean = sum / static_cast<double>(n);
+    double ss = 0;
+    for (const double x : v)
+      if (std::isfinite(x)) ss += (x - mean) * (x - mean);
+    sd = n > 1 ? std::sqrt(ss / static_cast<double>(n - 1)) : kNaN;
+  }
+  std::string text() const {
+    return fmt::format("{} ± {} [{} - {}]", show(mean), show(sd, 2), show(lo), show(hi));
+  }
+  /// Whether [lo, hi] meets the paper's range [a, b].
+  bool meets(double a, double b) const { return n > 0 && lo <= b && hi >= a; }
+};
+
+// With replicates: each ratio as mean and spread over the realisations of a case, against the
+// paper's range (k 0.9-1.1; E/E_c about 1.15, read as 1.05-1.3 as Fig. 6's check does).
+void add_replicate_spread(Pages& pages, const std::vector<CaseRatios>& all) {
+  std::map<std::string, std::vector<const CaseRatios*>> groups;
+  for (const CaseRatios& x : all)
+    if (x.c->replicate > 0) groups[x.c->replicate_of].push_back(&x);
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& [name, reps] : groups) {
+    const auto spread = [&reps](auto get) {
+      std::vector<double> v;
+      for (const CaseRatios* x : reps) v.push_back(get(x->r));
+      return Spread(v);
+    };
+    const Spread k = spread([](const DesignRatios& d) { return d.k_peak_mean; });
+    const Spread kmax = spread([](const DesignRatios& d) { return d.k_peak_max; });
+    const Spread kwin =
+        spread([](const DesignRatios& d) { return d.k_window.size() > 1 ? d.k_window[1].ratio : kNaN; });
+    const Spread e = spread([](const DesignRatios& d) { return d.energy_peak; });
+    const Spread ewin = spread([](const DesignRatios& d) { return d.energy_window_peak; });
+    rows.push_back({name, fmt::format("{}", reps.size()), k.text(), kmax.text(), kwin.text(),
+                    k.meets(0.9, 1.1) ? "yes" : "no", e.text(), ewin.text(),
+                    e.meets(1.05, 1.3) ? "yes" : "no"});
+  }
+  if (rows.empty()) return;
+  add_table(
+      pages, "Replicates: each ratio over independent realisations",
+      "Each case was run from independent fills (seeds), each with its own same-R_c control. A ratio is "
+      "given as mean ± standard deviation [lowest - highest] over the replicates; \"meets\" says whether "
+      "that range meets the paper's (k: 0.9-1.1; E/E_c: about 1.15, taken as 1.05-1.3).",
+      {"case", "replicates", "k: peak mean", "k: peak max", "k: mean 0-0.25 s", "k meets 0.9-1.1",
+       "E/E_c: peak sample", "E/E_c: peak 0.05 s window", "E/E_c meets 1.05-1.3"},
+      rows, "Each replicate's ratios: `ratios.csv`.");
+}
+
 // The overflow-velocity ratio k and E/E_c of each deflector case against its same-R_c control,
 // every way design_ratios takes them; also written whole to ratios.csv.
-void add_design_ratios(Pages& pages, const fs::path& dir, const Cases& cases) {
+void add_design_ratios(Pages& pages, const fs::path& dir, const std::vector<CaseRatios>& all) {
   std::vector<std::string> header{"case", "control", "k: peak mean", "k: peak max"};
   for (const Window& w : k_windows()) header.push_back("k: mean " + window_label(w));
   header.insert(header.end(), {"E/E_c: peak sample", "E/E_c: peak 0.05 s window"});
@@ -704,11 +792,8 @@ void add_design_ratios(Pages& pages, const fs::path& dir, const Cases& cases) {
                        std::isfinite(to) ? fmt::format("{:g}", to) : "",
                        std::isfinite(v) ? fmt::format("{:.6g}", v) : "");
   };
-  for (const CaseData& c : cases.list) {
-    if (!c.completed || !c.deflector()) continue;
-    const CaseData* ctl = cases.control(c, "same_effective_height");
-    if (!ctl) continue;
-    const DesignRatios d = design_ratios(c.ts, c.val("impact_time_s"), ctl->ts, ctl->val("impact_time_s"));
+  for (const auto& [cp, ctl, d] : all) {
+    const CaseData& c = *cp;
     std::vector<std::string> row{c.name, ctl->name, show(d.k_peak_mean), show(d.k_peak_max)};
     put(c.name, ctl->name, "k_peak_mean_speed_D", kNaN, kNaN, d.k_peak_mean);
     put(c.name, ctl->name, "k_peak_max_speed_D", kNaN, kNaN, d.k_peak_max);
@@ -796,7 +881,9 @@ void write_pages(ReportResult& res, const fs::path& study_dir, const std::string
     pages.md += "\n";
   }
   for (const Figure& f : figures) add_figure(pages, res, f);
-  add_design_ratios(pages, res.dir, cases);
+  const std::vector<CaseRatios> ratios = case_ratios(cases);
+  add_design_ratios(pages, res.dir, ratios);
+  add_replicate_spread(pages, ratios);
   add_approach_flow(pages, cases);
   add_case_table(pages, cases);
   io::write_file_atomic(res.dir / "report.md", pages.md);

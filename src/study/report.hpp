@@ -40,6 +40,8 @@ struct PlannedCase {
   std::string name;  // its folder under cases/
   std::string role = "case", control_of;
   std::map<std::string, std::string> controls;  // kind ("same_effective_height", ...) -> case
+  std::string replicate_of;                     // with replicates: the case it realises
+  int replicate = 0;                            // 1..N, 0 without replicates
 };
 /// study.json as `talus sweep` writes it (the fields the report reads).
 struct StudyPlan {

@@ -70,7 +70,7 @@ void read_control_kinds(const Reader& st, Study& s) {
 void read_study_table(const Reader& top, const std::string& path, const fs::path& dir, Study& s) {
   Reader st(top.table("study"), "[study]");
   if (!top.table("study")) top.missing("study", "a [study] table with at least base = \"<case config>\"");
-  st.check_keys({"name", "base", "set", "controls", "share_settled_state", "jobs"});
+  st.check_keys({"name", "base", "set", "controls", "share_settled_state", "jobs", "replicates"});
   s.name = st.string("name").value_or(fs::path(path).stem().string());
   const auto base = st.string("base");
   if (!base) st.missing("base", "the path of the base case's config file, relative to the study file");
@@ -80,6 +80,9 @@ void read_study_table(const Reader& top, const std::string& path, const fs::path
   s.share_settled_state = st.boolean("share_settled_state").value_or(true);
   s.jobs = static_cast<int>(st.integer("jobs").value_or(1));
   if (s.jobs < 1) st.fail("jobs", "an integer >= 1");
+  const auto replicates = st.integer("replicates").value_or(1);
+  if (replicates < 1 || replicates > 1000) st.fail("replicates", "an integer from 1 to 1000");
+  s.replicates = static_cast<int>(replicates);
 }
 
 // The [[case]] entries, one case each, in the order written.
@@ -158,6 +161,29 @@ void check_cases_differ(const std::vector<Case>& cases) {
   }
 }
 
+// replicates = N > 1: case i becomes N cases, the k-th with the seed + k - 1 (k = 1 keeps it).
+void expand_replicates(Study& s, std::vector<config::RunConfig>& configs) {
+  if (s.replicates <= 1) return;
+  std::vector<Case> cases;
+  std::vector<config::RunConfig> out;
+  for (std::size_t i = 0; i < s.cases.size(); ++i) {
+    for (int k = 1; k <= s.replicates; ++k) {
+      Case c = s.cases[i];
+      c.replicate_of = c.name;
+      c.replicate = k;
+      c.name = fmt::format("{}_r{}", c.name, k);
+      config::RunConfig cfg = configs[i];
+      cfg.simulation.seed += static_cast<std::uint64_t>(k - 1);
+      c.overrides.push_back(fmt::format("simulation.seed={}", cfg.simulation.seed));
+      cases.push_back(std::move(c));
+      out.push_back(std::move(cfg));
+    }
+  }
+  check_cases_differ(cases);
+  s.cases = std::move(cases);
+  configs = std::move(out);
+}
+
 }  // namespace
 
 std::string folder_name(std::string_view name) {
@@ -209,6 +235,7 @@ std::vector<config::RunConfig> resolve_cases(Study& s) {
       throw ConfigError(fmt::format("case \"{}\": {}", c.name, why));
     }
   }
+  expand_replicates(s, out);
   if (!s.control_kinds.empty()) add_controls(s, out);
   return out;
 }
@@ -241,11 +268,18 @@ void add_controls(Study& s, std::vector<config::RunConfig>& configs) {
       auto it = by_toml.find(toml);
       if (it == by_toml.end()) {
         Case ctl;
-        ctl.name = folder_name(fmt::format("control_B{:.1f}mm", 1000 * c.flume->barrier_height));
+        const std::string stem = fmt::format("control_B{:.1f}mm", 1000 * c.flume->barrier_height);
+        const int rep = s.cases[i].replicate;
+        const std::string suffix = rep ? fmt::format("_r{}", rep) : "";
+        ctl.name = folder_name(stem + suffix);
         for (std::size_t k = 2;
              std::any_of(s.cases.begin(), s.cases.end(), [&](const Case& o) { return o.name == ctl.name; });
              ++k)
-          ctl.name = folder_name(fmt::format("control_B{:.1f}mm_{}", 1000 * c.flume->barrier_height, k));
+          ctl.name = folder_name(fmt::format("{}_{}{}", stem, k, suffix));
+        if (rep) {
+          ctl.replicate = rep;
+          ctl.replicate_of = ctl.name.substr(0, ctl.name.size() - suffix.size());
+        }
         ctl.role = "control";
         ctl.derived = c;
         s.cases.push_back(ctl);

@@ -21,6 +21,8 @@ struct Case {
   bool common = true;                           // whether [study.set] applies to it
   std::map<std::string, std::string> controls;  // kind ("same_effective_height", ...) -> control case
   std::optional<config::RunConfig> derived;     // a derived control's configuration
+  std::string replicate_of;                     // with replicates: the case (or control) it realises
+  int replicate = 0;                            // 1..replicates (0: the study has no replicates)
 };
 
 struct Study {
@@ -31,6 +33,7 @@ struct Study {
   std::vector<std::string> control_kinds;  // which derived controls to add
   bool share_settled_state = true;         // settle the hopper once for all cases (flume)
   int jobs = 1;                            // cases run at once (default of --jobs)
+  int replicates = 1;                      // independent realisations of each case (fill seeds)
   std::vector<Case> cases;
 };
 
@@ -43,16 +46,19 @@ Study load_study(const std::string& path);
 std::vector<std::string> case_overrides(const Study& s, const Case& c);
 
 /// Loads the configuration of every case (base + overrides): a bad key or value in any case is
-/// refused before anything runs, the message naming the case. Then adds the study's derived
-/// controls (add_controls) to s.cases, so the result has one configuration per case of s.
+/// refused before anything runs, the message naming the case. With replicates = N > 1 each case
+/// becomes N cases `<name>_r1` .. `<name>_rN` whose simulation seeds are the case's seed + 0 ..
+/// N - 1 (a flume's fill is random: N packings, each settled once and shared by its replicates).
+/// Then adds the study's derived controls (add_controls) to s.cases, so the result has one
+/// configuration per case of s.
 std::vector<config::RunConfig> resolve_cases(Study& s);
 
 /// For every flume case with a deflector, the plain vertical barriers the paper compares it with:
 /// "same_effective_height" (as tall as its R_c: Figs. 6 and 10) and "highest_point" (as tall as
 /// the structure's highest point: Fig. 9). A control keeps everything else of its case (same
 /// packing, same outputs); heights are rounded to 0.1 mm, and cases that need the same control
-/// share one (named control_B<height in mm>). Controls that a case of the study already is are
-/// not added twice.
+/// share one (named control_B<height in mm>, with _r<k> for replicate k). Controls that a case of
+/// the study already is are not added twice.
 void add_controls(Study& s, std::vector<config::RunConfig>& configs);
 
 /// A name usable as a folder: letters, digits and "-_.=," kept, anything else becomes '_'.

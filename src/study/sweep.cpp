@@ -276,7 +276,9 @@ json Sweep::plan_entry(std::size_t i) const {
           {"control_of", c.control_of},
           {"controls", c.controls},
           {"overrides", c.derived ? std::vector<std::string>{} : case_overrides(study_, c)},
-          {"settled_state_from", wait_for_[i] ? study_.cases[*wait_for_[i]].name : std::string()}};
+          {"settled_state_from", wait_for_[i] ? study_.cases[*wait_for_[i]].name : std::string()},
+          {"replicate_of", c.replicate_of},
+          {"replicate", c.replicate}};
 }
 
 // Each case's state from its folder (a pending one starts over in an emptied folder), the queue

@@ -97,6 +97,7 @@ constexpr void for_each_flume_field(Visit&& visit) {
   visit(&F::deadzone_speed, ignored);
   visit(&F::deadzone_times, ignored);
   visit(&F::picture_times, ignored);
+  visit(&F::animation_interval, ignored);
   visit(&F::stations, ignored);
   visit(&F::plots, ignored);
 }

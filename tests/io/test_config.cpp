@@ -910,7 +910,7 @@ TEST(ConfigNeighborOutput, Ranges) {
   EXPECT_CONFIG_ERROR(kBase + "[output]\ninterval = 0\n",
                       "[output] interval = 0 (expected interval > 0 (s))");
   EXPECT_CONFIG_ERROR(kBase + "[output]\nvtk_interval = -0.01\n",
-                      "[output] vtk_interval = -0.01 (expected vtk_interval > 0 (s))");
+                      "[output] vtk_interval = -0.01 (expected vtk_interval >= 0 (s; 0: no snapshots))");
   const RunConfig c = load(kBase +
                            "[neighbor]\nskin = 0.001\nsort_every = 0\n[output]\n"
                            "interval = 0.5\nvtk_interval = 1\nwrite_final_state = false\n");

@@ -19,4 +19,4 @@ FLUME_REDUCED=(--set flume.particles=200 --set flume.hopper_length=0.12 --set fl
   --set flume.channel_after_barrier=0.3 --set flume.barrier_height=0.04 --set flume.deflector_length=0.02
   --set flume.tilt_duration=0.05 --set flume.tilt_hold=0.02 --set flume.run_after_impact=0.15
   --set flume.max_flow_time=1.0 --set flume.settle_max_time=0.5 --set flume.deadzone_times=[0.3]
-  --set flume.stations=[0.1,0.25] --set output.vtk_interval=0.1 --set output.interval=0.01)
+  --set flume.stations=[0.1,0.25] --set output.interval=0.01)  # VTK: the flume default, every 0.02 s

@@ -91,18 +91,34 @@ CHECK_VTK=(python3 "$SRC/tests/scripts/check_vtk.py")
 "${CHECK_VTK[@]}" "$TMP/run/particles.pvd" --points 200 --array id --array speed --min 0 || fail "flume particles.pvd"
 "${CHECK_VTK[@]}" "$TMP/run/walls.pvd" --cell-array wall_index || fail "flume walls.pvd"
 if command -v gnuplot >/dev/null; then
-  for p in pictures/settled.png pictures/side_0.200.png pictures/side_final.png timeseries.png; do
+  for p in pictures/settled.png pictures/side_0.200.png pictures/side_final.png timeseries.png pictures/flow.gif; do
     [[ -s "$TMP/run/$p" ]] || fail "picture $p not drawn"
   done
+  grep -q 'flow.gif' "$TMP/run/summary.json" || fail "summary.json does not list pictures/flow.gif"
 fi
+# The flume's defaults: a VTK snapshot every 0.02 s of the run clock, an animation frame every
+# 0.02 s after release.
+python3 - "$TMP/run" <<'PY' || fail "reduced run: VTK snapshots and animation frames at their defaults"
+import json, os, re, sys
+run = sys.argv[1]
+s = json.load(open(f"{run}/summary.json"))
+times = [float(t) for t in re.findall(r'timestep="([^"]+)"', open(f"{run}/particles.pvd").read())]
+assert len(times) >= 10 and all(abs((b - a) - 0.02) < 1e-9 for a, b in zip(times, times[1:])), times[:5]
+after = max(float(r.split(",")[2]) for r in open(f"{run}/timeseries.csv").read().splitlines()[1:] if r.split(",")[2])
+frames = sorted(os.listdir(f"{run}/pictures/frames"))
+assert len(frames) == int(after / 0.02 + 1e-9) + 1, (len(frames), after)
+PY
 ok "reduced flume run: outputs, mass balance, impact, VTK, pictures"
 
 # The next case starts from that settled hopper.
 out=$("$TALUS" run "${small[@]}" --set flume.barrier_height=0.05 --set flume.plots=false \
+  --set output.vtk_interval=0 --set flume.animation_interval=0 \
   --set "flume.settled_state=\"$TMP/run/settled_state.csv\"" --out "$TMP/reuse" 2>&1) || fail "run from a settled state"
 grep -q "^fill:" <<<"$out" && fail "a run from a settled state filled the hopper again"
 [[ ! -e "$TMP/reuse/settled_state.csv" ]] || fail "a run from a settled state wrote a new one"
-ok "a second case reuses the settled state"
+[[ ! -e "$TMP/reuse/particles.pvd" && ! -e "$TMP/reuse/pictures/frames" ]] \
+  || fail "output.vtk_interval = 0 and flume.animation_interval = 0 still wrote snapshots or frames"
+ok "a second case reuses the settled state (and writes no VTK or animation when told so)"
 
 # Without gnuplot: a clear message, the results are kept.
 out=$(PATH=/nonexistent "$TALUS" run "${small[@]}" --set flume.picture_times=[] --out "$TMP/nognuplot" 2>&1) \

@@ -2,6 +2,7 @@
 // folder names, [study.set] applies to every case, and each case's overrides reach its config.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -54,6 +55,52 @@ set = { "contact.grain-grain.friction" = -1.0 }
     EXPECT_NE(what.find("case \"negative\""), std::string::npos) << what;
     EXPECT_NE(what.find("friction"), std::string::npos) << what;
   }
+}
+
+TEST(Study, ReplicatesAreIndependentFillsEachWithItsOwnControls) {
+  const auto path =
+      std::filesystem::temp_directory_path() / ("talus_study_rep_" + std::to_string(::getpid()) + ".toml");
+  std::ofstream(path) << "[study]\nbase = \"" << TALUS_SOURCE_DIR << "/examples/quick_look.toml\"\n"
+                      << R"(
+controls = ["same_effective_height"]
+replicates = 3
+[[case]]
+name = "A90"
+set = { "flume.deflector_angle_deg" = 90, "flume.deflector_length" = 0.07 }
+)";
+  Study s = load_study(path.string());
+  const auto configs = resolve_cases(s);
+  ASSERT_EQ(s.cases.size(), 6u);
+  ASSERT_EQ(configs.size(), 6u);
+  const std::uint64_t seed = configs[0].simulation.seed;
+  for (int k = 1; k <= 3; ++k) {
+    const Case& c = s.cases[k - 1];
+    EXPECT_EQ(c.name, "A90_r" + std::to_string(k));
+    EXPECT_EQ(c.replicate_of, "A90");
+    EXPECT_EQ(c.replicate, k);
+    EXPECT_EQ(configs[k - 1].simulation.seed, seed + static_cast<std::uint64_t>(k - 1));
+    // Its control: the same fill (seed), a plain barrier, named for the replicate.
+    const std::string ctl = c.controls.at("same_effective_height");
+    EXPECT_EQ(ctl, "control_B65.9mm_r" + std::to_string(k));
+    const auto it =
+        std::find_if(s.cases.begin(), s.cases.end(), [&](const Case& o) { return o.name == ctl; });
+    ASSERT_NE(it, s.cases.end());
+    EXPECT_EQ(it->replicate, k);
+    EXPECT_EQ(it->replicate_of, "control_B65.9mm");
+    EXPECT_EQ(configs[static_cast<std::size_t>(it - s.cases.begin())].simulation.seed,
+              configs[k - 1].simulation.seed);
+  }
+  std::ofstream(path) << "[study]\nbase = \"" << TALUS_SOURCE_DIR
+                      << "/examples/quick_look.toml\"\nreplicates = 0\n"
+                      << "[[case]]\nname = \"a\"\n";
+  try {
+    load_study(path.string());
+    FAIL() << "replicates = 0 was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("replicates"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("from 1 to 1000"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(path);
 }
 
 TEST(Study, RefusesAStudyWithoutCasesOrBase) {
