@@ -11,41 +11,17 @@
 
 namespace talus {
 
-template <typename Fn>
-void ParticleStore::for_each_array(Fn&& fn) {
-  fn(id);
-  fn(x);
-  fn(v);
-  fn(omega);
-  fn(f);
-  fn(torque);
-  fn(radius);
-  fn(mass);
-  fn(inv_mass);
-  fn(inv_inertia);
-  fn(material);
-  fn(fixed);
-}
-
-template <typename Fn>
-void ParticleStore::for_each_array(Fn&& fn) const {
-  fn(id);
-  fn(x);
-  fn(v);
-  fn(omega);
-  fn(f);
-  fn(torque);
-  fn(radius);
-  fn(mass);
-  fn(inv_mass);
-  fn(inv_inertia);
-  fn(material);
-  fn(fixed);
+// Every per-particle array, in the checkpoint's order: one list for the const and the mutable
+// visit.
+template <typename Self, typename Fn>
+void ParticleStore::for_each_array(Self& s, Fn&& fn) {
+  fn(s.id), fn(s.x), fn(s.v), fn(s.omega), fn(s.f), fn(s.torque), fn(s.radius), fn(s.mass), fn(s.inv_mass);
+  fn(s.inv_inertia), fn(s.material), fn(s.fixed);
 }
 
 void ParticleStore::save(BinaryWriter& w) const {
   w.value(static_cast<std::uint64_t>(n_owned_));
-  for_each_array([&w](const auto& a) { w.vector(a); });
+  for_each_array(*this, [&w](const auto& a) { w.vector(a); });
   w.vector(ghost_owner);
   w.vector(ghost_shift);
   w.vector(images_offset);
@@ -53,12 +29,12 @@ void ParticleStore::save(BinaryWriter& w) const {
 
 void ParticleStore::load(BinaryReader& r, std::size_t n_materials) {
   const auto n = r.value<std::uint64_t>();
-  for_each_array([&r](auto& a) { r.vector(a); });
+  for_each_array(*this, [&r](auto& a) { r.vector(a); });
   r.vector(ghost_owner);
   r.vector(ghost_shift);
   r.vector(images_offset);
   bool ok = n <= id.size() && ghost_owner.size() == id.size() - n && ghost_shift.size() == ghost_owner.size();
-  for_each_array([&](const auto& a) { ok = ok && a.size() == id.size(); });
+  for_each_array(*this, [&](const auto& a) { ok = ok && a.size() == id.size(); });
   if (ok && !images_offset.empty())  // indexed: a run of ghosts per owner, covering them all
     ok = images_offset.size() == n + 1 && images_offset.front() == 0 &&
          images_offset.back() == ghost_owner.size() &&
@@ -115,14 +91,14 @@ void ParticleStore::add(const ParticleInit& p) {
 }
 
 void ParticleStore::clear_ghosts() {
-  for_each_array([this](auto& a) { a.resize(n_owned_); });
+  for_each_array(*this, [this](auto& a) { a.resize(n_owned_); });
   ghost_owner.clear();
   ghost_shift.clear();
   images_offset.clear();
 }
 
 void ParticleStore::add_ghost(std::uint32_t owner, const Vec3& shift) {
-  for_each_array([owner](auto& a) { a.push_back(a[owner]); });
+  for_each_array(*this, [owner](auto& a) { a.push_back(a[owner]); });
   x.back() += shift;
   f.back() = Vec3{};  // a ghost gathers only the forces its pairs give it
   torque.back() = Vec3{};
@@ -143,9 +119,9 @@ void ParticleStore::add_ghosts(std::span<const std::uint32_t> owner, std::span<c
     ghost_owner[g] = owner[c];
     ghost_shift[g] = shift[c];
   }
-  for_each_array([&](auto& a) { a.resize(n + ng); });
+  for_each_array(*this, [&](auto& a) { a.resize(n + ng); });
   parallel_ranges(ng, [&](std::size_t begin, std::size_t end) {
-    for_each_array([&](auto& a) {
+    for_each_array(*this, [&](auto& a) {
       for (std::size_t g = begin; g < end; ++g) a[n + g] = a[ghost_owner[g]];
     });
     for (std::size_t g = begin; g < end; ++g) {
@@ -168,7 +144,7 @@ void ParticleStore::index_ghosts() {
       const auto old = a;
       for (std::size_t g = 0; g < ng; ++g) a[base + g] = old[base + order[g]];
     };
-    for_each_array([&](auto& a) { permute_tail(a, n); });
+    for_each_array(*this, [&](auto& a) { permute_tail(a, n); });
     permute_tail(ghost_owner, 0);
     permute_tail(ghost_shift, 0);
   }
@@ -217,7 +193,7 @@ void ParticleStore::permute_owned(std::span<const std::uint32_t> perm) {
   if (n_ghost() != 0) throw Error("ParticleStore::permute_owned called while ghosts are present");
   // Serial: threaded, each thread would gather from a copy that another thread had just written,
   // moving every line of it between cores.
-  for_each_array([&perm](auto& a) {
+  for_each_array(*this, [&perm](auto& a) {
     const auto old = a;
     for (std::size_t k = 0; k < perm.size(); ++k) a[k] = old[perm[k]];
   });
@@ -228,12 +204,12 @@ std::size_t ParticleStore::remove_owned(std::span<const std::uint8_t> remove) {
   std::size_t kept = 0;
   for (std::size_t i = 0; i < n_owned_; ++i) {
     if (remove[i]) continue;
-    if (kept != i) for_each_array([i, kept](auto& a) { a[kept] = a[i]; });
+    if (kept != i) for_each_array(*this, [i, kept](auto& a) { a[kept] = a[i]; });
     ++kept;
   }
   const std::size_t removed = n_owned_ - kept;
   n_owned_ = kept;
-  for_each_array([kept](auto& a) { a.resize(kept); });
+  for_each_array(*this, [kept](auto& a) { a.resize(kept); });
   return removed;
 }
 

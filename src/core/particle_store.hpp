@@ -133,10 +133,9 @@ class ParticleStore {
   /// images_offset from the owners of the ghosts (in any order): each owner's count, summed.
   void count_images(std::span<const std::uint32_t> owners);
   std::size_t n_owned_ = 0;
-  template <typename Fn>
-  void for_each_array(Fn&& fn);
-  template <typename Fn>
-  void for_each_array(Fn&& fn) const;
+  /// fn(array) for every per-particle array of `s` (const or not).
+  template <typename Self, typename Fn>
+  static void for_each_array(Self& s, Fn&& fn);
 };
 
 }  // namespace talus

@@ -76,7 +76,6 @@ class RunLoop {
   void sample();
 
   std::vector<StepEvent>& events() { return events_; }
-  const std::string& stage() const { return stage_; }
   static constexpr std::int64_t kProgressEvery = 256;
 
  private:
