@@ -166,7 +166,7 @@ bool draw(const fs::path& dir, const Figure& f) {
   std::string plot;
   for (std::size_t i = 0; i < f.series.size(); ++i)
     plot +=
-        fmt::format("{}{} index {} with {} title {}", i ? ", \\\n     " : "",
+        fmt::format("{}{} index {} with {} title {} noenhanced", i ? ", \\\n     " : "",
                     io::gnuplot_string(f.name + ".dat"), i, f.style, io::gnuplot_string(f.series[i].title));
   const std::string body = fmt::format(
       "set title {}\nset xlabel {}\nset ylabel {}\nset grid\nset key below\n{}\nplot {}\n",
@@ -414,7 +414,7 @@ void add_finite(Series& s, double x, double y) {
 Figure fig9_overflow_velocity_ratio(const Cases& cases) {
   Figure f9{"fig9_overflow_velocity_ratio",
             "Peak overflow velocity against the control as tall as the structure's highest point",
-            "L / h (deflector horizontal length / approach flow depth)", "v_peak / v_peak,control (-)"};
+            "L / h (deflector horizontal length / approach flow depth)", "v_{peak} / v_{peak,control} (-)"};
   f9.extra = "set arrow from graph 0, first 1 to graph 1, first 1 nohead dt 2 lc rgb 'gray'";
   f9.paper =
       "L/h = 0.1 lowers the ratio; longer deflectors raise it, by up to about 22 %; steeper deflectors "
@@ -452,7 +452,7 @@ Figure fig9_overflow_velocity_ratio(const Cases& cases) {
 Figure fig10_reduction_factor(const Cases& cases) {
   Figure f10{"fig10_reduction_factor", "Deflector reduction factor k against the relative effective height",
              "R_c / h (effective height / approach flow depth)",
-             "k = v_peak / v_peak,no deflector same R_c (-)"};
+             "k = v_{peak} / v_{peak} without deflector, same R_c (-)"};
   f10.extra =
       "set arrow from first 1.3, graph 0 to first 1.3, graph 1 nohead dt 2 lc rgb 'gray'\n"
       "set label 'R_c/h = 1.3' at first 1.3, graph 0.95 offset 0.5,0\n"
