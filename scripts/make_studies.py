@@ -10,7 +10,7 @@
                                     quick look's resolution
   examples/reference/study.toml     the angle series and its controls at the resolution of
                                     bench/flume.toml (22,500 spheres of 8 mm over half the paper's width)
-  examples/reference/stiffness.toml A90-L07-H07 and its control at kn = 1e7 N/m (docs/results/stiffness.md)
+  examples/reference/stiffness.toml A90-L07-H07 and its control at kn = 1e7 N/m (what the softening changes)
   examples/quick-study.toml         a tiny angle series (30, 60, 90 deg) and its controls, plus the
                                     convergence chute at two diameters: the whole pipeline in CI
 
@@ -206,7 +206,7 @@ def stiffness():
     dt = 5.0e-6 * (1.0e6 / kn) ** 0.5  # t_c ~ sqrt(m / kn): dt scaled to keep t_c / dt
     sets = [f'"contact.{pair}.{k}_stiffness" = {kn:.6g}' for pair in ("sand-sand", "sand-wall")
             for k in ("normal", "tangential")]
-    return "".join([HEADER, f'''# What the softening changes (docs/results/stiffness.md): A90-L07-H07 and its control with the same
+    return "".join([HEADER, f'''# What the softening changes: A90-L07-H07 and its control with the same
 # R_c at the reference study's resolution with kn = kt = 1e{round(math.log10(kn))} N/m and the time step scaled to keep
 # t_c / dt (dt = {dt:.6g} s), to 0.4 s after impact (impact comes some 0.45-0.5 s after the gate opens).
 # The kn = 1e6 N/m pair is the reference study's (examples/reference/study.toml).

@@ -22,6 +22,7 @@
 
 #include "core/error.hpp"
 #include "core/field_count.hpp"
+#include "core/log.hpp"
 #include "core/timers.hpp"
 #include "io/atomic_file.hpp"
 #include "scenario/checkpoint.hpp"
@@ -218,6 +219,7 @@ class Sweep {
 
   void share_settled_hoppers();
   void prepare_case_folders();
+  void keep_superseded(std::size_t i);
   void run();
   SweepResult finish();
 
@@ -281,6 +283,22 @@ json Sweep::plan_entry(std::size_t i) const {
           {"replicate", c.replicate}};
 }
 
+// A case folder holding the completed results of another configuration (the study changed: a
+// value, or which case settles the shared hopper) goes to DIR/superseded/<name>-<n>, the first n
+// free, with a note saying where; the report reads only cases/.
+void Sweep::keep_superseded(std::size_t i) {
+  const fs::path dir = case_dir(i);
+  const json summary = read_json_or_null(dir / "summary.json");
+  if (!summary.is_object() || summary.value("status", "") != "completed") return;
+  fs::create_directories(opt_.out / "superseded");
+  fs::path to;
+  for (int n = 1;; ++n)
+    if (to = opt_.out / "superseded" / fmt::format("{}-{}", study_.cases[i].name, n); !fs::exists(to)) break;
+  fs::rename(dir, to);
+  log::warn("case {}: its configuration changed; the earlier finished results are kept in {}",
+            study_.cases[i].name, to.string());
+}
+
 // Each case's state from its folder (a pending one starts over in an emptied folder), the queue
 // of cases to run, and study.json.
 void Sweep::prepare_case_folders() {
@@ -292,6 +310,8 @@ void Sweep::prepare_case_folders() {
     if (state_[i] == CaseState::failed && opt_.retry_failed) state_[i] = CaseState::pending;
     if (state_[i] == CaseState::pending) {
       // A fresh start: nothing of an older, unfinished or changed run may be mistaken for this one.
+      // The finished results of a changed case are work: they are moved aside, never deleted.
+      keep_superseded(i);
       std::error_code ec;
       fs::remove_all(dir, ec);
       fs::create_directories(dir);

@@ -44,6 +44,20 @@ grep -q "0 cases run, 3 already done, 1 failed" "$TMP/log2" || fail "rerun did n
 [[ $(stat -c %Y "$TMP/out/cases/seed=1/summary.json") == "$before" ]] || fail "rerun touched a finished case"
 ok "a second sweep skips the finished cases and keeps the failed one"
 
+# The study changes (every case's steps): the cases run again, and the finished results of the
+# earlier configuration are moved to superseded/, not deleted.
+sed 's/"simulation.steps" = 2500/"simulation.steps" = 2400/' "$TMP/study.toml" > "$TMP/changed.toml"
+rc=0; "$TALUS" sweep "$TMP/changed.toml" --out "$TMP/out" > "$TMP/log2b" 2>&1 || rc=$?
+[[ $rc == 1 ]] || fail "the changed study: exit $rc (expected 1: the failing case)"$'\n'"$(cat "$TMP/log2b")"
+for c in seed=1 seed=2 seed=3; do
+  grep -q '"steps": 2500' "$TMP/out/superseded/$c-1/summary.json" || fail "the earlier results of $c were not kept"
+  grep -q '"steps": 2400' "$TMP/out/cases/$c/summary.json" || fail "case $c did not run the changed study"
+done
+grep -q "its configuration changed; the earlier finished results are kept in .*superseded/seed=1-1" "$TMP/log2b" \
+  || fail "no note of where the earlier results went: $(cat "$TMP/log2b")"
+[[ ! -e "$TMP/out/superseded/runaway-1" ]] || fail "a failed case's folder counted as finished results"
+ok "a changed study keeps the earlier finished results in superseded/"
+
 # kill -9 mid-way, then the same command again
 sed -i 's/"simulation.steps" = 2500/"simulation.steps" = 12000/; /runaway/,+1d' "$TMP/study.toml"
 sed -i '/^\[\[case\]\]$/d' "$TMP/study.toml"
