@@ -751,7 +751,9 @@ void add_replicate_spread(Pages& pages, const std::vector<CaseRatios>& all) {
   for (const CaseRatios& x : all)
     if (x.c->replicate > 0) groups[x.c->replicate_of].push_back(&x);
   std::vector<std::vector<std::string>> rows;
-  for (const auto& [name, reps] : groups) {
+  for (const auto& group : groups) {
+    const std::string& name = group.first;
+    const std::vector<const CaseRatios*>& reps = group.second;  // (clang: no capture of a binding)
     const auto spread = [&reps](auto get) {
       std::vector<double> v;
       for (const CaseRatios* x : reps) v.push_back(get(x->r));
