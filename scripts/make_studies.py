@@ -176,10 +176,11 @@ def reference():
     lines = [HEADER, '''# The reference study: the angle series of Ng et al. (2017) (30, 45, 60, 90 deg; l = 70 mm on a 100 mm
 # barrier) and its derived controls at the resolution of bench/flume.toml: half the paper's simulated
 # width (0.0333 m), 22,500 spheres of 8 mm (the paper's solid volume per metre of width), kn = 1e6 N/m,
-# dt = 5e-6 s, 2 s of flow after the gate opens. About 6 to 25 minutes a case on 2 cores (12 cases);
-# the sweep resumes, so it can run in parts:
+# dt = 5e-6 s, 2 s of flow after the gate opens: 460,000 steps a case, some 12-13 minutes on one core
+# of a 2-vCPU AMD EPYC (two cases at a time: about 80 minutes for the 12); the sweep resumes, so it
+# can run in parts:
 #   talus sweep examples/reference/study.toml --out reference --jobs 2 && talus report reference
-# Its results: docs/results/reference/report.md.
+# Its results: docs/results/reference/README.md.
 
 [study]
 name = "reference"

@@ -27,7 +27,7 @@ find "$src/report" -maxdepth 1 -type f \( -name '*.md' -o -name '*.html' -o -nam
   -o -name '*.svg' -o -name '*.dat' -o -name '*.gp' \) -exec cp {} "$tmp/" \;
 for dir in "$src"/cases/*/; do
   case_name=$(basename "$dir")
-  [[ -f "$dir/summary.json" ]] || continue
+  grep -q "\"status\": \"completed\"" "$dir/summary.json" 2>/dev/null || continue  # finished cases only
   mkdir -p "$tmp/cases/$case_name"
   for f in case.toml summary.json timeseries.csv stations.csv wall_forces.csv "$dir"/deadzone_*.csv; do
     f=$(basename "$f")
