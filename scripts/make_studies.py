@@ -196,22 +196,40 @@ jobs = 2
 "flume.stations" = [0.1, 0.2, 0.4, 0.6]
 "flume.plots" = true
 ''']
-    lines.append(angle_cases([r for r in rows() if r["series"] == "angle"], 1.0))
+    # A90 first: the first case settles the shared hopper, whose path is part of every case's
+    # configuration, and A90 is the case the LIGGGHTS comparison and the stiffness study repeat, so
+    # its pair is the study's first part and the rest reuse its hopper.
+    angle = sorted((r for r in rows() if r["series"] == "angle"), key=lambda r: r["angle_deg"] != "90")
+    lines.append(angle_cases(angle, 1.0))
     return "".join(lines)
 
 
 def stiffness():
-    """A90-L07-H07 and its same-R_c control at kn = 1e7 N/m (the reference study holds kn = 1e6)."""
+    """A90-L07-H07 and its same-R_c control at kn = 1e7 and 1e6 N/m, both to the same end."""
     a90 = next(r for r in rows() if r["series"] == "angle" and r["angle_deg"] == "90")
-    kn = 1.0e7
-    dt = 5.0e-6 * (1.0e6 / kn) ** 0.5  # t_c ~ sqrt(m / kn): dt scaled to keep t_c / dt
-    sets = [f'"contact.{pair}.{k}_stiffness" = {kn:.6g}' for pair in ("sand-sand", "sand-wall")
-            for k in ("normal", "tangential")]
-    return "".join([HEADER, f'''# What the softening changes: A90-L07-H07 and its control with the same
-# R_c at the reference study's resolution with kn = kt = 1e{round(math.log10(kn))} N/m and the time step scaled to keep
-# t_c / dt (dt = {dt:.6g} s), to 0.4 s after impact (impact comes some 0.45-0.5 s after the gate opens).
-# The kn = 1e6 N/m pair is the reference study's (examples/reference/study.toml).
+    geometry = (f'"flume.barrier_height" = {float(a90["B_computed_mm"]) / 1000:.6g}, '
+                f'"flume.deflector_angle_deg" = 90, "flume.deflector_length" = {float(a90["l_mm"]) / 1000:.6g}')
+    cases = []
+    # 1e7 first: the first case of each stiffness settles that stiffness' hopper, and the study's
+    # first part ran 1e7 alone.
+    for kn in (1.0e7, 1.0e6):
+        dt = 5.0e-6 * (1.0e6 / kn) ** 0.5  # t_c ~ sqrt(m / kn): dt scaled to keep t_c / dt
+        sets = ", ".join([f'"simulation.time_step" = {dt:.6g}'] + [
+            f'"contact.{pair}.{k}_stiffness" = {kn:.6g}' for pair in ("sand-sand", "sand-wall")
+            for k in ("normal", "tangential")])
+        cases.append(f'''
+[[case]]
+name = "{a90['run_id']}_kn1e{round(math.log10(kn))}"
+set = {{ {geometry}, {sets} }}
+''')
+    return "".join([HEADER, '''# What the softening changes: A90-L07-H07 and its control with the same R_c at the
+# reference study's resolution, with kn = kt = 1e7 and 1e6 N/m and the time step scaled to keep
+# t_c / dt (5e-6 s at 1e6 N/m, 1.58114e-6 s at 1e7), each to 0.9 s after the gate opens: 0.4 s
+# after impact (impact comes some 0.45-0.5 s after the gate opens). The 1e6 N/m pair is the
+# reference study's A90 pair cut at the same time (examples/reference/study.toml): its time series
+# is the same to the last bit up to there. Each stiffness settles its own hopper.
 #   talus sweep examples/reference/stiffness.toml --out stiffness --jobs 2 && talus report stiffness
+# Its results: docs/results/stiffness.md.
 
 [study]
 name = "stiffness"
@@ -224,13 +242,7 @@ jobs = 2
 "flume.animation_interval" = 0  # ... and no animation (set them here to have them)
 "flume.flow_duration" = 0.9
 "flume.stations" = [0.1, 0.2, 0.4, 0.6]
-"simulation.time_step" = {dt:.6g}
-{chr(10).join(sets)}
-
-[[case]]
-name = "{a90['run_id']}_kn1e{round(math.log10(kn))}"
-set = {{ "flume.barrier_height" = {float(a90["B_computed_mm"]) / 1000:.6g}, "flume.deflector_angle_deg" = 90, "flume.deflector_length" = {float(a90["l_mm"]) / 1000:.6g} }}
-'''])
+'''] + cases)
 
 
 def main():

@@ -31,6 +31,26 @@ double finite_max(const std::vector<double>& v) {
   return m;
 }
 
+// The kinetic energy in U of one run, with its peak: a control's energy below kEnergyFloor of its
+// peak (before the head arrives, after the flow has gone) makes no ratio.
+struct EnergyU {
+  std::vector<double> t, e;
+  double peak;
+  explicit EnergyU(const io::CsvTable& ts)
+      : t(ts.column("time_after_release_s")), e(ts.column("ke_U_translational_J")), peak(finite_max(e)) {}
+  bool measurable(double control_e) const { return control_e > kEnergyFloor * peak; }
+};
+
+std::vector<std::pair<double, double>> ratio_series(const EnergyU& a, const EnergyU& b) {
+  std::vector<std::pair<double, double>> out;
+  for (std::size_t i = 0; i < a.t.size() && i < a.e.size(); ++i) {
+    if (!(a.t[i] >= 0)) continue;
+    const double control_e = interpolate(b.t, b.e, a.t[i]);
+    if (b.measurable(control_e) && std::isfinite(a.e[i])) out.emplace_back(a.t[i], a.e[i] / control_e);
+  }
+  return out;
+}
+
 }  // namespace
 
 double interpolate(const std::vector<double>& x, const std::vector<double>& y, double xq) {
@@ -65,16 +85,7 @@ double peak_after(const std::vector<double>& t, const std::vector<double>& y, do
 }
 
 std::vector<std::pair<double, double>> energy_ratio_series(const io::CsvTable& c, const io::CsvTable& ctl) {
-  const auto t = c.column("time_after_release_s"), e = c.column("ke_U_translational_J");
-  const auto tc = ctl.column("time_after_release_s"), ec = ctl.column("ke_U_translational_J");
-  const double ec_max = finite_max(ec);
-  std::vector<std::pair<double, double>> out;
-  for (std::size_t i = 0; i < t.size() && i < e.size(); ++i) {
-    if (!(t[i] >= 0)) continue;
-    const double control_e = interpolate(tc, ec, t[i]);
-    if (control_e > kEnergyFloor * ec_max && std::isfinite(e[i])) out.emplace_back(t[i], e[i] / control_e);
-  }
-  return out;
+  return ratio_series(EnergyU(c), EnergyU(ctl));
 }
 
 std::vector<Window> k_windows() { return {{0, 0.1}, {0, 0.25}, {0, 0.5}}; }
@@ -99,20 +110,17 @@ DesignRatios design_ratios(const io::CsvTable& c, double c_impact, const io::Csv
 
   // E/E_c on the case's clock: both runs are the same flow until impact, so the same time after
   // release compares the same flow.
-  const auto series = energy_ratio_series(c, ctl);
+  const EnergyU ea(c), eb(ctl);
   std::vector<double> ts, ratios;
-  for (const auto& [t, q] : series) {
+  for (const auto& [t, q] : ratio_series(ea, eb)) {
     ts.push_back(t);
     ratios.push_back(q);
   }
   r.energy_peak = std::isfinite(c_impact) ? peak_after(ts, ratios, c_impact + kSettleAfterImpact) : kNaN;
-  const auto t = c.column("time_after_release_s"), e = c.column("ke_U_translational_J");
-  const auto tc = ctl.column("time_after_release_s"), ec = ctl.column("ke_U_translational_J");
-  const double ec_max = finite_max(ec);
   r.energy_window_peak = kNaN;
   for (const Window w : energy_windows()) {
-    const double control = window_mean(tc, ec, c_impact, w);
-    const double q = control > kEnergyFloor * ec_max ? window_mean(t, e, c_impact, w) / control : kNaN;
+    const double control = window_mean(eb.t, eb.e, c_impact, w);
+    const double q = eb.measurable(control) ? window_mean(ea.t, ea.e, c_impact, w) / control : kNaN;
     r.energy_window.push_back({w, q});
     if (w.from >= kSettleAfterImpact - 1e-12 && std::isfinite(q))
       r.energy_window_peak = std::isfinite(r.energy_window_peak) ? std::max(r.energy_window_peak, q) : q;

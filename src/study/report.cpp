@@ -12,9 +12,11 @@
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/config.hpp"
 #include "io/gnuplot.hpp"
 #include "io/markup.hpp"
 #include "io/particle_csv.hpp"
+#include "scenario/flume_geometry.hpp"
 #include "study/design_ratios.hpp"
 #include "study/study.hpp"
 
@@ -105,6 +107,14 @@ std::optional<std::string> read_if_present(const fs::path& p) {
   return io::read_file(p);
 }
 
+// A member of a JSON object as a number: NaN where the object lacks it or it is not a number (the
+// report shows n/a; parse_case_summary has already refused a damaged one).
+double number_or_nan(const json& obj, const std::string& key) {
+  if (!obj.is_object()) return kNaN;
+  const auto it = obj.find(key);
+  return it != obj.end() && it->is_number() ? it->get<double>() : kNaN;
+}
+
 struct CaseData {
   std::string name, role, control_of, replicate_of;
   int replicate = 0;
@@ -115,13 +125,9 @@ struct CaseData {
   bool completed = false;
   bool flume() const { return summary.contains("geometry") && summary["geometry"].is_object(); }
   double geo(const std::string& key) const {
-    return flume() && summary["geometry"].contains(key) && summary["geometry"][key].is_number()
-               ? summary["geometry"][key].get<double>()
-               : kNaN;
+    return flume() ? number_or_nan(summary["geometry"], key) : kNaN;
   }
-  double val(const std::string& key) const {
-    return summary.contains(key) && summary[key].is_number() ? summary[key].get<double>() : kNaN;
-  }
+  double val(const std::string& key) const { return number_or_nan(summary, key); }
   bool deflector() const { return flume() && summary["geometry"].value("deflector", false); }
 };
 
@@ -498,29 +504,59 @@ std::vector<fs::path> deadzone_files(const fs::path& dir) {
   return files;
 }
 
-// One deadzone surface of a case (file p) and, with a deflector, whether the tip bounds it.
-void add_deadzone(Figure& f, const CaseData& c, const fs::path& p, double tip_x, double tip_z) {
+// The structure over the deadzone of a deflector case, as the side view's (x, z) / D polyline
+// tip -> barrier top -> barrier foot: the roof a static surface under the deflector stays below.
+// Derived from the case's case.toml by the flume's own geometry, so that an inclined plate and a
+// leaning (vertical) barrier are where the run had them; empty without a case.toml.
+struct DeadzoneRoof {
+  std::vector<double> x, z;
+  double over(double xq) const { return interpolate(x, z, xq); }
+};
+
+std::optional<DeadzoneRoof> deadzone_roof(const CaseData& c) {
+  const fs::path p = c.dir / "case.toml";
+  const auto text = read_if_present(p);
+  if (!text || !c.deflector()) return std::nullopt;
+  const config::RunConfig cfg = config::load_config_string(*text, p.string());
+  if (!cfg.flume) return std::nullopt;
+  const FlumeGeometry g = derive_flume_geometry(*cfg.flume);
+  const double D = cfg.flume->gate_to_barrier;
+  return DeadzoneRoof{{g.tip.x / D, g.top.x / D, g.foot.x / D}, {g.tip.z / D, g.top.z / D, g.foot.z / D}};
+}
+
+// A static surface counts as bounded by the deflector when no point under the structure is more
+// than this above it (D = gate-to-barrier distance): one or two particle diameters at the
+// resolutions the studies use (8 and 16 mm on D = 0.8 m).
+constexpr double kRoofTolerance = 0.02;
+
+// One deadzone surface of a case (file p) and, with a deflector, whether the structure over it
+// (the deflector plate, then the barrier face) bounds it at every x under the plate.
+void add_deadzone(Figure& f, const CaseData& c, const fs::path& p, const std::optional<DeadzoneRoof>& roof) {
   const CaseTable t = parse_case_table(io::read_file(p), p.string());
   const std::string when = p.stem().string().substr(9);
   Series s{fmt::format("{} t = {} s ({})", c.name, when,
                        c.deflector() ? alpha_label(c.geo("alpha_deg")) : "no deflector")};
   const auto xs = t.column("x_from_gate_over_gate_to_barrier"), zs = t.column("z_over_gate_to_barrier");
-  double z_at_tip = kNaN;
+  double z_under = kNaN, excess = kNaN;  // the highest point under the plate, and its height over the roof
   for (std::size_t i = 0; i < xs.size(); ++i) {
     // (finite points only: the sort below needs an order, which NaN breaks)
-    if (std::isfinite(xs[i]) && std::isfinite(zs[i])) s.points.emplace_back(xs[i], zs[i]);
-    if (c.deflector() && xs[i] >= tip_x)
-      z_at_tip = std::isfinite(z_at_tip) ? std::max(z_at_tip, zs[i]) : zs[i];
+    if (!std::isfinite(xs[i]) || !std::isfinite(zs[i])) continue;
+    s.points.emplace_back(xs[i], zs[i]);
+    if (!roof || xs[i] < roof->x.front()) continue;
+    const double e = zs[i] - roof->over(std::min(xs[i], roof->x.back()));
+    z_under = std::isfinite(z_under) ? std::max(z_under, zs[i]) : zs[i];
+    excess = std::isfinite(excess) ? std::max(excess, e) : e;
   }
   std::sort(s.points.begin(), s.points.end());
-  if (c.deflector())
-    f.ours.push_back(
-        fmt::format("{} at t = {} s: the static surface reaches {} D under the deflector, "
-                    "the tip is at {} D ({}); it extends {} D upstream of the barrier.",
-                    c.name, when, show(z_at_tip), show(tip_z),
-                    std::isfinite(z_at_tip) && z_at_tip <= tip_z + 0.02 ? "bounded by the tip: agrees"
-                                                                        : "above the tip: differs",
-                    xs.empty() ? "0" : show(1.0 - *std::min_element(xs.begin(), xs.end()))));
+  if (roof)
+    f.ours.push_back(fmt::format(
+        "{} at t = {} s: under the deflector the static surface reaches {} D (tip at {} D), its highest "
+        "point {} D over the plate or barrier above it ({}); it extends {} D upstream of the barrier.",
+        c.name, when, show(z_under), show(roof->z.front()), show(excess),
+        !std::isfinite(excess)     ? "no static surface under the plate"
+        : excess <= kRoofTolerance ? "bounded by the deflector: agrees"
+                                   : "above the deflector: differs",
+        xs.empty() ? "0" : show(1.0 - *std::min_element(xs.begin(), xs.end()))));
   if (!s.points.empty()) f.series.push_back(std::move(s));
 }
 
@@ -532,12 +568,14 @@ Figure fig8_deadzones(const Cases& cases) {
       "the same R_c (Fig. 8, t = 0.56 s and 1.7 s).";
   for (const CaseData& c : cases.list) {
     if (!c.completed || !c.flume()) continue;
-    const double D = c.geo("gate_to_barrier_m");
-    const double tip_x = c.geo("tip_x_m") / D, tip_z = c.geo("tip_z_m") / D;
-    for (const fs::path& p : deadzone_files(c.dir)) add_deadzone(f, c, p, tip_x, tip_z);
-    if (c.deflector())
-      f.series.emplace_back(fmt::format("{} deflector tip", c.name),
-                            std::vector<std::pair<double, double>>{{tip_x, tip_z}});
+    const std::optional<DeadzoneRoof> roof = deadzone_roof(c);
+    for (const fs::path& p : deadzone_files(c.dir)) add_deadzone(f, c, p, roof);
+    if (roof)
+      f.series.emplace_back(fmt::format("{} deflector and barrier", c.name), [&] {
+        std::vector<std::pair<double, double>> line;
+        for (std::size_t i = 0; i < roof->x.size(); ++i) line.emplace_back(roof->x[i], roof->z[i]);
+        return line;
+      }());
   }
   f.style = "linespoints";
   return f;
@@ -833,9 +871,7 @@ void add_approach_flow(Pages& pages, const Cases& cases) {
     const auto st = c.summary.find("stations");
     if (st == c.summary.end() || !st->is_array()) continue;
     for (const json& s : *st) {
-      const auto num = [&s](const char* k) {
-        return s.contains(k) && s[k].is_number() ? s[k].get<double>() : kNaN;
-      };
+      const auto num = [&s](const char* k) { return number_or_nan(s, k); };
       rows.push_back({c.name, fmt::format("{} m upstream", show(num("distance_upstream_m"))),
                       show(1000 * num("depth_before_impact_m")),
                       show(1000 * num("peak_depth_before_impact_m")), show(num("velocity_before_impact_m_s")),

@@ -74,7 +74,7 @@ std::string progress_of(const fs::path& dir) {
   if (!p.is_object() || !p.contains("time_s") || !p.contains("end_time_s")) return "";
   const double t = p["time_s"].get<double>(), end = p["end_time_s"].get<double>();
   std::string out = fmt::format("t = {:.3f}/{:.3f} s", t, end);
-  if (p.contains("stage")) out += fmt::format(" [{}]", p["stage"].get<std::string>());
+  if (p.contains("stage")) out += " " + p["stage"].get<std::string>();  // "[fill]", as the run prints it
   if (p.contains("eta_s")) out += " ETA " + format_eta(p["eta_s"].get<double>());
   return out;
 }
@@ -175,13 +175,19 @@ static_assert(aggregate_member_count<config::Flume>() == listed_flume_fields(),
               "config::Flume has a field that for_each_flume_field (src/study/sweep.hpp) does not list: "
               "add it there, saying whether it decides the settled hopper that cases share");
 
+// A case folder's summary status: "completed", "failed", or empty where it has none.
+std::string summary_status(const fs::path& dir) {
+  const json summary = read_json_or_null(dir / "summary.json");
+  return summary.is_object() ? summary.value("status", "") : std::string();
+}
+
 }  // namespace
 
 CaseState case_state(const fs::path& dir, const std::string& case_toml) {
   if (read_or_empty(dir / "case.toml") != case_toml) return CaseState::pending;  // new or changed
-  const json summary = read_json_or_null(dir / "summary.json");
-  if (summary.is_object() && summary.value("status", "") == "completed") return CaseState::done;
-  if (summary.is_object() && summary.value("status", "") == "failed") return CaseState::failed;
+  const std::string status = summary_status(dir);
+  if (status == "completed") return CaseState::done;
+  if (status == "failed") return CaseState::failed;
   if (fs::exists(dir / "failed.json")) return CaseState::failed;
   if (fs::exists(dir / "checkpoint.bin")) return CaseState::stopped;
   return CaseState::pending;
@@ -288,8 +294,7 @@ json Sweep::plan_entry(std::size_t i) const {
 // free, with a note saying where; the report reads only cases/.
 void Sweep::keep_superseded(std::size_t i) {
   const fs::path dir = case_dir(i);
-  const json summary = read_json_or_null(dir / "summary.json");
-  if (!summary.is_object() || summary.value("status", "") != "completed") return;
+  if (summary_status(dir) != "completed") return;
   fs::create_directories(opt_.out / "superseded");
   fs::path to;
   for (int n = 1;; ++n)

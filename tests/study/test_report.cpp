@@ -13,8 +13,13 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "core/error.hpp"
+#include "io/builtin_configs.hpp"
+#include "io/config.hpp"
 #include "io/particle_csv.hpp"
+#include "scenario/flume_geometry.hpp"
 #include "study/report.hpp"
 
 namespace talus::study {
@@ -138,6 +143,43 @@ TEST_F(ReportFiles, TextFromTheFilesIsQuotedAndEscaped) {
   const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
   EXPECT_EQ(page.find("<b>s</b>"), std::string::npos);
   EXPECT_NE(page.find("&lt;b&gt;s&lt;/b&gt;"), std::string::npos);
+}
+
+// Fig. 8: a static surface under an inclined (30 deg) deflector is bounded by it when it stays
+// under the plate at every x, not merely under the tip, which stands higher than the plate's root.
+TEST_F(ReportFiles, DeadzoneBoundedByThePlateAboveEachPointNotByTheTipHeight) {
+  const config::RunConfig cfg = config::load_config_string(
+      config::builtin_quick_look_config(), "<built-in>", ".",
+      {"flume.barrier_height=0.1", "flume.deflector_angle_deg=30", "flume.deflector_length=0.07"});
+  const FlumeGeometry g = derive_flume_geometry(*cfg.flume);
+  const double D = cfg.flume->gate_to_barrier;
+  ASSERT_GT(g.tip.z, g.top.z + 0.03 * D);  // the tip stands well above the plate's root
+  write("study.json", kOneCase);
+  write("cases/c/case.toml", config::to_toml(cfg));
+  write("cases/c/summary.json",
+        fmt::format(R"({{"status": "completed", "geometry": {{"deflector": true, "alpha_deg": 30,
+                    "gate_to_barrier_m": {}, "tip_x_m": {}, "tip_z_m": {}}}}})",
+                    D, g.tip.x, g.tip.z));
+  // The plate's midpoint, and points 0.01 D below and 0.03 D above it (both under the tip).
+  const double xm = 0.5 * (g.tip.x + g.top.x) / D, zm = 0.5 * (g.tip.z + g.top.z) / D;
+  const auto surface = [&](double dz) {
+    return fmt::format(
+        "x_m,z_m,x_from_gate_over_gate_to_barrier,z_over_gate_to_barrier,static_particles\n"
+        "0,0,{},{},5\n0,0,{},{},5\n",
+        xm - 0.1, 0.05, xm, zm + dz);
+  };
+  write("cases/c/deadzone_0.500.csv", surface(-0.01));
+  write("cases/c/deadzone_1.000.csv", surface(+0.03));
+  const ReportResult r = write_report(dir_);
+  std::ifstream md(r.dir / "report.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  const auto sentence = [&](const std::string& when) {
+    const auto at = text.find("c at t = " + when + " s: under the deflector");
+    return at == std::string::npos ? std::string() : text.substr(at, text.find('\n', at) - at);
+  };
+  EXPECT_NE(sentence("0.500").find("bounded by the deflector: agrees"), std::string::npos) << text;
+  EXPECT_NE(sentence("1.000").find("above the deflector: differs"), std::string::npos) << text;
+  EXPECT_NE(sentence("1.000").find("0.03 D over the plate"), std::string::npos) << sentence("1.000");
 }
 
 TEST(ReportReaders, CaseTableReadsNumbersAndTextAsNone) {
