@@ -908,11 +908,14 @@ void add_case_table(Pages& pages, const Cases& cases) {
 void write_pages(ReportResult& res, const fs::path& study_dir, const std::string& study_name,
                  const Cases& cases, const std::vector<Figure>& figures) {
   Pages pages;
+  // The folder by its name only: a report is read where it was copied to, not where it ran.
+  fs::path folder = fs::absolute(study_dir).lexically_normal();
+  if (folder.filename().empty()) folder = folder.parent_path();
   pages.md = fmt::format(
-      "# Study report: {}\n\nFrom `{}` ({} cases; {} without results). Every number below is "
-      "computed from the cases' own outputs; the paper's findings are those of "
+      "# Study report: {}\n\nFrom the study folder `{}` ({} cases; {} without results). Every number "
+      "below is computed from the cases' own outputs; the paper's findings are those of "
       "Ng et al. (2017) as docs/ng2017.md of talus sums them up.\n\n",
-      study_name, study_dir.string(), cases.list.size(), res.missing.size());
+      study_name, folder.filename().string(), cases.list.size(), res.missing.size());
   if (!res.missing.empty()) {
     pages.md += "## Missing cases\n\n";
     for (const auto& m : res.missing) pages.md += "- " + m + "\n";
