@@ -862,30 +862,44 @@ void add_design_ratios(Pages& pages, const fs::path& dir, const std::vector<Case
 // The flow just before impact as each definition sees it: at region U (the largest depth while
 // the head passes it) and at each station (the sample before impact, and its peak until then).
 void add_approach_flow(Pages& pages, const Cases& cases) {
-  std::vector<std::vector<std::string>> rows;
+  // Cases that share a settled hopper are the same flow until impact: one block of rows names
+  // them all, in the order of the study.
+  std::vector<std::pair<std::string, std::vector<std::vector<std::string>>>> blocks;
   for (const CaseData& c : cases.list) {
     if (!c.completed || !c.flume() || c.role != "case") continue;
-    rows.push_back({c.name, "region U (u: the front's speed at plane U)", "",
-                    show(1000 * c.val("flow_depth_at_U_m")), show(c.val("front_velocity_at_impact_m_s")),
-                    ""});
-    const auto st = c.summary.find("stations");
-    if (st == c.summary.end() || !st->is_array()) continue;
-    for (const json& s : *st) {
-      const auto num = [&s](const char* k) { return number_or_nan(s, k); };
-      rows.push_back({c.name, fmt::format("{} m upstream", show(num("distance_upstream_m"))),
-                      show(1000 * num("depth_before_impact_m")),
-                      show(1000 * num("peak_depth_before_impact_m")), show(num("velocity_before_impact_m_s")),
-                      show(num("peak_velocity_before_impact_m_s"))});
-    }
+    std::vector<std::vector<std::string>> rows{{"region U (u: the front's speed at plane U)", "",
+                                                show(1000 * c.val("flow_depth_at_U_m")),
+                                                show(c.val("front_velocity_at_impact_m_s")), ""}};
+    if (const auto st = c.summary.find("stations"); st != c.summary.end() && st->is_array())
+      for (const json& s : *st) {
+        const auto num = [&s](const char* k) { return number_or_nan(s, k); };
+        rows.push_back(
+            {fmt::format("{} m upstream", show(num("distance_upstream_m"))),
+             show(1000 * num("depth_before_impact_m")), show(1000 * num("peak_depth_before_impact_m")),
+             show(num("velocity_before_impact_m_s")), show(num("peak_velocity_before_impact_m_s"))});
+      }
+    const auto same =
+        std::find_if(blocks.begin(), blocks.end(), [&](const auto& b) { return b.second == rows; });
+    if (same != blocks.end())
+      same->first += ", " + c.name;
+    else
+      blocks.emplace_back(c.name, std::move(rows));
   }
-  if (rows.empty()) return;
+  if (blocks.empty()) return;
+  std::vector<std::vector<std::string>> table;
+  for (auto& [names, rows] : blocks)
+    for (auto& r : rows) {
+      r.insert(r.begin(), names);
+      table.push_back(std::move(r));
+    }
   add_table(pages, "The flow approaching the barrier",
             "The paper quotes h = 81 mm and a front speed of 2.6 m/s just before impact. Region U sees the "
             "head only: its depth is the largest while the front passes it, its speed the front's. A station "
             "gives the flow depth and the depth-averaged velocity in a slab as long as region U, in the "
-            "sample before impact and at their peak from the gate's removal until impact.",
+            "sample before impact and at their peak from the gate's removal until impact. Cases whose "
+            "numbers are the same to the digits shown share one block.",
             {"case", "where", "h before impact (mm)", "peak h (mm)", "u before impact (m/s)", "peak u (m/s)"},
-            rows, "Station time series: each case's `stations.csv`.");
+            table, "Station time series: each case's `stations.csv`.");
 }
 
 // The table of the flume cases (Froude, Savage, h, front velocity per case).

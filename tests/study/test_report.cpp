@@ -182,6 +182,30 @@ TEST_F(ReportFiles, DeadzoneBoundedByThePlateAboveEachPointNotByTheTipHeight) {
   EXPECT_NE(sentence("1.000").find("0.03 D over the plate"), std::string::npos) << sentence("1.000");
 }
 
+// The approach-flow table: cases with the same flow before impact (a shared hopper) share a block.
+TEST_F(ReportFiles, ApproachFlowOfCasesWithTheSameFlowIsOneBlock) {
+  write("study.json", R"({"name": "s", "cases": [{"name": "a", "role": "case"}, {"name": "b", "role": "case"},
+                                                  {"name": "c", "role": "case"}]})");
+  const auto summary = [](double h) {
+    return fmt::format(
+        R"({{"status": "completed", "geometry": {{"deflector": false}}, "flow_depth_at_U_m": {},
+        "front_velocity_at_impact_m_s": 3.2, "stations": [{{"distance_upstream_m": 0.1,
+        "depth_before_impact_m": 0.05, "velocity_before_impact_m_s": 3}}]}})",
+        h);
+  };
+  write("cases/a/summary.json", summary(0.032));
+  write("cases/b/summary.json", summary(0.032));
+  write("cases/c/summary.json", summary(0.040));
+  const ReportResult r = write_report(dir_);
+  std::ifstream md(r.dir / "report.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("| a, b | region U"), std::string::npos) << text;
+  EXPECT_NE(text.find("| a, b | 0.1 m upstream | 50 |"), std::string::npos) << text;
+  EXPECT_NE(text.find("| c | region U (u: the front's speed at plane U) |  | 40 | 3.2 |"), std::string::npos)
+      << text;
+  EXPECT_EQ(text.find("| b | region U"), std::string::npos) << text;
+}
+
 TEST(ReportReaders, CaseTableReadsNumbersAndTextAsNone) {
   const CaseTable t = parse_case_table("stage,time_s,x\r\nfill,0,\nflow,0.5,nan\n\nflow,1,2\n", "ts.csv");
   ASSERT_EQ(t.rows.size(), 3u);
