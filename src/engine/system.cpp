@@ -136,23 +136,21 @@ void System::rebuild() {
   for (std::size_t i = 0; i < ps_.n_owned(); ++i)
     x_at_build_[i] = {static_cast<float>(ps_.x[i].x), static_cast<float>(ps_.x[i].y),
                       static_cast<float>(ps_.x[i].z)};
-  set_travel_margins();
+  set_travel_margins(
+      travel_margins(std::span<const Vec3>(ps_.x.data(), ps_.x.size()), settings_.skin, cutoff_));
   update_split();
   ++n_builds_;
   rebuild_requested_ = false;
 }
 
-void System::set_travel_margins() {
-  const TravelMargins m =
-      travel_margins(std::span<const Vec3>(ps_.x.data(), ps_.x.size()), settings_.skin, cutoff_);
-  drift_margin_ = m.drift;
-  skin_limit2_ = m.skin_limit2;
+void System::set_travel_margins(const TravelMargins& m) {
+  margins_ = m;
   pairs_.recheck_margin = m.recheck;
   travel_ = 0;  // the list's pairs all start unchecked (PairList::build)
 }
 
 Real System::advance_travel(Real travel, const KickFlags& k, std::size_t begin, std::size_t end) {
-  travel = next_travel(travel, k, settings_.dt, drift_margin_);
+  travel = next_travel(travel, k, settings_.dt, margins_.drift);
   if (travel < kTravelLimit) return travel;
   std::fill(pairs_.recheck.begin() + pairs_.offset[begin], pairs_.recheck.begin() + pairs_.offset[end], 0.0f);
   return 0;
@@ -381,7 +379,7 @@ void System::finish_fused(const FusedRun& run) {
 KickFlags System::kick_share(bool finish_previous, std::int64_t next_step, std::size_t begin,
                              std::size_t end) {
   const Real dt = settings_.dt;
-  const KickParams p{dt, gravity_.at(static_cast<Real>(next_step) * dt), skin_limit2_,
+  const KickParams p{dt, gravity_.at(static_cast<Real>(next_step) * dt), margins_.skin_limit2,
                      settings_.max_velocity * settings_.max_velocity};
   const KickArrays a{ps_.x.data(),           ps_.v.data(),      ps_.omega.data(),
                      ps_.f.data(),           ps_.torque.data(), ps_.inv_mass.data(),

@@ -22,6 +22,7 @@
 #include "domain/box.hpp"
 #include "domain/comm.hpp"
 #include "engine/load_balance.hpp"
+#include "engine/travel_bound.hpp"
 #include "geometry/wall.hpp"
 #include "geometry/wall_contacts.hpp"
 #include "neighbor/cell_grid.hpp"
@@ -78,6 +79,8 @@ class System {
   /// The bound on how far any particle has moved since the last build that the pair loop's skip
   /// of open pairs uses (PairList::recheck), m.
   Real pair_travel() const { return travel_; }
+  /// The rounding margins of the travel bound and the skin test, fixed at the last build.
+  const TravelMargins& margins() const { return margins_; }
   /// Force taken by each wall at the last evaluation, N: minus the sum of its contacts' forces on
   /// the particles, in entry order (summed when asked for, not every step: it is a serial pass
   /// over entries that the threads wrote).
@@ -158,8 +161,9 @@ class System {
   /// pairs [offset[begin], offset[end]) checked again and the travel restarted once it is so long
   /// that its sum would round.
   Real advance_travel(Real travel, const KickFlags& k, std::size_t begin, std::size_t end);
-  /// The rounding margins of the travel bound, from the extent of the particles at a build.
-  void set_travel_margins();
+  /// The rounding margins of the travel bound, from the extent of the particles at a build (or
+  /// as a checkpoint saved them), and the travel restarted.
+  void set_travel_margins(const TravelMargins& m);
 
   [[noreturn]] void report_instability() const;
   bool walls_changed(Real t_old, Real t_new) const;
@@ -178,12 +182,13 @@ class System {
   PairList pairs_;
   WallContactList wall_list_;
   LineArray<Vec3f> x_at_build_;  // positions at the last build (KickArrays::x0)
-  Real skin_limit2_ = 0;         // KickParams::limit2 (TravelMargins::skin_limit2)
+  // The rounding margins of the last build (from its positions' extent): checkpointed with the
+  // build's positions, since the ones of a resumed run's positions could move a rebuild by a step.
+  TravelMargins margins_;
   // Bound on the distance any particle has moved since the last build relative to the centre of
   // each step's velocity box, m: the sum over steps of the box's half-diagonal times dt, each term
   // rounded up to whole kTravelQuantum so that the sum is exact (PairList::recheck).
   Real travel_ = 0;
-  Real drift_margin_ = 0;  // m per step: rounding of x + v dt (TravelMargins::drift)
   Real cutoff_ = 0;
   Real time_ = 0;
   std::int64_t step_ = 0;

@@ -35,6 +35,9 @@ void System::save_state(BinaryWriter& w) const {
   wall_list_.save(w);
   w.section("build positions");
   w.vector(x_at_build_);
+  w.value(margins_.drift);
+  w.value(margins_.skin_limit2);
+  w.value(margins_.recheck);
 }
 
 void System::resume(BinaryReader& r) {
@@ -80,7 +83,15 @@ void System::resume(BinaryReader& r) {
   r.section("build positions");
   r.vector(x_at_build_);
   if (x_at_build_.size() != ps_.n_owned()) r.fail("build positions do not match the particles");
-  set_travel_margins();  // the loaded list checks every pair first (PairList::load)
+  TravelMargins m;
+  m.drift = r.value<Real>();
+  m.skin_limit2 = r.value<Real>();
+  m.recheck = r.value<Real>();
+  if (!(m.drift >= 0 && m.drift < settings_.skin && m.skin_limit2 >= 0 &&
+        m.skin_limit2 <= 0.25 * settings_.skin * settings_.skin && m.recheck >= 0 &&
+        m.recheck < settings_.skin))
+    r.fail("travel margins outside [0, skin]");
+  set_travel_margins(m);  // the loaded list checks every pair first (PairList::load)
   update_split();
   rebuild_requested_ = rebuild_requested;
 }

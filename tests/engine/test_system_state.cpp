@@ -56,6 +56,30 @@ TEST(SystemState, ResumedRunHasTheSameBits) {
   EXPECT_EQ(a->pair_contacts(), b->pair_contacts());
 }
 
+// The skin test and the travel bound's margins are the last build's, from its positions: a resumed
+// system keeps them, not ones from the positions it resumes with (which would move the limit of
+// the skin test and so, for a sphere just at it, the step of the next rebuild).
+TEST(SystemState, ResumeKeepsTheMarginsOfTheLastBuild) {
+  auto a = built_pour();
+  a->setup();
+  a->advance(150);
+  const ParticleStore& ps = a->particles();
+  // (skin_limit2 depends on the extent and the skin only)
+  const TravelMargins now =
+      travel_margins(std::span<const Vec3>(ps.x.data(), ps.x.size()), a->settings().skin, 0);
+  ASSERT_NE(now.skin_limit2, a->margins().skin_limit2)
+      << "the test needs positions whose extent has changed since the last build";
+  BinaryWriter w;
+  a->save_state(w);
+  const std::string saved = w.finish();
+  auto b = built_pour();
+  BinaryReader r(saved, "<memory>");
+  b->resume(r);
+  EXPECT_EQ(b->margins().drift, a->margins().drift);
+  EXPECT_EQ(b->margins().skin_limit2, a->margins().skin_limit2);
+  EXPECT_EQ(b->margins().recheck, a->margins().recheck);
+}
+
 TEST(SystemState, RefusesAnotherTimeStep) {
   auto a = built_pour();
   a->setup();
