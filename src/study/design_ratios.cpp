@@ -88,6 +88,11 @@ std::vector<std::pair<double, double>> energy_ratio_series(const io::CsvTable& c
   return ratio_series(EnergyU(c), EnergyU(ctl));
 }
 
+double energy_share_of_peak(const io::CsvTable& run, double t) {
+  const EnergyU e(run);
+  return e.peak > 0 ? interpolate(e.t, e.e, t) / e.peak : kNaN;
+}
+
 std::vector<Window> k_windows() { return {{0, 0.1}, {0, 0.25}, {0, 0.5}}; }
 
 std::vector<Window> energy_windows() {

@@ -25,6 +25,10 @@ double interpolate(const std::vector<double>& x, const std::vector<double>& y, d
 /// kEnergyFloor of its peak; (t, ratio) pairs.
 std::vector<std::pair<double, double>> energy_ratio_series(const io::CsvTable& c, const io::CsvTable& ctl);
 
+/// A run's translational kinetic energy in U at time t (after release) as a share of its peak:
+/// where a control's share is a few per cent, E/E_c is a ratio of two nearly empty regions.
+double energy_share_of_peak(const io::CsvTable& run, double t);
+
 /// [from, to) s after an event.
 struct Window {
   double from = 0, to = 0;

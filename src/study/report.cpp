@@ -364,7 +364,7 @@ void add_energy_ratio(Figure& f, const CaseData& c, const CaseData& ctl) {
   Series s{fmt::format("{} ({}, R_c = {} mm)", c.name, alpha_label(c.geo("alpha_deg")),
                        show(1000 * c.geo("Rc_m"))),
            energy_ratio_series(c.ts, ctl.ts)};
-  double before_sum = 0, after_peak = kNaN, at_impact_min = kNaN;
+  double before_sum = 0, after_peak = kNaN, at_impact_min = kNaN, t_peak = kNaN;
   int before_n = 0;
   const double impact = c.val("impact_time_s");
   for (const auto& [t, r] : s.points) {
@@ -374,15 +374,20 @@ void add_energy_ratio(Figure& f, const CaseData& c, const CaseData& ctl) {
     }
     if (std::isfinite(impact) && t >= impact && t < impact + kSettleAfterImpact)
       at_impact_min = std::isfinite(at_impact_min) ? std::min(at_impact_min, r) : r;
-    if (std::isfinite(impact) && t > impact + kSettleAfterImpact)
-      after_peak = std::isfinite(after_peak) ? std::max(after_peak, r) : r;
+    if (std::isfinite(impact) && t > impact + kSettleAfterImpact && !(r <= after_peak)) {
+      after_peak = r;
+      t_peak = t;
+    }
   }
   const double before = before_n ? before_sum / before_n : kNaN;
+  // How much energy the control still has where the ratio peaks: a peak where E_c is a few per
+  // cent of its own is a ratio of two nearly empty regions (the deposit has stopped the flow).
+  const double ec_share = energy_share_of_peak(ctl.ts, t_peak);
   f.ours.push_back(fmt::format(
       "{}: mean E/E_c before impact {} ({}), lowest within 0.1 s of impact (t = {} s) {}, "
-      "highest afterwards {} ({}).",
+      "highest afterwards {} at t = {} s, where E_c is {} % of its peak ({}).",
       c.name, show(before), std::abs(before - 1) <= 0.1 ? "agrees: near 1" : "differs from the paper's ~1",
-      show(impact), show(at_impact_min), show(after_peak),
+      show(impact), show(at_impact_min), show(after_peak), show(t_peak), show(100 * ec_share, 2),
       after_peak >= 1.05 && after_peak <= 1.3 ? "agrees with the paper's ~1.15"
                                               : "differs from the paper's ~1.15"));
   if (!s.points.empty()) f.series.push_back(std::move(s));

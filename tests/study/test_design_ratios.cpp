@@ -28,6 +28,16 @@ io::CsvTable series(double impact, double speed_scale, double energy_scale, doub
   return t;
 }
 
+// The energy in U as a share of its peak: exp(-(t - 0.3)^2 / 0.2) is 1 at 0.3 s and e^-1 at
+// 0.3 + sqrt(0.2) s, between samples 0.01 s apart: linear interpolation is within
+// h^2 / 8 |f''| = 1e-4 / 8 x 3.7 = 5e-5 of the curve there.
+TEST(EnergyShareOfPeak, GaussianBumpGivesItsAnalyticShare) {
+  const io::CsvTable run = series(0.5, 1.0, 7.0);
+  EXPECT_NEAR(energy_share_of_peak(run, 0.3), 1.0, 1e-12);
+  EXPECT_NEAR(energy_share_of_peak(run, 0.3 + std::sqrt(0.2)), std::exp(-1.0), 1e-4);
+  EXPECT_TRUE(std::isnan(energy_share_of_peak(run, 2.0)));  // after the last sample
+}
+
 TEST(WindowMean, LinearSeriesGivesTheMeanOfItsSamples) {
   std::vector<double> t, y;
   for (int i = 0; i < 100; ++i) {
