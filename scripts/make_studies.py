@@ -229,7 +229,7 @@ set = {{ {geometry}, {sets} }}
 # reference study's A90 pair cut at the same time (examples/reference/study.toml): its time series
 # is the same to the last bit up to there. Each stiffness settles its own hopper.
 #   talus sweep examples/reference/stiffness.toml --out stiffness --jobs 2 && talus report stiffness
-# Its results: docs/results/stiffness.md.
+# Its results go to docs/results/stiffness.md once run.
 
 [study]
 name = "stiffness"

@@ -43,7 +43,9 @@ std::string find_gnuplot() {
     const auto colon = dirs.find(':');
     const std::string_view dir = dirs.substr(0, colon);
     const fs::path candidate = fs::path(dir.empty() ? "." : std::string(dir)) / "gnuplot";
-    if (::access(candidate.c_str(), X_OK) == 0 && fs::is_regular_file(candidate)) return candidate.string();
+    // (absolute: the child starts in the figures' folder, where a relative PATH entry means another place)
+    if (::access(candidate.c_str(), X_OK) == 0 && fs::is_regular_file(candidate))
+      return fs::absolute(candidate).string();
     if (colon == std::string_view::npos) return {};
     dirs.remove_prefix(colon + 1);
   }
@@ -59,10 +61,12 @@ bool run_gnuplot(const std::string& program, const fs::path& dir, const std::str
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   // the child's own working directory (glibc 2.29 and later): the script's relative names
-  // (data, output) are dir's, and this process's directory is left alone
-  posix_spawn_file_actions_addchdir_np(&actions, dir.c_str());
-  const std::string out = (dir / log).string();
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  // (data, output) are dir's, and this process's directory is left alone. The file actions run
+  // in order, so the log opens after the chdir: by its name in dir, not by a path relative to
+  // this process's directory (a relative `talus report runs/study` once lost every figure so).
+  const std::string where = fs::absolute(dir).string();
+  posix_spawn_file_actions_addchdir_np(&actions, where.c_str());
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
   posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
   pid_t pid = 0;

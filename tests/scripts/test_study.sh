@@ -67,14 +67,15 @@ d = json.load(open(p))
 d["name"] = "s' . system('touch PWNED3') . '`touch PWNED4`\"; !touch PWNED5"
 json.dump(d, open(p, "w"))
 PY
-  (cd "$TMP" && "$TALUS" -q report "$TMP/$name") || fail "report in a folder named $name failed"
+  # (a relative folder, as a user types it: the figures are drawn there all the same)
+  (cd "$TMP" && "$TALUS" -q report "./$name") || fail "report in a folder named $name failed"
   for fig in fig6_energy_ratio fig8_deadzones fig9_overflow_velocity_ratio fig10_reduction_factor fig5_velocity_profiles; do
     [[ -s "$TMP/$name/report/$fig.png" ]] || fail "folder named $name: figure $fig lost"
   done
 done
 found=$(find "$TMP" "$PWD" -maxdepth 3 -name 'PWNED*' 2>/dev/null)
 [[ -z $found ]] || fail "a folder or study name ran a command: $found"
-ok "folders and study names with quotes, \$(...), backquotes and system() run nothing and lose no figure"
+ok "folders (given relative to the working directory) and study names with quotes, \$(...), backquotes and system() run nothing and lose no figure"
 
 # cases.csv rows are the cases' own summary numbers
 python3 - "$TMP/q" <<'PY' || exit 1
