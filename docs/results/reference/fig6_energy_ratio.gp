@@ -8,7 +8,10 @@ set grid
 set key below
 set yrange [0:*]
 set arrow from graph 0, first 1 to graph 1, first 1 nohead dt 2 lc rgb 'gray'
-plot 'fig6_energy_ratio.dat' index 0 with lines lw 2 title 'A90-L07-H07 (alpha = 90 deg, R_c = 65.9 mm)' noenhanced
+plot 'fig6_energy_ratio.dat' index 0 with lines lw 2 title 'A90-L07-H07 (alpha = 90 deg, R_c = 65.9 mm)' noenhanced, \
+     'fig6_energy_ratio.dat' index 1 with lines lw 2 title 'A30-L07-H14 (alpha = 30 deg, R_c = 144 mm)' noenhanced, \
+     'fig6_energy_ratio.dat' index 2 with lines lw 2 title 'A45-L07-H13 (alpha = 45 deg, R_c = 126 mm)' noenhanced, \
+     'fig6_energy_ratio.dat' index 3 with lines lw 2 title 'A60-L07-H10 (alpha = 60 deg, R_c = 105 mm)' noenhanced
 set terminal svg size 1000,620 dynamic font ',11'
 set output 'fig6_energy_ratio.svg'
 replot
