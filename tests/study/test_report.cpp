@@ -8,7 +8,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <random>
 #include <string>
 #include <vector>
@@ -16,6 +15,7 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "io/atomic_file.hpp"
 #include "io/builtin_configs.hpp"
 #include "io/config.hpp"
 #include "io/particle_csv.hpp"
@@ -136,11 +136,9 @@ TEST_F(ReportFiles, MissingFilesAreMissingCases) {
 TEST_F(ReportFiles, TextFromTheFilesIsQuotedAndEscaped) {
   write("study.json", R"({"name": "<b>s</b>", "cases": [{"name": "c", "role": "a,\"b\"\n<i>"}]})");
   const ReportResult r = write_report(dir_);
-  std::ifstream csv(r.dir / "cases.csv");
-  const std::string text((std::istreambuf_iterator<char>(csv)), std::istreambuf_iterator<char>());
+  const std::string text = io::read_file(r.dir / "cases.csv");
   EXPECT_NE(text.find("c,\"a,\"\"b\"\"\n<i>\",\"\",\"missing\""), std::string::npos) << text;
-  std::ifstream html(r.dir / "report.html");
-  const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
+  const std::string page = io::read_file(r.dir / "report.html");
   EXPECT_EQ(page.find("<b>s</b>"), std::string::npos);
   EXPECT_NE(page.find("&lt;b&gt;s&lt;/b&gt;"), std::string::npos);
 }
@@ -156,10 +154,9 @@ TEST_F(ReportFiles, DeadzoneBoundedByThePlateAboveEachPointNotByTheTipHeight) {
   ASSERT_GT(g.tip.z, g.top.z + 0.03 * D);  // the tip stands well above the plate's root
   write("study.json", kOneCase);
   write("cases/c/case.toml", config::to_toml(cfg));
+  // (the structure comes from case.toml; the summary says only that the case has a deflector)
   write("cases/c/summary.json",
-        fmt::format(R"({{"status": "completed", "geometry": {{"deflector": true, "alpha_deg": 30,
-                    "gate_to_barrier_m": {}, "tip_x_m": {}, "tip_z_m": {}}}}})",
-                    D, g.tip.x, g.tip.z));
+        R"({"status": "completed", "geometry": {"deflector": true, "alpha_deg": 30}})");
   // The plate's midpoint, and points 0.01 D below and 0.03 D above it (both under the tip).
   const double xm = 0.5 * (g.tip.x + g.top.x) / D, zm = 0.5 * (g.tip.z + g.top.z) / D;
   const auto surface = [&](double dz) {
@@ -171,8 +168,7 @@ TEST_F(ReportFiles, DeadzoneBoundedByThePlateAboveEachPointNotByTheTipHeight) {
   write("cases/c/deadzone_0.500.csv", surface(-0.01));
   write("cases/c/deadzone_1.000.csv", surface(+0.03));
   const ReportResult r = write_report(dir_);
-  std::ifstream md(r.dir / "report.md");
-  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  const std::string text = io::read_file(r.dir / "report.md");
   const auto sentence = [&](const std::string& when) {
     const auto at = text.find("c at t = " + when + " s: under the deflector");
     return at == std::string::npos ? std::string() : text.substr(at, text.find('\n', at) - at);
@@ -197,8 +193,7 @@ TEST_F(ReportFiles, ApproachFlowOfCasesWithTheSameFlowIsOneBlock) {
   write("cases/b/summary.json", summary(0.032));
   write("cases/c/summary.json", summary(0.040));
   const ReportResult r = write_report(dir_);
-  std::ifstream md(r.dir / "report.md");
-  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  const std::string text = io::read_file(r.dir / "report.md");
   EXPECT_NE(text.find("| a, b | region U"), std::string::npos) << text;
   EXPECT_NE(text.find("| a, b | 0.1 m upstream | 50 |"), std::string::npos) << text;
   EXPECT_NE(text.find("| c | region U (u: the front's speed at plane U) |  | 40 | 3.2 |"), std::string::npos)
