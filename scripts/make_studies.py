@@ -10,7 +10,7 @@
                                     quick look's resolution
   examples/reference/study.toml     the angle series and its controls at the resolution of
                                     bench/flume.toml (22,500 spheres of 8 mm over half the paper's width)
-  examples/reference/stiffness.toml A90-L07-H07 and its control at kn = 1e7 N/m (what the softening changes)
+  examples/reference/stiffness.toml A90-L07-H07 and its control at kn = 1e7 and 1e6 N/m (what the softening changes)
   examples/quick-study.toml         a tiny angle series (30, 60, 90 deg) and its controls, plus the
                                     convergence chute at two diameters: the whole pipeline in CI
 
@@ -229,7 +229,7 @@ set = {{ {geometry}, {sets} }}
 # reference study's A90 pair cut at the same time (examples/reference/study.toml): its time series
 # is the same to the last bit up to there. Each stiffness settles its own hopper.
 #   talus sweep examples/reference/stiffness.toml --out stiffness --jobs 2 && talus report stiffness
-# Its results go to docs/results/stiffness.md once run.
+# Its results: docs/results/stiffness.md (scripts/stiffness_table.py makes its table).
 
 [study]
 name = "stiffness"
