@@ -9,21 +9,28 @@
 namespace talus::analysis {
 
 Front flow_front(const ParticleStore& ps, Real x_limit, Real fraction) {
-  std::vector<std::pair<Real, std::uint32_t>> xs;  // (x, index)
+  struct Lead {
+    Real x;
+    ParticleId id;
+    std::uint32_t index;
+  };
+  std::vector<Lead> xs;
   for (std::size_t i = 0; i < ps.n_owned(); ++i)
-    if (!ps.fixed[i] && ps.x[i].x <= x_limit) xs.emplace_back(ps.x[i].x, static_cast<std::uint32_t>(i));
+    if (!ps.fixed[i] && ps.x[i].x <= x_limit)
+      xs.push_back({ps.x[i].x, ps.id[i], static_cast<std::uint32_t>(i)});
   Front f;
   if (xs.empty()) return f;
   const auto k = std::clamp<std::size_t>(
       static_cast<std::size_t>(std::llround(fraction * static_cast<Real>(xs.size()))), 1, xs.size());
-  // The k largest x, then in index order so the sums do not depend on nth_element's arrangement.
+  // The k largest x (equal x by id), then in id order: which particles lead, and the order of the
+  // sums, depend on neither nth_element's arrangement nor where the particles are stored.
   std::nth_element(xs.begin(), xs.begin() + static_cast<std::ptrdiff_t>(k - 1), xs.end(),
-                   [](const auto& a, const auto& b) { return a > b; });
+                   [](const Lead& a, const Lead& b) { return a.x > b.x || (a.x == b.x && a.id < b.id); });
   std::sort(xs.begin(), xs.begin() + static_cast<std::ptrdiff_t>(k),
-            [](const auto& a, const auto& b) { return a.second < b.second; });
+            [](const Lead& a, const Lead& b) { return a.id < b.id; });
   for (std::size_t j = 0; j < k; ++j) {
-    f.position += xs[j].first;
-    f.velocity += ps.v[xs[j].second].x;
+    f.position += xs[j].x;
+    f.velocity += ps.v[xs[j].index].x;
   }
   f.count = k;
   f.position /= static_cast<Real>(k);
@@ -33,7 +40,7 @@ Front flow_front(const ParticleStore& ps, Real x_limit, Real fraction) {
 
 Real flow_depth(const ParticleStore& ps, const Slab& slab, Real width, Real layer, Real solid_fraction) {
   std::vector<Real> solid;  // solid volume per layer, m^3
-  for (std::size_t i = 0; i < ps.n_owned(); ++i) {
+  for (const std::uint32_t i : ps.by_id()) {
     if (ps.fixed[i] || !slab.contains(ps.x[i]) || ps.x[i].z < 0) continue;
     const auto k = static_cast<std::size_t>(ps.x[i].z / layer);
     if (k >= solid.size()) solid.resize(k + 1, 0.0);
@@ -50,7 +57,7 @@ StationStats flow_station(const ParticleStore& ps, const Slab& slab, Real width,
   StationStats s;
   s.depth = flow_depth(ps, slab, width, layer, solid_fraction);
   Real mass = 0, momentum = 0;
-  for (std::size_t i = 0; i < ps.n_owned(); ++i) {
+  for (const std::uint32_t i : ps.by_id()) {
     if (ps.fixed[i] || !slab.contains(ps.x[i]) || ps.x[i].z < 0 || ps.x[i].z >= s.depth) continue;
     ++s.count;
     mass += ps.mass[i];

@@ -36,7 +36,7 @@ struct StationStats {
 ///   u = (1/h) int_0^h u_x dz  ~  sum_i m_i v_x,i / sum_i m_i
 /// over the free particles whose centre lies under the surface (0 <= z < h): at a uniform solid
 /// fraction the mass-weighted mean of the grains in the column is its depth average (Savage and
-/// Hutter 1989, the velocity of the Froude number Fr = u / sqrt(g h cos theta)). Sums in index order.
+/// Hutter 1989, the velocity of the Froude number Fr = u / sqrt(g h cos theta)). Sums in id order.
 StationStats flow_station(const ParticleStore& ps, const Slab& slab, Real width, Real layer,
                           Real solid_fraction);
 

@@ -4,7 +4,7 @@ namespace talus::analysis {
 
 MassLedger::MassLedger(const ParticleStore& ps, Real x_foot, Real crest_x, Real crest_z)
     : x_foot_(x_foot), crest_x_(crest_x), crest_z_(crest_z) {
-  for (std::size_t i = 0; i < ps.n_owned(); ++i) {
+  for (const std::uint32_t i : ps.by_id()) {
     const std::uint32_t id = ps.id[i].value;
     if (id >= tracks_.size()) tracks_.resize(id + 1);
     tracks_[id] = {ps.mass[i], ps.x[i].x, ps.x[i].z, 1};
@@ -44,7 +44,7 @@ MassBalance MassLedger::update(const ParticleStore& ps) {
   b.present = b.retained = b.downstream = b.crossed = 0;
   b.present_count = 0;
   seen_.assign(tracks_.size(), 0);
-  for (std::size_t i = 0; i < ps.n_owned(); ++i) {
+  for (const std::uint32_t i : ps.by_id()) {
     const std::uint32_t id = ps.id[i].value;
     if (id >= tracks_.size() || tracks_[id].state == 0) {
       ++unaccounted_;  // a particle that was never counted in

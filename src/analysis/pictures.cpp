@@ -54,7 +54,7 @@ bool side_view(const fs::path& dir, const std::string& stem, const ParticleStore
                const std::vector<SideSegment>& walls, const std::string& title, Real x_lo, Real x_hi,
                Real z_hi) {
   std::string data = "# x_m z_m radius_m speed_m_s\n";
-  for (std::size_t i = 0; i < ps.n_owned(); ++i)
+  for (const std::uint32_t i : ps.by_id())
     data += fmt::format("{:.6g} {:.6g} {:.6g} {:.6g}\n", ps.x[i].x, ps.x[i].z, ps.radius[i], norm(ps.v[i]));
   io::write_file_atomic(dir / (stem + ".dat"), data);
   const std::string script =
@@ -68,7 +68,7 @@ bool side_view(const fs::path& dir, const std::string& stem, const ParticleStore
 void write_side_frame(const fs::path& file, const ParticleStore& ps) {
   std::string bytes;
   bytes.reserve(ps.n_owned() * 4 * sizeof(float));
-  for (std::size_t i = 0; i < ps.n_owned(); ++i) {
+  for (const std::uint32_t i : ps.by_id()) {
     const float v[4] = {static_cast<float>(ps.x[i].x), static_cast<float>(ps.x[i].z),
                         static_cast<float>(ps.radius[i]), static_cast<float>(norm(ps.v[i]))};
     bytes.append(reinterpret_cast<const char*>(v), sizeof v);

@@ -11,7 +11,7 @@ namespace talus::analysis {
 RegionStats region_stats(const ParticleStore& ps, const Slab& slab) {
   RegionStats r;
   Real speed_sum = 0;
-  for (std::size_t i = 0; i < ps.n_owned(); ++i) {
+  for (const std::uint32_t i : ps.by_id()) {
     if (ps.fixed[i] || !slab.contains(ps.x[i])) continue;
     ++r.count;
     r.ke_translational += translational_ke(ps, i);
@@ -29,7 +29,7 @@ Real bulk_density(const ParticleStore& ps, Real x0, Real x1, Real width, Real co
   const Real dx = (x1 - x0) / static_cast<Real>(n_col);
   std::vector<Real> top(n_col, 0.0);
   Real mass = 0;
-  for (std::size_t i = 0; i < ps.n_owned(); ++i) {
+  for (const std::uint32_t i : ps.by_id()) {
     const Vec3& x = ps.x[i];
     if (x.x < x0 || x.x > x1) continue;
     const auto k = std::min(n_col - 1, static_cast<std::size_t>((x.x - x0) / dx));

@@ -36,7 +36,7 @@ struct RegionStats {
   Real max_speed = 0;         // m/s
 };
 
-/// Owned, free particles whose centre lies in the slab; sums in index order.
+/// Owned, free particles whose centre lies in the slab; sums in id order.
 RegionStats region_stats(const ParticleStore& ps, const Slab& slab);
 
 /// Bulk density of a bed resting on z = 0 between x0 and x1 (periodic width `width`): its mass

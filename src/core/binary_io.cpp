@@ -8,10 +8,12 @@ namespace talus {
 
 namespace {
 constexpr char kMagic[8] = {'T', 'A', 'L', 'U', 'S', 'C', 'K', 'P'};
-// 6: the pair list's histories as one slot of Reals a pair, of the size the law declares
-// (5: shear and rolling arrays; sections with checksums. 4: one unchecked stream, the build's
+// 9: particles in the cell sort's order with ids breaking ties within a cell, so the order that
+// a format-8 run was in continues no run of this build (8: the last build's rounding margins.
+// 6: the pair list's histories as one slot of Reals a pair, of the size the law declares. 5:
+// shear and rolling arrays; sections with checksums. 4: one unchecked stream, the build's
 // positions in single precision)
-constexpr std::uint32_t kFormatVersion = 8;
+constexpr std::uint32_t kFormatVersion = 9;
 constexpr const char* kEnd = "end";
 }  // namespace
 

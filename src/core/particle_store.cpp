@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
@@ -213,9 +214,16 @@ std::size_t ParticleStore::remove_owned(std::span<const std::uint8_t> remove) {
   return removed;
 }
 
+std::vector<std::uint32_t> ParticleStore::by_id() const {
+  std::vector<std::uint32_t> order(n_owned_);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [this](std::uint32_t a, std::uint32_t b) { return id[a] < id[b]; });
+  return order;
+}
+
 Real ParticleStore::owned_mass() const {
   Real m = 0;
-  for (std::size_t i = 0; i < n_owned_; ++i) m += mass[i];
+  for (const std::uint32_t i : by_id()) m += mass[i];
   return m;
 }
 

@@ -121,7 +121,12 @@ class ParticleStore {
   /// Removes owned particles whose flag is set, keeping the order of the rest. Ghosts must be
   /// cleared. Returns how many were removed.
   std::size_t remove_owned(std::span<const std::uint8_t> remove);
-  /// Total mass of owned particles that are free to move and of all owned particles.
+  /// The owned particles' indices in increasing id. Every sum over particles runs in this
+  /// order, so that its value does not depend on where the particles are stored (the cell sort,
+  /// the order they came in; one day the share each rank holds). Ids are distinct among owned
+  /// particles (the loaders refuse repeats, the builders number from one up).
+  std::vector<std::uint32_t> by_id() const;
+  /// Total mass of owned particles, summed in id order.
   Real owned_mass() const;
   /// Every array, owned and ghosts, and the ghost bookkeeping, exactly (checkpoints).
   void save(BinaryWriter& w) const;

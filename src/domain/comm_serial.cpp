@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -23,12 +24,16 @@ ExchangeResult SerialComm::exchange(ParticleStore& ps, const Box& box) {
         remove[i] = 1;
       }
     }
-    if (remove[i]) {
-      ++res.removed;
-      res.removed_mass += ps.mass[i];
-    }
   }
-  if (res.removed) ps.remove_owned(remove);
+  // The removed mass summed in id order, as every sum over particles (ParticleStore::by_id);
+  // only where some leave (the order costs a sort, at every rebuild otherwise).
+  if (std::find(remove.begin(), remove.end(), 1) == remove.end()) return res;
+  for (const std::uint32_t i : ps.by_id()) {
+    if (!remove[i]) continue;
+    ++res.removed;
+    res.removed_mass += ps.mass[i];
+  }
+  ps.remove_owned(remove);
   return res;
 }
 

@@ -120,8 +120,11 @@ void System::rebuild() {
   removed_count_ += ex.removed;
   removed_mass_ += ex.removed_mass;
   if (settings_.sort_every > 0 && n_builds_ % static_cast<std::size_t>(settings_.sort_every) == 0) {
-    // Cell order: particles near in space are near in memory.
+    // Cell order: particles near in space are near in memory. Within a cell by id, so that the
+    // order, and every sum that follows it (the pair list's rows and pairs, the j sides), is a
+    // function of the positions and ids alone, not of the order the particles came in.
     grid_.build(std::span<const Vec3>(ps_.x.data(), ps_.n_owned()), cutoff_);
+    grid_.sort_cells_by_id(std::span<const ParticleId>(ps_.id.data(), ps_.n_owned()));
     const auto order = grid_.order();
     const std::vector<std::uint32_t> perm(order.begin(), order.end());
     ps_.permute_owned(perm);
@@ -188,7 +191,8 @@ void System::compute_forces() {
   // contacts; (2) after the barrier, the j sides of its particles, their images' folded onto them when the
   // images are held locally (otherwise each image's sum goes to its owner through the Comm afterwards). Every
   // particle sums in the same order for any thread count: weight, i sides in row order, walls, j sides in
-  // pair order.
+  // pair order. Both orders follow the particles' order in memory, which the cell sort sets from their
+  // positions and ids alone (rebuild).
   const auto start = std::chrono::steady_clock::now();
   if (comm_->local_images()) {
     ps_.ensure_indexed();
@@ -427,9 +431,8 @@ void System::second_half() {
 }
 
 void System::report_instability() const {
-  const std::size_t n = ps_.n_owned();
   const Real vmax2 = settings_.max_velocity * settings_.max_velocity;
-  for (std::size_t i = 0; i < n; ++i) {
+  for (const std::uint32_t i : ps_.by_id()) {  // the lowest id: the same report for any layout
     const bool nan = !is_finite(ps_.x[i]) || !is_finite(ps_.v[i]) || !is_finite(ps_.omega[i]);
     if (nan || !(norm2(ps_.v[i]) <= vmax2)) {
       const Vec3 x = ps_.x[i], v = ps_.v[i], w = ps_.omega[i], f = ps_.f[i];
@@ -447,14 +450,14 @@ void System::report_instability() const {
 
 std::vector<Vec3> System::wall_force() const {
   std::vector<Vec3> total(walls_.size());
-  sum_wall_forces(wall_list_, total);
+  sum_wall_forces(ps_, wall_list_, total);
   return total;
 }
 
 Energy System::kinetic_energy() const {
-  // Serial sum in index order: the same value for any thread count.
+  // Serial sum in id order: the same value for any thread count and particle order.
   Energy e;
-  for (std::size_t i = 0; i < ps_.n_owned(); ++i) {
+  for (const std::uint32_t i : ps_.by_id()) {
     if (ps_.fixed[i]) continue;
     e.translational += 0.5 * ps_.mass[i] * norm2(ps_.v[i]);
     e.rotational += 0.5 * (0.4 * ps_.mass[i] * ps_.radius[i] * ps_.radius[i]) * norm2(ps_.omega[i]);

@@ -257,9 +257,10 @@ std::size_t wall_forces_of(ParticleStore& ps, WallContactList& wc, const std::ve
   });
 }
 
-void sum_wall_forces(const WallContactList& wc, std::vector<Vec3>& wall_force) {
+void sum_wall_forces(const ParticleStore& ps, const WallContactList& wc, std::vector<Vec3>& wall_force) {
   std::fill(wall_force.begin(), wall_force.end(), Vec3{});
-  for (std::size_t e = 0; e < wc.size(); ++e) wall_force[wc.wall[e]] -= wc.force[e];
+  for (const std::uint32_t i : ps.by_id())
+    for (std::uint32_t e = wc.offset[i]; e < wc.offset[i + 1]; ++e) wall_force[wc.wall[e]] -= wc.force[e];
 }
 
 std::size_t compute_wall_forces(ParticleStore& ps, WallContactList& wc, const std::vector<Wall>& walls,
@@ -273,7 +274,7 @@ std::size_t compute_wall_forces(ParticleStore& ps, WallContactList& wc, const st
     contacts += mine;
   });
   wall_force.assign(walls.size(), Vec3{});
-  sum_wall_forces(wc, wall_force);
+  sum_wall_forces(ps, wc, wall_force);
   return contacts;
 }
 

@@ -50,10 +50,11 @@ std::size_t compute_wall_forces(ParticleStore& ps, WallContactList& wc, const st
 /// compute_wall_forces in two pieces, for callers that run the first inside a pass of their own:
 /// the forces on the owned particles [begin, end) (called by the thread that owns that share;
 /// returns the closed contacts among them), then, once every share is done, the total on each
-/// wall (`wall_force` sized to the walls).
+/// wall (`wall_force` sized to the walls), summed particle by particle in id order (the same
+/// total whatever the particles' order in memory).
 std::size_t wall_forces_of(ParticleStore& ps, WallContactList& wc, const std::vector<Wall>& walls,
                            const ContactTable& table, NormalKind normal, RollingKind rolling, Real dt,
                            std::size_t begin, std::size_t end);
-void sum_wall_forces(const WallContactList& wc, std::vector<Vec3>& wall_force);
+void sum_wall_forces(const ParticleStore& ps, const WallContactList& wc, std::vector<Vec3>& wall_force);
 
 }  // namespace talus

@@ -91,7 +91,7 @@ void write_particles_csv(const std::filesystem::path& path, const ParticleStore&
   const std::size_t n = ps.n_owned();
   text.reserve(64 + n * 11 * 24);
   fmt::format_to(std::back_inserter(text), "{},{}\n", kParticleCsvHeader, kParticleCsvAngularColumns);
-  for (std::size_t i = 0; i < n; ++i) {
+  for (const std::uint32_t i : ps.by_id()) {  // the file does not depend on the storage order
     const Vec3& x = ps.x[i];
     const Vec3& v = ps.v[i];
     const Vec3& w = ps.omega[i];

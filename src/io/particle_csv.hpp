@@ -39,7 +39,7 @@ std::vector<CsvParticle> read_particles_csv(const std::filesystem::path& path);
 /// The same from the file's bytes; `file` names it in messages.
 std::vector<CsvParticle> parse_particles_csv(std::string_view content, const std::string& file);
 
-/// Writes the owned particles of `ps` (ghosts are not written), with angular velocity columns,
+/// Writes the owned particles of `ps` in id order (ghosts are not written), with angular velocity columns,
 /// every number as %.17g so reading it back is exact. Atomic (write_file_atomic).
 void write_particles_csv(const std::filesystem::path& path, const ParticleStore& ps);
 

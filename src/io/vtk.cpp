@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstring>
 #include <iterator>
+#include <numeric>
 #include <string_view>
 
 #include "core/error.hpp"
@@ -75,13 +76,14 @@ void data_array(std::string& out, std::string_view indent, std::string_view name
   fmt::format_to(std::back_inserter(out), "\n{}</DataArray>\n", indent);
 }
 
-std::vector<double> flatten(std::span<const Vec3> v) {
+// The vectors of the particles `order`, one after the other, as x y z.
+std::vector<double> flatten(std::span<const Vec3> v, std::span<const std::uint32_t> order) {
   std::vector<double> out;
-  out.reserve(v.size() * 3);
-  for (const Vec3& a : v) {
-    out.push_back(a.x);
-    out.push_back(a.y);
-    out.push_back(a.z);
+  out.reserve(order.size() * 3);
+  for (const std::uint32_t i : order) {
+    out.push_back(v[i].x);
+    out.push_back(v[i].y);
+    out.push_back(v[i].z);
   }
   return out;
 }
@@ -100,18 +102,19 @@ void end_polydata(std::string& out) { out += "    </Piece>\n  </PolyData>\n</VTK
 }  // namespace
 
 void write_particles_vtp(const std::filesystem::path& path, const ParticleStore& ps) {
-  const std::size_t n = ps.n_owned();
-  const auto owned = [n](const auto& a) { return std::span(a.data(), n); };
-
+  // In id order: the file does not depend on where the particles are stored.
+  const std::vector<std::uint32_t> order = ps.by_id();
+  const std::size_t n = order.size();
   std::vector<std::int64_t> ids(n), connectivity(n), offsets(n);
-  std::vector<double> speed(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    ids[i] = ps.id[i].value;
-    connectivity[i] = static_cast<std::int64_t>(i);
-    offsets[i] = static_cast<std::int64_t>(i + 1);
-    speed[i] = norm(ps.v[i]);
+  std::vector<double> speed(n), radius(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t i = order[k];
+    ids[k] = ps.id[i].value;
+    connectivity[k] = static_cast<std::int64_t>(k);
+    offsets[k] = static_cast<std::int64_t>(k + 1);
+    speed[k] = norm(ps.v[i]);
+    radius[k] = ps.radius[i];
   }
-  const std::vector<double> radius(ps.radius.begin(), ps.radius.begin() + static_cast<std::ptrdiff_t>(n));
 
   std::string out;
   out.reserve(1024 + n * 200);
@@ -124,11 +127,11 @@ void write_particles_vtp(const std::filesystem::path& path, const ParticleStore&
   out += "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
   data_array(out, in, "id", 1, ids);
   data_array(out, in, "radius", 1, radius);
-  data_array(out, in, "velocity", 3, flatten(owned(ps.v)));
+  data_array(out, in, "velocity", 3, flatten(ps.v, order));
   data_array(out, in, "speed", 1, speed);
-  data_array(out, in, "angular_velocity", 3, flatten(owned(ps.omega)));
+  data_array(out, in, "angular_velocity", 3, flatten(ps.omega, order));
   out += "      </PointData>\n      <Points>\n";
-  data_array(out, in, "Points", 3, flatten(owned(ps.x)));
+  data_array(out, in, "Points", 3, flatten(ps.x, order));
   out += "      </Points>\n      <Verts>\n";
   data_array(out, in, "connectivity", 1, connectivity);
   data_array(out, in, "offsets", 1, offsets);
@@ -165,7 +168,9 @@ void write_walls_vtp(const std::filesystem::path& path, std::span<const WallPoly
   out += "      <CellData Scalars=\"wall_index\">\n";
   data_array(out, in, "wall_index", 1, wall_index);
   out += "      </CellData>\n      <Points>\n";
-  data_array(out, in, "Points", 3, flatten(points));
+  std::vector<std::uint32_t> all(points.size());
+  std::iota(all.begin(), all.end(), 0u);
+  data_array(out, in, "Points", 3, flatten(points, all));
   out += "      </Points>\n      <Polys>\n";
   data_array(out, in, "connectivity", 1, connectivity);
   data_array(out, in, "offsets", 1, offsets);

@@ -13,7 +13,7 @@
 
 namespace talus::io {
 
-/// Writes the owned particles of `ps` (ghosts are not written): Points = positions (m); one Verts
+/// Writes the owned particles of `ps` in id order (ghosts are not written): Points = positions (m); one Verts
 /// cell per particle so ParaView shows them; PointData id (Int64), radius (m), velocity (m/s, 3
 /// components), speed (m/s), angular_velocity (rad/s, 3 components), all Float64 but id.
 void write_particles_vtp(const std::filesystem::path& path, const ParticleStore& ps);

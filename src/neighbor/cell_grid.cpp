@@ -46,6 +46,24 @@ void CellGrid::build(std::span<const Vec3> points, Real cell_size) {
     sorted_[fill[point_cell_[i]]++] = static_cast<std::uint32_t>(i);
 }
 
+void CellGrid::sort_cells_by_id(std::span<const ParticleId> id) {
+  // Cells hold a few points each (the edge is about two diameters): one pass over the runs of
+  // equal cell in sorted_, each put in order by insertion (stable, and no allocation, which
+  // std::stable_sort makes for every run).
+  const std::size_t n = sorted_.size();
+  std::size_t q0 = 0;
+  while (q0 < n) {
+    std::size_t q1 = q0 + 1;
+    for (; q1 < n && point_cell_[sorted_[q1]] == point_cell_[sorted_[q0]]; ++q1) {
+      const std::uint32_t k = sorted_[q1];
+      std::size_t q = q1;
+      for (; q > q0 && id[k] < id[sorted_[q - 1]]; --q) sorted_[q] = sorted_[q - 1];
+      sorted_[q] = k;
+    }
+    q0 = q1;
+  }
+}
+
 std::array<int, 3> CellGrid::coords_of(const Vec3& p) const {
   std::array<int, 3> c{};
   // Clamped as a double, before the conversion: a position far outside the grid, infinite or NaN

@@ -6,6 +6,7 @@
 #include <span>
 #include <vector>
 
+#include "core/types.hpp"
 #include "core/vec3.hpp"
 
 namespace talus {
@@ -31,6 +32,11 @@ class CellGrid {
   }
   /// All binned points in cell order, stable within a cell (valid until the next build).
   std::span<const std::uint32_t> order() const { return sorted_; }
+  /// Reorders each cell's points by increasing id[point] (equal ids keep index order). After it,
+  /// order() depends only on where the points are and on their ids, not on the order they were
+  /// given in: System's cell sort uses it, so that the particles' order in memory, and with it
+  /// every force sum's order, is the same whatever order they came in.
+  void sort_cells_by_id(std::span<const ParticleId> id);
   /// Cell index of each binned point (valid until the next build).
   std::span<const std::int64_t> point_cells() const { return point_cell_; }
 

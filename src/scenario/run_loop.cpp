@@ -34,17 +34,24 @@ void RunLoop::sample() {
   last_good_time_ = hooks_.run_time(sys_);
 }
 
+std::int64_t RunLoop::vtk_offset() const { return hooks_.run_step(sys_) - sys_.step_count(); }
+
 std::int64_t RunLoop::next_stop(std::int64_t s, std::int64_t last) const {
   std::int64_t next = last;
-  for (const std::int64_t period : {sample_every_, vtk_every_, kProgressEvery})
-    if (period > 0) next = std::min(next, (s / period + 1) * period);
+  for (const std::int64_t period : {sample_every_, kProgressEvery})
+    next = std::min(next, (s / period + 1) * period);
+  if (vtk_every_ > 0) {
+    const std::int64_t off = vtk_offset();
+    next = std::min(next, ((s + off) / vtk_every_ + 1) * vtk_every_ - off);
+  }
   for (const StepEvent& e : events_)
     if (e.step > s) next = std::min(next, e.step);
   return next;
 }
 
 void RunLoop::outputs_at(std::int64_t step, const Stage& stage, bool sampled) {
-  if (vtk_every_ && (step % vtk_every_ == 0 || (stage.snapshot_at_end && step == stage.last))) {
+  if (vtk_every_ &&
+      ((step + vtk_offset()) % vtk_every_ == 0 || (stage.snapshot_at_end && step == stage.last))) {
     ScopedTimer timer(sys_.timers(), Phase::output);
     snapshots_.write(sys_, hooks_.run_time(sys_));
   }

@@ -80,6 +80,10 @@ class RunLoop {
 
  private:
   std::int64_t next_stop(std::int64_t s, std::int64_t last) const;
+  /// The run's steps before this System's first (StageHooks::run_step): VTK snapshots fall on
+  /// the run's clock, every vtk_interval of it, also after the flume's flow system takes over
+  /// from the fill's at a settle time off that grid.
+  std::int64_t vtk_offset() const;
   void outputs_at(std::int64_t step, const Stage& stage, bool sampled);
   void write_failure(const std::string& error) const;
 

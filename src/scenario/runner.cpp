@@ -139,7 +139,7 @@ json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& 
   const Energy e = sys.kinetic_energy();
   const ParticleStore& ps = sys.particles();
   Real vx = 0;
-  for (std::size_t i = 0; i < ps.n_owned(); ++i) vx += ps.v[i].x;
+  for (const std::uint32_t i : ps.by_id()) vx += ps.v[i].x;
   // Every segment's timing but this one's comes from the checkpoint (facts.earlier).
   const SegmentTotals all = f.earlier.plus(f.wall_s, f.timed_s, f.timed_steps, sys.timers(), true);
   const auto per_s = [&](std::int64_t steps, double s) {

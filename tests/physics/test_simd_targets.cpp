@@ -64,7 +64,8 @@ TEST(SimdTargets, DensePourSameBytesOnEveryTarget) {
 }
 
 // Regression reference, not a physical expectation: the chute benchmark's state at step 22,000 as
-// recorded from the build of 2026-12-21 (Highway targets avx512, avx2 and scalar on an AMD EPYC,
+// recorded from the build of 2026-12-21 whose cell sort orders each cell's particles by id (the
+// same bits whatever order they came in; Highway targets avx512, avx2 and scalar on an AMD EPYC,
 // GCC 12.2, every target giving these bits). Any build on any CPU that drifts from them has
 // changed the arithmetic (an operation's order, a contraction into an fma, a new rounding) and
 // must say why and record new values. The physics is checked elsewhere against LIGGGHTS (4.3328 J
@@ -74,9 +75,9 @@ TEST(SimdTargets, ChuteStepTwentyTwoThousandRegressionReference) {
   TempDir tmp("chute_reference");
   const auto s = run(cfg, tmp / "chute", 2);
   EXPECT_EQ(s["steps"].get<long long>(), 22000);
-  EXPECT_EQ(s["ke_translational_J"].get<double>(), 0x1.1540edb2302ffp+2) << s["ke_translational_J"];
-  EXPECT_EQ(s["ke_rotational_J"].get<double>(), 0x1.03f9be4b63a10p-7) << s["ke_rotational_J"];
-  EXPECT_EQ(s["mean_vx_m_s"].get<double>(), 0x1.2e0ed53442cb9p+0) << s["mean_vx_m_s"];
+  EXPECT_EQ(s["ke_translational_J"].get<double>(), 0x1.1558dbc5e8658p+2) << s["ke_translational_J"];
+  EXPECT_EQ(s["ke_rotational_J"].get<double>(), 0x1.0377ac1f07617p-7) << s["ke_rotational_J"];
+  EXPECT_EQ(s["mean_vx_m_s"].get<double>(), 0x1.2e1c03ae96fdbp+0) << s["mean_vx_m_s"];
   EXPECT_EQ(s["neighbor_builds"].get<long long>(), 56);
 }
 
