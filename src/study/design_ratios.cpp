@@ -101,6 +101,32 @@ std::vector<Window> energy_windows() {
   return w;
 }
 
+namespace {
+
+// The sample-by-sample readings of r.energy_series around the case's impact (NaN without one):
+// the mean before it, the lowest within kSettleAfterImpact of it, the highest from then on and
+// when.
+void energy_samples(DesignRatios& r, double impact) {
+  r.energy_before = r.energy_impact_low = r.energy_peak = r.energy_peak_time = kNaN;
+  if (!std::isfinite(impact)) return;
+  double before_sum = 0;
+  int before_n = 0;
+  for (const auto& [t, q] : r.energy_series) {
+    if (t < impact) {
+      before_sum += q;
+      ++before_n;
+    } else if (t < impact + kSettleAfterImpact) {
+      if (!(q >= r.energy_impact_low)) r.energy_impact_low = q;
+    } else if (!(q <= r.energy_peak)) {
+      r.energy_peak = q;
+      r.energy_peak_time = t;
+    }
+  }
+  if (before_n) r.energy_before = before_sum / before_n;
+}
+
+}  // namespace
+
 DesignRatios design_ratios(const io::CsvTable& c, double c_impact, const io::CsvTable& ctl,
                            double ctl_impact) {
   DesignRatios r;
@@ -116,12 +142,8 @@ DesignRatios design_ratios(const io::CsvTable& c, double c_impact, const io::Csv
   // E/E_c on the case's clock: both runs are the same flow until impact, so the same time after
   // release compares the same flow.
   const EnergyU ea(c), eb(ctl);
-  std::vector<double> ts, ratios;
-  for (const auto& [t, q] : ratio_series(ea, eb)) {
-    ts.push_back(t);
-    ratios.push_back(q);
-  }
-  r.energy_peak = std::isfinite(c_impact) ? peak_after(ts, ratios, c_impact + kSettleAfterImpact) : kNaN;
+  r.energy_series = ratio_series(ea, eb);
+  energy_samples(r, c_impact);
   r.energy_window_peak = kNaN;
   for (const Window w : energy_windows()) {
     const double control = window_mean(eb.t, eb.e, c_impact, w);

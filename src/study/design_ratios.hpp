@@ -53,9 +53,13 @@ struct DesignRatios {
   double k_peak_mean = 0;                  // peak mean speed in D over the control's (the paper's k)
   double k_peak_max = 0;                   // peak maximum speed in D (one particle) over the control's
   std::vector<WindowRatio> k_window;       // mean speed in D over each window after each run's impact
-  double energy_peak = 0;                  // highest E/E_c sample more than `kSettleAfterImpact` after impact
+  double energy_peak = 0;                  // highest E/E_c sample `kSettleAfterImpact` or more after impact
+  double energy_peak_time = 0;             // and when, s after release
+  double energy_before = 0;                // mean E/E_c sample before impact (the same flow: near 1)
+  double energy_impact_low = 0;            // lowest E/E_c sample within `kSettleAfterImpact` of impact
   double energy_window_peak = 0;           // highest windowed E/E_c of those windows
   std::vector<WindowRatio> energy_window;  // E/E_c as the ratio of window means, after impact
+  std::vector<std::pair<double, double>> energy_series;  // energy_ratio_series: (t, E/E_c)
 };
 
 /// The windows the report states: k over 0-0.1, 0-0.25 and 0-0.5 s after impact (the first surge

@@ -359,37 +359,25 @@ Cases read_cases(const fs::path& study_dir, const StudyPlan& plan, std::vector<s
 
 // ---- Fig. 6: E/E_c in region U against time, per angle -----------------------------------------
 
-// A deflector case's E/E_c series against its control of the same R_c, and what it says of the paper.
+// A deflector case's E/E_c series against its control of the same R_c, and what it says of the paper
+// (the readings are design_ratios', as in the ratios table).
 void add_energy_ratio(Figure& f, const CaseData& c, const CaseData& ctl) {
-  Series s{fmt::format("{} ({}, R_c = {} mm)", c.name, alpha_label(c.geo("alpha_deg")),
-                       show(1000 * c.geo("Rc_m"))),
-           energy_ratio_series(c.ts, ctl.ts)};
-  double before_sum = 0, after_peak = kNaN, at_impact_min = kNaN, t_peak = kNaN;
-  int before_n = 0;
   const double impact = c.val("impact_time_s");
-  for (const auto& [t, r] : s.points) {
-    if (std::isfinite(impact) && t < impact) {
-      before_sum += r;
-      ++before_n;
-    }
-    if (std::isfinite(impact) && t >= impact && t < impact + kSettleAfterImpact)
-      at_impact_min = std::isfinite(at_impact_min) ? std::min(at_impact_min, r) : r;
-    if (std::isfinite(impact) && t > impact + kSettleAfterImpact && !(r <= after_peak)) {
-      after_peak = r;
-      t_peak = t;
-    }
-  }
-  const double before = before_n ? before_sum / before_n : kNaN;
+  DesignRatios d = design_ratios(c.ts, impact, ctl.ts, ctl.val("impact_time_s"));
   // How much energy the control still has where the ratio peaks: a peak where E_c is a few per
   // cent of its own is a ratio of two nearly empty regions (the deposit has stopped the flow).
-  const double ec_share = energy_share_of_peak(ctl.ts, t_peak);
+  const double ec_share = energy_share_of_peak(ctl.ts, d.energy_peak_time);
   f.ours.push_back(fmt::format(
       "{}: mean E/E_c before impact {} ({}), lowest within 0.1 s of impact (t = {} s) {}, "
       "highest afterwards {} at t = {} s, where E_c is {} % of its peak ({}).",
-      c.name, show(before), std::abs(before - 1) <= 0.1 ? "agrees: near 1" : "differs from the paper's ~1",
-      show(impact), show(at_impact_min), show(after_peak), show(t_peak), show(100 * ec_share, 2),
-      after_peak >= 1.05 && after_peak <= 1.3 ? "agrees with the paper's ~1.15"
-                                              : "differs from the paper's ~1.15"));
+      c.name, show(d.energy_before),
+      std::abs(d.energy_before - 1) <= 0.1 ? "agrees: near 1" : "differs from the paper's ~1", show(impact),
+      show(d.energy_impact_low), show(d.energy_peak), show(d.energy_peak_time), show(100 * ec_share, 2),
+      d.energy_peak >= 1.05 && d.energy_peak <= 1.3 ? "agrees with the paper's ~1.15"
+                                                    : "differs from the paper's ~1.15"));
+  Series s{fmt::format("{} ({}, R_c = {} mm)", c.name, alpha_label(c.geo("alpha_deg")),
+                       show(1000 * c.geo("Rc_m"))),
+           std::move(d.energy_series)};
   if (!s.points.empty()) f.series.push_back(std::move(s));
 }
 
