@@ -84,10 +84,6 @@ double peak_after(const std::vector<double>& t, const std::vector<double>& y, do
   return best;
 }
 
-std::vector<std::pair<double, double>> energy_ratio_series(const io::CsvTable& c, const io::CsvTable& ctl) {
-  return ratio_series(EnergyU(c), EnergyU(ctl));
-}
-
 double energy_share_of_peak(const io::CsvTable& run, double t) {
   const EnergyU e(run);
   return e.peak > 0 ? interpolate(e.t, e.e, t) / e.peak : kNaN;

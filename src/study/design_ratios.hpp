@@ -20,11 +20,6 @@ namespace talus::study {
 /// Linear interpolation of y(x) at xq (x increasing); NaN outside.
 double interpolate(const std::vector<double>& x, const std::vector<double>& y, double xq);
 
-/// E/E_c sample by sample after the gate's removal: the case's translational kinetic energy in U
-/// over the control's, interpolated to the case's times, where the control's is above
-/// kEnergyFloor of its peak; (t, ratio) pairs.
-std::vector<std::pair<double, double>> energy_ratio_series(const io::CsvTable& c, const io::CsvTable& ctl);
-
 /// A run's translational kinetic energy in U at time t (after release) as a share of its peak:
 /// where a control's share is a few per cent, E/E_c is a ratio of two nearly empty regions.
 double energy_share_of_peak(const io::CsvTable& run, double t);
@@ -59,7 +54,10 @@ struct DesignRatios {
   double energy_impact_low = 0;            // lowest E/E_c sample within `kSettleAfterImpact` of impact
   double energy_window_peak = 0;           // highest windowed E/E_c of those windows
   std::vector<WindowRatio> energy_window;  // E/E_c as the ratio of window means, after impact
-  std::vector<std::pair<double, double>> energy_series;  // energy_ratio_series: (t, E/E_c)
+  // E/E_c sample by sample after the gate's removal, (t, E/E_c): the case's translational kinetic
+  // energy in U over the control's, interpolated to the case's times, where the control's is
+  // above kEnergyFloor of its peak.
+  std::vector<std::pair<double, double>> energy_series;
 };
 
 /// The windows the report states: k over 0-0.1, 0-0.25 and 0-0.5 s after impact (the first surge

@@ -78,12 +78,12 @@ TEST(DesignRatios, NoDataGivesNaNNotANumberFromNothing) {
   const DesignRatios e = design_ratios(series(0.45, 1, 1), 0.45, series(0.40, 1, 0), 0.40);
   EXPECT_TRUE(std::isnan(e.energy_peak));
   EXPECT_TRUE(std::isnan(e.energy_window_peak));
-  EXPECT_TRUE(energy_ratio_series(series(0.45, 1, 1), series(0.40, 1, 0)).empty());
+  EXPECT_TRUE(e.energy_series.empty());
 }
 
-TEST(EnergyRatioSeries, LeavesOutWhereTheControlIsNearlyEmpty) {
+TEST(DesignRatios, EnergySeriesLeavesOutWhereTheControlIsNearlyEmpty) {
   const io::CsvTable c = series(0.45, 1, 2.0), ctl = series(0.40, 1, 1.0);
-  const auto s = energy_ratio_series(c, ctl);
+  const auto s = design_ratios(c, 0.45, ctl, 0.40).energy_series;
   ASSERT_FALSE(s.empty());
   // exp(-(t - 0.3)^2 / 0.2) > 0.01 for |t - 0.3| < sqrt(0.2 ln 100) = 0.960 s.
   for (const auto& [t, q] : s) {
