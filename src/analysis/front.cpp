@@ -38,10 +38,21 @@ Front flow_front(const ParticleStore& ps, Real x_limit, Real fraction) {
   return f;
 }
 
-Real flow_depth(const ParticleStore& ps, const Slab& slab, Real width, Real layer, Real solid_fraction) {
+namespace {
+
+// The free particles whose centre lies in the slab above the base (z >= 0), in id order.
+std::vector<std::uint32_t> in_column(const ParticleStore& ps, const Slab& slab) {
+  std::vector<std::uint32_t> in;
+  for (const std::uint32_t i : ps.by_id())
+    if (!ps.fixed[i] && slab.contains(ps.x[i]) && ps.x[i].z >= 0) in.push_back(i);
+  return in;
+}
+
+// flow_depth over the particles `in` of the column.
+Real depth_of(const ParticleStore& ps, const std::vector<std::uint32_t>& in, const Slab& slab, Real width,
+              Real layer, Real solid_fraction) {
   std::vector<Real> solid;  // solid volume per layer, m^3
-  for (const std::uint32_t i : ps.by_id()) {
-    if (ps.fixed[i] || !slab.contains(ps.x[i]) || ps.x[i].z < 0) continue;
+  for (const std::uint32_t i : in) {
     const auto k = static_cast<std::size_t>(ps.x[i].z / layer);
     if (k >= solid.size()) solid.resize(k + 1, 0.0);
     solid[k] += sphere_volume(ps.radius[i]);
@@ -52,13 +63,20 @@ Real flow_depth(const ParticleStore& ps, const Slab& slab, Real width, Real laye
   return static_cast<Real>(k) * layer;
 }
 
+}  // namespace
+
+Real flow_depth(const ParticleStore& ps, const Slab& slab, Real width, Real layer, Real solid_fraction) {
+  return depth_of(ps, in_column(ps, slab), slab, width, layer, solid_fraction);
+}
+
 StationStats flow_station(const ParticleStore& ps, const Slab& slab, Real width, Real layer,
                           Real solid_fraction) {
   StationStats s;
-  s.depth = flow_depth(ps, slab, width, layer, solid_fraction);
+  const std::vector<std::uint32_t> in = in_column(ps, slab);  // one id order for both sums
+  s.depth = depth_of(ps, in, slab, width, layer, solid_fraction);
   Real mass = 0, momentum = 0;
-  for (const std::uint32_t i : ps.by_id()) {
-    if (ps.fixed[i] || !slab.contains(ps.x[i]) || ps.x[i].z < 0 || ps.x[i].z >= s.depth) continue;
+  for (const std::uint32_t i : in) {
+    if (ps.x[i].z >= s.depth) continue;
     ++s.count;
     mass += ps.mass[i];
     momentum += ps.mass[i] * ps.v[i].x;

@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <cstring>
 #include <iterator>
-#include <numeric>
 #include <string_view>
 
 #include "core/error.hpp"
@@ -76,14 +75,13 @@ void data_array(std::string& out, std::string_view indent, std::string_view name
   fmt::format_to(std::back_inserter(out), "\n{}</DataArray>\n", indent);
 }
 
-// The vectors of the particles `order`, one after the other, as x y z.
-std::vector<double> flatten(std::span<const Vec3> v, std::span<const std::uint32_t> order) {
+std::vector<double> flatten(std::span<const Vec3> v) {
   std::vector<double> out;
-  out.reserve(order.size() * 3);
-  for (const std::uint32_t i : order) {
-    out.push_back(v[i].x);
-    out.push_back(v[i].y);
-    out.push_back(v[i].z);
+  out.reserve(v.size() * 3);
+  for (const Vec3& a : v) {
+    out.push_back(a.x);
+    out.push_back(a.y);
+    out.push_back(a.z);
   }
   return out;
 }
@@ -107,6 +105,7 @@ void write_particles_vtp(const std::filesystem::path& path, const ParticleStore&
   const std::size_t n = order.size();
   std::vector<std::int64_t> ids(n), connectivity(n), offsets(n);
   std::vector<double> speed(n), radius(n);
+  std::vector<Vec3> x(n), v(n), omega(n);
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint32_t i = order[k];
     ids[k] = ps.id[i].value;
@@ -114,6 +113,9 @@ void write_particles_vtp(const std::filesystem::path& path, const ParticleStore&
     offsets[k] = static_cast<std::int64_t>(k + 1);
     speed[k] = norm(ps.v[i]);
     radius[k] = ps.radius[i];
+    x[k] = ps.x[i];
+    v[k] = ps.v[i];
+    omega[k] = ps.omega[i];
   }
 
   std::string out;
@@ -127,11 +129,11 @@ void write_particles_vtp(const std::filesystem::path& path, const ParticleStore&
   out += "      <PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
   data_array(out, in, "id", 1, ids);
   data_array(out, in, "radius", 1, radius);
-  data_array(out, in, "velocity", 3, flatten(ps.v, order));
+  data_array(out, in, "velocity", 3, flatten(v));
   data_array(out, in, "speed", 1, speed);
-  data_array(out, in, "angular_velocity", 3, flatten(ps.omega, order));
+  data_array(out, in, "angular_velocity", 3, flatten(omega));
   out += "      </PointData>\n      <Points>\n";
-  data_array(out, in, "Points", 3, flatten(ps.x, order));
+  data_array(out, in, "Points", 3, flatten(x));
   out += "      </Points>\n      <Verts>\n";
   data_array(out, in, "connectivity", 1, connectivity);
   data_array(out, in, "offsets", 1, offsets);
@@ -168,9 +170,7 @@ void write_walls_vtp(const std::filesystem::path& path, std::span<const WallPoly
   out += "      <CellData Scalars=\"wall_index\">\n";
   data_array(out, in, "wall_index", 1, wall_index);
   out += "      </CellData>\n      <Points>\n";
-  std::vector<std::uint32_t> all(points.size());
-  std::iota(all.begin(), all.end(), 0u);
-  data_array(out, in, "Points", 3, flatten(points, all));
+  data_array(out, in, "Points", 3, flatten(points));
   out += "      </Points>\n      <Polys>\n";
   data_array(out, in, "connectivity", 1, connectivity);
   data_array(out, in, "offsets", 1, offsets);

@@ -357,13 +357,32 @@ Cases read_cases(const fs::path& study_dir, const StudyPlan& plan, std::vector<s
   return cases;
 }
 
+// A deflector case, its same-R_c control and the ratios between them.
+struct CaseRatios {
+  const CaseData* c;
+  const CaseData* ctl;
+  DesignRatios r;
+};
+
+std::vector<CaseRatios> case_ratios(const Cases& cases) {
+  std::vector<CaseRatios> out;
+  for (const CaseData& c : cases.list) {
+    if (!c.completed || !c.deflector()) continue;
+    if (const CaseData* ctl = cases.control(c, "same_effective_height"))
+      out.push_back(
+          {&c, ctl, design_ratios(c.ts, c.val("impact_time_s"), ctl->ts, ctl->val("impact_time_s"))});
+  }
+  return out;
+}
+
 // ---- Fig. 6: E/E_c in region U against time, per angle -----------------------------------------
 
 // A deflector case's E/E_c series against its control of the same R_c, and what it says of the paper
 // (the readings are design_ratios', as in the ratios table).
-void add_energy_ratio(Figure& f, const CaseData& c, const CaseData& ctl) {
+void add_energy_ratio(Figure& f, const CaseRatios& x) {
+  const CaseData &c = *x.c, &ctl = *x.ctl;
+  const DesignRatios& d = x.r;
   const double impact = c.val("impact_time_s");
-  DesignRatios d = design_ratios(c.ts, impact, ctl.ts, ctl.val("impact_time_s"));
   // How much energy the control still has where the ratio peaks: a peak where E_c is a few per
   // cent of its own is a ratio of two nearly empty regions (the deposit has stopped the flow).
   const double ec_share = energy_share_of_peak(ctl.ts, d.energy_peak_time);
@@ -375,13 +394,13 @@ void add_energy_ratio(Figure& f, const CaseData& c, const CaseData& ctl) {
       show(d.energy_impact_low), show(d.energy_peak), show(d.energy_peak_time), show(100 * ec_share, 2),
       d.energy_peak >= 1.05 && d.energy_peak <= 1.3 ? "agrees with the paper's ~1.15"
                                                     : "differs from the paper's ~1.15"));
-  Series s{fmt::format("{} ({}, R_c = {} mm)", c.name, alpha_label(c.geo("alpha_deg")),
-                       show(1000 * c.geo("Rc_m"))),
-           std::move(d.energy_series)};
-  if (!s.points.empty()) f.series.push_back(std::move(s));
+  if (!d.energy_series.empty())
+    f.series.push_back(Series{fmt::format("{} ({}, R_c = {} mm)", c.name, alpha_label(c.geo("alpha_deg")),
+                                          show(1000 * c.geo("Rc_m"))),
+                              d.energy_series});
 }
 
-Figure fig6_energy_ratio(const Cases& cases) {
+Figure fig6_energy_ratio(const std::vector<CaseRatios>& ratios) {
   Figure f{"fig6_energy_ratio", "Kinetic energy in region U relative to the control with the same R_c",
            "time after gate removal t (s)", "E / E_c (translational kinetic energy in U)"};
   f.style = "lines lw 2";
@@ -389,10 +408,7 @@ Figure fig6_energy_ratio(const Cases& cases) {
   f.paper =
       "Near 1 before impact; a sharp drop at impact (about t = 0.44 s for alpha = 90 deg); a peak of "
       "about 1.15 once overflow starts (Fig. 6).";
-  for (const CaseData& c : cases.list) {
-    if (!c.completed || !c.deflector()) continue;
-    if (const CaseData* ctl = cases.control(c, "same_effective_height")) add_energy_ratio(f, c, *ctl);
-  }
+  for (const CaseRatios& x : ratios) add_energy_ratio(f, x);
   return f;
 }
 
@@ -730,24 +746,6 @@ void add_table(Pages& pages, const std::string& title, const std::string& intro,
 
 std::string window_label(const Window& w) { return fmt::format("{:g}-{:g} s", w.from, w.to); }
 
-// A deflector case, its same-R_c control and the ratios between them.
-struct CaseRatios {
-  const CaseData* c;
-  const CaseData* ctl;
-  DesignRatios r;
-};
-
-std::vector<CaseRatios> case_ratios(const Cases& cases) {
-  std::vector<CaseRatios> out;
-  for (const CaseData& c : cases.list) {
-    if (!c.completed || !c.deflector()) continue;
-    if (const CaseData* ctl = cases.control(c, "same_effective_height"))
-      out.push_back(
-          {&c, ctl, design_ratios(c.ts, c.val("impact_time_s"), ctl->ts, ctl->val("impact_time_s"))});
-  }
-  return out;
-}
-
 // mean ± sample standard deviation [min - max] of the finite values, and how many there are.
 struct Spread {
   double mean = kNaN, sd = kNaN, lo = kNaN, hi = kNaN;
@@ -913,7 +911,8 @@ void add_case_table(Pages& pages, const Cases& cases) {
 
 // report.md and report.html: the missing cases, every figure, then the table of cases.
 void write_pages(ReportResult& res, const fs::path& study_dir, const std::string& study_name,
-                 const Cases& cases, const std::vector<Figure>& figures) {
+                 const Cases& cases, const std::vector<CaseRatios>& ratios,
+                 const std::vector<Figure>& figures) {
   Pages pages;
   // The folder by its name only: a report is read where it was copied to, not where it ran.
   fs::path folder = fs::absolute(study_dir).lexically_normal();
@@ -929,7 +928,6 @@ void write_pages(ReportResult& res, const fs::path& study_dir, const std::string
     pages.md += "\n";
   }
   for (const Figure& f : figures) add_figure(pages, res, f);
-  const std::vector<CaseRatios> ratios = case_ratios(cases);
   add_design_ratios(pages, res.dir, ratios);
   add_replicate_spread(pages, ratios);
   add_approach_flow(pages, cases);
@@ -955,15 +953,17 @@ ReportResult write_report(const fs::path& study_dir) {
   res.dir = study_dir / "report";
   fs::create_directories(res.dir);
   const Cases cases = read_cases(study_dir, plan, res.missing);
-  // (in this order: a damaged file of a case is refused by the first figure that reads it)
+  // Every deflector case against its same-R_c control, once: Fig. 6 and the ratio tables read it.
+  const std::vector<CaseRatios> ratios = case_ratios(cases);
+  // (in this order: a damaged file of a case is refused by the first reader that needs it)
   std::vector<Figure> figures;
-  figures.push_back(fig6_energy_ratio(cases));
+  figures.push_back(fig6_energy_ratio(ratios));
   figures.push_back(fig9_overflow_velocity_ratio(cases));
   figures.push_back(fig10_reduction_factor(cases));
   figures.push_back(fig8_deadzones(cases));
   figures.push_back(fig5_velocity_profiles(cases));
   write_cases_csv(res.dir / "cases.csv", cases);
-  write_pages(res, study_dir, plan.name, cases, figures);
+  write_pages(res, study_dir, plan.name, cases, ratios, figures);
   return res;
 }
 
