@@ -17,11 +17,12 @@ packages=(
   gnuplot-nox                     # figures
   libhwy-dev                      # portable SIMD with run-time dispatch (Google Highway)
   libxxhash-dev                   # checkpoint checksums
+  libopenmpi-dev openmpi-bin      # one case over MPI ranks (TALUS_MPI; tests/mpi on loopback)
   clang libclang-rt-dev llvm      # fuzzing (scripts/fuzz.sh): clang, libFuzzer + sanitizer runtimes, llvm-symbolizer
   clang-format clang-tidy         # scripts/check_format.sh (.clang-format); clang-tidy -p BUILD (.clang-tidy)
 )
 # Optional, for bench/compare.sh (side-by-side with LIGGGHTS); not needed to build or test.
-if [[ "${TALUS_WITH_LIGGGHTS:-0}" == 1 ]]; then packages+=(liggghts openmpi-bin); fi
+if [[ "${TALUS_WITH_LIGGGHTS:-0}" == 1 ]]; then packages+=(liggghts); fi
 
 missing=()
 for p in "${packages[@]}"; do

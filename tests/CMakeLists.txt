@@ -8,6 +8,9 @@ foreach(dir ${TALUS_TEST_DIRS})
     continue()
   endif()
   get_filename_component(name ${dir} NAME)
+  if(name STREQUAL "mpi")  # a tool run under mpirun by its script, below
+    continue()
+  endif()
   file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${dir}/*.cpp)
   if(NOT sources)
     continue()
@@ -39,3 +42,19 @@ add_test(NAME layers.IncludeGraph COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_D
 add_test(NAME style.FunctionLength
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/function_lengths.py --max 80
                  ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/apps)
+
+# The same bits on any number of MPI ranks (tests/mpi/test_ranks.sh): a state dump run by one
+# process and by mpirun on 1-4 ranks of 1 and 2 threads each, compared byte for byte.
+if(TALUS_MPI)
+  find_program(MPIEXEC_PROGRAM NAMES mpirun mpiexec)
+  add_executable(talus_state_dump ${CMAKE_CURRENT_SOURCE_DIR}/mpi/state_dump.cpp)
+  target_compile_options(talus_state_dump PRIVATE ${TALUS_WARNINGS})
+  target_link_libraries(talus_state_dump PRIVATE talus_lib)
+  file(GLOB TALUS_MPI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_*.sh)
+  foreach(script ${TALUS_MPI_TESTS})
+    get_filename_component(name ${script} NAME_WE)
+    add_test(NAME mpi.${name} COMMAND bash ${script} $<TARGET_FILE:talus_state_dump> $<TARGET_FILE:talus>
+                                      ${CMAKE_SOURCE_DIR} ${MPIEXEC_PROGRAM})
+    set_tests_properties(mpi.${name} PROPERTIES TIMEOUT 900)
+  endforeach()
+endif()

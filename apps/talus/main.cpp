@@ -15,6 +15,7 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/simd.hpp"
+#include "domain/comm.hpp"
 #include "io/builtin_configs.hpp"
 #include "io/config.hpp"
 #include "scenario/build.hpp"
@@ -290,7 +291,30 @@ int with_exit_codes(Body&& body) {
 
 }  // namespace
 
+int run_command(int argc, char** argv);
+
 int main(int argc, char** argv) {
+  // Under mpirun each rank starts here. The engine runs one case over ranks (domain/comm_mpi.hpp,
+  // the same bits as one process; tests/mpi), but the commands' output is not gathered to one
+  // rank yet: on more than one rank they stop at once, every rank alike, rather than write the
+  // same files several times over.
+  talus::processes::start(argc, argv);
+  if (talus::processes::count() > 1) {
+    if (talus::processes::rank() == 0)
+      fmt::print(
+          stderr,
+          "talus on {} MPI ranks: the commands run on one process in this build (expected mpirun -np 1, "
+          "or no mpirun; --threads uses the cores)\n",
+          talus::processes::count());
+    talus::processes::finish();
+    return 2;
+  }
+  const int rc = run_command(argc, argv);
+  talus::processes::finish();
+  return rc;
+}
+
+int run_command(int argc, char** argv) {
   CLI::App app{"talus: discrete element simulation of dry granular flows and the barriers that stop them"};
   app.set_version_flag(
       "--version", fmt::format("talus {}\nSIMD target: {} (this CPU runs: {}; compiled: {})", TALUS_VERSION,

@@ -487,6 +487,7 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
     to.k.push_back(moving(k));
     to.force.push_back(-force_i);
     to.torque.push_back(torque_j);
+    if (!fold_images) to.row.push_back(i);
   };
   auto param_row = [&](std::uint32_t i, std::uint32_t k) {
     return material[i] * static_cast<std::uint32_t>(nmat) + material[k];
@@ -544,15 +545,31 @@ std::size_t pair_i_sides(ParticleStore& ps, PairList& pairs, const ContactTable&
 // the particles it owns in every other loop (its share of the owned particles, and the images of
 // those), so no two threads write one particle and a particle's data stay with one core; it reads
 // only the queues addressed to it.
-void pair_j_sides(ParticleStore& ps, const PairList& pairs, int d, int nt) {
+void pair_j_sides(ParticleStore& ps, PairList& pairs, int d, int nt, const std::uint8_t* deferred) {
   Vec3* __restrict const f = ps.f.data();
   Vec3* __restrict const torque = ps.torque.data();
+  PairList::Deferred* later = deferred ? &pairs.deferred[static_cast<std::size_t>(d)] : nullptr;
+  if (later) later->clear();
   for (int t = 0; t < nt; ++t) {
     const PairList::JSide& q = pairs.jside[static_cast<std::size_t>(t)][static_cast<std::size_t>(d)];
     const std::uint32_t* __restrict const ks = q.k.data();
     const Vec3* __restrict const fs = q.force.data();
     const Vec3* __restrict const ts = q.torque.data();
     const std::size_t m = q.k.size();
+    if (later) {
+      for (std::size_t e = 0; e < m; ++e) {
+        if (deferred[ks[e]]) {
+          later->k.push_back(ks[e]);
+          later->force.push_back(fs[e]);
+          later->torque.push_back(ts[e]);
+          later->row.push_back(q.row[e]);
+        } else {
+          f[ks[e]] += fs[e];
+          torque[ks[e]] += ts[e];
+        }
+      }
+      continue;
+    }
     for (std::size_t e = 0; e < m; ++e) {
       f[ks[e]] += fs[e];
       torque[ks[e]] += ts[e];

@@ -38,6 +38,9 @@ std::size_t pair_i_sides(ParticleStore& ps, PairList& pairs, const ContactTable&
                          int t);
 /// 2. The j-side terms queued for share d (its owned particles and their images), each
 ///    particle's in pair order (the queues read in thread order).
-void pair_j_sides(ParticleStore& ps, const PairList& pairs, int d, int nt);
+///    With `deferred` (a flag per particle, owned and ghosts), the terms of the flagged particles
+///    are not added but appended, with their rows, to pairs.deferred[d] (emptied first), for a
+///    distributed Comm to settle.
+void pair_j_sides(ParticleStore& ps, PairList& pairs, int d, int nt, const std::uint8_t* deferred = nullptr);
 
 }  // namespace talus

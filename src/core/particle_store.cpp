@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numeric>
+#include <type_traits>
 
 #include "core/error.hpp"
 #include "core/parallel.hpp"
@@ -212,6 +214,39 @@ std::size_t ParticleStore::remove_owned(std::span<const std::uint8_t> remove) {
   n_owned_ = kept;
   for_each_array(*this, [kept](auto& a) { a.resize(kept); });
   return removed;
+}
+
+void ParticleStore::pack(std::size_t i, std::vector<std::byte>& out) const {
+  for_each_array(*this, [&](const auto& a) {
+    const auto* b = reinterpret_cast<const std::byte*>(&a[i]);
+    out.insert(out.end(), b, b + sizeof(a[i]));
+  });
+}
+
+std::size_t ParticleStore::packed_size() {
+  std::size_t bytes = 0;
+  const ParticleStore none;
+  for_each_array(none,
+                 [&](const auto& a) { bytes += sizeof(typename std::decay_t<decltype(a)>::value_type); });
+  return bytes;
+}
+
+void ParticleStore::unpack(const std::byte* in, bool ghost) {
+  if (!ghost && n_ghost() != 0)
+    throw Error("ParticleStore::unpack of an owned particle while ghosts are present");
+  for_each_array(*this, [&](auto& a) {
+    typename std::decay_t<decltype(a)>::value_type value;
+    std::memcpy(&value, in, sizeof(value));
+    in += sizeof(value);
+    a.push_back(value);
+  });
+  if (ghost) {
+    f.back() = torque.back() = Vec3{};
+    ghost_owner.push_back(0);
+    ghost_shift.push_back(Vec3{});
+  } else {
+    ++n_owned_;
+  }
 }
 
 std::vector<std::uint32_t> ParticleStore::by_id() const {

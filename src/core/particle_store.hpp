@@ -121,6 +121,15 @@ class ParticleStore {
   /// Removes owned particles whose flag is set, keeping the order of the rest. Ghosts must be
   /// cleared. Returns how many were removed.
   std::size_t remove_owned(std::span<const std::uint8_t> remove);
+  /// Appends particle i's every attribute to `out` as raw bytes (a distributed Comm's migration
+  /// and ghost messages; read back by unpack on a process of the same build).
+  void pack(std::size_t i, std::vector<std::byte>& out) const;
+  /// Bytes one packed particle takes.
+  static std::size_t packed_size();
+  /// Appends the particle packed at `in` (packed_size() bytes): as owned (ghosts must have been
+  /// cleared), or as a ghost from another process, whose owner index is 0 and shift zero (such a
+  /// ghost has no owner here; the Comm that made it keeps where it came from).
+  void unpack(const std::byte* in, bool ghost);
   /// The owned particles' indices in increasing id. Every sum over particles runs in this
   /// order, so that its value does not depend on where the particles are stored (the cell sort,
   /// the order they came in; one day the share each rank holds). Ids are distinct among owned

@@ -3,8 +3,14 @@
 /// boundaries, ghost images, and ghost forces back to owners. Serial (periodic images as ghosts)
 /// now; an MPI implementation replaces it without touching the force loops, which only ever see
 /// owned particles first and ghosts after them in ParticleStore.
+#include <array>
 #include <cstddef>
+#include <initializer_list>
+#include <memory>
+#include <string>
+#include <vector>
 
+#include "core/kick.hpp"
 #include "core/particle_store.hpp"
 #include "domain/box.hpp"
 
@@ -13,7 +19,41 @@ namespace talus {
 struct ExchangeResult {
   std::size_t removed = 0;  // particles whose centre left the box along a non-periodic axis
   Real removed_mass = 0;    // kg
+  /// The particles that moved to a neighbouring process, by id: departed[s] went to neighbour
+  /// s (0 below, 1 above along the split axis). Their contact histories follow them
+  /// (System::rebuild, through swap).
+  std::array<std::vector<ParticleId>, 2> departed;
 };
+
+/// Bytes to or from each of the two neighbours of a distributed Comm (0 below, 1 above).
+using NeighbourBytes = std::array<std::vector<std::byte>, 2>;
+
+/// Where the j-side terms of a ghost go: to owned particle `index` of this process (a periodic
+/// image held here), or, from a ghost that another process sent, back to neighbour `slot` as
+/// entry `index` of the list that process sent this one.
+struct GhostOrigin {
+  int slot = -1;  // -1: here
+  std::uint32_t index = 0;
+};
+
+/// Rows of (id, `width` Reals), gathered from every process and put in increasing id (stable:
+/// rows of one id keep their order); the order of every sum over particles.
+struct IdRows {
+  std::vector<ParticleId> id;
+  std::vector<Real> values;  // width a row
+  std::size_t width = 1;
+  void add(ParticleId i, std::initializer_list<Real> v) {
+    id.push_back(i);
+    values.insert(values.end(), v);
+  }
+  std::size_t size() const { return id.size(); }
+  const Real* row(std::size_t k) const { return values.data() + k * width; }
+};
+/// Sorts the rows by id (stable).
+void sort_by_id(IdRows& rows);
+/// Wraps owned particles back into the box along its periodic axes; returns, for each, whether
+/// its centre is outside along a non-periodic one (to be removed).
+std::vector<std::uint8_t> wrap_into_box(ParticleStore& ps, const Box& box);
 
 class Comm {
  public:
@@ -33,6 +73,40 @@ class Comm {
   /// image's velocity and spin from its owner and adds the image's terms to the owner directly,
   /// which saves two passes over the particles, and their thread barriers, every step.
   virtual bool local_images() const { return false; }
+
+  // Collectives: every process calls them at the same point with its own part; on one process
+  // they return their argument.
+  /// This process among all of them.
+  virtual int rank() const { return 0; }
+  virtual int size() const { return 1; }
+  /// Whether particles live on several processes (a ghost's terms then travel as records).
+  virtual bool distributed() const { return false; }
+  /// The union of every process's kick flags: moved and bad of any, the box of all velocities.
+  virtual void combine(KickFlags&) {}
+  virtual Real max_all(Real v) { return v; }
+  virtual bool any(bool b) { return b; }
+  virtual std::uint64_t sum_all(std::uint64_t v) { return v; }
+  /// The smallest lo and largest hi over every process, coordinate by coordinate.
+  virtual void bounds(Vec3& /*lo*/, Vec3& /*hi*/) {}
+  /// Every process's rows, on every process, in increasing id (sort_by_id).
+  virtual void gather_by_id(IdRows& rows) { sort_by_id(rows); }
+  /// Sends to[s] to neighbour s and returns what each neighbour sent this one (distributed only).
+  virtual NeighbourBytes swap(const NeighbourBytes& /*to*/) { return {}; }
+  /// Where each ghost's j-side terms go (distributed only; valid until the next build_ghosts).
+  virtual const std::vector<GhostOrigin>& ghost_origins() const { return no_origins_; }
+  /// For each owned particle, whether it has a ghost here or on a neighbour, whose terms come
+  /// back as records (distributed only; valid until the next build_ghosts).
+  virtual const std::vector<std::uint8_t>& exported() const { return no_flags_; }
+  /// The owned particles whose ghosts neighbour `slot` holds, in the order it appended them: a
+  /// record that comes back from it names its ghost by this list's entry (distributed only).
+  virtual const std::vector<std::uint32_t>& sent_to(int /*slot*/) const { return no_indices_; }
+  /// The rank whose message is `text` (the lowest rank that has one) broadcasts it to all.
+  virtual std::string first_message(const std::string& text) { return text; }
+
+ private:
+  std::vector<GhostOrigin> no_origins_;
+  std::vector<std::uint8_t> no_flags_;
+  std::vector<std::uint32_t> no_indices_;
 };
 
 /// Single-process communication: ghosts are periodic images of this process's own particles.
@@ -45,5 +119,24 @@ class SerialComm final : public Comm {
   void reverse_forces(ParticleStore&) override {}
   bool local_images() const override { return true; }
 };
+
+/// The Comm of this process: MpiComm over MPI_COMM_WORLD once processes::start has initialised
+/// MPI (a run under mpirun, in a build with TALUS_MPI), SerialComm otherwise.
+std::unique_ptr<Comm> make_comm(const Box& box);
+
+/// The process's part in a run over MPI ranks.
+namespace processes {
+/// Initialises MPI when this process was started by mpirun (or srun) and the build has MPI;
+/// returns whether it did. Call once, first thing in main.
+bool start(int& argc, char**& argv);
+/// Finalises MPI if start initialised it (normal exit).
+void finish();
+/// Ends every rank at once after an error on this one (MPI_Abort), so that none waits for ever
+/// on a message this one will not send; does nothing without MPI.
+void abort_all(int code);
+/// This process's rank and the number of ranks (0 and 1 without MPI).
+int rank();
+int count();
+}  // namespace processes
 
 }  // namespace talus

@@ -6,8 +6,25 @@
 
 namespace talus {
 
-ExchangeResult SerialComm::exchange(ParticleStore& ps, const Box& box) {
-  ExchangeResult res;
+void sort_by_id(IdRows& rows) {
+  const std::size_t n = rows.size(), w = rows.width;
+  std::vector<std::uint32_t> order(n);
+  for (std::size_t k = 0; k < n; ++k) order[k] = static_cast<std::uint32_t>(k);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return rows.id[a] < rows.id[b]; });
+  IdRows sorted;
+  sorted.width = w;
+  sorted.id.resize(n);
+  sorted.values.resize(n * w);
+  for (std::size_t k = 0; k < n; ++k) {
+    sorted.id[k] = rows.id[order[k]];
+    std::copy_n(rows.values.begin() + static_cast<std::ptrdiff_t>(order[k] * w), w,
+                sorted.values.begin() + static_cast<std::ptrdiff_t>(k * w));
+  }
+  rows = std::move(sorted);
+}
+
+std::vector<std::uint8_t> wrap_into_box(ParticleStore& ps, const Box& box) {
   const std::size_t n = ps.n_owned();
   std::vector<std::uint8_t> remove(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -25,6 +42,12 @@ ExchangeResult SerialComm::exchange(ParticleStore& ps, const Box& box) {
       }
     }
   }
+  return remove;
+}
+
+ExchangeResult SerialComm::exchange(ParticleStore& ps, const Box& box) {
+  ExchangeResult res;
+  const std::vector<std::uint8_t> remove = wrap_into_box(ps, box);
   // The removed mass summed in id order, as every sum over particles (ParticleStore::by_id);
   // only where some leave (the order costs a sort, at every rebuild otherwise).
   if (std::find(remove.begin(), remove.end(), 1) == remove.end()) return res;

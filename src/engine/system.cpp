@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -86,6 +88,11 @@ Real System::max_radius() const {
 }
 
 void System::setup() {
+  if (comm_->size() > 1 && settings_.sort_every != 1)
+    throw ConfigError(fmt::format(
+        "neighbor.sort_every = {} on {} ranks (expected 1: every rank puts its particles in the order of all "
+        "at every build, so that its sums add up in that order)",
+        settings_.sort_every, comm_->size()));
   choose_models();
   rebuild_requested_ = true;
   rebuild();
@@ -113,23 +120,43 @@ void System::choose_models() {
 
 void System::rebuild() {
   ScopedTimer timer(timers_, Phase::neighbor);
-  const auto saved_pairs = pairs_.save_history(ps_);
-  const auto saved_walls = wall_list_.save_history(ps_);
+  auto saved_pairs = pairs_.save_history(ps_);
+  auto saved_walls = wall_list_.save_history(ps_);
   ps_.clear_ghosts();
   const ExchangeResult ex = comm_->exchange(ps_, box_);
   removed_count_ += ex.removed;
   removed_mass_ += ex.removed_mass;
+  if (comm_->distributed()) move_histories(ex, saved_pairs, saved_walls);
   if (settings_.sort_every > 0 && n_builds_ % static_cast<std::size_t>(settings_.sort_every) == 0) {
     // Cell order: particles near in space are near in memory. Within a cell by id, so that the
     // order, and every sum that follows it (the pair list's rows and pairs, the j sides), is a
-    // function of the positions and ids alone, not of the order the particles came in.
-    grid_.build(std::span<const Vec3>(ps_.x.data(), ps_.n_owned()), cutoff_);
+    // function of the positions and ids alone, not of the order the particles came in. The
+    // grid spans every process's particles: each rank's order is the one process's, restricted
+    // to its own (and its key, cell then id, orders the j-side records, settle_records).
+    const std::span<const Vec3> owned(ps_.x.data(), ps_.n_owned());
+    Vec3 lo, hi;
+    bounding_box(owned, lo, hi);
+    comm_->bounds(lo, hi);
+    grid_.build(owned, cutoff_, lo, hi);
     grid_.sort_cells_by_id(std::span<const ParticleId>(ps_.id.data(), ps_.n_owned()));
     const auto order = grid_.order();
     const std::vector<std::uint32_t> perm(order.begin(), order.end());
     ps_.permute_owned(perm);
+    if (comm_->distributed()) {
+      const auto cells = grid_.point_cells();
+      order_key_.resize(perm.size());
+      for (std::size_t k = 0; k < perm.size(); ++k)
+        order_key_[k] = static_cast<std::uint64_t>(cells[perm[k]]) << 24 | ps_.id[k].value;
+    }
   }
   comm_->build_ghosts(ps_, box_, cutoff_);
+  if (comm_->distributed()) {
+    // The particles whose j-side terms are settled as records: every ghost, and the owned
+    // particles that have one somewhere.
+    deferred_.assign(ps_.size(), 1);
+    const auto& exported = comm_->exported();
+    std::copy(exported.begin(), exported.end(), deferred_.begin());
+  }
   grid_.build(ps_.x, cutoff_);
   pairs_.build(ps_, grid_, settings_.skin);
   pairs_.restore_history(ps_, saved_pairs);
@@ -140,7 +167,8 @@ void System::rebuild() {
     x_at_build_[i] = {static_cast<float>(ps_.x[i].x), static_cast<float>(ps_.x[i].y),
                       static_cast<float>(ps_.x[i].z)};
   set_travel_margins(
-      travel_margins(std::span<const Vec3>(ps_.x.data(), ps_.x.size()), settings_.skin, cutoff_));
+      travel_margins(comm_->max_all(position_extent(std::span<const Vec3>(ps_.x.data(), ps_.x.size()))),
+                     settings_.skin, cutoff_));
   update_split();
   ++n_builds_;
   rebuild_requested_ = false;
@@ -196,13 +224,14 @@ void System::compute_forces() {
   const auto start = std::chrono::steady_clock::now();
   if (comm_->local_images()) {
     ps_.ensure_indexed();
-  } else {
-    // Ghosts from elsewhere move with velocities this process's travel bound has not seen: check
-    // every pair (a distributed Comm would have to share the bound to keep the skip). Their
-    // forces start at zero each evaluation; reverse_forces sends them back afterwards.
+  } else if (!comm_->distributed()) {
+    // Ghosts whose motion this process's travel bound has not seen: check every pair (a
+    // distributed Comm shares the bound, combine in first_half). Their forces start at zero each
+    // evaluation; reverse_forces sends them back afterwards.
     pairs_.recheck_all();
     for (std::size_t g = ps_.n_owned(); g < ps_.size(); ++g) ps_.f[g] = ps_.torque[g] = Vec3{};
   }
+  const std::uint8_t* deferred = comm_->distributed() ? deferred_.data() : nullptr;
   pairs_.prepare_j_sides(split_.shares());
   std::size_t pair_count = 0, wall_count = 0;
   double wall_seconds = 0;  // thread 0's, as the phase split of a threaded pass
@@ -213,9 +242,12 @@ void System::compute_forces() {
 #pragma omp atomic
     wall_count += c.walls;
 #pragma omp barrier
-    force_share_j(t, nt);
+    pair_j_sides(ps_, pairs_, t, nt, deferred);
   });
-  if (!comm_->local_images()) comm_->reverse_forces(ps_);
+  if (comm_->distributed())
+    settle_records();
+  else if (!comm_->local_images())
+    comm_->reverse_forces(ps_);
   pair_contacts_ = pair_count;
   wall_contacts_count_ = wall_count;
   const auto finish = std::chrono::steady_clock::now();
@@ -405,6 +437,7 @@ bool System::first_half(bool finish_previous) {
 #pragma omp critical(talus_kick_flags)
     all.widen(r);
   });
+  comm_->combine(all);
   if (all.bad) report_instability();
   travel_ = advance_travel(travel_, all, 0, ps_.n_owned());
   return all.moved != 0;
@@ -427,42 +460,221 @@ void System::second_half() {
     omega[i] = kick(omega[i], torque[i], hi);
     return unstable(v[i], omega[i], vmax2);
   });
-  if (bad) report_instability();
+  if (comm_->any(bad)) report_instability();
 }
 
 void System::report_instability() const {
   const Real vmax2 = settings_.max_velocity * settings_.max_velocity;
+  std::string message;
+  ParticleId lowest;
   for (const std::uint32_t i : ps_.by_id()) {  // the lowest id: the same report for any layout
     const bool nan = !is_finite(ps_.x[i]) || !is_finite(ps_.v[i]) || !is_finite(ps_.omega[i]);
     if (nan || !(norm2(ps_.v[i]) <= vmax2)) {
       const Vec3 x = ps_.x[i], v = ps_.v[i], w = ps_.omega[i], f = ps_.f[i];
-      throw InstabilityError(fmt::format(
+      lowest = ps_.id[i];
+      message = fmt::format(
           "{} at step {} (t = {:.9g} s): particle id {} at x = ({:.6g}, {:.6g}, {:.6g}) m, "
           "v = ({:.6g}, {:.6g}, {:.6g}) m/s, omega = ({:.6g}, {:.6g}, {:.6g}) rad/s, "
           "F = ({:.6g}, {:.6g}, {:.6g}) N, radius {:.6g} m (limit simulation.max_velocity = {} m/s; "
           "a time step too large for the stiffness, or overlapping initial particles, are the usual causes)",
           nan ? "non-finite state" : "runaway velocity", step_, time_, ps_.id[i].value, x.x, x.y, x.z, v.x,
-          v.y, v.z, w.x, w.y, w.z, f.x, f.y, f.z, ps_.radius[i], settings_.max_velocity));
+          v.y, v.z, w.x, w.y, w.z, f.x, f.y, f.z, ps_.radius[i], settings_.max_velocity);
+      break;
     }
   }
-  throw InstabilityError(fmt::format("unstable state at step {} (no particle found on rescan)", step_));
+  if (comm_->distributed()) {
+    // Every rank stops with the report of the lowest id of all, sent by the rank that holds it.
+    IdRows found;
+    found.width = 0;
+    if (!message.empty()) found.add(lowest, {});
+    comm_->gather_by_id(found);
+    const bool mine = !message.empty() && found.id.front() == lowest;
+    message = comm_->first_message(mine ? message : std::string{});
+  }
+  if (message.empty())
+    throw InstabilityError(fmt::format("unstable state at step {} (no particle found on rescan)", step_));
+  throw InstabilityError(message);
 }
 
 std::vector<Vec3> System::wall_force() const {
   std::vector<Vec3> total(walls_.size());
-  sum_wall_forces(ps_, wall_list_, total);
+  if (!comm_->distributed()) {
+    sum_wall_forces(ps_, wall_list_, total);
+    return total;
+  }
+  // Every rank's entries, particle by particle in id order and each particle's in entry order:
+  // sum_wall_forces' order over all of them.
+  IdRows rows;
+  rows.width = 4;
+  for (std::size_t i = 0; i < ps_.n_owned(); ++i)
+    for (std::uint32_t e = wall_list_.offset[i]; e < wall_list_.offset[i + 1]; ++e) {
+      const Vec3& f = wall_list_.force[e];
+      rows.add(ps_.id[i], {static_cast<Real>(wall_list_.wall[e]), f.x, f.y, f.z});
+    }
+  comm_->gather_by_id(rows);
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Real* r = rows.row(k);
+    total[static_cast<std::size_t>(r[0])] -= Vec3{r[1], r[2], r[3]};
+  }
   return total;
 }
 
 Energy System::kinetic_energy() const {
-  // Serial sum in id order: the same value for any thread count and particle order.
+  // Serial sum in id order: the same value for any thread count, particle order and rank count.
+  auto translational = [&](std::size_t i) { return 0.5 * ps_.mass[i] * norm2(ps_.v[i]); };
+  auto rotational = [&](std::size_t i) {
+    return 0.5 * (0.4 * ps_.mass[i] * ps_.radius[i] * ps_.radius[i]) * norm2(ps_.omega[i]);
+  };
   Energy e;
-  for (const std::uint32_t i : ps_.by_id()) {
-    if (ps_.fixed[i]) continue;
-    e.translational += 0.5 * ps_.mass[i] * norm2(ps_.v[i]);
-    e.rotational += 0.5 * (0.4 * ps_.mass[i] * ps_.radius[i] * ps_.radius[i]) * norm2(ps_.omega[i]);
+  if (!comm_->distributed()) {
+    for (const std::uint32_t i : ps_.by_id()) {
+      if (ps_.fixed[i]) continue;
+      e.translational += translational(i);
+      e.rotational += rotational(i);
+    }
+    return e;
+  }
+  IdRows rows;
+  rows.width = 2;
+  for (std::size_t i = 0; i < ps_.n_owned(); ++i)
+    if (!ps_.fixed[i]) rows.add(ps_.id[i], {translational(i), rotational(i)});
+  comm_->gather_by_id(rows);
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    e.translational += rows.row(k)[0];
+    e.rotational += rows.row(k)[1];
   }
   return e;
+}
+
+std::size_t System::pair_contacts() const { return comm_->sum_all(pair_contacts_); }
+std::size_t System::wall_contacts() const { return comm_->sum_all(wall_contacts_count_); }
+std::size_t System::n_particles() const { return comm_->sum_all(ps_.n_owned()); }
+
+void System::move_histories(const ExchangeResult& ex, SavedHistories& pairs,
+                            std::vector<SavedWallContact>& walls) {
+  // The contacts of each particle that left: its row's (it is their lower id) and its walls'.
+  NeighbourBytes out;
+  const std::size_t hs = pairs.history_size;
+  auto put = [](std::vector<std::byte>& o, const auto& v) {
+    const auto* b = reinterpret_cast<const std::byte*>(&v);
+    o.insert(o.end(), b, b + sizeof(v));
+  };
+  for (std::size_t s = 0; s < 2; ++s)
+    for (const ParticleId id : ex.departed[s]) {
+      const std::size_t a = id.value;
+      const std::uint32_t count = a < pairs.count.size() ? pairs.count[a] : 0;
+      put(out[s], id);
+      put(out[s], count);
+      for (std::uint32_t c = 0; c < count; ++c) {
+        const std::size_t q = pairs.start[a] + c;
+        put(out[s], pairs.contacts[q].b);
+        for (std::size_t h = 0; h < hs; ++h) put(out[s], pairs.history[q * hs + h]);
+      }
+      const auto first = std::partition_point(walls.begin(), walls.end(),
+                                              [&](const SavedWallContact& w) { return w.id < id; });
+      const auto last =
+          std::partition_point(first, walls.end(), [&](const SavedWallContact& w) { return w.id == id; });
+      put(out[s], static_cast<std::uint32_t>(last - first));
+      for (auto w = first; w != last; ++w) put(out[s], *w);
+    }
+  const NeighbourBytes in = comm_->swap(out);
+  auto take = [](const std::byte*& p, auto& v) {
+    std::memcpy(&v, p, sizeof(v));
+    p += sizeof(v);
+  };
+  bool walls_added = false;
+  for (const auto& bytes : in) {
+    const std::byte* p = bytes.data();
+    const std::byte* end = p + bytes.size();
+    while (p < end) {
+      ParticleId id;
+      std::uint32_t count = 0, n_walls = 0;
+      take(p, id);
+      take(p, count);
+      const std::size_t a = id.value;
+      if (a >= pairs.start.size()) {
+        pairs.start.resize(a + 1, 0);
+        pairs.count.resize(a + 1, 0);
+      }
+      pairs.start[a] = static_cast<std::uint32_t>(pairs.contacts.size());
+      pairs.count[a] = count;
+      for (std::uint32_t c = 0; c < count; ++c) {
+        SavedContact sc{id, {}, 0};
+        take(p, sc.b);
+        pairs.contacts.push_back(sc);
+        for (std::size_t h = 0; h < hs; ++h) {
+          Real v = 0;
+          take(p, v);
+          pairs.history.push_back(v);
+        }
+      }
+      take(p, n_walls);
+      for (std::uint32_t w = 0; w < n_walls; ++w) {
+        SavedWallContact c{};
+        take(p, c);
+        walls.push_back(c);
+        walls_added = true;
+      }
+    }
+  }
+  if (walls_added)
+    std::sort(walls.begin(), walls.end(), [](const SavedWallContact& x, const SavedWallContact& y) {
+      return std::tie(x.id, x.wall, x.prim) < std::tie(y.id, y.wall, y.prim);
+    });
+}
+
+void System::settle_records() {
+  // The j-side terms deferred by the pair loop: those on a ghost go to its origin (back to the
+  // neighbour that sent it, or to the owned particle it images here), and each owned particle
+  // that receives any adds all of its terms in the order of the rows they came from (their
+  // particles' keys, order_key_): the order one process adds them in, whatever rank held each
+  // row.
+  struct Term {
+    std::uint32_t k;
+    std::uint64_t key;
+    Vec3 force, torque;
+  };
+  std::vector<Term> here;
+  NeighbourBytes out;
+  const std::size_t n = ps_.n_owned();
+  const auto& origins = comm_->ghost_origins();
+  for (const PairList::Deferred& d : pairs_.deferred) {
+    for (std::size_t e = 0; e < d.k.size(); ++e) {
+      const std::uint32_t k = d.k[e];
+      const Term t{k, order_key_[d.row[e]], d.force[e], d.torque[e]};
+      if (k < n) {
+        here.push_back(t);
+        continue;
+      }
+      const GhostOrigin& o = origins[k - n];
+      if (o.slot < 0) {
+        here.push_back({o.index, t.key, t.force, t.torque});
+      } else {
+        auto& bytes = out[static_cast<std::size_t>(o.slot)];
+        const Term r{o.index, t.key, t.force, t.torque};
+        const auto* b = reinterpret_cast<const std::byte*>(&r);
+        bytes.insert(bytes.end(), b, b + sizeof(Term));
+      }
+    }
+  }
+  const NeighbourBytes in = comm_->swap(out);
+  for (std::size_t s = 0; s < 2; ++s) {
+    const auto& sent = comm_->sent_to(static_cast<int>(s));
+    for (std::size_t b = 0; b + sizeof(Term) <= in[s].size(); b += sizeof(Term)) {
+      Term t;
+      std::memcpy(&t, in[s].data() + b, sizeof(Term));
+      if (t.k >= sent.size())
+        throw Error(fmt::format("a force record names ghost entry {} of {} sent", t.k, sent.size()));
+      t.k = sent[t.k];
+      here.push_back(t);
+    }
+  }
+  std::sort(here.begin(), here.end(),
+            [](const Term& a, const Term& b) { return std::tie(a.k, a.key) < std::tie(b.k, b.key); });
+  for (const Term& t : here) {
+    ps_.f[t.k] += t.force;
+    ps_.torque[t.k] += t.torque;
+  }
 }
 
 }  // namespace talus

@@ -72,9 +72,14 @@ class System {
   void advance(std::int64_t steps);
 
   Energy kinetic_energy() const;
-  /// Number of closed contacts at the last force evaluation.
-  std::size_t pair_contacts() const { return pair_contacts_; }
-  std::size_t wall_contacts() const { return wall_contacts_count_; }
+  /// Number of closed contacts at the last force evaluation (over every process: collective, as
+  /// kinetic_energy, wall_force and n_particles are).
+  std::size_t pair_contacts() const;
+  std::size_t wall_contacts() const;
+  /// Owned particles over every process.
+  std::size_t n_particles() const;
+  Comm& comm() { return *comm_; }
+  const Comm& comm() const { return *comm_; }
   std::size_t n_builds() const { return n_builds_; }
   /// The bound on how far any particle has moved since the last build that the pair loop's skip
   /// of open pairs uses (PairList::recheck), m.
@@ -165,6 +170,13 @@ class System {
   /// as a checkpoint saved them), and the travel restarted.
   void set_travel_margins(const TravelMargins& m);
 
+  /// After an exchange that moved particles between processes: the contact histories of those
+  /// that left go with them, and those of the ones that came are added to `pairs` and `walls`.
+  void move_histories(const ExchangeResult& ex, SavedHistories& pairs, std::vector<SavedWallContact>& walls);
+  /// The j-side terms that the pair loop deferred (distributed Comm): to their owners, added in
+  /// the order of the rows they came from.
+  void settle_records();
+
   [[noreturn]] void report_instability() const;
   bool walls_changed(Real t_old, Real t_new) const;
 
@@ -197,6 +209,11 @@ class System {
   std::size_t removed_count_ = 0;
   Real removed_mass_ = 0;
   bool rebuild_requested_ = true;
+  // Distributed only: each owned particle's place in the order of all (cell of the last sort,
+  // then id), and which particles' j-side terms are deferred to settle_records (ghosts, and the
+  // owned particles that have ghosts).
+  std::vector<std::uint64_t> order_key_;
+  std::vector<std::uint8_t> deferred_;
   Split split_;
   ThreadBalance balance_;
   Timers timers_;

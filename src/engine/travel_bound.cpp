@@ -12,8 +12,16 @@ TravelMargins travel_margins(std::span<const Vec3> x, Real skin, Real cutoff) {
   // a few ulps of the pair's distance. Margins of 4e-16 L a step and 1e-14 (L + cutoff) on a gap
   // cover this twice over. L: the farthest coordinate at the build, plus the skin (no sphere
   // moves farther than about half of it before the next build).
+  return travel_margins(position_extent(x), skin, cutoff);
+}
+
+Real position_extent(std::span<const Vec3> x) {
   Real extent = 0;
   for (const Vec3& p : x) extent = std::max({extent, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+  return extent;
+}
+
+TravelMargins travel_margins(Real extent, Real skin, Real cutoff) {
   extent += skin;
   TravelMargins m;
   m.drift = 4e-16 * extent;

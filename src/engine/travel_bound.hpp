@@ -24,6 +24,11 @@ struct TravelMargins {
 };
 /// The margins for positions `x` (owned and ghosts) at a build with `skin` and list `cutoff`.
 TravelMargins travel_margins(std::span<const Vec3> x, Real skin, Real cutoff);
+/// The farthest coordinate of `x` from the origin, m (zero without positions).
+Real position_extent(std::span<const Vec3> x);
+/// The margins for positions whose farthest coordinate is `extent` (position_extent, or its
+/// largest over every process).
+TravelMargins travel_margins(Real extent, Real skin, Real cutoff);
 
 /// T after a drift of dt with the velocities that KickFlags `k` bounds (unchanged without
 /// particles): the step's half-diagonal of the velocity box times dt, plus the drift margin,

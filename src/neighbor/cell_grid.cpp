@@ -8,16 +8,25 @@
 
 namespace talus {
 
-void CellGrid::build(std::span<const Vec3> points, Real cell_size) {
-  Vec3 lo{std::numeric_limits<Real>::max(), std::numeric_limits<Real>::max(),
-          std::numeric_limits<Real>::max()};
-  Vec3 hi{-lo.x, -lo.y, -lo.z};
+void bounding_box(std::span<const Vec3> points, Vec3& lo, Vec3& hi) {
+  lo = {std::numeric_limits<Real>::max(), std::numeric_limits<Real>::max(), std::numeric_limits<Real>::max()};
+  hi = {-lo.x, -lo.y, -lo.z};
   for (const Vec3& p : points)
     for (int a = 0; a < 3; ++a) {
       lo[a] = std::min(lo[a], p[a]);
       hi[a] = std::max(hi[a], p[a]);
     }
-  if (points.empty()) lo = hi = Vec3{};
+}
+
+void CellGrid::build(std::span<const Vec3> points, Real cell_size) {
+  Vec3 lo, hi;
+  bounding_box(points, lo, hi);
+  build(points, cell_size, lo, hi);
+}
+
+void CellGrid::build(std::span<const Vec3> points, Real cell_size, const Vec3& box_lo, const Vec3& box_hi) {
+  Vec3 lo = box_lo, hi = box_hi;
+  if (!(lo.x <= hi.x)) lo = hi = Vec3{};  // no points
   // Bound the number of cells (a far-flung particle must not allocate a huge grid): grow the cell
   // edge until the dense grid stays under the limit.
   constexpr double max_cells = 3.2e7;

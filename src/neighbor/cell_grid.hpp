@@ -11,11 +11,17 @@
 
 namespace talus {
 
+/// The bounding box of `points` (lo > hi, at the largest finite values, when there are none).
+void bounding_box(std::span<const Vec3> points, Vec3& lo, Vec3& hi);
+
 class CellGrid {
  public:
   /// Bins points[0, n) into cells of edge >= cell_size covering their bounding box. Within a cell,
   /// particles stay in index order (the build is a stable counting sort): deterministic.
   void build(std::span<const Vec3> points, Real cell_size);
+  /// The same over the box [lo, hi], which must hold the points (the bounding box of every
+  /// process's points, so that the cells are the same on each).
+  void build(std::span<const Vec3> points, Real cell_size, const Vec3& lo, const Vec3& hi);
 
   std::int64_t cell_of(const Vec3& p) const;
   std::array<int, 3> coords_of(const Vec3& p) const;

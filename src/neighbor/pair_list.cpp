@@ -80,7 +80,7 @@ HWY_INLINE std::size_t partners_in_run(const PairList::CellOrder& c, std::size_t
 
 }  // namespace
 
-// Rows [begin, end) listed into out from its start: each row's partners, in candidate order.
+// Rows [begin, end) listed into out from its start: each row's partners, in increasing id.
 // Cells are numbered z fastest (CellGrid::linear), so the three cells (cx, cy, cz-1..cz+1) are one
 // contiguous run of the sorted particles: nine runs cover the 27 neighbouring cells. Returns the
 // count; offset[i + 1] is the count up to row i.
@@ -90,7 +90,9 @@ std::size_t ListRows(const PairList::CellOrder& c, const CellGrid& grid, const P
   const auto dims = grid.dims();
   const std::span<const std::uint32_t> sorted = grid.order();
   std::size_t used = 0;
+  const ParticleId* __restrict const id = ps.id.data();
   for (std::size_t i = begin; i < end; ++i) {
+    const std::size_t row_start = used;
     const Vec3 xi = ps.x[i];
     const Real reach_i = ps.radius[i] + skin;
     const std::uint32_t idi = ps.id[i].value;
@@ -109,6 +111,18 @@ std::size_t ListRows(const PairList::CellOrder& c, const CellGrid& grid, const P
         if (out.size() < used + (q1 - q0) + kMaxRealLanes) out.resize(2 * (used + (q1 - q0) + kMaxRealLanes));
         used += partners_in_run(c, q0, q1, xi, reach_i, idi, out.data() + used);
       }
+    }
+    // The row in increasing partner id (by insertion: a row holds a dozen partners or so). Its
+    // i-side sum then follows the ids alone, not the cells the candidates were binned in: a rank's
+    // grid covers its own subdomain and ghosts, whose cells need not line up with another rank
+    // count's, and the same pair must add up the same way on any of them.
+    std::uint32_t* __restrict const row = out.data() + row_start;
+    const std::size_t len = used - row_start;
+    for (std::size_t a = 1; a < len; ++a) {
+      const std::uint32_t k = row[a];
+      std::size_t b = a;
+      for (; b > 0 && id[k] < id[row[b - 1]]; --b) row[b] = row[b - 1];
+      row[b] = k;
     }
     offset[i + 1] = static_cast<std::uint32_t>(used);  // within the share, for now
   }

@@ -94,17 +94,23 @@ class PairList {
   /// each thread appends only to its own, and neighbouring vector headers written by two cores
   /// would pass a line back and forth on every append.
   struct alignas(64) JSide {
-    std::vector<std::uint32_t> k;  // the partner index
-    std::vector<Vec3> force;       // on k, N
-    std::vector<Vec3> torque;      // on k, N m
+    std::vector<std::uint32_t> k;    // the partner index
+    std::vector<Vec3> force;         // on k, N
+    std::vector<Vec3> torque;        // on k, N m
+    std::vector<std::uint32_t> row;  // the row's particle (kept only where images are not folded)
     void clear() {
       k.clear();
       force.clear();
       torque.clear();
+      row.clear();
     }
   };
   /// jside[t][d]: from the rows of thread t's share to the particles of share d.
   std::vector<std::vector<JSide>> jside;
+  /// deferred[d]: the j-side terms that share d's pass set aside rather than add (those of the
+  /// particles flagged to pair_j_sides), in the order it read them.
+  using Deferred = JSide;
+  std::vector<Deferred> deferred;
   /// The closed pairs of thread t's rows, found by the scan of the force loop, as (row, pair) in
   /// pair order (scratch, kept to reuse its memory; a cache line or more each, as JSide).
   struct alignas(64) ClosedPairs {
@@ -127,6 +133,7 @@ class PairList {
     if (closed.size() < nt) closed.resize(nt);
     for (auto& from : jside)
       if (from.size() < nt) from.resize(nt);
+    if (deferred.size() != nt) deferred.resize(nt);
   }
 
   /// A build's candidates in cell order, one array per coordinate (so that a vector of them loads

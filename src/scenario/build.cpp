@@ -169,8 +169,9 @@ BuiltSystem build_system(const config::RunConfig& cfg) {
   s.skin = d.skin;
   s.sort_every = cfg.neighbor.sort_every;
   s.max_velocity = cfg.simulation.max_velocity;
-  auto sys = std::make_unique<System>(box, std::move(table), std::move(walls),
-                                      GravitySchedule(cfg.gravity.vector, std::move(changes)), s);
+  auto sys =
+      std::make_unique<System>(box, std::move(table), std::move(walls),
+                               GravitySchedule(cfg.gravity.vector, std::move(changes)), s, make_comm(box));
   for (const auto& p : particles) sys->particles().add(p);
   return {std::move(sys), d};
 }

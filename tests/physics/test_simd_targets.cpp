@@ -64,8 +64,9 @@ TEST(SimdTargets, DensePourSameBytesOnEveryTarget) {
 }
 
 // Regression reference, not a physical expectation: the chute benchmark's state at step 22,000 as
-// recorded from the build of 2026-12-21 whose cell sort orders each cell's particles by id (the
-// same bits whatever order they came in; Highway targets avx512, avx2 and scalar on an AMD EPYC,
+// recorded from the build of 2026-12-21 whose cell sort orders each cell's particles by id and
+// whose neighbour rows list their partners by increasing id (the same bits whatever order they
+// came in and on any number of MPI ranks; Highway targets avx512, avx2 and scalar on an AMD EPYC,
 // GCC 12.2, every target giving these bits). Any build on any CPU that drifts from them has
 // changed the arithmetic (an operation's order, a contraction into an fma, a new rounding) and
 // must say why and record new values. The physics is checked elsewhere against LIGGGHTS (4.3328 J
@@ -75,9 +76,9 @@ TEST(SimdTargets, ChuteStepTwentyTwoThousandRegressionReference) {
   TempDir tmp("chute_reference");
   const auto s = run(cfg, tmp / "chute", 2);
   EXPECT_EQ(s["steps"].get<long long>(), 22000);
-  EXPECT_EQ(s["ke_translational_J"].get<double>(), 0x1.1558dbc5e8658p+2) << s["ke_translational_J"];
-  EXPECT_EQ(s["ke_rotational_J"].get<double>(), 0x1.0377ac1f07617p-7) << s["ke_rotational_J"];
-  EXPECT_EQ(s["mean_vx_m_s"].get<double>(), 0x1.2e1c03ae96fdbp+0) << s["mean_vx_m_s"];
+  EXPECT_EQ(s["ke_translational_J"].get<double>(), 0x1.156f0695d8efbp+2) << s["ke_translational_J"];
+  EXPECT_EQ(s["ke_rotational_J"].get<double>(), 0x1.035c21300fd57p-7) << s["ke_rotational_J"];
+  EXPECT_EQ(s["mean_vx_m_s"].get<double>(), 0x1.2e2948794e796p+0) << s["mean_vx_m_s"];
   EXPECT_EQ(s["neighbor_builds"].get<long long>(), 56);
 }
 

@@ -1,0 +1,324 @@
+// Built only with TALUS_MPI (CMakeLists.txt).
+#include "domain/comm_mpi.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+
+namespace talus {
+
+namespace {
+
+// Messages of one exchange go one way at a time (below, then above): MPI_Sendrecv of the size,
+// then of the bytes. With two ranks on a periodic axis both neighbours are the same rank, and
+// with one its own: the tags tell the two directions apart.
+constexpr int kTagUp = 1, kTagDown = 0;
+
+void check_count(std::size_t bytes) {
+  if (bytes > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw Error(fmt::format("an MPI message of {} bytes (expected under 2 GiB: more ranks)", bytes));
+}
+
+template <class T>
+void put(std::vector<std::byte>& out, const T& v) {
+  const auto* b = reinterpret_cast<const std::byte*>(&v);
+  out.insert(out.end(), b, b + sizeof(T));
+}
+
+template <class T>
+T take(const std::byte*& in) {
+  T v;
+  std::memcpy(&v, in, sizeof(T));
+  in += sizeof(T);
+  return v;
+}
+
+}  // namespace
+
+MpiComm::MpiComm(MPI_Comm comm, const Box& box) : comm_(comm), box_(box) {
+  MPI_Comm_rank(comm_, &rank_);
+  MPI_Comm_size(comm_, &size_);
+  const bool wrap = box.periodic[0];
+  if (rank_ > 0 || wrap) nbr_[0] = (rank_ + size_ - 1) % size_;
+  if (rank_ + 1 < size_ || wrap) nbr_[1] = (rank_ + 1) % size_;
+}
+
+Real MpiComm::cut(int r) const {
+  if (r <= 0) return -std::numeric_limits<Real>::infinity();
+  if (r >= size_) return std::numeric_limits<Real>::infinity();
+  return box_.lo.x + box_.length(0) * static_cast<Real>(r) / static_cast<Real>(size_);
+}
+
+int MpiComm::slab_of(Real x) const {
+  int r = std::clamp(static_cast<int>(std::floor((x - box_.lo.x) / box_.length(0) * size_)), 0, size_ - 1);
+  // the division may land one slab off a cut: the cuts decide
+  while (r > 0 && x < cut(r)) --r;
+  while (r + 1 < size_ && x >= cut(r + 1)) ++r;
+  return r;
+}
+
+ExchangeResult MpiComm::exchange(ParticleStore& ps, const Box& box) {
+  ExchangeResult res;
+  std::vector<std::uint8_t> remove = wrap_into_box(ps, box);
+  // The removed mass in id order over every rank (before the first call every rank holds the
+  // same particles, and counts them once, alone).
+  IdRows gone;
+  for (std::size_t i = 0; i < ps.n_owned(); ++i)
+    if (remove[i]) gone.add(ps.id[i], {ps.mass[i]});
+  if (!scattered_)
+    sort_by_id(gone);
+  else if (any(gone.size() > 0))
+    gather_by_id(gone);
+  res.removed = gone.size();
+  for (std::size_t k = 0; k < gone.size(); ++k) res.removed_mass += gone.row(k)[0];
+
+  NeighbourBytes out;
+  for (std::size_t i = 0; i < ps.n_owned(); ++i) {
+    if (remove[i]) continue;
+    const int r = slab_of(ps.x[i].x);
+    if (r == rank_) continue;
+    remove[i] = 1;
+    if (!scattered_) continue;  // another rank keeps its own copy
+    const int s = r == nbr_[0] ? 0 : r == nbr_[1] ? 1 : -1;
+    if (s < 0)
+      throw Error(fmt::format(
+          "particle id {} at x = {} m moved from the subdomain of rank {} past its neighbour's, to rank {}'s "
+          "(a particle moves under half the skin between builds: its state is not sound)",
+          ps.id[i].value, ps.x[i].x, rank_, r));
+    ps.pack(i, out[static_cast<std::size_t>(s)]);
+    res.departed[static_cast<std::size_t>(s)].push_back(ps.id[i]);
+  }
+  ps.remove_owned(remove);
+  if (scattered_) {
+    const NeighbourBytes in = swap(out);
+    const std::size_t size = ParticleStore::packed_size();
+    for (const auto& bytes : in)
+      for (std::size_t b = 0; b + size <= bytes.size(); b += size) ps.unpack(bytes.data() + b, false);
+  }
+  scattered_ = true;
+  return res;
+}
+
+void MpiComm::build_ghosts(ParticleStore& ps, const Box& box, Real cutoff) {
+  ps.clear_ghosts();
+  const Real len = box.length(0);
+  if (size_ > 1 && len / size_ < 2 * cutoff)
+    throw ConfigError(fmt::format(
+        "[domain] {} ranks cut the {} m along x into slabs of {} m (expected >= 2 * (2 * largest radius + "
+        "skin) = {} m each: at most {} ranks)",
+        size_, len, len / size_, 2 * cutoff, std::max(1, static_cast<int>(std::floor(len / (2 * cutoff))))));
+  const std::size_t n = ps.n_owned();
+  // Along x, to each neighbour: the particles within a cutoff of the cut between the two slabs,
+  // or, across the box's periodic faces, those whose image lies within a cutoff of the box (the
+  // images one process makes, SerialComm::build_ghosts, made on the rank beside them).
+  NeighbourBytes out;
+  std::array<std::vector<Vec3>, 2> shifts;
+  const Real lo = cut(rank_), hi = cut(rank_ + 1);
+  for (int s = 0; s < 2; ++s) {
+    sent_[s].clear();
+    if (nbr_[s] == MPI_PROC_NULL) continue;
+    const bool across = s == 0 ? rank_ == 0 : rank_ == size_ - 1;  // the periodic face
+    const Real shift = s == 0 ? len : -len;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Real xa = ps.x[i].x;
+      bool send;
+      if (across) {
+        const Real image = xa + shift;
+        send = image >= box.lo.x - cutoff && image <= box.hi.x + cutoff;
+      } else {
+        send = s == 0 ? xa < lo + cutoff : xa >= hi - cutoff;
+      }
+      if (!send) continue;
+      sent_[s].push_back(static_cast<std::uint32_t>(i));
+      ps.pack(i, out[s]);
+      shifts[s].push_back(across ? Vec3{shift, 0, 0} : Vec3{});
+      put(out[s], shifts[s].back());
+    }
+  }
+  const NeighbourBytes in = swap(out);
+  shift_.clear();
+  origins_.clear();
+  const std::size_t size = ParticleStore::packed_size() + sizeof(Vec3);
+  for (int s = 0; s < 2; ++s) {
+    received_begin_[s] = ps.n_ghost();
+    const auto& bytes = in[static_cast<std::size_t>(s)];
+    std::uint32_t entry = 0;
+    for (std::size_t b = 0; b + size <= bytes.size(); b += size, ++entry) {
+      ps.unpack(bytes.data() + b, true);
+      const std::byte* p = bytes.data() + b + ParticleStore::packed_size();
+      const Vec3 shift = take<Vec3>(p);
+      ps.x.back() += shift;
+      shift_.push_back(shift);
+      origins_.push_back({s, entry});
+    }
+    received_count_[s] = ps.n_ghost() - received_begin_[s];
+  }
+  add_images(ps, box, cutoff);
+  exported_.assign(n, 0);
+  for (const auto& list : sent_)
+    for (const std::uint32_t i : list) exported_[i] = 1;
+  for (const GhostOrigin& o : origins_)
+    if (o.slot < 0) exported_[o.index] = 1;
+}
+
+void MpiComm::add_images(ParticleStore& ps, const Box& box, Real cutoff) {
+  // Along y and z, periodic images here, of the owned particles and the ghosts so far, axis by
+  // axis (edge and corner images too), by SerialComm's rule.
+  const std::size_t n = ps.n_owned();
+  image_source_.clear();
+  for (int a = 1; a < 3; ++a) {
+    if (!box.periodic[a]) continue;
+    const Real la = box.length(a);
+    const std::size_t upto = ps.size();
+    for (std::size_t k = 0; k < upto; ++k) {
+      for (const Real s : {la, -la}) {
+        const Real image = ps.x[k][a] + s;
+        if (!(image >= box.lo[a] - cutoff && image <= box.hi[a] + cutoff)) continue;
+        Vec3 shift{};
+        shift[a] = s;
+        ps.add_ghost(static_cast<std::uint32_t>(k), shift);
+        ps.ghost_owner.back() = 0;  // (no owner index for a ghost here; its origin is below)
+        shift_.push_back(shift);
+        image_source_.push_back(static_cast<std::uint32_t>(k));
+        origins_.push_back(k < n ? GhostOrigin{-1, static_cast<std::uint32_t>(k)} : origins_[k - n]);
+      }
+    }
+  }
+}
+
+void MpiComm::update_ghosts(ParticleStore& ps) {
+  NeighbourBytes out;
+  for (int s = 0; s < 2; ++s)
+    for (const std::uint32_t i : sent_[s]) {
+      put(out[s], ps.x[i]);
+      put(out[s], ps.v[i]);
+      put(out[s], ps.omega[i]);
+    }
+  const NeighbourBytes in = swap(out);
+  const std::size_t n = ps.n_owned();
+  for (int s = 0; s < 2; ++s) {
+    const std::byte* p = in[static_cast<std::size_t>(s)].data();
+    if (in[static_cast<std::size_t>(s)].size() != received_count_[s] * 3 * sizeof(Vec3))
+      throw Error(fmt::format("rank {}: a ghost update of {} bytes from neighbour {} (expected {})", rank_,
+                              in[static_cast<std::size_t>(s)].size(), s,
+                              received_count_[s] * 3 * sizeof(Vec3)));
+    for (std::size_t e = 0; e < received_count_[s]; ++e) {
+      const std::size_t g = received_begin_[s] + e;
+      ps.x[n + g] = take<Vec3>(p) + shift_[g];
+      ps.v[n + g] = take<Vec3>(p);
+      ps.omega[n + g] = take<Vec3>(p);
+    }
+  }
+  const std::size_t first_image = received_count_[0] + received_count_[1];
+  for (std::size_t k = 0; k < image_source_.size(); ++k) {
+    const std::size_t g = first_image + k, src = image_source_[k];
+    ps.x[n + g] = ps.x[src] + shift_[g];
+    ps.v[n + g] = ps.v[src];
+    ps.omega[n + g] = ps.omega[src];
+  }
+}
+
+void MpiComm::combine(KickFlags& k) {
+  double v[8] = {static_cast<double>(k.moved),
+                 static_cast<double>(k.bad),
+                 -k.vlo.x,
+                 -k.vlo.y,
+                 -k.vlo.z,
+                 k.vhi.x,
+                 k.vhi.y,
+                 k.vhi.z};
+  MPI_Allreduce(MPI_IN_PLACE, v, 8, MPI_DOUBLE, MPI_MAX, comm_);
+  k.moved = v[0] != 0;
+  k.bad = v[1] != 0;
+  k.vlo = {-v[2], -v[3], -v[4]};
+  k.vhi = {v[5], v[6], v[7]};
+}
+
+Real MpiComm::max_all(Real v) {
+  MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_DOUBLE, MPI_MAX, comm_);
+  return v;
+}
+
+bool MpiComm::any(bool b) {
+  int v = b ? 1 : 0;
+  MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT, MPI_MAX, comm_);
+  return v != 0;
+}
+
+std::uint64_t MpiComm::sum_all(std::uint64_t v) {
+  MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_UINT64_T, MPI_SUM, comm_);
+  return v;
+}
+
+void MpiComm::bounds(Vec3& lo, Vec3& hi) {
+  double l[3] = {lo.x, lo.y, lo.z}, h[3] = {hi.x, hi.y, hi.z};
+  MPI_Allreduce(MPI_IN_PLACE, l, 3, MPI_DOUBLE, MPI_MIN, comm_);
+  MPI_Allreduce(MPI_IN_PLACE, h, 3, MPI_DOUBLE, MPI_MAX, comm_);
+  lo = {l[0], l[1], l[2]};
+  hi = {h[0], h[1], h[2]};
+}
+
+void MpiComm::gather_by_id(IdRows& rows) {
+  const int mine = static_cast<int>(rows.size());
+  std::vector<int> counts(static_cast<std::size_t>(size_)), displs(static_cast<std::size_t>(size_));
+  MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
+  std::size_t total = 0;
+  for (int r = 0; r < size_; ++r) {
+    displs[static_cast<std::size_t>(r)] = static_cast<int>(total);
+    total += static_cast<std::size_t>(counts[static_cast<std::size_t>(r)]);
+  }
+  check_count(total * rows.width * sizeof(Real));
+  IdRows all;
+  all.width = rows.width;
+  all.id.resize(total);
+  all.values.resize(total * rows.width);
+  static_assert(sizeof(ParticleId) == sizeof(std::uint32_t));
+  MPI_Allgatherv(rows.id.data(), mine, MPI_UINT32_T, all.id.data(), counts.data(), displs.data(),
+                 MPI_UINT32_T, comm_);
+  const int w = static_cast<int>(rows.width);
+  for (int r = 0; r < size_; ++r) {
+    counts[static_cast<std::size_t>(r)] *= w;
+    displs[static_cast<std::size_t>(r)] *= w;
+  }
+  MPI_Allgatherv(rows.values.data(), mine * w, MPI_DOUBLE, all.values.data(), counts.data(), displs.data(),
+                 MPI_DOUBLE, comm_);
+  sort_by_id(all);
+  rows = std::move(all);
+}
+
+NeighbourBytes MpiComm::swap(const NeighbourBytes& to) {
+  NeighbourBytes in;
+  // Up (to the neighbour above, from the one below), then down.
+  for (const int s : {1, 0}) {
+    const int dest = nbr_[static_cast<std::size_t>(s)], src = nbr_[static_cast<std::size_t>(1 - s)];
+    const int tag = s == 1 ? kTagUp : kTagDown;
+    const auto& send = to[static_cast<std::size_t>(s)];
+    auto& recv = in[static_cast<std::size_t>(1 - s)];
+    check_count(send.size());
+    std::uint64_t n_send = send.size(), n_recv = 0;
+    MPI_Sendrecv(&n_send, 1, MPI_UINT64_T, dest, tag, &n_recv, 1, MPI_UINT64_T, src, tag, comm_,
+                 MPI_STATUS_IGNORE);
+    recv.resize(n_recv);
+    MPI_Sendrecv(send.data(), static_cast<int>(n_send), MPI_BYTE, dest, tag, recv.data(),
+                 static_cast<int>(n_recv), MPI_BYTE, src, tag, comm_, MPI_STATUS_IGNORE);
+  }
+  return in;
+}
+
+std::string MpiComm::first_message(const std::string& text) {
+  int from = text.empty() ? size_ : rank_;
+  MPI_Allreduce(MPI_IN_PLACE, &from, 1, MPI_INT, MPI_MIN, comm_);
+  if (from == size_) return {};
+  std::uint64_t len = text.size();
+  MPI_Bcast(&len, 1, MPI_UINT64_T, from, comm_);
+  std::string out = rank_ == from ? text : std::string(len, '\0');
+  MPI_Bcast(out.data(), static_cast<int>(len), MPI_CHAR, from, comm_);
+  return out;
+}
+
+}  // namespace talus

@@ -1,0 +1,74 @@
+#pragma once
+/// Communication over MPI ranks (built with TALUS_MPI): the box cut into slabs along x, one a
+/// rank. Each rank owns the particles whose centres lie in its slab; particles that cross a cut
+/// move to the neighbour at the next build, with their contact histories (System::rebuild);
+/// ghosts are the neighbours' particles within a cutoff of the slab (periodic images across the
+/// box's x faces among them) and this rank's own periodic images along y and z. A pair is
+/// computed once, on the rank that owns its lower-id particle; the j-side terms that land on a
+/// ghost travel back to its owner as records with the key of the row they came from, and every
+/// owner adds the terms of its boundary particles in that key's order: the order one process
+/// adds them in (System::settle_records). So every force, and every sum, has the same bits on
+/// any number of ranks.
+#include <mpi.h>
+
+#include <array>
+#include <vector>
+
+#include "domain/comm.hpp"
+
+namespace talus {
+
+class MpiComm final : public Comm {
+ public:
+  /// Slabs of equal width along x of `box`, one a rank of `comm` (used, not owned: the caller
+  /// initialises and finalises MPI).
+  MpiComm(MPI_Comm comm, const Box& box);
+
+  /// The first call keeps, of the particles every rank built alike, those of this rank's slab;
+  /// later ones send the particles that left the slab to the neighbour whose slab they are in.
+  ExchangeResult exchange(ParticleStore& ps, const Box& box) override;
+  void build_ghosts(ParticleStore& ps, const Box& box, Real cutoff) override;
+  void update_ghosts(ParticleStore& ps) override;
+  /// Nothing: ghosts take no force (their terms travel as records, System::settle_records).
+  void reverse_forces(ParticleStore&) override {}
+  bool local_images() const override { return false; }
+
+  int rank() const override { return rank_; }
+  int size() const override { return size_; }
+  bool distributed() const override { return true; }
+  void combine(KickFlags& k) override;
+  Real max_all(Real v) override;
+  bool any(bool b) override;
+  std::uint64_t sum_all(std::uint64_t v) override;
+  void bounds(Vec3& lo, Vec3& hi) override;
+  void gather_by_id(IdRows& rows) override;
+  NeighbourBytes swap(const NeighbourBytes& to) override;
+  const std::vector<GhostOrigin>& ghost_origins() const override { return origins_; }
+  const std::vector<std::uint8_t>& exported() const override { return exported_; }
+  const std::vector<std::uint32_t>& sent_to(int slot) const override { return sent_[slot]; }
+  std::string first_message(const std::string& text) override;
+
+  /// The slab of rank r along x: [cut(r), cut(r + 1)), the first open below, the last above.
+  Real cut(int r) const;
+
+ private:
+  int slab_of(Real x) const;
+  /// The periodic images along y and z that build_ghosts makes here.
+  void add_images(ParticleStore& ps, const Box& box, Real cutoff);
+  MPI_Comm comm_;
+  int rank_ = 0, size_ = 1;
+  std::array<int, 2> nbr_{MPI_PROC_NULL, MPI_PROC_NULL};
+  Box box_;
+  bool scattered_ = false;
+  // Ghost bookkeeping of the last build_ghosts: the owned particles sent to each neighbour (in
+  // the order the neighbour appended them), the ghost numbers received from each, each ghost's
+  // shift from the position its source has, and the source of each local image.
+  std::array<std::vector<std::uint32_t>, 2> sent_;
+  std::array<std::size_t, 2> received_begin_{0, 0}, received_count_{0, 0};
+  std::vector<Vec3> shift_;
+  std::vector<std::uint32_t> image_source_;  // ghost numbers from received_count_ on
+  std::vector<GhostOrigin> origins_;
+  std::vector<std::uint8_t> exported_;
+};
+
+}  // namespace talus

@@ -1,0 +1,80 @@
+// The run's processes: one, or MPI ranks (TALUS_HAVE_MPI).
+#include <cstdlib>
+
+#include "domain/comm.hpp"
+
+#ifdef TALUS_HAVE_MPI
+#include <mpi.h>
+
+#include "domain/comm_mpi.hpp"
+#endif
+
+namespace talus {
+
+namespace {
+bool g_started = false;
+}  // namespace
+
+namespace processes {
+
+bool start(int& argc, char**& argv) {
+#ifdef TALUS_HAVE_MPI
+  // mpirun (OpenMPI) and srun (PMI/PMIx) name the process's rank in its environment; a talus
+  // started any other way runs alone, without initialising MPI.
+  const bool launched = std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") ||
+                        std::getenv("PMIX_RANK") || std::getenv("SLURM_STEP_NUM_TASKS");
+  if (!launched) return false;
+  int provided = 0;
+  // Only the master thread calls MPI (between the parallel regions of a step).
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  g_started = true;
+  return true;
+#else
+  (void)argc;
+  (void)argv;
+  return false;
+#endif
+}
+
+void finish() {
+#ifdef TALUS_HAVE_MPI
+  if (g_started) MPI_Finalize();
+  g_started = false;
+#endif
+}
+
+void abort_all(int code) {
+#ifdef TALUS_HAVE_MPI
+  if (g_started && count() > 1) MPI_Abort(MPI_COMM_WORLD, code);
+#else
+  (void)code;
+#endif
+}
+
+int rank() {
+  int r = 0;
+#ifdef TALUS_HAVE_MPI
+  if (g_started) MPI_Comm_rank(MPI_COMM_WORLD, &r);
+#endif
+  return r;
+}
+
+int count() {
+  int n = 1;
+#ifdef TALUS_HAVE_MPI
+  if (g_started) MPI_Comm_size(MPI_COMM_WORLD, &n);
+#endif
+  return n;
+}
+
+}  // namespace processes
+
+std::unique_ptr<Comm> make_comm(const Box& box) {
+#ifdef TALUS_HAVE_MPI
+  if (g_started) return std::make_unique<MpiComm>(MPI_COMM_WORLD, box);
+#endif
+  (void)box;
+  return std::make_unique<SerialComm>();
+}
+
+}  // namespace talus
