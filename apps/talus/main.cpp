@@ -295,23 +295,23 @@ int run_command(int argc, char** argv);
 
 int main(int argc, char** argv) {
   // Under mpirun each rank starts here. The engine runs one case over ranks (domain/comm_mpi.hpp,
-  // the same bits as one process; tests/mpi), but the commands' output is not gathered to one
-  // rank yet: on more than one rank they stop at once, every rank alike, rather than write the
-  // same files several times over.
+  // the same bits as one process; tests/mpi), but the commands' output and checkpoints are not
+  // gathered to one rank yet: on more than one rank they stop at once, every rank alike, rather
+  // than write the same files several times over; on one, MPI is finished before anything is
+  // built, and the command runs as without mpirun.
   talus::processes::start(argc, argv);
-  if (talus::processes::count() > 1) {
-    if (talus::processes::rank() == 0)
+  const int ranks = talus::processes::count(), rank = talus::processes::rank();
+  talus::processes::finish();
+  if (ranks > 1) {
+    if (rank == 0)
       fmt::print(
           stderr,
           "talus on {} MPI ranks: the commands run on one process in this build (expected mpirun -np 1, "
           "or no mpirun; --threads uses the cores)\n",
-          talus::processes::count());
-    talus::processes::finish();
+          ranks);
     return 2;
   }
-  const int rc = run_command(argc, argv);
-  talus::processes::finish();
-  return rc;
+  return run_command(argc, argv);
 }
 
 int run_command(int argc, char** argv) {

@@ -41,6 +41,9 @@ void System::save_state(BinaryWriter& w) const {
 }
 
 void System::resume(BinaryReader& r) {
+  // A checkpoint holds one process's ghosts and lists; a rank's need its own (not yet written).
+  if (comm_->distributed())
+    throw Error("resuming a checkpoint under mpirun is not available yet (resume it without mpirun)");
   r.section("system");
   if (r.value<std::uint32_t>() != sizeof(Real)) r.fail("written with another floating-point type");
   const Real dt = r.value<Real>(), skin = r.value<Real>();
