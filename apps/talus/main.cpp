@@ -5,10 +5,12 @@
 #include <fmt/ranges.h>
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <thread>
 #include <vector>
 
@@ -16,6 +18,7 @@
 #include "core/log.hpp"
 #include "core/simd.hpp"
 #include "domain/comm.hpp"
+#include "io/atomic_file.hpp"
 #include "io/builtin_configs.hpp"
 #include "io/config.hpp"
 #include "scenario/build.hpp"
@@ -156,7 +159,7 @@ struct RunCommand {
     opt.checkpoint_every_s = checkpoint_every;
     opt.out_dir = out;
     opt.threads = cmd->count("--threads") ? threads_for(threads) : 0;
-    opt.progress = !quiet;
+    opt.progress = !quiet && talus::processes::rank() == 0;  // one progress line, not one a rank
     const auto summary = talus::run_simulation(cfg, opt);
     if (!quiet) print_results(cfg, summary);
     return 0;
@@ -294,24 +297,36 @@ int with_exit_codes(Body&& body) {
 int run_command(int argc, char** argv);
 
 int main(int argc, char** argv) {
-  // Under mpirun each rank starts here. The engine runs one case over ranks (domain/comm_mpi.hpp,
-  // the same bits as one process; tests/mpi), but the commands' output and checkpoints are not
-  // gathered to one rank yet: on more than one rank they stop at once, every rank alike, rather
-  // than write the same files several times over; on one, MPI is finished before anything is
-  // built, and the command runs as without mpirun.
+  // Under mpirun each rank starts here. `talus run` of a case without [flume] runs over the ranks
+  // (domain/comm_mpi.hpp: the same bits as one process), rank 0 writing every file and the others
+  // computing the same and writing none; the other commands, and the flume, run on one process:
+  // on more than one rank they stop at once, every rank alike. On one rank MPI is finished before
+  // anything is built, and the command runs as without mpirun.
   talus::processes::start(argc, argv);
   const int ranks = talus::processes::count(), rank = talus::processes::rank();
-  talus::processes::finish();
-  if (ranks > 1) {
+  if (ranks == 1) {
+    talus::processes::finish();
+    return run_command(argc, argv);
+  }
+  if (std::find_if(argv + 1, argv + argc, [](const char* a) { return std::string_view(a) == "run"; }) ==
+      argv + argc) {
     if (rank == 0)
       fmt::print(
           stderr,
-          "talus on {} MPI ranks: the commands run on one process in this build (expected mpirun -np 1, "
-          "or no mpirun; --threads uses the cores)\n",
+          "talus on {} MPI ranks: only `talus run CONFIG` runs over ranks (expected `mpirun -np N talus run "
+          "...`; the other commands run on one process, without mpirun)\n",
           ranks);
+    talus::processes::finish();
     return 2;
   }
-  return run_command(argc, argv);
+  talus::io::set_writes_files(rank == 0);
+  if (rank != 0) talus::log::set_level(talus::log::Level::quiet);
+  const int rc = run_command(argc, argv);
+  // A failure may have come on some ranks only (the others then wait in a collective for ever):
+  // it ends them all. A run that ends well, or fails alike everywhere, finishes normally.
+  if (rc != 0 && rc != 3 && rc != 130) talus::processes::abort_all(rc);
+  talus::processes::finish();
+  return rc;
 }
 
 int run_command(int argc, char** argv) {

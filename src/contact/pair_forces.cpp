@@ -465,6 +465,7 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
   // only the images' positions, ParticleStore::update_image_positions), and its j side is
   // queued for it.
   auto moving = [&](std::uint32_t k) { return fold_images && k >= n ? ghost_owner[k - n] : k; };
+  const bool keep_rows = pl.keep_rows;
   // The partner's velocity, spin and mass and the pair's history of a closed pair ahead (pair pn).
   auto fetch_ahead = [&](std::uint32_t pn) {
     const std::uint32_t kn = partner[pn], kvn = moving(kn);
@@ -487,7 +488,7 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
     to.k.push_back(moving(k));
     to.force.push_back(-force_i);
     to.torque.push_back(torque_j);
-    if (!fold_images) to.row.push_back(i);
+    if (keep_rows) to.row.push_back(i);
   };
   auto param_row = [&](std::uint32_t i, std::uint32_t k) {
     return material[i] * static_cast<std::uint32_t>(nmat) + material[k];

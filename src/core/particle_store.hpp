@@ -77,8 +77,10 @@ class ParticleStore {
   LineArray<std::uint8_t> fixed;
 
   // Ghost bookkeeping, indexed by ghost number g = index - n_owned.
-  std::vector<std::uint32_t> ghost_owner;  // index of the owned particle it images
-  std::vector<Vec3> ghost_shift;           // x_ghost = x_owner + shift
+  // index of the owned particle it images (MpiComm: of the particle whose velocity, spin and
+  // terms it shares, Comm::fold_images, which may be a ghost)
+  std::vector<std::uint32_t> ghost_owner;
+  std::vector<Vec3> ghost_shift;  // x_ghost = x_owner + shift
   // Owner -> its ghosts, built by index_ghosts(), which orders the ghosts by owner (creation
   // order among one owner's): owned i's are ghost numbers [images_offset[i], images_offset[i+1]).
   std::vector<std::uint32_t> images_offset;

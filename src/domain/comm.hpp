@@ -29,8 +29,8 @@ struct ExchangeResult {
 using NeighbourBytes = std::array<std::vector<std::byte>, 2>;
 
 /// Where the j-side terms of a ghost go: to owned particle `index` of this process (a periodic
-/// image held here), or, from a ghost that another process sent, back to neighbour `slot` as
-/// entry `index` of the list that process sent this one.
+/// image held here), or, from a ghost that another process sent (or an image of one), back to
+/// neighbour `slot` as entry `index` of the list that process sent this one.
 struct GhostOrigin {
   int slot = -1;  // -1: here
   std::uint32_t index = 0;
@@ -73,6 +73,11 @@ class Comm {
   /// image's velocity and spin from its owner and adds the image's terms to the owner directly,
   /// which saves two passes over the particles, and their thread barriers, every step.
   virtual bool local_images() const { return false; }
+  /// Whether the pair loop may treat a ghost k as particle ghost_owner[k - n] (read its velocity
+  /// and spin there, give it its terms): the images held here of particles held here (and, on
+  /// MPI ranks, of ghosts from a neighbour, whose owner entry names that ghost, and the
+  /// neighbours' ghosts themselves, whose entry names themselves).
+  virtual bool fold_images() const { return local_images(); }
 
   // Collectives: every process calls them at the same point with its own part; on one process
   // they return their argument.
@@ -90,6 +95,8 @@ class Comm {
   virtual void bounds(Vec3& /*lo*/, Vec3& /*hi*/) {}
   /// Every process's rows, on every process, in increasing id (sort_by_id).
   virtual void gather_by_id(IdRows& rows) { sort_by_id(rows); }
+  /// Every process's bytes, on every process, one after the other in rank order.
+  virtual std::vector<std::byte> gather_bytes(const std::vector<std::byte>& mine) { return mine; }
   /// Sends to[s] to neighbour s and returns what each neighbour sent this one (distributed only).
   virtual NeighbourBytes swap(const NeighbourBytes& /*to*/) { return {}; }
   /// Where each ghost's j-side terms go (distributed only; valid until the next build_ghosts).

@@ -153,17 +153,18 @@ void MpiComm::build_ghosts(ParticleStore& ps, const Box& box, Real cutoff) {
       const std::byte* p = bytes.data() + b + ParticleStore::packed_size();
       const Vec3 shift = take<Vec3>(p);
       ps.x.back() += shift;
+      ps.ghost_owner.back() = static_cast<std::uint32_t>(ps.size() - 1);  // itself (fold_images)
       shift_.push_back(shift);
       origins_.push_back({s, entry});
     }
     received_count_[s] = ps.n_ghost() - received_begin_[s];
   }
   add_images(ps, box, cutoff);
+  // (a term on a local image goes to its source in the pair loop: only the particles sent to a
+  // neighbour receive records)
   exported_.assign(n, 0);
   for (const auto& list : sent_)
     for (const std::uint32_t i : list) exported_[i] = 1;
-  for (const GhostOrigin& o : origins_)
-    if (o.slot < 0) exported_[o.index] = 1;
 }
 
 void MpiComm::add_images(ParticleStore& ps, const Box& box, Real cutoff) {
@@ -181,8 +182,10 @@ void MpiComm::add_images(ParticleStore& ps, const Box& box, Real cutoff) {
         if (!(image >= box.lo[a] - cutoff && image <= box.hi[a] + cutoff)) continue;
         Vec3 shift{};
         shift[a] = s;
+        // its owner entry: its source's particle (owned, or a neighbour's ghost; fold_images)
+        const std::uint32_t fold = k < n ? static_cast<std::uint32_t>(k) : ps.ghost_owner[k - n];
         ps.add_ghost(static_cast<std::uint32_t>(k), shift);
-        ps.ghost_owner.back() = 0;  // (no owner index for a ghost here; its origin is below)
+        ps.ghost_owner.back() = fold;
         shift_.push_back(shift);
         image_source_.push_back(static_cast<std::uint32_t>(k));
         origins_.push_back(k < n ? GhostOrigin{-1, static_cast<std::uint32_t>(k)} : origins_[k - n]);
@@ -289,6 +292,22 @@ void MpiComm::gather_by_id(IdRows& rows) {
                  MPI_DOUBLE, comm_);
   sort_by_id(all);
   rows = std::move(all);
+}
+
+std::vector<std::byte> MpiComm::gather_bytes(const std::vector<std::byte>& mine) {
+  check_count(mine.size());
+  const int n = static_cast<int>(mine.size());
+  std::vector<int> counts(static_cast<std::size_t>(size_)), displs(static_cast<std::size_t>(size_));
+  MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
+  std::size_t total = 0;
+  for (int r = 0; r < size_; ++r) {
+    displs[static_cast<std::size_t>(r)] = static_cast<int>(total);
+    total += static_cast<std::size_t>(counts[static_cast<std::size_t>(r)]);
+  }
+  check_count(total);
+  std::vector<std::byte> all(total);
+  MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, comm_);
+  return all;
 }
 
 NeighbourBytes MpiComm::swap(const NeighbourBytes& to) {

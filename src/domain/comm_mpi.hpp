@@ -4,10 +4,11 @@
 /// move to the neighbour at the next build, with their contact histories (System::rebuild);
 /// ghosts are the neighbours' particles within a cutoff of the slab (periodic images across the
 /// box's x faces among them) and this rank's own periodic images along y and z. A pair is
-/// computed once, on the rank that owns its lower-id particle; the j-side terms that land on a
-/// ghost travel back to its owner as records with the key of the row they came from, and every
-/// owner adds the terms of its boundary particles in that key's order: the order one process
-/// adds them in (System::settle_records). So every force, and every sum, has the same bits on
+/// computed once, on the rank that owns its lower-id particle; a term on a local image goes to
+/// its source, as on one process; the j-side terms that land on a neighbour's ghost travel back
+/// to its owner as records with the key of the row they came from, and every owner adds the
+/// terms of its boundary particles in that key's order: the order one process adds them in
+/// (System::settle_records). So every force, and every sum, has the same bits on
 /// any number of ranks.
 #include <mpi.h>
 
@@ -32,6 +33,9 @@ class MpiComm final : public Comm {
   /// Nothing: ghosts take no force (their terms travel as records, System::settle_records).
   void reverse_forces(ParticleStore&) override {}
   bool local_images() const override { return false; }
+  /// The images along y and z take their source's terms in the pair loop, as one process's do:
+  /// only the neighbours' ghosts, and the particles they copy, settle their terms as records.
+  bool fold_images() const override { return true; }
 
   int rank() const override { return rank_; }
   int size() const override { return size_; }
@@ -42,6 +46,7 @@ class MpiComm final : public Comm {
   std::uint64_t sum_all(std::uint64_t v) override;
   void bounds(Vec3& lo, Vec3& hi) override;
   void gather_by_id(IdRows& rows) override;
+  std::vector<std::byte> gather_bytes(const std::vector<std::byte>& mine) override;
   NeighbourBytes swap(const NeighbourBytes& to) override;
   const std::vector<GhostOrigin>& ghost_origins() const override { return origins_; }
   const std::vector<std::uint8_t>& exported() const override { return exported_; }

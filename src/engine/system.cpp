@@ -232,6 +232,7 @@ void System::compute_forces() {
     for (std::size_t g = ps_.n_owned(); g < ps_.size(); ++g) ps_.f[g] = ps_.torque[g] = Vec3{};
   }
   const std::uint8_t* deferred = comm_->distributed() ? deferred_.data() : nullptr;
+  pairs_.keep_rows = comm_->distributed();
   pairs_.prepare_j_sides(split_.shares());
   std::size_t pair_count = 0, wall_count = 0;
   double wall_seconds = 0;  // thread 0's, as the phase split of a threaded pass
@@ -258,7 +259,7 @@ void System::compute_forces() {
 System::ShareCounts System::force_share_i(int t, Real travel, double& wall_seconds) {
   ShareCounts c;
   c.pairs = pair_i_sides(ps_, pairs_, table_, pp_normal_, pp_rolling_, settings_.dt, travel,
-                         comm_->local_images(), split_, t);
+                         comm_->fold_images(), split_, t);
   const auto walls_start = std::chrono::steady_clock::now();
   c.walls = wall_forces_of(ps_, wall_list_, walls_, table_, pw_normal_, pw_rolling_, settings_.dt,
                            split_.begin(t), split_.end(t));
@@ -544,6 +545,19 @@ Energy System::kinetic_energy() const {
     e.rotational += rows.row(k)[1];
   }
   return e;
+}
+
+const ParticleStore& System::all_particles() const {
+  if (!comm_->distributed()) return ps_;
+  std::vector<std::byte> mine;
+  mine.reserve(ps_.n_owned() * ParticleStore::packed_size());
+  for (std::size_t i = 0; i < ps_.n_owned(); ++i) ps_.pack(i, mine);
+  const std::vector<std::byte> all = comm_->gather_bytes(mine);
+  gathered_ = ParticleStore{};
+  const std::size_t size = ParticleStore::packed_size();
+  for (std::size_t b = 0; b + size <= all.size(); b += size) gathered_.unpack(all.data() + b, false);
+  gathered_.permute_owned(gathered_.by_id());
+  return gathered_;
 }
 
 std::size_t System::pair_contacts() const { return comm_->sum_all(pair_contacts_); }

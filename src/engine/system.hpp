@@ -91,8 +91,13 @@ class System {
   /// over entries that the threads wrote).
   std::vector<Vec3> wall_force() const;
 
+  /// This process's particles (owned, then ghosts).
   ParticleStore& particles() { return ps_; }
   const ParticleStore& particles() const { return ps_; }
+  /// Every process's owned particles: this process's own on one process; over MPI ranks, all of
+  /// them gathered to every rank in increasing id, valid until the next call (collective; for the
+  /// outputs and measurements, which then see what one process would).
+  const ParticleStore& all_particles() const;
   const Box& box() const { return box_; }
   const std::vector<Wall>& walls() const { return walls_; }
   const ContactTable& contacts() const { return table_; }
@@ -214,6 +219,7 @@ class System {
   // owned particles that have ghosts).
   std::vector<std::uint64_t> order_key_;
   std::vector<std::uint8_t> deferred_;
+  mutable ParticleStore gathered_;  // all_particles over ranks
   Split split_;
   ThreadBalance balance_;
   Timers timers_;

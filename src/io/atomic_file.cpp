@@ -42,7 +42,15 @@ std::filesystem::path atomic_temp_path(const std::filesystem::path& path) {
   return tmp;
 }
 
+namespace {
+bool g_writes_files = true;
+}  // namespace
+
+bool writes_files() { return g_writes_files; }
+void set_writes_files(bool writes) { g_writes_files = writes; }
+
 void write_file_atomic(const std::filesystem::path& path, std::string_view content) {
+  if (!g_writes_files) return;
   const std::filesystem::path tmp = atomic_temp_path(path);
   FdGuard guard{::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644)};
   if (guard.fd < 0) fail("cannot create temporary file for", path, errno);

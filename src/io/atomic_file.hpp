@@ -12,6 +12,11 @@ namespace talus::io {
 /// exist. Throws talus::Error naming the path and the errno text; the temporary is removed then.
 /// Not for two threads of one process writing the same path at once (they share the temp name).
 void write_file_atomic(const std::filesystem::path& path, std::string_view content);
+/// Whether this process writes files (true unless set): on a run over MPI ranks rank 0 does and
+/// the others, which compute the same results, do not (write_file_atomic and CsvWriter do
+/// nothing there).
+bool writes_files();
+void set_writes_files(bool writes);
 
 /// The temporary name write_file_atomic uses for `path`: "<path>.tmp.<pid>".
 std::filesystem::path atomic_temp_path(const std::filesystem::path& path);

@@ -7,6 +7,7 @@
 #include <iterator>
 
 #include "core/error.hpp"
+#include "io/atomic_file.hpp"
 
 namespace talus::io {
 
@@ -24,8 +25,8 @@ std::string csv_escape(const std::string& cell) {
 CsvWriter::CsvWriter(const std::filesystem::path& path, std::vector<std::string> columns)
     : path_(path), columns_(std::move(columns)) {
   if (columns_.empty()) throw Error("CSV '" + path_.string() + "': no columns given");
-  file_.reset(std::fopen(path_.c_str(), "w"));
-  if (!file_) {
+  if (writes_files()) file_.reset(std::fopen(path_.c_str(), "w"));
+  if (!file_ && writes_files()) {
     throw Error("cannot create CSV '" + path_.string() + "': " + std::strerror(errno));
   }
   std::string line;
@@ -84,6 +85,10 @@ void CsvWriter::row_mixed(std::span<const std::string> cells) {
 }
 
 void CsvWriter::write_line(const std::string& line) {
+  if (!file_) {  // a process that writes no files (writes_files) counts the bytes alone
+    size_ += line.size() + 1;
+    return;
+  }
   if (std::fwrite(line.data(), 1, line.size(), file_.get()) != line.size() ||
       std::fputc('\n', file_.get()) == EOF) {
     throw Error("cannot write CSV '" + path_.string() + "': " + std::strerror(errno));
@@ -93,7 +98,7 @@ void CsvWriter::write_line(const std::string& line) {
 }
 
 void CsvWriter::flush() {
-  if (std::fflush(file_.get()) != 0) {
+  if (file_ && std::fflush(file_.get()) != 0) {
     throw Error("cannot flush CSV '" + path_.string() + "': " + std::strerror(errno));
   }
 }

@@ -97,7 +97,7 @@ class PairList {
     std::vector<std::uint32_t> k;    // the partner index
     std::vector<Vec3> force;         // on k, N
     std::vector<Vec3> torque;        // on k, N m
-    std::vector<std::uint32_t> row;  // the row's particle (kept only where images are not folded)
+    std::vector<std::uint32_t> row;  // the row's particle (kept only with keep_rows)
     void clear() {
       k.clear();
       force.clear();
@@ -111,6 +111,8 @@ class PairList {
   /// particles flagged to pair_j_sides), in the order it read them.
   using Deferred = JSide;
   std::vector<Deferred> deferred;
+  /// Whether the j-side queues keep each term's row (for deferred terms: a distributed Comm).
+  bool keep_rows = false;
   /// The closed pairs of thread t's rows, found by the scan of the force loop, as (row, pair) in
   /// pair order (scratch, kept to reuse its memory; a cache line or more each, as JSide).
   struct alignas(64) ClosedPairs {

@@ -24,13 +24,13 @@ RunLoop::RunLoop(System& sys, StageHooks& hooks, RunClocks& clocks, double sampl
       sample_every_(steps_for(sample_interval, sys.dt())),
       vtk_every_(vtk_interval > 0 ? steps_for(vtk_interval, sys.dt()) : 0),
       snapshots_(snapshots),
-      last_good_(sys.particles()),
+      last_good_(sys.all_particles()),
       last_good_time_(hooks.run_time(sys)) {}
 
 void RunLoop::sample() {
   ScopedTimer timer(sys_.timers(), Phase::output);
   hooks_.sample(sys_);
-  last_good_ = sys_.particles();
+  last_good_ = sys_.all_particles();
   last_good_time_ = hooks_.run_time(sys_);
 }
 
@@ -78,11 +78,19 @@ std::int64_t RunLoop::run(const Stage& stage) {
       if (sampled && stage.done && stage.done()) break;
       // Only where the stage goes on: a resumed stage re-enters here and re-evaluates nothing
       // that ended it.
-      if (next < stage.last && StopRequest::requested()) {
+      // (every rank stops at the same step: any rank's signal stops all)
+      if (next < stage.last && sys_.comm().any(StopRequest::requested())) {
+        if (sys_.comm().size() > 1)
+          throw StoppedError(
+              fmt::format("stopped by a signal at step {} (t = {:.6g} s) on {} MPI ranks, whose checkpoint "
+                          "this build does "
+                          "not write yet: the files written so far stay, the run does not resume",
+                          hooks_.run_step(sys_), hooks_.run_time(sys_), sys_.comm().size()));
         hooks_.checkpoint(sys_);
         throw StoppedError(stopped_message(hooks_.run_step(sys_), hooks_.run_time(sys_), clocks_.out_dir));
       }
-      if (next < stage.last && next % kProgressEvery == 0 && clocks_.checkpoints.due()) {
+      if (next < stage.last && next % kProgressEvery == 0 && sys_.comm().size() == 1 &&
+          clocks_.checkpoints.due()) {
         ScopedTimer timer(sys_.timers(), Phase::output);
         hooks_.checkpoint(sys_);
         clocks_.checkpoints.reset();

@@ -16,6 +16,7 @@
 #include "core/log.hpp"
 #include "core/parallel.hpp"
 #include "core/simd.hpp"
+#include "domain/comm.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_writer.hpp"
 #include "io/particle_csv.hpp"
@@ -137,7 +138,7 @@ void claim_out_dir(const fs::path& dir, bool replace) {
 
 json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& f) {
   const Energy e = sys.kinetic_energy();
-  const ParticleStore& ps = sys.particles();
+  const ParticleStore& ps = sys.all_particles();
   Real vx = 0;
   for (const std::uint32_t i : ps.by_id()) vx += ps.v[i].x;
   // Every segment's timing but this one's comes from the checkpoint (facts.earlier).
@@ -233,10 +234,13 @@ void PlainRun::start() {
     timeseries_.emplace(io::CsvWriter::resume(ts, columns(), state_.timeseries_bytes));
   } else {
     sys_.setup();
-    claim_out_dir(opt_.out_dir, opt_.replace);
-    fs::create_directories(opt_.out_dir);
+    if (io::writes_files()) {  // (over MPI ranks rank 0 alone touches the folder)
+      claim_out_dir(opt_.out_dir, opt_.replace);
+      fs::create_directories(opt_.out_dir);
+    }
+    sys_.comm().any(false);  // the other ranks wait for the claim (an error there ends them all)
     io::write_file_atomic(opt_.out_dir / "config.resolved.toml", config::to_toml(cfg_));
-    state_.mass_in_kg = sys_.particles().owned_mass();
+    state_.mass_in_kg = sys_.all_particles().owned_mass();
     timeseries_.emplace(ts, columns());
   }
   snapshots_.emplace(opt_.out_dir, state_.snapshots);
@@ -245,13 +249,15 @@ void PlainRun::start() {
 
 void PlainRun::sample(System& sys) {
   const Energy e = sys.kinetic_energy();
-  const ParticleStore& ps = sys.particles();
+  const double contacts = static_cast<double>(sys.pair_contacts());
+  const double wall_contacts = static_cast<double>(sys.wall_contacts());
+  const ParticleStore& ps = sys.all_particles();
   const double row[] = {sys.time(),
                         static_cast<double>(sys.step_count()),
                         e.translational,
                         e.rotational,
-                        static_cast<double>(sys.pair_contacts()),
-                        static_cast<double>(sys.wall_contacts()),
+                        contacts,
+                        wall_contacts,
                         static_cast<double>(ps.n_owned()),
                         static_cast<double>(sys.removed_count()),
                         sys.removed_mass(),
@@ -309,7 +315,7 @@ json PlainRun::finish(const std::string& status, const std::string& error) {
   clocks_.progress.finish();
   const double loop_s = seconds_since(loop_start_), wall_s = seconds_since(wall_start_);
   if (cfg_.output.write_final_state && status == "completed")
-    io::write_particles_csv(opt_.out_dir / "final_state.csv", sys_.particles());
+    io::write_particles_csv(opt_.out_dir / "final_state.csv", sys_.all_particles());
   json summary = run_summary(
       sys_, built_.derived,
       {status, wall_s, loop_s, threads_, segment_timed_steps(), state_.mass_in_kg, state_.earlier_segments});
@@ -318,7 +324,7 @@ json PlainRun::finish(const std::string& status, const std::string& error) {
   if (status == "stopped") throw StoppedError(error);
   if (status != "completed") throw InstabilityError(error);
   std::error_code ec;
-  fs::remove(opt_.out_dir / kCheckpointFile, ec);  // finished: nothing left to resume
+  if (io::writes_files()) fs::remove(opt_.out_dir / kCheckpointFile, ec);  // finished: nothing to resume
   return summary;
 }
 
@@ -326,6 +332,11 @@ json PlainRun::finish(const std::string& status, const std::string& error) {
 
 json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
   if (!cfg.flume) return PlainRun(cfg, opt).run();
+  if (processes::count() > 1)
+    throw ConfigError(
+        fmt::format("[flume] on {} MPI ranks: the flume runs on one process in this build "
+                    "(expected mpirun -np 1, or no mpirun; --threads uses the cores)",
+                    processes::count()));
   if (!opt.resume) {
     // What `talus check` validates (the plan, the first stage's System and its set-up), before
     // the folder is claimed: a refused configuration leaves nothing behind.

@@ -4,6 +4,8 @@
 
 #include <fmt/format.h>
 
+#include "io/atomic_file.hpp"
+
 namespace talus {
 
 namespace fs = std::filesystem;
@@ -36,13 +38,13 @@ SnapshotSeries::State SnapshotSeries::state() const {
 
 void SnapshotSeries::write(const System& sys, double time) {
   if (!particles_) {
-    fs::create_directories(out_dir_ / "vtk");
+    if (io::writes_files()) fs::create_directories(out_dir_ / "vtk");
     particles_ = std::make_unique<io::PvdSeries>(out_dir_ / "particles.pvd");
     walls_ = std::make_unique<io::PvdSeries>(out_dir_ / "walls.pvd");
   }
   const std::string pname = fmt::format("vtk/particles_{:06d}.vtp", count_);
   const std::string wname = fmt::format("vtk/walls_{:06d}.vtp", count_);
-  io::write_particles_vtp(out_dir_ / pname, sys.particles());
+  io::write_particles_vtp(out_dir_ / pname, sys.all_particles());
   io::write_walls_vtp(out_dir_ / wname, wall_polygons(sys));
   particles_->add(time, pname);
   walls_->add(time, wname);

@@ -36,6 +36,32 @@ check_case() {  # name config steps [--set ...]
 check_case chute "$src/bench/chute.toml" 1500
 check_case pour "$src/tests/data/pour.toml" 2000
 
+# `talus run` over ranks writes the files one process writes, once, to the same bytes: the time
+# series, the final state, the VTK snapshots (summary.json too, but for its timings).
+run_case() {  # ranks threads
+  [[ -d $work/run.serial ]] || "$talus" -q run "$src/tests/data/pour.toml" --out "$work/run.serial" --threads 1 \
+    --set simulation.steps=1200 --set output.write_final_state=true --set output.vtk_interval=0.001 >/dev/null
+  mpi "$1" "$talus" -q run "$src/tests/data/pour.toml" --out "$work/run.$1.$2" --threads "$2" \
+    --set simulation.steps=1200 --set output.write_final_state=true --set output.vtk_interval=0.001
+  (cd "$work/run.serial" && find . -type f ! -name summary.json ! -name config.resolved.toml | sort) >"$work/files"
+  (cd "$work/run.$1.$2" && find . -type f ! -name summary.json ! -name config.resolved.toml | sort) >"$work/files.$1"
+  cmp -s "$work/files" "$work/files.$1" || { echo "FAIL: talus run on $1 ranks wrote other files" >&2; diff "$work/files" "$work/files.$1" >&2; exit 1; }
+  while read -r f; do
+    cmp -s "$work/run.serial/$f" "$work/run.$1.$2/$f" || { echo "FAIL: talus run on $1 ranks: $f differs" >&2; exit 1; }
+  done <"$work/files"
+  python3 - "$work/run.serial/summary.json" "$work/run.$1.$2/summary.json" <<'PY'
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:])
+timing = ("wall_time_s", "timed_phase_s", "particle_steps_per_s", "timers_s", "segments", "segment_wall_time_s",
+          "segment_timed_phase_s", "segment_particle_steps_per_s", "threads")
+diff = [k for k in a if k not in timing and a[k] != b.get(k)]
+sys.exit(f"FAIL: summary.json differs in {diff}" if diff else 0)
+PY
+  echo "talus run on $1 ranks x $2 threads: the same $(wc -l <"$work/files") files, byte for byte"
+}
+run_case 2 1
+run_case 3 2
+
 # A velocity limit the falling grains pass: every rank reports the same particle and exits with an error.
 set +e
 msg=$(mpi 3 "$dump" "$src/tests/data/pour.toml" 2000 "$work/bad" --threads 1 --set simulation.max_velocity=0.55 2>&1)
