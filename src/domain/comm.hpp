@@ -25,6 +25,14 @@ struct ExchangeResult {
   std::array<std::vector<ParticleId>, 2> departed;
 };
 
+/// What a process has sent since it started: point-to-point messages to its neighbours and their
+/// bytes, collective calls, and the time spent inside MPI (transfers and waiting for the other
+/// ranks), s.
+struct CommTraffic {
+  std::uint64_t messages = 0, bytes = 0, collectives = 0;
+  double mpi_s = 0;
+};
+
 /// Bytes to or from each of the two neighbours of a distributed Comm (0 below, 1 above).
 using NeighbourBytes = std::array<std::vector<std::byte>, 2>;
 
@@ -107,6 +115,8 @@ class Comm {
   /// The owned particles whose ghosts neighbour `slot` holds, in the order it appended them: a
   /// record that comes back from it names its ghost by this list's entry (distributed only).
   virtual const std::vector<std::uint32_t>& sent_to(int /*slot*/) const { return no_indices_; }
+  /// Messages, bytes and time so far (zero on one process).
+  virtual CommTraffic traffic() const { return {}; }
   /// The rank whose message is `text` (the lowest rank that has one) broadcasts it to all.
   virtual std::string first_message(const std::string& text) { return text; }
 

@@ -2,6 +2,7 @@
 #include "domain/comm_mpi.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -23,6 +24,13 @@ void check_count(std::size_t bytes) {
   if (bytes > static_cast<std::size_t>(std::numeric_limits<int>::max()))
     throw Error(fmt::format("an MPI message of {} bytes (expected under 2 GiB: more ranks)", bytes));
 }
+
+// Adds the time since `start` to `seconds` when it goes out of scope (MpiComm::traffic).
+struct MpiClock {
+  double& seconds;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  ~MpiClock() { seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
+};
 
 template <class T>
 void put(std::vector<std::byte>& out, const T& v) {
@@ -227,6 +235,8 @@ void MpiComm::update_ghosts(ParticleStore& ps) {
 }
 
 void MpiComm::combine(KickFlags& k) {
+  const MpiClock clock{traffic_.mpi_s};
+  ++traffic_.collectives;
   double v[8] = {static_cast<double>(k.moved),
                  static_cast<double>(k.bad),
                  -k.vlo.x,
@@ -243,22 +253,30 @@ void MpiComm::combine(KickFlags& k) {
 }
 
 Real MpiComm::max_all(Real v) {
+  const MpiClock clock{traffic_.mpi_s};
+  ++traffic_.collectives;
   MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_DOUBLE, MPI_MAX, comm_);
   return v;
 }
 
 bool MpiComm::any(bool b) {
+  const MpiClock clock{traffic_.mpi_s};
+  ++traffic_.collectives;
   int v = b ? 1 : 0;
   MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT, MPI_MAX, comm_);
   return v != 0;
 }
 
 std::uint64_t MpiComm::sum_all(std::uint64_t v) {
+  const MpiClock clock{traffic_.mpi_s};
+  ++traffic_.collectives;
   MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_UINT64_T, MPI_SUM, comm_);
   return v;
 }
 
 void MpiComm::bounds(Vec3& lo, Vec3& hi) {
+  const MpiClock clock{traffic_.mpi_s};
+  ++traffic_.collectives;
   double l[3] = {lo.x, lo.y, lo.z}, h[3] = {hi.x, hi.y, hi.z};
   MPI_Allreduce(MPI_IN_PLACE, l, 3, MPI_DOUBLE, MPI_MIN, comm_);
   MPI_Allreduce(MPI_IN_PLACE, h, 3, MPI_DOUBLE, MPI_MAX, comm_);
@@ -267,6 +285,8 @@ void MpiComm::bounds(Vec3& lo, Vec3& hi) {
 }
 
 void MpiComm::gather_by_id(IdRows& rows) {
+  const MpiClock clock{traffic_.mpi_s};
+  ++traffic_.collectives;
   const int mine = static_cast<int>(rows.size());
   std::vector<int> counts(static_cast<std::size_t>(size_)), displs(static_cast<std::size_t>(size_));
   MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
@@ -295,6 +315,8 @@ void MpiComm::gather_by_id(IdRows& rows) {
 }
 
 std::vector<std::byte> MpiComm::gather_bytes(const std::vector<std::byte>& mine) {
+  const MpiClock clock{traffic_.mpi_s};
+  ++traffic_.collectives;
   check_count(mine.size());
   const int n = static_cast<int>(mine.size());
   std::vector<int> counts(static_cast<std::size_t>(size_)), displs(static_cast<std::size_t>(size_));
@@ -311,6 +333,7 @@ std::vector<std::byte> MpiComm::gather_bytes(const std::vector<std::byte>& mine)
 }
 
 NeighbourBytes MpiComm::swap(const NeighbourBytes& to) {
+  const MpiClock clock{traffic_.mpi_s};
   NeighbourBytes in;
   // Up (to the neighbour above, from the one below), then down.
   for (const int s : {1, 0}) {
@@ -325,11 +348,17 @@ NeighbourBytes MpiComm::swap(const NeighbourBytes& to) {
     recv.resize(n_recv);
     MPI_Sendrecv(send.data(), static_cast<int>(n_send), MPI_BYTE, dest, tag, recv.data(),
                  static_cast<int>(n_recv), MPI_BYTE, src, tag, comm_, MPI_STATUS_IGNORE);
+    if (dest != MPI_PROC_NULL) {
+      traffic_.messages += 2;  // the size, then the bytes
+      traffic_.bytes += sizeof(n_send) + n_send;
+    }
   }
   return in;
 }
 
 std::string MpiComm::first_message(const std::string& text) {
+  const MpiClock clock{traffic_.mpi_s};
+  ++traffic_.collectives;
   int from = text.empty() ? size_ : rank_;
   MPI_Allreduce(MPI_IN_PLACE, &from, 1, MPI_INT, MPI_MIN, comm_);
   if (from == size_) return {};

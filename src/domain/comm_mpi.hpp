@@ -52,6 +52,7 @@ class MpiComm final : public Comm {
   const std::vector<std::uint8_t>& exported() const override { return exported_; }
   const std::vector<std::uint32_t>& sent_to(int slot) const override { return sent_[slot]; }
   std::string first_message(const std::string& text) override;
+  CommTraffic traffic() const override { return traffic_; }
 
   /// The slab of rank r along x: [cut(r), cut(r + 1)), the first open below, the last above.
   Real cut(int r) const;
@@ -74,6 +75,7 @@ class MpiComm final : public Comm {
   std::vector<std::uint32_t> image_source_;  // ghost numbers from received_count_ on
   std::vector<GhostOrigin> origins_;
   std::vector<std::uint8_t> exported_;
+  CommTraffic traffic_;
 };
 
 }  // namespace talus

@@ -560,6 +560,16 @@ const ParticleStore& System::all_particles() const {
   return gathered_;
 }
 
+std::vector<System::RankTraffic> System::traffic_by_rank() const {
+  const RankTraffic mine{ps_.n_owned(), comm_->traffic()};
+  std::vector<std::byte> bytes(sizeof(RankTraffic));
+  std::memcpy(bytes.data(), &mine, sizeof(RankTraffic));
+  const std::vector<std::byte> all = comm_->gather_bytes(bytes);
+  std::vector<RankTraffic> out(all.size() / sizeof(RankTraffic));
+  std::memcpy(out.data(), all.data(), out.size() * sizeof(RankTraffic));
+  return out;
+}
+
 std::size_t System::pair_contacts() const { return comm_->sum_all(pair_contacts_); }
 std::size_t System::wall_contacts() const { return comm_->sum_all(wall_contacts_count_); }
 std::size_t System::n_particles() const { return comm_->sum_all(ps_.n_owned()); }

@@ -78,6 +78,13 @@ class System {
   std::size_t wall_contacts() const;
   /// Owned particles over every process.
   std::size_t n_particles() const;
+  /// Each rank's owned particles and traffic so far, in rank order (collective; one entry on one
+  /// process).
+  struct RankTraffic {
+    std::uint64_t owned = 0;
+    CommTraffic traffic;
+  };
+  std::vector<RankTraffic> traffic_by_rank() const;
   Comm& comm() { return *comm_; }
   const Comm& comm() const { return *comm_; }
   std::size_t n_builds() const { return n_builds_; }

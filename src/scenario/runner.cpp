@@ -136,7 +136,29 @@ void claim_out_dir(const fs::path& dir, bool replace) {
   remove_stale_temporaries(dir);
 }
 
+namespace {
+
+// Over MPI ranks: each rank's particles, and what it sent and waited per step (docs/scaling.md).
+json rank_traffic(const System& sys) {
+  const auto ranks = sys.traffic_by_rank();
+  const double steps = static_cast<double>(std::max<std::int64_t>(1, sys.step_count()));
+  json out = json::array();
+  for (std::size_t r = 0; r < ranks.size(); ++r) {
+    const CommTraffic& t = ranks[r].traffic;
+    out.push_back({{"rank", r},
+                   {"particles", ranks[r].owned},
+                   {"messages_per_step", static_cast<double>(t.messages) / steps},
+                   {"bytes_per_step", static_cast<double>(t.bytes) / steps},
+                   {"collectives_per_step", static_cast<double>(t.collectives) / steps},
+                   {"mpi_s", t.mpi_s}});
+  }
+  return out;
+}
+
+}  // namespace
+
 json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& f) {
+  const json ranks = sys.comm().size() > 1 ? rank_traffic(sys) : json();
   const Energy e = sys.kinetic_energy();
   const ParticleStore& ps = sys.all_particles();
   Real vx = 0;
@@ -174,7 +196,9 @@ json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& 
           {"segment_wall_time_s", f.wall_s},
           {"segment_timed_phase_s", f.timed_s},
           {"segment_timed_steps", f.timed_steps},
-          {"segment_particle_steps_per_s", per_s(f.timed_steps, f.timed_s)}};
+          {"segment_particle_steps_per_s", per_s(f.timed_steps, f.timed_s)},
+          {"mpi_ranks", sys.comm().size()},
+          {"mpi_traffic", ranks}};
 }
 
 namespace {

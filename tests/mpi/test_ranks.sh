@@ -53,7 +53,7 @@ run_case() {  # ranks threads
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:])
 timing = ("wall_time_s", "timed_phase_s", "particle_steps_per_s", "timers_s", "segments", "segment_wall_time_s",
-          "segment_timed_phase_s", "segment_particle_steps_per_s", "threads")
+          "segment_timed_phase_s", "segment_particle_steps_per_s", "threads", "mpi_ranks", "mpi_traffic")
 diff = [k for k in a if k not in timing and a[k] != b.get(k)]
 sys.exit(f"FAIL: summary.json differs in {diff}" if diff else 0)
 PY
