@@ -297,10 +297,10 @@ int with_exit_codes(Body&& body) {
 int run_command(int argc, char** argv);
 
 int main(int argc, char** argv) {
-  // Under mpirun each rank starts here. `talus run` of a case without [flume] runs over the ranks
-  // (domain/comm_mpi.hpp: the same bits as one process), rank 0 writing every file and the others
-  // computing the same and writing none; the other commands, and the flume, run on one process:
-  // on more than one rank they stop at once, every rank alike. On one rank MPI is finished before
+  // Under mpirun each rank starts here. `talus run` runs over the ranks (domain/comm_mpi.hpp: the
+  // same bits as one process), rank 0 writing every file and the others computing the same and
+  // writing none; the other commands run on one process: on more than one rank they stop at once,
+  // every rank alike. On one rank MPI is finished before
   // anything is built, and the command runs as without mpirun.
   talus::processes::start(argc, argv);
   const int ranks = talus::processes::count(), rank = talus::processes::rank();

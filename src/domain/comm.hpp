@@ -151,6 +151,8 @@ void finish();
 /// Ends every rank at once after an error on this one (MPI_Abort), so that none waits for ever
 /// on a message this one will not send; does nothing without MPI.
 void abort_all(int code);
+/// Waits until every rank has come here (nothing without MPI).
+void barrier();
 /// This process's rank and the number of ranks (0 and 1 without MPI).
 int rank();
 int count();

@@ -51,6 +51,12 @@ void abort_all(int code) {
 #endif
 }
 
+void barrier() {
+#ifdef TALUS_HAVE_MPI
+  if (g_started) MPI_Barrier(MPI_COMM_WORLD);
+#endif
+}
+
 int rank() {
   int r = 0;
 #ifdef TALUS_HAVE_MPI

@@ -85,6 +85,7 @@ bool gnuplot_available() { return !find_gnuplot().empty(); }
 
 bool draw_with_gnuplot(const fs::path& dir, const std::string& stem, const std::string& script,
                        const std::vector<std::string>& outputs) {
+  if (!writes_files()) return true;  // another rank draws them (over MPI ranks: rank 0)
   const std::string gp = stem + ".gp", log_name = stem + ".log";
   write_file_atomic(dir / gp, script);
   std::error_code ec;

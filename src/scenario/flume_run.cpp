@@ -163,7 +163,7 @@ void FlumeRun::checkpoint(const System& sys) {
 /// and the ledger from there.
 void FlumeRun::start(System& sys, bool resume) {
   const auto ledger = [&] {
-    return analysis::MassLedger(sys.particles(), plan_.geometry.foot.x, plan_.geometry.tip.x,
+    return analysis::MassLedger(sys.all_particles(), plan_.geometry.foot.x, plan_.geometry.tip.x,
                                 plan_.geometry.tip.z);
   };
   if (!resume) {
@@ -212,7 +212,7 @@ analysis::RecorderSetup FlumeRun::recorder_setup() const {
 }
 
 void FlumeRun::sample(System& sys) {
-  const ParticleStore& ps = sys.particles();
+  const ParticleStore& ps = sys.all_particles();
   analysis::FlumeSample s;
   s.stage = st_.stage;
   s.time = run_time(sys);
@@ -246,8 +246,8 @@ void FlumeRun::animation_frame(const System& sys, Real after) {
   const auto k = static_cast<std::int64_t>(std::floor(after / f_.animation_interval + 1e-9));
   const fs::path file = opt_.out_dir / "pictures" / "frames" / fmt::format("frame_{:05d}.bin", k);
   if (fs::exists(file)) return;
-  fs::create_directories(file.parent_path());
-  analysis::write_side_frame(file, sys.particles());
+  if (io::writes_files()) fs::create_directories(file.parent_path());
+  analysis::write_side_frame(file, sys.all_particles());
 }
 
 // pictures/flow.gif from the frames written: at half speed, coloured by speed up to about the
@@ -279,8 +279,8 @@ void FlumeRun::animation() {
 
 void FlumeRun::write_deadzone(const System& sys, Real after) const {
   const std::string t = fmt::format("{:.3f}", after);
-  const auto line =
-      analysis::deadzone_surface(sys.particles(), 0.0, plan_.geometry.foot.x, plan_.delta, f_.deadzone_speed);
+  const auto line = analysis::deadzone_surface(sys.all_particles(), 0.0, plan_.geometry.foot.x, plan_.delta,
+                                               f_.deadzone_speed);
   const Real D = f_.gate_to_barrier;
   std::string csv = "x_m,z_m,x_from_gate_over_gate_to_barrier,z_over_gate_to_barrier,static_particles\n";
   for (const auto& p : line)
@@ -295,14 +295,14 @@ void FlumeRun::write_deadzone(const System& sys, Real after) const {
 
 void FlumeRun::picture(const System& sys, const std::string& stem, const std::string& title) {
   const fs::path dir = opt_.out_dir / "pictures";
-  fs::create_directories(dir);
+  if (io::writes_files()) fs::create_directories(dir);
   const bool gate = sys.walls()[wall_index(sys, "gate")].active_at(sys.time());
   // Up to the highest grain (not the tall hopper walls of the fill column), the structure always in.
   Real z_hi = plan_.geometry.highest + 2 * plan_.delta;
-  const ParticleStore& ps = sys.particles();
+  const ParticleStore& ps = sys.all_particles();
   for (std::size_t i = 0; i < ps.n_owned(); ++i)
     z_hi = std::max(z_hi, ps.x[i].z + ps.radius[i] + plan_.delta);
-  if (analysis::side_view(dir, stem, sys.particles(), side_segments(plan_, gate), title,
+  if (analysis::side_view(dir, stem, sys.all_particles(), side_segments(plan_, gate), title,
                           -f_.hopper_length - plan_.delta, plan_.channel_end, z_hi))
     st_.pictures.push_back((dir / (stem + ".png")).string());
 }
@@ -318,7 +318,7 @@ json FlumeRun::run(const RunFacts& base_facts) {
     resumed_phase_ = st_.phase;
   } else {
     std::error_code ec;
-    fs::remove(checkpoint_file_, ec);  // a fresh run: an older checkpoint here is not its own
+    if (io::writes_files()) fs::remove(checkpoint_file_, ec);  // a fresh run: an older one is not its own
     st_.phase = st_.settled_state.empty() ? "fill" : "flow";
   }
   snapshots_.emplace(opt_.out_dir, st_.snapshots);
@@ -388,17 +388,17 @@ Real FlumeRun::settle(RunLoop& loop, System& sys) {
 /// settled_state.csv and .json, the stage ends, the clock offsets of the flow system.
 void FlumeRun::write_settled(const System& sys, Real ke_per) {
   const bool settled = ke_per < f_.settle_ke_per_particle;
-  st_.bulk_density_kg_m3 = bulk_density(sys.particles());
+  st_.bulk_density_kg_m3 = bulk_density(sys.all_particles());
   st_.settled_state = (opt_.out_dir / "settled_state.csv").string();
   // Positions are wrapped into the periodic width only at neighbour rebuilds; the file must hold
   // them inside [0, width) to be read back as an insert.
-  ParticleStore settled_ps = sys.particles();
+  ParticleStore settled_ps = sys.all_particles();
   settled_ps.clear_ghosts();
   for (std::size_t i = 0; i < settled_ps.n_owned(); ++i)
     settled_ps.x[i].y -= f_.width * std::floor(settled_ps.x[i].y / f_.width);
   io::write_particles_csv(st_.settled_state, settled_ps);
   const auto optional = [](const std::optional<Real>& v) { return v ? json(*v) : json(nullptr); };
-  const json meta = {{"particles", sys.particles().n_owned()},
+  const json meta = {{"particles", sys.all_particles().n_owned()},
                      {"radius_m", f_.radius},
                      {"width_m", f_.width},
                      {"hopper_length_m", f_.hopper_length},
@@ -484,8 +484,8 @@ json FlumeRun::run_flow(const RunFacts& base_facts) {
   start(sys, resume);
   first_timed_step_ = sys.step_count();  // steps before it were timed by the stopped run
   if (!resume) {
-    if (!f_.settled_state.empty()) st_.bulk_density_kg_m3 = bulk_density(sys.particles());
-    st_.mass_in_kg = sys.particles().owned_mass();
+    if (!f_.settled_state.empty()) st_.bulk_density_kg_m3 = bulk_density(sys.all_particles());
+    st_.mass_in_kg = sys.all_particles().owned_mass();
   }
   st_.in_flow = true;
   RunLoop loop(sys, *this, clocks_, cfg_.output.interval, vtk_interval(), *snapshots_);
@@ -523,7 +523,7 @@ json FlumeRun::run_flow(const RunFacts& base_facts) {
   io::write_file_atomic(opt_.out_dir / "summary.json", s.dump(2) + "\n");
   if (!error.empty()) throw InstabilityError(error);
   std::error_code ec;
-  fs::remove(checkpoint_file_, ec);  // finished: nothing left to resume
+  if (io::writes_files()) fs::remove(checkpoint_file_, ec);  // finished: nothing left to resume
   return s;
 }
 
@@ -531,7 +531,7 @@ json FlumeRun::run_flow(const RunFacts& base_facts) {
 /// the time-series plot of any (the measurements so far are on disk whatever happens here).
 void FlumeRun::write_end_outputs(const System& sys, bool completed) {
   if (cfg_.output.write_final_state && completed)
-    io::write_particles_csv(opt_.out_dir / "final_state.csv", sys.particles());
+    io::write_particles_csv(opt_.out_dir / "final_state.csv", sys.all_particles());
   if (completed) picture(sys, "side_final", "end of the run");
   animation();
   if (!f_.plots) return;
@@ -617,7 +617,7 @@ json run_flume(const config::RunConfig& cfg, const RunOptions& opt) {
   FlumePlan plan = plan_flume(cfg);
   const config::Flume& f = *cfg.flume;
   if (!f.settled_state.empty()) check_settled_state(plan, f, f.settled_state);
-  fs::create_directories(opt.out_dir);
+  if (io::writes_files()) fs::create_directories(opt.out_dir);
   if (!opt.resume) io::write_file_atomic(opt.out_dir / "config.resolved.toml", config::to_toml(cfg));
   FlumeRun run(cfg, opt, std::move(plan));
   return run.run(facts);

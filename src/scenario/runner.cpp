@@ -356,17 +356,13 @@ json PlainRun::finish(const std::string& status, const std::string& error) {
 
 json run_simulation(const config::RunConfig& cfg, const RunOptions& opt) {
   if (!cfg.flume) return PlainRun(cfg, opt).run();
-  if (processes::count() > 1)
-    throw ConfigError(
-        fmt::format("[flume] on {} MPI ranks: the flume runs on one process in this build "
-                    "(expected mpirun -np 1, or no mpirun; --threads uses the cores)",
-                    processes::count()));
   if (!opt.resume) {
     // What `talus check` validates (the plan, the first stage's System and its set-up), before
     // the folder is claimed: a refused configuration leaves nothing behind.
     DerivedQuantities ignored;
     check_flume(cfg, ignored);
-    claim_out_dir(opt.out_dir, opt.replace);
+    if (io::writes_files()) claim_out_dir(opt.out_dir, opt.replace);
+    processes::barrier();  // the other ranks wait for the claim (an error there ends them all)
   }
   return run_flume(cfg, opt);
 }

@@ -4,7 +4,8 @@
 # wall forces and the contact counts (tests/mpi/state_dump.cpp, hexadecimal floats), for
 #   - the chute benchmark (periodic in x across the ranks and in y on each, a base plane), and
 #   - the dense pour (a pile falling onto a floor, periodic in x and y, 3,100 spheres);
-# and a run that blows up stops every rank with the same report, naming the lowest id.
+# `talus run` over ranks writes every file one process writes, to the bytes (the pour, a small
+# flume); and a run that blows up stops every rank with the same report, naming the lowest id.
 # usage: test_ranks.sh STATE_DUMP TALUS SOURCE_DIR MPIRUN
 set -euo pipefail
 dump=$1 talus=$2 src=$3 mpirun=$4
@@ -38,29 +39,46 @@ check_case pour "$src/tests/data/pour.toml" 2000
 
 # `talus run` over ranks writes the files one process writes, once, to the same bytes: the time
 # series, the final state, the VTK snapshots (summary.json too, but for its timings).
-run_case() {  # ranks threads
-  [[ -d $work/run.serial ]] || "$talus" -q run "$src/tests/data/pour.toml" --out "$work/run.serial" --threads 1 \
-    --set simulation.steps=1200 --set output.write_final_state=true --set output.vtk_interval=0.001 >/dev/null
-  mpi "$1" "$talus" -q run "$src/tests/data/pour.toml" --out "$work/run.$1.$2" --threads "$2" \
-    --set simulation.steps=1200 --set output.write_final_state=true --set output.vtk_interval=0.001
-  (cd "$work/run.serial" && find . -type f ! -name summary.json ! -name config.resolved.toml | sort) >"$work/files"
-  (cd "$work/run.$1.$2" && find . -type f ! -name summary.json ! -name config.resolved.toml | sort) >"$work/files.$1"
-  cmp -s "$work/files" "$work/files.$1" || { echo "FAIL: talus run on $1 ranks wrote other files" >&2; diff "$work/files" "$work/files.$1" >&2; exit 1; }
+# (the summaries name their own folder: compared with it replaced; progress.json, written by the
+# wall clock, is left out)
+run_case() {  # name ranks threads talus-run-arguments...
+  local name=$1 ranks=$2 threads=$3
+  shift 3
+  [[ -d $work/$name.serial ]] || "$talus" -q run "$@" --out "$work/$name.serial" --threads 1 >/dev/null
+  mpi "$ranks" "$talus" -q run "$@" --out "$work/$name.$ranks.$threads" --threads "$threads"
+  local one=$work/$name.serial many=$work/$name.$ranks.$threads
+  (cd "$one" && find . -type f ! -name summary.json ! -name progress.json | sort) >"$work/files"
+  (cd "$many" && find . -type f ! -name summary.json ! -name progress.json | sort) >"$work/files.$ranks"
+  cmp -s "$work/files" "$work/files.$ranks" || { echo "FAIL: $name on $ranks ranks wrote other files" >&2; diff "$work/files" "$work/files.$ranks" >&2; exit 1; }
   while read -r f; do
-    cmp -s "$work/run.serial/$f" "$work/run.$1.$2/$f" || { echo "FAIL: talus run on $1 ranks: $f differs" >&2; exit 1; }
+    cmp -s "$one/$f" "$many/$f" || { echo "FAIL: $name on $ranks ranks: $f differs" >&2; exit 1; }
   done <"$work/files"
-  python3 - "$work/run.serial/summary.json" "$work/run.$1.$2/summary.json" <<'PY'
+  python3 - "$one" "$many" <<'PY'
 import json, sys
-a, b = (json.load(open(p)) for p in sys.argv[1:])
+one, many = sys.argv[1:]
+a = json.load(open(one + "/summary.json"))
+b = json.loads(open(many + "/summary.json").read().replace(many, one))
 timing = ("wall_time_s", "timed_phase_s", "particle_steps_per_s", "timers_s", "segments", "segment_wall_time_s",
           "segment_timed_phase_s", "segment_particle_steps_per_s", "threads", "mpi_ranks", "mpi_traffic")
 diff = [k for k in a if k not in timing and a[k] != b.get(k)]
 sys.exit(f"FAIL: summary.json differs in {diff}" if diff else 0)
 PY
-  echo "talus run on $1 ranks x $2 threads: the same $(wc -l <"$work/files") files, byte for byte"
+  echo "talus run $name on $ranks ranks x $threads threads: the same $(wc -l <"$work/files") files, byte for byte"
 }
-run_case 2 1
-run_case 3 2
+pour=("$src/tests/data/pour.toml" --set simulation.steps=1200 --set output.write_final_state=true
+  --set output.vtk_interval=0.001)
+run_case run_pour 2 1 "${pour[@]}"
+run_case run_pour 3 2 "${pour[@]}"
+# The flume (the built-in case made small: 300 grains, 3 cm wide, 0.3 m to a 2 cm barrier): fill,
+# settle, tilt, flow and the impact, its time series, stations, wall forces, dead zone, settled
+# state, VTK and pictures.
+flume=(--set flume.particles=300 --set flume.radius=0.004 --set flume.width=0.03 --set flume.hopper_length=0.1
+  --set flume.hopper_volume=0.0003 --set flume.gate_to_barrier=0.3 --set flume.channel_after_barrier=0.3
+  --set flume.barrier_height=0.02 --set flume.deflector_length=0.01 --set flume.tilt_duration=0.05
+  --set flume.tilt_hold=0.05 --set flume.run_after_impact=0.3 --set flume.max_flow_time=1.0
+  --set "flume.deadzone_times=[0.4]" --set "flume.picture_times=[0.4]")
+run_case run_flume 2 1 "${flume[@]}"
+run_case run_flume 3 1 "${flume[@]}"
 
 # A velocity limit the falling grains pass: every rank reports the same particle and exits with an error.
 set +e
