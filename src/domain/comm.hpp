@@ -5,6 +5,7 @@
 /// owned particles first and ghosts after them in ParticleStore.
 #include <array>
 #include <cstddef>
+#include <cstring>
 #include <initializer_list>
 #include <memory>
 #include <string>
@@ -32,6 +33,21 @@ struct CommTraffic {
   std::uint64_t messages = 0, bytes = 0, collectives = 0;
   double mpi_s = 0;
 };
+
+/// Appends v's bytes to a message, and reads them back in the same order (the messages of one
+/// build between processes of one build: no conversion).
+template <class T>
+void put_bytes(std::vector<std::byte>& out, const T& v) {
+  const auto* b = reinterpret_cast<const std::byte*>(&v);
+  out.insert(out.end(), b, b + sizeof(T));
+}
+template <class T>
+T take_bytes(const std::byte*& in) {
+  T v;
+  std::memcpy(&v, in, sizeof(T));
+  in += sizeof(T);
+  return v;
+}
 
 /// Bytes to or from each of the two neighbours of a distributed Comm (0 below, 1 above).
 using NeighbourBytes = std::array<std::vector<std::byte>, 2>;

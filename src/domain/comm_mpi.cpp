@@ -32,20 +32,6 @@ struct MpiClock {
   ~MpiClock() { seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
 };
 
-template <class T>
-void put(std::vector<std::byte>& out, const T& v) {
-  const auto* b = reinterpret_cast<const std::byte*>(&v);
-  out.insert(out.end(), b, b + sizeof(T));
-}
-
-template <class T>
-T take(const std::byte*& in) {
-  T v;
-  std::memcpy(&v, in, sizeof(T));
-  in += sizeof(T);
-  return v;
-}
-
 }  // namespace
 
 MpiComm::MpiComm(MPI_Comm comm, const Box& box) : comm_(comm), box_(box) {
@@ -145,7 +131,7 @@ void MpiComm::build_ghosts(ParticleStore& ps, const Box& box, Real cutoff) {
       sent_[s].push_back(static_cast<std::uint32_t>(i));
       ps.pack(i, out[s]);
       shifts[s].push_back(across ? Vec3{shift, 0, 0} : Vec3{});
-      put(out[s], shifts[s].back());
+      put_bytes(out[s], shifts[s].back());
     }
   }
   const NeighbourBytes in = swap(out);
@@ -159,7 +145,7 @@ void MpiComm::build_ghosts(ParticleStore& ps, const Box& box, Real cutoff) {
     for (std::size_t b = 0; b + size <= bytes.size(); b += size, ++entry) {
       ps.unpack(bytes.data() + b, true);
       const std::byte* p = bytes.data() + b + ParticleStore::packed_size();
-      const Vec3 shift = take<Vec3>(p);
+      const Vec3 shift = take_bytes<Vec3>(p);
       ps.x.back() += shift;
       ps.ghost_owner.back() = static_cast<std::uint32_t>(ps.size() - 1);  // itself (fold_images)
       shift_.push_back(shift);
@@ -206,9 +192,9 @@ void MpiComm::update_ghosts(ParticleStore& ps) {
   NeighbourBytes out;
   for (int s = 0; s < 2; ++s)
     for (const std::uint32_t i : sent_[s]) {
-      put(out[s], ps.x[i]);
-      put(out[s], ps.v[i]);
-      put(out[s], ps.omega[i]);
+      put_bytes(out[s], ps.x[i]);
+      put_bytes(out[s], ps.v[i]);
+      put_bytes(out[s], ps.omega[i]);
     }
   const NeighbourBytes in = swap(out);
   const std::size_t n = ps.n_owned();
@@ -220,9 +206,9 @@ void MpiComm::update_ghosts(ParticleStore& ps) {
                               received_count_[s] * 3 * sizeof(Vec3)));
     for (std::size_t e = 0; e < received_count_[s]; ++e) {
       const std::size_t g = received_begin_[s] + e;
-      ps.x[n + g] = take<Vec3>(p) + shift_[g];
-      ps.v[n + g] = take<Vec3>(p);
-      ps.omega[n + g] = take<Vec3>(p);
+      ps.x[n + g] = take_bytes<Vec3>(p) + shift_[g];
+      ps.v[n + g] = take_bytes<Vec3>(p);
+      ps.omega[n + g] = take_bytes<Vec3>(p);
     }
   }
   const std::size_t first_image = received_count_[0] + received_count_[1];
@@ -284,17 +270,24 @@ void MpiComm::bounds(Vec3& lo, Vec3& hi) {
   hi = {h[0], h[1], h[2]};
 }
 
-void MpiComm::gather_by_id(IdRows& rows) {
-  const MpiClock clock{traffic_.mpi_s};
-  ++traffic_.collectives;
-  const int mine = static_cast<int>(rows.size());
-  std::vector<int> counts(static_cast<std::size_t>(size_)), displs(static_cast<std::size_t>(size_));
+std::size_t MpiComm::gather_counts(int mine, std::vector<int>& counts, std::vector<int>& displs) {
+  counts.assign(static_cast<std::size_t>(size_), 0);
+  displs.assign(static_cast<std::size_t>(size_), 0);
   MPI_Allgather(&mine, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
   std::size_t total = 0;
   for (int r = 0; r < size_; ++r) {
     displs[static_cast<std::size_t>(r)] = static_cast<int>(total);
     total += static_cast<std::size_t>(counts[static_cast<std::size_t>(r)]);
   }
+  return total;
+}
+
+void MpiComm::gather_by_id(IdRows& rows) {
+  const MpiClock clock{traffic_.mpi_s};
+  ++traffic_.collectives;
+  const int mine = static_cast<int>(rows.size());
+  std::vector<int> counts, displs;
+  const std::size_t total = gather_counts(mine, counts, displs);
   check_count(total * rows.width * sizeof(Real));
   IdRows all;
   all.width = rows.width;
@@ -319,13 +312,8 @@ std::vector<std::byte> MpiComm::gather_bytes(const std::vector<std::byte>& mine)
   ++traffic_.collectives;
   check_count(mine.size());
   const int n = static_cast<int>(mine.size());
-  std::vector<int> counts(static_cast<std::size_t>(size_)), displs(static_cast<std::size_t>(size_));
-  MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, comm_);
-  std::size_t total = 0;
-  for (int r = 0; r < size_; ++r) {
-    displs[static_cast<std::size_t>(r)] = static_cast<int>(total);
-    total += static_cast<std::size_t>(counts[static_cast<std::size_t>(r)]);
-  }
+  std::vector<int> counts, displs;
+  const std::size_t total = gather_counts(n, counts, displs);
   check_count(total);
   std::vector<std::byte> all(total);
   MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, comm_);

@@ -59,6 +59,8 @@ class MpiComm final : public Comm {
 
  private:
   int slab_of(Real x) const;
+  /// Every rank's count of `mine` (Allgather), their offsets one after the other, and the total.
+  std::size_t gather_counts(int mine, std::vector<int>& counts, std::vector<int>& displs);
   /// The periodic images along y and z that build_ghosts makes here.
   void add_images(ParticleStore& ps, const Box& box, Real cutoff);
   MPI_Comm comm_;

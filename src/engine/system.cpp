@@ -565,8 +565,9 @@ std::vector<System::RankTraffic> System::traffic_by_rank() const {
   std::vector<std::byte> bytes(sizeof(RankTraffic));
   std::memcpy(bytes.data(), &mine, sizeof(RankTraffic));
   const std::vector<std::byte> all = comm_->gather_bytes(bytes);
-  std::vector<RankTraffic> out(all.size() / sizeof(RankTraffic));
-  std::memcpy(out.data(), all.data(), out.size() * sizeof(RankTraffic));
+  std::vector<RankTraffic> out;
+  for (const std::byte* p = all.data(); p + sizeof(RankTraffic) <= all.data() + all.size();)
+    out.push_back(take_bytes<RankTraffic>(p));
   return out;
 }
 
@@ -579,42 +580,32 @@ void System::move_histories(const ExchangeResult& ex, SavedHistories& pairs,
   // The contacts of each particle that left: its row's (it is their lower id) and its walls'.
   NeighbourBytes out;
   const std::size_t hs = pairs.history_size;
-  auto put = [](std::vector<std::byte>& o, const auto& v) {
-    const auto* b = reinterpret_cast<const std::byte*>(&v);
-    o.insert(o.end(), b, b + sizeof(v));
-  };
   for (std::size_t s = 0; s < 2; ++s)
     for (const ParticleId id : ex.departed[s]) {
       const std::size_t a = id.value;
       const std::uint32_t count = a < pairs.count.size() ? pairs.count[a] : 0;
-      put(out[s], id);
-      put(out[s], count);
+      put_bytes(out[s], id);
+      put_bytes(out[s], count);
       for (std::uint32_t c = 0; c < count; ++c) {
         const std::size_t q = pairs.start[a] + c;
-        put(out[s], pairs.contacts[q].b);
-        for (std::size_t h = 0; h < hs; ++h) put(out[s], pairs.history[q * hs + h]);
+        put_bytes(out[s], pairs.contacts[q].b);
+        for (std::size_t h = 0; h < hs; ++h) put_bytes(out[s], pairs.history[q * hs + h]);
       }
       const auto first = std::partition_point(walls.begin(), walls.end(),
                                               [&](const SavedWallContact& w) { return w.id < id; });
       const auto last =
           std::partition_point(first, walls.end(), [&](const SavedWallContact& w) { return w.id == id; });
-      put(out[s], static_cast<std::uint32_t>(last - first));
-      for (auto w = first; w != last; ++w) put(out[s], *w);
+      put_bytes(out[s], static_cast<std::uint32_t>(last - first));
+      for (auto w = first; w != last; ++w) put_bytes(out[s], *w);
     }
   const NeighbourBytes in = comm_->swap(out);
-  auto take = [](const std::byte*& p, auto& v) {
-    std::memcpy(&v, p, sizeof(v));
-    p += sizeof(v);
-  };
   bool walls_added = false;
   for (const auto& bytes : in) {
     const std::byte* p = bytes.data();
     const std::byte* end = p + bytes.size();
     while (p < end) {
-      ParticleId id;
-      std::uint32_t count = 0, n_walls = 0;
-      take(p, id);
-      take(p, count);
+      const auto id = take_bytes<ParticleId>(p);
+      const auto count = take_bytes<std::uint32_t>(p);
       const std::size_t a = id.value;
       if (a >= pairs.start.size()) {
         pairs.start.resize(a + 1, 0);
@@ -623,20 +614,12 @@ void System::move_histories(const ExchangeResult& ex, SavedHistories& pairs,
       pairs.start[a] = static_cast<std::uint32_t>(pairs.contacts.size());
       pairs.count[a] = count;
       for (std::uint32_t c = 0; c < count; ++c) {
-        SavedContact sc{id, {}, 0};
-        take(p, sc.b);
-        pairs.contacts.push_back(sc);
-        for (std::size_t h = 0; h < hs; ++h) {
-          Real v = 0;
-          take(p, v);
-          pairs.history.push_back(v);
-        }
+        pairs.contacts.push_back({id, take_bytes<ParticleId>(p), 0});
+        for (std::size_t h = 0; h < hs; ++h) pairs.history.push_back(take_bytes<Real>(p));
       }
-      take(p, n_walls);
+      const auto n_walls = take_bytes<std::uint32_t>(p);
       for (std::uint32_t w = 0; w < n_walls; ++w) {
-        SavedWallContact c{};
-        take(p, c);
-        walls.push_back(c);
+        walls.push_back(take_bytes<SavedWallContact>(p));
         walls_added = true;
       }
     }
@@ -674,19 +657,15 @@ void System::settle_records() {
       if (o.slot < 0) {
         here.push_back({o.index, t.key, t.force, t.torque});
       } else {
-        auto& bytes = out[static_cast<std::size_t>(o.slot)];
-        const Term r{o.index, t.key, t.force, t.torque};
-        const auto* b = reinterpret_cast<const std::byte*>(&r);
-        bytes.insert(bytes.end(), b, b + sizeof(Term));
+        put_bytes(out[static_cast<std::size_t>(o.slot)], Term{o.index, t.key, t.force, t.torque});
       }
     }
   }
   const NeighbourBytes in = comm_->swap(out);
   for (std::size_t s = 0; s < 2; ++s) {
     const auto& sent = comm_->sent_to(static_cast<int>(s));
-    for (std::size_t b = 0; b + sizeof(Term) <= in[s].size(); b += sizeof(Term)) {
-      Term t;
-      std::memcpy(&t, in[s].data() + b, sizeof(Term));
+    for (const std::byte* p = in[s].data(); p + sizeof(Term) <= in[s].data() + in[s].size();) {
+      Term t = take_bytes<Term>(p);
       if (t.k >= sent.size())
         throw Error(fmt::format("a force record names ghost entry {} of {} sent", t.k, sent.size()));
       t.k = sent[t.k];
