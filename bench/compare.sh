@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Side-by-side chute benchmark (bench/README.md): talus on 1 and 2 threads and LIGGGHTS on 1
-# and 2 MPI ranks (when installed: TALUS_WITH_LIGGGHTS=1 scripts/install-deps.sh), alternating, REPS
-# repetitions each, in one invocation so that machine noise hits every code alike.
+# Side-by-side chute benchmark (bench/README.md): talus on 1 and 2 threads and on 2 MPI ranks of
+# 1 thread (a build with MPI), and LIGGGHTS on 1 and 2 MPI ranks (when installed:
+# TALUS_WITH_LIGGGHTS=1 scripts/install-deps.sh), alternating, REPS repetitions each, in one
+# invocation so that machine noise hits every code alike.
 # usage: bench/compare.sh [REPS] [TALUS_BINARY] [SIMD...]
 #   SIMD: one or more targets of `talus --version` (default: best, the widest), each run in turn
 #   within every repetition, e.g. `bench/compare.sh 5 build/release/talus avx512 avx2`.
@@ -10,6 +11,8 @@
 # Prints the CPU, a table of median particle-steps/s and peak memory, the physics at the end and,
 # last, for each target:
 #   ratio_1core=<talus 1 thread / LIGGGHTS 1 rank> ratio_2core=<talus 2 threads / LIGGGHTS 2 ranks>
+#   mpi2_over_1thread=<talus 2 ranks / 1 thread> mpi2_over_2threads=<talus 2 ranks / 2 threads>
+#   ratio_2rank=<talus 2 ranks / LIGGGHTS 2 ranks>
 source "$(dirname "$0")/common.sh"
 reps=${1:-3}
 talus=${2:-$root/build/release/talus}
@@ -40,6 +43,16 @@ run_talus() {  # target threads rep
   mem[talus_$1_$2]+="$(cat "$out.mem") "
   python3 -c "import json;s=json.load(open('$out/summary.json'));print(s.get('simd_target','?'),s['ke_translational_J'],s['ke_rotational_J'],s['mean_vx_m_s'],s['neighbor_builds'])" > "$work/talus_$1_$2.physics"
 }
+have_mpi=0
+command -v mpirun >/dev/null && "$talus" --version | grep -q "mpi: yes" && have_mpi=1
+run_talus_mpi() {  # target rep: 2 ranks of 1 thread
+  local out="$work/talus_$1_mpi2_$2" flag=()
+  [[ $1 == best ]] || flag=(--simd "$1")
+  OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 /usr/bin/time -f "%M" -o "$out.mem" \
+    mpirun --oversubscribe --bind-to none -np 2 "$talus" -q "${flag[@]}" run "$here/chute.toml" --threads 1 --out "$out" >/dev/null
+  rate[talus_$1_mpi2]+="$(rate_of "$out") "
+  mem[talus_$1_mpi2]+="$(cat "$out.mem") "
+}
 run_liggghts() {  # ranks rep
   local out="$work/lig_$1_$2"
   mkdir -p "$out" && cp "$here/liggghts/"* "$out/"
@@ -58,12 +71,13 @@ for ((r = 1; r <= reps; r++)); do
     for simd in "${targets[@]}"; do run_talus "$simd" $threads $r; done
     ((have_liggghts)) && run_liggghts $threads $r
   done
+  if ((have_mpi)); then for simd in "${targets[@]}"; do run_talus_mpi "$simd" $r; done; fi
 done
 
 echo "one-thread runs pinned: $( [[ -n $(pin 1) ]] && echo "to vCPU $cpu" || echo "no (taskset missing)")"
 echo "CPU: $(lscpu | sed -n 's/^Model name: *//p' | head -1); AVX-512: $(grep -q avx512f /proc/cpuinfo && echo yes || echo no); AVX2: $(grep -q avx2 /proc/cpuinfo && echo yes || echo no)"
 keys=()
-for simd in "${targets[@]}"; do keys+=("talus_${simd}_1" "talus_${simd}_2"); done
+for simd in "${targets[@]}"; do keys+=("talus_${simd}_1" "talus_${simd}_2" "talus_${simd}_mpi2"); done
 keys+=(lig_1 lig_2)
 printf '%-22s %16s %14s %s\n' "code" "particle-steps/s" "peak MB" "runs (particle-steps/s)"
 for k in "${keys[@]}"; do
@@ -81,6 +95,11 @@ for simd in "${targets[@]}"; do
     line+=" ratio_1core=$(python3 -c "print(round($t1/$l1,3))") ratio_2core=$(python3 -c "print(round($t2/$l2,3))")"
   else
     line+=" ratio_1core=nan ratio_2core=nan (LIGGGHTS not installed: TALUS_WITH_LIGGGHTS=1 scripts/install-deps.sh)"
+  fi
+  if ((have_mpi)); then
+    m2=$(median "${rate[talus_${simd}_mpi2]}")
+    line+=" mpi2_over_1thread=$(python3 -c "print(round($m2/$t1,3))") mpi2_over_2threads=$(python3 -c "print(round($m2/$t2,3))")"
+    ((have_liggghts)) && line+=" ratio_2rank=$(python3 -c "print(round($m2/$l2,3))")"
   fi
   echo "$line"
 done

@@ -332,9 +332,11 @@ int main(int argc, char** argv) {
 int run_command(int argc, char** argv) {
   CLI::App app{"talus: discrete element simulation of dry granular flows and the barriers that stop them"};
   app.set_version_flag(
-      "--version", fmt::format("talus {}\nSIMD target: {} (this CPU runs: {}; compiled: {})", TALUS_VERSION,
-                               talus::simd::active(), fmt::join(talus::simd::available(), " "),
-                               fmt::join(talus::simd::compiled(), " ")));
+      "--version", fmt::format("talus {}\nSIMD target: {} (this CPU runs: {}; compiled: {})\nmpi: {}",
+                               TALUS_VERSION, talus::simd::active(), fmt::join(talus::simd::available(), " "),
+                               fmt::join(talus::simd::compiled(), " "),
+                               talus::processes::built_with_mpi() ? "yes (mpirun -np N talus run ...)"
+                                                                  : "no (built without TALUS_MPI)"));
   app.require_subcommand(1);
   app.footer(kExitCodes);
   bool quiet = false;

@@ -13,7 +13,7 @@ constexpr char kMagic[8] = {'T', 'A', 'L', 'U', 'S', 'C', 'K', 'P'};
 // 6: the pair list's histories as one slot of Reals a pair, of the size the law declares. 5:
 // shear and rolling arrays; sections with checksums. 4: one unchecked stream, the build's
 // positions in single precision)
-constexpr std::uint32_t kFormatVersion = 9;
+constexpr std::uint32_t kFormatVersion = 10;  // 10: the state by ids, the same on any number of ranks
 constexpr const char* kEnd = "end";
 }  // namespace
 

@@ -7,7 +7,9 @@
 #include <cstddef>
 #include <cstring>
 #include <initializer_list>
+#include <limits>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -20,10 +22,11 @@ namespace talus {
 struct ExchangeResult {
   std::size_t removed = 0;  // particles whose centre left the box along a non-periodic axis
   Real removed_mass = 0;    // kg
-  /// The particles that moved to a neighbouring process, by id: departed[s] went to neighbour
-  /// s (0 below, 1 above along the split axis). Their contact histories follow them
-  /// (System::rebuild, through swap).
-  std::array<std::vector<ParticleId>, 2> departed;
+  /// The particles that moved to another process, by id: departed[s] went by route s of this
+  /// exchange (Comm::route: a neighbour, 0 below and 1 above along the split axis, or, after the
+  /// cuts moved, every rank by its number). Their contact histories follow them
+  /// (System::move_histories, through route).
+  std::vector<std::vector<ParticleId>> departed;
 };
 
 /// What a process has sent since it started: point-to-point messages to its neighbours and their
@@ -123,6 +126,25 @@ class Comm {
   virtual std::vector<std::byte> gather_bytes(const std::vector<std::byte>& mine) { return mine; }
   /// Sends to[s] to neighbour s and returns what each neighbour sent this one (distributed only).
   virtual NeighbourBytes swap(const NeighbourBytes& /*to*/) { return {}; }
+  /// Sends to[s] by route s of the last exchange (ExchangeResult::departed) and returns what came
+  /// by each (distributed only).
+  virtual std::vector<std::vector<std::byte>> route(const std::vector<std::vector<std::byte>>& /*to*/) {
+    return {};
+  }
+  /// Moves the cuts between the processes' subdomains so that each holds an equal share of the
+  /// measured work, when the busiest holds more than `threshold` times the mean: `work_s` is
+  /// this process's compute time since the last call, spread evenly over its particles at
+  /// `owned` (weighted by time, as LAMMPS' `balance ... weight time` does). The particles move at
+  /// the next exchange. Returns the imbalance found (the busiest's work over the mean; 1 on one
+  /// process). Collective; every process gets the same cuts.
+  virtual Real balance(std::span<const Vec3> /*owned*/, double /*work_s*/, Real /*min_width*/,
+                       Real /*threshold*/) {
+    return 1;
+  }
+  /// Where this process's subdomain starts and ends along the split axis (the box on one).
+  virtual std::array<Real, 2> subdomain() const {
+    return {-std::numeric_limits<Real>::infinity(), std::numeric_limits<Real>::infinity()};
+  }
   /// Where each ghost's j-side terms go (distributed only; valid until the next build_ghosts).
   virtual const std::vector<GhostOrigin>& ghost_origins() const { return no_origins_; }
   /// For each owned particle, whether it has a ghost here or on a neighbour, whose terms come
@@ -159,6 +181,8 @@ std::unique_ptr<Comm> make_comm(const Box& box);
 
 /// The process's part in a run over MPI ranks.
 namespace processes {
+/// Whether this build runs over MPI ranks (TALUS_MPI at build time).
+bool built_with_mpi();
 /// Initialises MPI when this process was started by mpirun (or srun) and the build has MPI;
 /// returns whether it did. Call once, first thing in main.
 bool start(int& argc, char**& argv);

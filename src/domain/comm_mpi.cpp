@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <numeric>
 
 #include <fmt/format.h>
 
@@ -40,20 +41,25 @@ MpiComm::MpiComm(MPI_Comm comm, const Box& box) : comm_(comm), box_(box) {
   const bool wrap = box.periodic[0];
   if (rank_ > 0 || wrap) nbr_[0] = (rank_ + size_ - 1) % size_;
   if (rank_ + 1 < size_ || wrap) nbr_[1] = (rank_ + 1) % size_;
+  for (int r = 1; r < size_; ++r)
+    cuts_.push_back(box.lo.x + box.length(0) * static_cast<Real>(r) / static_cast<Real>(size_));
 }
 
 Real MpiComm::cut(int r) const {
   if (r <= 0) return -std::numeric_limits<Real>::infinity();
   if (r >= size_) return std::numeric_limits<Real>::infinity();
-  return box_.lo.x + box_.length(0) * static_cast<Real>(r) / static_cast<Real>(size_);
+  return cuts_[static_cast<std::size_t>(r - 1)];
+}
+
+void MpiComm::set_cuts(std::vector<Real> inner) {
+  if (inner.size() != cuts_.size() || !std::is_sorted(inner.begin(), inner.end()))
+    throw Error(fmt::format("{} cuts for {} ranks, or not increasing", inner.size(), size_));
+  cuts_moved_ = cuts_moved_ || inner != cuts_;
+  cuts_ = std::move(inner);
 }
 
 int MpiComm::slab_of(Real x) const {
-  int r = std::clamp(static_cast<int>(std::floor((x - box_.lo.x) / box_.length(0) * size_)), 0, size_ - 1);
-  // the division may land one slab off a cut: the cuts decide
-  while (r > 0 && x < cut(r)) --r;
-  while (r + 1 < size_ && x >= cut(r + 1)) ++r;
-  return r;
+  return static_cast<int>(std::upper_bound(cuts_.begin(), cuts_.end(), x) - cuts_.begin());
 }
 
 ExchangeResult MpiComm::exchange(ParticleStore& ps, const Box& box) {
@@ -71,14 +77,19 @@ ExchangeResult MpiComm::exchange(ParticleStore& ps, const Box& box) {
   res.removed = gone.size();
   for (std::size_t k = 0; k < gone.size(); ++k) res.removed_mass += gone.row(k)[0];
 
-  NeighbourBytes out;
+  // Between builds a particle moves under half the skin: to a neighbour's slab at most. After
+  // the cuts moved, it may belong to any rank: every rank is a route then.
+  by_rank_ = cuts_moved_;
+  cuts_moved_ = false;
+  std::vector<std::vector<std::byte>> out(by_rank_ ? static_cast<std::size_t>(size_) : 2);
+  res.departed.resize(out.size());
   for (std::size_t i = 0; i < ps.n_owned(); ++i) {
     if (remove[i]) continue;
     const int r = slab_of(ps.x[i].x);
     if (r == rank_) continue;
     remove[i] = 1;
     if (!scattered_) continue;  // another rank keeps its own copy
-    const int s = r == nbr_[0] ? 0 : r == nbr_[1] ? 1 : -1;
+    const int s = by_rank_ ? r : r == nbr_[0] ? 0 : r == nbr_[1] ? 1 : -1;
     if (s < 0)
       throw Error(fmt::format(
           "particle id {} at x = {} m moved from the subdomain of rank {} past its neighbour's, to rank {}'s "
@@ -89,13 +100,97 @@ ExchangeResult MpiComm::exchange(ParticleStore& ps, const Box& box) {
   }
   ps.remove_owned(remove);
   if (scattered_) {
-    const NeighbourBytes in = swap(out);
     const std::size_t size = ParticleStore::packed_size();
-    for (const auto& bytes : in)
+    for (const auto& bytes : route(out))
       for (std::size_t b = 0; b + size <= bytes.size(); b += size) ps.unpack(bytes.data() + b, false);
   }
   scattered_ = true;
   return res;
+}
+
+std::vector<std::vector<std::byte>> MpiComm::route(const std::vector<std::vector<std::byte>>& to) {
+  if (!by_rank_) {
+    if (to.size() != 2) throw Error(fmt::format("a route over {} neighbours (expected 2)", to.size()));
+    const NeighbourBytes in = swap({to[0], to[1]});
+    return {in[0], in[1]};
+  }
+  const MpiClock clock{traffic_.mpi_s};
+  ++traffic_.collectives;
+  if (to.size() != static_cast<std::size_t>(size_))
+    throw Error(fmt::format("a route over {} ranks (expected {})", to.size(), size_));
+  std::vector<int> send_counts(to.size()), send_displs(to.size()), recv_counts(to.size()),
+      recv_displs(to.size());
+  std::vector<std::byte> send;
+  for (std::size_t r = 0; r < to.size(); ++r) {
+    send_displs[r] = static_cast<int>(send.size());
+    send_counts[r] = static_cast<int>(to[r].size());
+    send.insert(send.end(), to[r].begin(), to[r].end());
+  }
+  check_count(send.size());
+  MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm_);
+  std::size_t total = 0;
+  for (std::size_t r = 0; r < to.size(); ++r) {
+    recv_displs[r] = static_cast<int>(total);
+    total += static_cast<std::size_t>(recv_counts[r]);
+  }
+  check_count(total);
+  std::vector<std::byte> recv(total);
+  MPI_Alltoallv(send.data(), send_counts.data(), send_displs.data(), MPI_BYTE, recv.data(),
+                recv_counts.data(), recv_displs.data(), MPI_BYTE, comm_);
+  std::vector<std::vector<std::byte>> in(to.size());
+  for (std::size_t r = 0; r < to.size(); ++r)
+    in[r].assign(recv.begin() + recv_displs[r], recv.begin() + recv_displs[r] + recv_counts[r]);
+  return in;
+}
+
+Real MpiComm::balance(std::span<const Vec3> owned, double work_s, Real min_width, Real threshold) {
+  // The work along x: this rank's time, an equal share on each of its particles, in bins a
+  // fraction of the narrowest slab wide; summed on rank 0, which alone places the cuts (a sum
+  // reduced to every rank may differ in its last bit between ranks, and the cuts must not).
+  const MpiClock clock{traffic_.mpi_s};
+  ++traffic_.collectives;
+  const Real lo = box_.lo.x, len = box_.length(0);
+  const std::size_t bins = std::clamp<std::size_t>(static_cast<std::size_t>(len / (min_width / 8)),
+                                                   16 * static_cast<std::size_t>(size_), 1 << 16);
+  std::vector<double> hist(bins + 1, 0.0);  // the last entry: this rank's work
+  const double each = owned.empty() ? 0.0 : work_s / static_cast<double>(owned.size());
+  for (const Vec3& x : owned) {
+    const auto b = static_cast<std::size_t>(
+        std::clamp((x.x - lo) / len * static_cast<Real>(bins), Real{0}, static_cast<Real>(bins - 1)));
+    hist[b] += each;
+  }
+  std::vector<double> works(static_cast<std::size_t>(size_));
+  MPI_Gather(&work_s, 1, MPI_DOUBLE, works.data(), 1, MPI_DOUBLE, 0, comm_);
+  std::vector<double> sum(bins + 1, 0.0);
+  MPI_Reduce(hist.data(), sum.data(), static_cast<int>(bins), MPI_DOUBLE, MPI_SUM, 0, comm_);
+  // [imbalance, cuts...]
+  std::vector<double> decision(static_cast<std::size_t>(size_), 0.0);
+  if (rank_ == 0) {
+    const double total = std::accumulate(works.begin(), works.end(), 0.0);
+    const double busiest = *std::max_element(works.begin(), works.end());
+    decision[0] = total > 0 ? busiest * size_ / total : 1.0;
+    std::copy(cuts_.begin(), cuts_.end(), decision.begin() + 1);
+    if (decision[0] > threshold) {
+      // cut r where the running sum reaches r / size of the total (within its bin, linearly)
+      const Real width = len / static_cast<Real>(bins);
+      double run = 0;
+      std::size_t b = 0;
+      for (int r = 1; r < size_; ++r) {
+        const double target = total * r / size_;
+        while (b < bins && run + sum[b] < target) run += sum[b++];
+        const double in_bin = b < bins && sum[b] > 0 ? (target - run) / sum[b] : 0.0;
+        decision[static_cast<std::size_t>(r)] = lo + (static_cast<Real>(b) + in_bin) * width;
+      }
+      // each slab at least min_width wide (the box is, for all of them: MpiComm::build_ghosts)
+      const auto c = [&](int r) -> double& { return decision[static_cast<std::size_t>(r)]; };
+      for (int r = 1; r < size_; ++r) c(r) = std::max(c(r), (r == 1 ? lo : c(r - 1)) + min_width);
+      for (int r = size_ - 1; r >= 1; --r)
+        c(r) = std::min(c(r), (r == size_ - 1 ? lo + len : c(r + 1)) - min_width);
+    }
+  }
+  MPI_Bcast(decision.data(), size_, MPI_DOUBLE, 0, comm_);
+  set_cuts(std::vector<Real>(decision.begin() + 1, decision.end()));
+  return decision[0];
 }
 
 void MpiComm::build_ghosts(ParticleStore& ps, const Box& box, Real cutoff) {
@@ -106,6 +201,12 @@ void MpiComm::build_ghosts(ParticleStore& ps, const Box& box, Real cutoff) {
         "[domain] {} ranks cut the {} m along x into slabs of {} m (expected >= 2 * (2 * largest radius + "
         "skin) = {} m each: at most {} ranks)",
         size_, len, len / size_, 2 * cutoff, std::max(1, static_cast<int>(std::floor(len / (2 * cutoff))))));
+  for (int r = 0; r < size_; ++r) {
+    const Real from = r == 0 ? box.lo.x : cut(r), to = r == size_ - 1 ? box.hi.x : cut(r + 1);
+    if (to - from < 2 * cutoff * (1 - 1e-12))
+      throw Error(fmt::format("rank {}'s slab [{}, {}) m is narrower than 2 cutoffs ({} m)", r, from, to,
+                              2 * cutoff));
+  }
   const std::size_t n = ps.n_owned();
   // Along x, to each neighbour: the particles within a cutoff of the cut between the two slabs,
   // or, across the box's periodic faces, those whose image lies within a cutoff of the box (the
@@ -196,14 +297,13 @@ void MpiComm::update_ghosts(ParticleStore& ps) {
       put_bytes(out[s], ps.v[i]);
       put_bytes(out[s], ps.omega[i]);
     }
-  const NeighbourBytes in = swap(out);
+  // (each side knows what the other sends: one message a neighbour, without its size)
+  const std::size_t each = 3 * sizeof(Vec3);
+  const NeighbourBytes in =
+      swap(out, std::array<std::size_t, 2>{received_count_[0] * each, received_count_[1] * each});
   const std::size_t n = ps.n_owned();
   for (int s = 0; s < 2; ++s) {
     const std::byte* p = in[static_cast<std::size_t>(s)].data();
-    if (in[static_cast<std::size_t>(s)].size() != received_count_[s] * 3 * sizeof(Vec3))
-      throw Error(fmt::format("rank {}: a ghost update of {} bytes from neighbour {} (expected {})", rank_,
-                              in[static_cast<std::size_t>(s)].size(), s,
-                              received_count_[s] * 3 * sizeof(Vec3)));
     for (std::size_t e = 0; e < received_count_[s]; ++e) {
       const std::size_t g = received_begin_[s] + e;
       ps.x[n + g] = take_bytes<Vec3>(p) + shift_[g];
@@ -320,7 +420,9 @@ std::vector<std::byte> MpiComm::gather_bytes(const std::vector<std::byte>& mine)
   return all;
 }
 
-NeighbourBytes MpiComm::swap(const NeighbourBytes& to) {
+NeighbourBytes MpiComm::swap(const NeighbourBytes& to) { return swap(to, std::nullopt); }
+
+NeighbourBytes MpiComm::swap(const NeighbourBytes& to, std::optional<std::array<std::size_t, 2>> expect) {
   const MpiClock clock{traffic_.mpi_s};
   NeighbourBytes in;
   // Up (to the neighbour above, from the one below), then down.
@@ -331,14 +433,26 @@ NeighbourBytes MpiComm::swap(const NeighbourBytes& to) {
     auto& recv = in[static_cast<std::size_t>(1 - s)];
     check_count(send.size());
     std::uint64_t n_send = send.size(), n_recv = 0;
-    MPI_Sendrecv(&n_send, 1, MPI_UINT64_T, dest, tag, &n_recv, 1, MPI_UINT64_T, src, tag, comm_,
-                 MPI_STATUS_IGNORE);
+    if (expect) {
+      n_recv = src == MPI_PROC_NULL ? 0 : (*expect)[static_cast<std::size_t>(1 - s)];
+    } else {
+      MPI_Sendrecv(&n_send, 1, MPI_UINT64_T, dest, tag, &n_recv, 1, MPI_UINT64_T, src, tag, comm_,
+                   MPI_STATUS_IGNORE);
+    }
     recv.resize(n_recv);
+    MPI_Status status;
     MPI_Sendrecv(send.data(), static_cast<int>(n_send), MPI_BYTE, dest, tag, recv.data(),
-                 static_cast<int>(n_recv), MPI_BYTE, src, tag, comm_, MPI_STATUS_IGNORE);
+                 static_cast<int>(n_recv), MPI_BYTE, src, tag, comm_, &status);
+    if (expect && src != MPI_PROC_NULL) {
+      int got = 0;
+      MPI_Get_count(&status, MPI_BYTE, &got);
+      if (static_cast<std::uint64_t>(got) != n_recv)
+        throw Error(
+            fmt::format("rank {}: {} bytes from rank {} where {} were expected", rank_, got, src, n_recv));
+    }
     if (dest != MPI_PROC_NULL) {
-      traffic_.messages += 2;  // the size, then the bytes
-      traffic_.bytes += sizeof(n_send) + n_send;
+      traffic_.messages += expect ? 1 : 2;  // (the size, then the bytes)
+      traffic_.bytes += (expect ? 0 : sizeof(n_send)) + n_send;
     }
   }
   return in;

@@ -13,6 +13,8 @@
 #include <mpi.h>
 
 #include <array>
+#include <optional>
+#include <span>
 #include <vector>
 
 #include "domain/comm.hpp"
@@ -22,7 +24,7 @@ namespace talus {
 class MpiComm final : public Comm {
  public:
   /// Slabs of equal width along x of `box`, one a rank of `comm` (used, not owned: the caller
-  /// initialises and finalises MPI).
+  /// initialises and finalises MPI), until balance moves the cuts.
   MpiComm(MPI_Comm comm, const Box& box);
 
   /// The first call keeps, of the particles every rank built alike, those of this rank's slab;
@@ -48,6 +50,14 @@ class MpiComm final : public Comm {
   void gather_by_id(IdRows& rows) override;
   std::vector<std::byte> gather_bytes(const std::vector<std::byte>& mine) override;
   NeighbourBytes swap(const NeighbourBytes& to) override;
+  std::vector<std::vector<std::byte>> route(const std::vector<std::vector<std::byte>>& to) override;
+  /// From the measured work of every rank, binned along x (a histogram reduced to rank 0), rank
+  /// 0 places the cuts at equal shares of the total, each slab at least `min_width` wide, and
+  /// sends them to all.
+  Real balance(std::span<const Vec3> owned, double work_s, Real min_width, Real threshold) override;
+  std::array<Real, 2> subdomain() const override {
+    return {rank_ == 0 ? box_.lo.x : cut(rank_), rank_ == size_ - 1 ? box_.hi.x : cut(rank_ + 1)};
+  }
   const std::vector<GhostOrigin>& ghost_origins() const override { return origins_; }
   const std::vector<std::uint8_t>& exported() const override { return exported_; }
   const std::vector<std::uint32_t>& sent_to(int slot) const override { return sent_[slot]; }
@@ -56,9 +66,15 @@ class MpiComm final : public Comm {
 
   /// The slab of rank r along x: [cut(r), cut(r + 1)), the first open below, the last above.
   Real cut(int r) const;
+  /// Sets the cuts between the slabs (size() - 1 of them, increasing; tests): the particles move
+  /// at the next exchange.
+  void set_cuts(std::vector<Real> inner);
 
  private:
   int slab_of(Real x) const;
+  /// swap with the sizes to receive known to both sides (`expect`: from each neighbour): one
+  /// message each way, no size first (a message of another size is an error).
+  NeighbourBytes swap(const NeighbourBytes& to, std::optional<std::array<std::size_t, 2>> expect);
   /// Every rank's count of `mine` (Allgather), their offsets one after the other, and the total.
   std::size_t gather_counts(int mine, std::vector<int>& counts, std::vector<int>& displs);
   /// The periodic images along y and z that build_ghosts makes here.
@@ -68,6 +84,11 @@ class MpiComm final : public Comm {
   std::array<int, 2> nbr_{MPI_PROC_NULL, MPI_PROC_NULL};
   Box box_;
   bool scattered_ = false;
+  // The cuts between the slabs (cuts_[r - 1] below rank r), whether they moved since the last
+  // exchange (which then sends each particle to its rank, wherever it is: by_rank_), and whether
+  // the last exchange's routes are ranks rather than the two neighbours.
+  std::vector<Real> cuts_;
+  bool cuts_moved_ = false, by_rank_ = false;
   // Ghost bookkeeping of the last build_ghosts: the owned particles sent to each neighbour (in
   // the order the neighbour appended them), the ghost numbers received from each, each ghost's
   // shift from the position its source has, and the source of each local image.

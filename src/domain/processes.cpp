@@ -17,6 +17,14 @@ bool g_started = false;
 
 namespace processes {
 
+bool built_with_mpi() {
+#ifdef TALUS_HAVE_MPI
+  return true;
+#else
+  return false;
+#endif
+}
+
 bool start(int& argc, char**& argv) {
 #ifdef TALUS_HAVE_MPI
   // mpirun (OpenMPI) and srun (PMI/PMIx) name the process's rank in its environment; a talus

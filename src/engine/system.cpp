@@ -87,12 +87,16 @@ Real System::max_radius() const {
   return r;
 }
 
-void System::setup() {
+void System::check_sort_every() const {
   if (comm_->size() > 1 && settings_.sort_every != 1)
     throw ConfigError(fmt::format(
         "neighbor.sort_every = {} on {} ranks (expected 1: every rank puts its particles in the order of all "
         "at every build, so that its sums add up in that order)",
         settings_.sort_every, comm_->size()));
+}
+
+void System::setup() {
+  check_sort_every();
   choose_models();
   rebuild_requested_ = true;
   rebuild();
@@ -120,14 +124,47 @@ void System::choose_models() {
 
 void System::rebuild() {
   ScopedTimer timer(timers_, Phase::neighbor);
-  auto saved_pairs = pairs_.save_history(ps_);
-  auto saved_walls = wall_list_.save_history(ps_);
+  Histories saved;
+  if (resumed_histories_) {
+    saved = std::move(*resumed_histories_);
+    resumed_histories_.reset();
+  } else {
+    saved = {pairs_.save_history(ps_), wall_list_.save_history(ps_)};
+  }
+  const bool sort =
+      settings_.sort_every > 0 && n_builds_ % static_cast<std::size_t>(settings_.sort_every) == 0;
+  if (comm_->distributed() && settings_.balance_every > 0 && step_ - balance_step_ >= settings_.balance_every)
+    balance();
+  build_lists(saved.pairs, saved.walls, sort, time_);
+  build_step_ = step_;
+  ++n_builds_;
+  rebuild_requested_ = false;
+}
+
+void System::balance() {
+  // This rank's compute time since the last check: the time in advance() less the time inside
+  // MPI there (transfers and waiting for the others, which is no work of this rank's; the
+  // outputs' gathers, where the ranks wait for rank 0's writing, are outside).
+  const double compute = advance_s_, mpi = advance_mpi_s_;
+  const double work = std::max(0.0, (compute - balance_compute_s_) - (mpi - balance_mpi_s_));
+  // (slabs stay two cutoffs wide, with a margin for the rounding of the cuts)
+  imbalance_ = comm_->balance(std::span<const Vec3>(ps_.x.data(), ps_.n_owned()), work,
+                              2 * cutoff_ * (1 + 1e-9), settings_.balance_threshold);
+  if (imbalance_ > settings_.balance_threshold) ++rebalances_;
+  balance_step_ = step_;
+  balance_compute_s_ = compute;
+  balance_mpi_s_ = mpi;
+}
+
+void System::build_lists(SavedHistories& saved_pairs, std::vector<SavedWallContact>& saved_walls, bool sort,
+                         Real time) {
   ps_.clear_ghosts();
   const ExchangeResult ex = comm_->exchange(ps_, box_);
   removed_count_ += ex.removed;
   removed_mass_ += ex.removed_mass;
   if (comm_->distributed()) move_histories(ex, saved_pairs, saved_walls);
-  if (settings_.sort_every > 0 && n_builds_ % static_cast<std::size_t>(settings_.sort_every) == 0) {
+  build_sorted_ = sort;
+  if (sort) {
     // Cell order: particles near in space are near in memory. Within a cell by id, so that the
     // order, and every sum that follows it (the pair list's rows and pairs, the j sides), is a
     // function of the positions and ids alone, not of the order the particles came in. The
@@ -160,8 +197,9 @@ void System::rebuild() {
   grid_.build(ps_.x, cutoff_);
   pairs_.build(ps_, grid_, settings_.skin);
   pairs_.restore_history(ps_, saved_pairs);
-  wall_list_.build(ps_, walls_, time_, settings_.skin);
+  wall_list_.build(ps_, walls_, time, settings_.skin);
   wall_list_.restore_history(ps_, saved_walls);
+  x_built_.assign(ps_.x.begin(), ps_.x.begin() + static_cast<std::ptrdiff_t>(ps_.n_owned()));
   x_at_build_.resize(ps_.n_owned());
   for (std::size_t i = 0; i < ps_.n_owned(); ++i)
     x_at_build_[i] = {static_cast<float>(ps_.x[i].x), static_cast<float>(ps_.x[i].y),
@@ -170,8 +208,6 @@ void System::rebuild() {
       travel_margins(comm_->max_all(position_extent(std::span<const Vec3>(ps_.x.data(), ps_.x.size()))),
                      settings_.skin, cutoff_));
   update_split();
-  ++n_builds_;
-  rebuild_requested_ = false;
 }
 
 void System::set_travel_margins(const TravelMargins& m) {
@@ -273,6 +309,14 @@ void System::force_share_j(int t, int nt) { pair_j_sides(ps_, pairs_, t, nt); }
 void System::step() { advance(1); }
 
 void System::advance(std::int64_t steps) {
+  const auto start = std::chrono::steady_clock::now();
+  const double mpi0 = comm_->traffic().mpi_s;
+  advance_steps(steps);
+  advance_s_ += seconds_since(start);
+  advance_mpi_s_ += comm_->traffic().mpi_s - mpi0;
+}
+
+void System::advance_steps(std::int64_t steps) {
   if (split_.bounds.back() != ps_.n_owned()) update_split();  // particles added since the last build
   // Between two steps of one call the second half-kick of the step before and the first
   // half-kick of this one run as one pass over the particles: the same operations in the same
@@ -561,7 +605,7 @@ const ParticleStore& System::all_particles() const {
 }
 
 std::vector<System::RankTraffic> System::traffic_by_rank() const {
-  const RankTraffic mine{ps_.n_owned(), comm_->traffic()};
+  const RankTraffic mine{ps_.n_owned(), comm_->traffic(), comm_->subdomain()};
   std::vector<std::byte> bytes(sizeof(RankTraffic));
   std::memcpy(bytes.data(), &mine, sizeof(RankTraffic));
   const std::vector<std::byte> all = comm_->gather_bytes(bytes);
@@ -578,9 +622,9 @@ std::size_t System::n_particles() const { return comm_->sum_all(ps_.n_owned()); 
 void System::move_histories(const ExchangeResult& ex, SavedHistories& pairs,
                             std::vector<SavedWallContact>& walls) {
   // The contacts of each particle that left: its row's (it is their lower id) and its walls'.
-  NeighbourBytes out;
+  std::vector<std::vector<std::byte>> out(ex.departed.size());
   const std::size_t hs = pairs.history_size;
-  for (std::size_t s = 0; s < 2; ++s)
+  for (std::size_t s = 0; s < out.size(); ++s)
     for (const ParticleId id : ex.departed[s]) {
       const std::size_t a = id.value;
       const std::uint32_t count = a < pairs.count.size() ? pairs.count[a] : 0;
@@ -598,7 +642,7 @@ void System::move_histories(const ExchangeResult& ex, SavedHistories& pairs,
       put_bytes(out[s], static_cast<std::uint32_t>(last - first));
       for (auto w = first; w != last; ++w) put_bytes(out[s], *w);
     }
-  const NeighbourBytes in = comm_->swap(out);
+  const std::vector<std::vector<std::byte>> in = comm_->route(out);
   bool walls_added = false;
   for (const auto& bytes : in) {
     const std::byte* p = bytes.data();

@@ -9,8 +9,10 @@
 ///   zero forces; gravity; pair forces; ghost forces back to owners; wall forces
 ///   integrate second half; check for NaN / runaway velocity
 #include <algorithm>
+#include <array>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "contact/contact_table.hpp"
@@ -31,9 +33,14 @@
 namespace talus {
 
 struct SystemSettings {
-  Real dt = 1e-6;           // s
-  Real skin = 1e-3;         // m
-  int sort_every = 1;       // neighbour builds between cell-order sorts (0: never)
+  Real dt = 1e-6;      // s
+  Real skin = 1e-3;    // m
+  int sort_every = 1;  // neighbour builds between cell-order sorts (0: never)
+  // Over MPI ranks, the cuts between the slabs move by measured work at the first build this
+  // many steps after the last check (0: never), when the busiest rank has more than
+  // balance_threshold times the mean work (Comm::balance).
+  std::int64_t balance_every = 1000;
+  Real balance_threshold = 1.1;
   Real max_velocity = 100;  // m/s
 };
 
@@ -49,13 +56,16 @@ class System {
 
   /// Builds lists and computes the forces at the current state; call once before step().
   void setup();
-  /// Writes the whole dynamic state (particles in their order, ghosts, neighbour and wall lists
-  /// with their histories, the forces of the last evaluation, clock, counters, gravity and wall
-  /// lifetimes): a System built from the same configuration that reads it with resume() instead
-  /// of setup() continues bit for bit as this one would.
+  /// Writes the whole dynamic state, the same on any number of processes: every owned particle
+  /// in increasing id (with the forces of the last evaluation), its position at the last build,
+  /// every contact history by particle ids, the clock, counters, gravity and wall lifetimes
+  /// (collective over ranks; system_state.cpp). A System built from the same configuration that
+  /// reads it with resume() instead of setup(), on any number of processes, continues bit for
+  /// bit as this one would.
   void save_state(BinaryWriter& w) const;
-  /// Instead of setup(): restores a state written by save_state(). Throws Error naming what does
-  /// not match this System's configuration.
+  /// Instead of setup(): restores a state written by save_state(), and builds the lists of the
+  /// last build again from its positions (the same lists, order and ghosts on any number of
+  /// processes). Throws InputError naming what does not match this System's configuration.
   void resume(BinaryReader& r);
   /// Gravity from now on (the flume tilts when its hopper has settled).
   void set_gravity(GravitySchedule g) { gravity_ = std::move(g); }
@@ -83,11 +93,16 @@ class System {
   struct RankTraffic {
     std::uint64_t owned = 0;
     CommTraffic traffic;
+    std::array<Real, 2> slab{};  // its subdomain along x now, m (Comm::subdomain)
   };
   std::vector<RankTraffic> traffic_by_rank() const;
   Comm& comm() { return *comm_; }
   const Comm& comm() const { return *comm_; }
   std::size_t n_builds() const { return n_builds_; }
+  /// Over MPI ranks: the busiest rank's work over the mean at the last balance check (1 before
+  /// the first and on one process), how often the cuts moved, and this rank's slab along x.
+  Real load_imbalance() const { return imbalance_; }
+  std::size_t rebalances() const { return rebalances_; }
   /// The bound on how far any particle has moved since the last build that the pair loop's skip
   /// of open pairs uses (PairList::recheck), m.
   Real pair_travel() const { return travel_; }
@@ -137,7 +152,21 @@ class System {
 
  private:
   void choose_models();
+  /// resume's first section: the clock, counters, gravity and wall lifetimes; returns whether
+  /// the state was saved with a rebuild pending.
+  bool read_clock(BinaryReader& r);
+  /// advance() itself (which times it, for the load balance).
+  void advance_steps(std::int64_t steps);
+  /// Moves the cuts between the ranks' slabs by the work each measured since the last check
+  /// (Comm::balance); the particles move at the exchange that follows.
+  void balance();
+  /// neighbor.sort_every must be 1 on more than one rank (ConfigError otherwise).
+  void check_sort_every() const;
+  /// Saves the histories (or takes those a resumed state left, resumed_histories_) and builds.
   void rebuild();
+  /// The build itself: exchange, cell sort (when `sort`), ghosts, pair and wall lists (the walls
+  /// active at `time`) with `pairs` and `walls` put back, the travel margins.
+  void build_lists(SavedHistories& pairs, std::vector<SavedWallContact>& walls, bool sort, Real time);
   /// The thread shares of the step's loops, by the work of each particle and the speed of each
   /// thread (after each rebuild; engine/load_balance.hpp).
   void update_split();
@@ -206,6 +235,18 @@ class System {
   PairList pairs_;
   WallContactList wall_list_;
   LineArray<Vec3f> x_at_build_;  // positions at the last build (KickArrays::x0)
+  // The same, exact, and the step of that build: a checkpoint's resume builds the lists again
+  // from them (system_state.cpp).
+  std::vector<Vec3> x_built_;
+  std::int64_t build_step_ = 0;
+  bool build_sorted_ = false;  // the last build put the particles in cell order
+  // Histories of a resumed state whose next step rebuilds (particles added or walls changed
+  // since its last build): that rebuild puts them back instead of saving the (empty) lists'.
+  struct Histories {
+    SavedHistories pairs;
+    std::vector<SavedWallContact> walls;
+  };
+  std::optional<Histories> resumed_histories_;
   // The rounding margins of the last build (from its positions' extent): checkpointed with the
   // build's positions, since the ones of a resumed run's positions could move a rebuild by a step.
   TravelMargins margins_;
@@ -221,6 +262,13 @@ class System {
   std::size_t removed_count_ = 0;
   Real removed_mass_ = 0;
   bool rebuild_requested_ = true;
+  // The load balance over ranks: the step of the last check, the compute and MPI seconds then,
+  // the imbalance it found and the moves of the cuts so far.
+  std::int64_t balance_step_ = 0;
+  double balance_compute_s_ = 0, balance_mpi_s_ = 0;
+  double advance_s_ = 0, advance_mpi_s_ = 0;  // in advance() so far, and inside MPI there
+  Real imbalance_ = 1;
+  std::size_t rebalances_ = 0;
   // Distributed only: each owned particle's place in the order of all (cell of the last sort,
   // then id), and which particles' j-side terms are deferred to settle_records (ghosts, and the
   // owned particles that have ghosts).

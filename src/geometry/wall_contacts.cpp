@@ -9,40 +9,6 @@
 
 namespace talus {
 
-void WallContactList::save(BinaryWriter& w) const {
-  w.vector(offset);
-  w.vector(wall);
-  w.vector(prim);
-  w.vector(state);
-  w.vector(force);
-  w.vector(near);
-}
-
-void WallContactList::load(BinaryReader& r, std::size_t n_owned, const std::vector<Wall>& walls) {
-  r.vector(offset);
-  r.vector(wall);
-  r.vector(prim);
-  r.vector(state);
-  r.vector(force);
-  r.vector(near);
-  const std::size_t m = wall.size();
-  if (prim.size() != m || state.size() != m || force.size() != m)
-    r.fail("wall contact arrays of different lengths");
-  if (offset.size() != n_owned + 1 || offset.front() != 0 || offset.back() != m ||
-      !std::is_sorted(offset.begin(), offset.end()))
-    r.fail(
-        fmt::format("row offsets that do not rise from 0 to the {} entries over {} particles", m, n_owned));
-  for (std::size_t e = 0; e < m; ++e)
-    if (wall[e] >= walls.size() || prim[e] >= walls[wall[e]].n_primitives() || !is_finite(state[e].shear) ||
-        !is_finite(state[e].rolling) || !is_finite(force[e]))
-      r.fail(
-          fmt::format("entry {} names wall {} primitive {} ({} walls), or holds a value that is not finite",
-                      e, wall[e], prim[e], walls.size()));
-  for (std::size_t k = 0; k < near.size(); ++k)
-    if (near[k] >= n_owned || (k > 0 && near[k] <= near[k - 1]))
-      r.fail(fmt::format("near particle {} is {} of {}, or out of order", k, near[k], n_owned));
-}
-
 namespace {
 // Saved wall contacts are ordered by (particle id, wall, primitive).
 bool key_less(const SavedWallContact& a, const SavedWallContact& b) {

@@ -26,12 +26,6 @@ class WallContactList {
   std::vector<SavedWallContact> save_history(const ParticleStore& ps) const;
   void restore_history(const ParticleStore& ps, const std::vector<SavedWallContact>& saved);
   std::size_t size() const { return wall.size(); }
-  /// The candidates and their histories exactly as they are (checkpoints).
-  void save(BinaryWriter& w) const;
-  /// Loads what save wrote for `n_owned` particles; refuses (BinaryReader::fail) offsets that do
-  /// not rise to the list's end, a wall or primitive that does not exist, a near particle out of
-  /// range.
-  void load(BinaryReader& r, std::size_t n_owned, const std::vector<Wall>& walls);
 
   std::vector<std::uint32_t> offset;  // particle i: entries [offset[i], offset[i+1])
   std::vector<std::uint16_t> wall;

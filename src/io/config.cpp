@@ -530,12 +530,21 @@ std::vector<Wall> parse_walls(const Reader& top, const std::vector<Material>& ma
 
 Neighbor parse_neighbor(const Reader& top) {
   const Reader r(top.table("neighbor"), "[neighbor]");
-  r.check_keys({"skin", "sort_every"});
+  r.check_keys({"skin", "sort_every", "balance_every", "balance_threshold"});
   Neighbor nb;
   nb.skin = optional_positive(r, "skin", " (m)");
   if (const auto v = r.integer("sort_every")) {
     expect(r, "sort_every", *v >= 0 && *v <= INT_MAX, "0 <= sort_every <= 2147483647 (0: never)");
     nb.sort_every = static_cast<int>(*v);
+  }
+  if (const auto v = r.integer("balance_every")) {
+    expect(r, "balance_every", *v >= 0, "balance_every >= 0 (steps; 0: the cuts never move)");
+    nb.balance_every = *v;
+  }
+  if (const auto v = r.real("balance_threshold")) {
+    expect(r, "balance_threshold", *v >= 1 && std::isfinite(*v),
+           "balance_threshold >= 1 (the busiest rank's work over the mean that moves the cuts)");
+    nb.balance_threshold = *v;
   }
   return nb;
 }

@@ -154,6 +154,11 @@ struct Wall {
 struct Neighbor {
   std::optional<Real> skin;  // m; default 0.3 * the largest particle radius
   int sort_every = 1;        // re-sort particles in cell order every N neighbour builds (0: never)
+  // Over MPI ranks: move the cuts between the ranks' slabs by measured work at the first build
+  // balance_every steps after the last check (0: never), when the busiest rank has more than
+  // balance_threshold times the mean work.
+  std::int64_t balance_every = 1000;
+  Real balance_threshold = 1.1;
 
   bool operator==(const Neighbor&) const = default;
 };

@@ -297,7 +297,9 @@ std::string to_toml(const RunConfig& cfg) {
   put_array(root, "insert", cfg.inserts, insert_table);
   put_array(root, "wall", cfg.walls, wall_table);
 
-  toml::table nb{{"sort_every", cfg.neighbor.sort_every}};
+  toml::table nb{{"sort_every", cfg.neighbor.sort_every},
+                 {"balance_every", cfg.neighbor.balance_every},
+                 {"balance_threshold", cfg.neighbor.balance_threshold}};
   put_opt(nb, "skin", cfg.neighbor.skin);
   root.insert_or_assign("neighbor", std::move(nb));
 

@@ -39,6 +39,7 @@ CsvWriter::CsvWriter(const std::filesystem::path& path, std::vector<std::string>
 
 CsvWriter CsvWriter::resume(const std::filesystem::path& path, std::vector<std::string> columns,
                             std::uintmax_t size) {
+  if (!writes_files()) return CsvWriter(path, std::move(columns), size);  // counts, as the writer does
   std::error_code ec;
   const std::uintmax_t have = std::filesystem::file_size(path, ec);
   if (ec || have < size)
@@ -52,6 +53,7 @@ CsvWriter CsvWriter::resume(const std::filesystem::path& path, std::vector<std::
 
 CsvWriter::CsvWriter(const std::filesystem::path& path, std::vector<std::string> columns, std::uintmax_t size)
     : path_(path), columns_(std::move(columns)), size_(size) {
+  if (!writes_files()) return;
   file_.reset(std::fopen(path_.c_str(), "a"));
   if (!file_) throw Error("cannot append to CSV '" + path_.string() + "': " + std::strerror(errno));
 }

@@ -207,46 +207,6 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
   });
 }
 
-void PairList::save(BinaryWriter& w) const {
-  w.value(static_cast<std::uint64_t>(history_size_));
-  w.vector(offset);
-  w.vector(j);
-  w.vector(history);
-  w.vector(touching);
-}
-
-void PairList::load(BinaryReader& r, std::size_t n_owned, std::size_t n_particles) {
-  const auto slots = r.value<std::uint64_t>();
-  if (slots != history_size_)
-    r.fail(fmt::format("{} Reals of history a pair, the contact law keeps {}", slots, history_size_));
-  r.vector(offset);
-  r.vector(j);
-  r.vector(history);
-  r.vector(touching);
-  if (history.size() != j.size() * history_size_ || touching.size() != j.size())
-    r.fail("neighbour list arrays of different lengths");
-  if (offset.size() != n_owned + 1 || offset.front() != 0 || offset.back() != j.size() ||
-      !std::is_sorted(offset.begin(), offset.end()))
-    r.fail(fmt::format("row offsets that do not rise from 0 to the {} entries over {} particles", j.size(),
-                       n_owned));
-  for (std::size_t p = 0; p < j.size(); ++p) {
-    const bool finite =
-        std::all_of(slot(p), slot(p) + history_size_, [](Real h) { return std::isfinite(h); });
-    if (j[p] >= n_particles || touching[p] > 1 || !finite)
-      r.fail(fmt::format("entry {} has partner {} of {} particles, or a flag or history out of range", p,
-                         j[p], n_particles));
-  }
-  recheck.assign(j.size(), 0);  // not stored: the first evaluation checks every pair again
-  set_rows();
-}
-
-void PairList::set_rows() {
-  row.resize(j.size());
-  parallel_for(n_rows(), [&](std::size_t i) {
-    std::fill(row.begin() + offset[i], row.begin() + offset[i + 1], static_cast<std::uint32_t>(i));
-  });
-}
-
 SavedHistories PairList::save_history(const ParticleStore& ps) const {
   // Each row's contacts are one particle's (id_a): counted per row, placed row after row, sorted
   // by id_b within the row, all threaded; the index by id is one write per row. A pair that is

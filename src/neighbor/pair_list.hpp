@@ -49,11 +49,6 @@ class PairList {
   void restore_history(const ParticleStore& ps, const SavedHistories& saved);
 
   std::size_t n_pairs() const { return j.size(); }
-  /// The list and its histories exactly as they are (checkpoints).
-  void save(BinaryWriter& w) const;
-  /// Loads what save wrote for `n_owned` rows over `n_particles` (owned and ghosts); refuses
-  /// (BinaryReader::fail) offsets that do not rise to the list's end and partners out of range.
-  void load(BinaryReader& r, std::size_t n_owned, std::size_t n_particles);
   std::size_t n_rows() const { return offset.empty() ? 0 : offset.size() - 1; }
 
   std::vector<std::uint32_t> offset;  // row i: pairs [offset[i], offset[i+1])
@@ -151,7 +146,6 @@ class PairList {
   };
 
  private:
-  void set_rows();
   void save_row(const ParticleStore& ps, std::size_t i, std::uint32_t q, SavedHistories& saved) const;
   std::size_t history_size_ = 0;
   std::vector<std::vector<std::uint32_t>> scratch_;  // per-thread partner lists of a build

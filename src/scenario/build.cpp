@@ -168,6 +168,8 @@ BuiltSystem build_system(const config::RunConfig& cfg) {
   s.dt = d.time_step;
   s.skin = d.skin;
   s.sort_every = cfg.neighbor.sort_every;
+  s.balance_every = cfg.neighbor.balance_every;
+  s.balance_threshold = cfg.neighbor.balance_threshold;
   s.max_velocity = cfg.simulation.max_velocity;
   auto sys =
       std::make_unique<System>(box, std::move(table), std::move(walls),

@@ -63,7 +63,11 @@ void RunLoop::outputs_at(std::int64_t step, const Stage& stage, bool sampled) {
   if (sampled) sample();
   if (step % kProgressEvery == 0)
     clocks_.progress.update(stage.name.empty() ? "" : fmt::format("[{}]", stage.name), hooks_.run_time(sys_),
-                            step, stage.last, stage.last - step);
+                            step, stage.last, stage.last - step,
+                            // over ranks: the busiest rank's work over the mean, and the cut moves
+                            sys_.comm().size() > 1 ? fmt::format("  balance {:.2f} ({} moves)",
+                                                                 sys_.load_imbalance(), sys_.rebalances())
+                                                   : std::string());
 }
 
 std::int64_t RunLoop::run(const Stage& stage) {
@@ -80,17 +84,11 @@ std::int64_t RunLoop::run(const Stage& stage) {
       // that ended it.
       // (every rank stops at the same step: any rank's signal stops all)
       if (next < stage.last && sys_.comm().any(StopRequest::requested())) {
-        if (sys_.comm().size() > 1)
-          throw StoppedError(
-              fmt::format("stopped by a signal at step {} (t = {:.6g} s) on {} MPI ranks, whose checkpoint "
-                          "this build does "
-                          "not write yet: the files written so far stay, the run does not resume",
-                          hooks_.run_step(sys_), hooks_.run_time(sys_), sys_.comm().size()));
         hooks_.checkpoint(sys_);
         throw StoppedError(stopped_message(hooks_.run_step(sys_), hooks_.run_time(sys_), clocks_.out_dir));
       }
-      if (next < stage.last && next % kProgressEvery == 0 && sys_.comm().size() == 1 &&
-          clocks_.checkpoints.due()) {
+      // (the wall clock is each rank's own: the ranks checkpoint together when any is due)
+      if (next < stage.last && next % kProgressEvery == 0 && sys_.comm().any(clocks_.checkpoints.due())) {
         ScopedTimer timer(sys_.timers(), Phase::output);
         hooks_.checkpoint(sys_);
         clocks_.checkpoints.reset();

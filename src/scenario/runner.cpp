@@ -150,6 +150,7 @@ json rank_traffic(const System& sys) {
                    {"messages_per_step", static_cast<double>(t.messages) / steps},
                    {"bytes_per_step", static_cast<double>(t.bytes) / steps},
                    {"collectives_per_step", static_cast<double>(t.collectives) / steps},
+                   {"slab_x_m", {ranks[r].slab[0], ranks[r].slab[1]}},
                    {"mpi_s", t.mpi_s}});
   }
   return out;
@@ -198,7 +199,10 @@ json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& 
           {"segment_timed_steps", f.timed_steps},
           {"segment_particle_steps_per_s", per_s(f.timed_steps, f.timed_s)},
           {"mpi_ranks", sys.comm().size()},
-          {"mpi_traffic", ranks}};
+          {"mpi_traffic", ranks},
+          {"mpi_balance", sys.comm().size() > 1
+                              ? json{{"imbalance", sys.load_imbalance()}, {"cut_moves", sys.rebalances()}}
+                              : json()}};
 }
 
 namespace {
@@ -254,7 +258,7 @@ void PlainRun::start() {
   if (opt_.resume) {
     const fs::path file = checkpoint_to_resume(opt_.out_dir);
     state_ = runner_state_from<PlainRunState>(read_checkpoint(file, sys_), file);
-    remove_stale_temporaries(opt_.out_dir);
+    if (io::writes_files()) remove_stale_temporaries(opt_.out_dir);  // (rank 0 alone over MPI ranks)
     timeseries_.emplace(io::CsvWriter::resume(ts, columns(), state_.timeseries_bytes));
   } else {
     sys_.setup();

@@ -117,8 +117,8 @@ TEST(SystemState, RefusesTruncatedAndForeignFiles) {
 // Found by fuzz_checkpoint: a checkpoint whose particle id had one bit flipped (to 2^31) was
 // accepted, and the first rebuild sized the saved contact histories by the largest id
 // (PairList::save_history: 16 GB, the fuzzer's 10 s timeout while filling them). Ids are
-// checked on loading now: at most kMaxParticleId, each once, an image's its owner's.
-TEST(SystemState, RefusesIdsThatAreHugeTwiceOrNotTheirOwners) {
+// checked on loading now: at most kMaxParticleId, each once.
+TEST(SystemState, RefusesIdsThatAreHugeOrTwice) {
   auto a = built_pour();
   a->setup();
   ASSERT_GT(a->particles().n_ghost(), 0u);
@@ -146,8 +146,30 @@ TEST(SystemState, RefusesIdsThatAreHugeTwiceOrNotTheirOwners) {
   EXPECT_NE(huge.find("id 2147483648 (expected at most 16777215)"), std::string::npos) << huge;
   const std::string twice = refusal(saved_with([](ParticleStore& ps) { ps.id[1] = ps.id[0]; }));
   EXPECT_NE(twice.find("two particles have id"), std::string::npos) << twice;
-  const std::string image = refusal(saved_with([](ParticleStore& ps) { ps.id[ps.n_owned()].value += 1; }));
-  EXPECT_NE(image.find("expected an image to carry its owner's id"), std::string::npos) << image;
+}
+
+// A state saved while a rebuild is pending (a wall's lifetime changed, particles added) keeps no
+// lists of its last build to make again: the resumed system's next step builds, with the saved
+// histories put back, as the one that saved it does.
+TEST(SystemState, ResumesAStateWhoseNextStepRebuilds) {
+  auto a = built_pour();
+  a->setup();
+  a->advance(120);
+  a->set_wall_lifetime(0, -1e30, a->time() + 30 * a->dt());
+  BinaryWriter w;
+  a->save_state(w);
+  const std::string saved = w.finish();
+  const std::size_t builds = a->n_builds();
+  a->advance(60);
+  EXPECT_GT(a->n_builds(), builds);
+
+  auto b = built_pour();
+  BinaryReader r(saved, "<memory>");
+  b->resume(r);
+  b->advance(60);
+  EXPECT_EQ(a->n_builds(), b->n_builds());
+  EXPECT_EQ(differing(a->particles(), b->particles()), 0u);
+  EXPECT_EQ(a->pair_contacts(), b->pair_contacts());
 }
 
 }  // namespace

@@ -394,8 +394,9 @@ TEST(ConfigParse, UnknownKeyWithoutSuggestionListsAllowedKeys) {
   EXPECT_CONFIG_ERROR(kBase + "[output]\ncolour = 3\n",
                       "[output] unknown key 'colour' (allowed keys: interval, vtk_interval, "
                       "write_final_state)");
-  EXPECT_CONFIG_ERROR(kBase + "[neighbor]\nlist = \"verlet\"\n",
-                      "[neighbor] unknown key 'list' (allowed keys: skin, sort_every)");
+  EXPECT_CONFIG_ERROR(
+      kBase + "[neighbor]\nlist = \"verlet\"\n",
+      "[neighbor] unknown key 'list' (allowed keys: skin, sort_every, balance_every, balance_threshold)");
 }
 
 TEST(ConfigParse, IntegerAcceptedAsFloatButNotTheReverse) {
