@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# The flume workload (bench/flume.toml: 22,500 spheres, half-width A90-L07-H07) on one process of 1
+# and of 2 threads and on 2 MPI ranks of 1 thread, alternating, from one settled hopper: the tilt
+# and FLOW seconds of flow after the gate opens (the mass moves from the hopper to the deposit, and
+# the cuts between the ranks follow it: neighbor.balance_every). Prints particle-steps/s (the
+# summary's, over the flow system's timed steps), the wall time, the ranks' balance, and checks
+# that all runs wrote the same timeseries.csv.
+# usage: bench/flume_ranks.sh [REPS] [FLOW_SECONDS] [TALUS_BINARY]
+source "$(dirname "$0")/common.sh"
+reps=${1:-1} flow=${2:-0.3}
+talus=${3:-$root/build/release/talus}
+require_talus "$talus"
+[[ $reps =~ ^[1-9][0-9]*$ ]] || { echo "REPS = '$reps' (expected a whole number >= 1)" >&2; exit 2; }
+python3 -c "import sys; sys.exit(not (0 < float(sys.argv[1]) <= 2))" "$flow" 2>/dev/null ||
+  { echo "FLOW_SECONDS = '$flow' (expected a number in (0, 2])" >&2; exit 2; }
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+
+# The settled hopper, once (2 threads): the fill stops where the flow would begin.
+"$talus" -q run "$here/flume.toml" --threads 2 --out "$work/fill" --set flume.flow_duration=0.001 >/dev/null
+settled=$work/fill/settled_state.csv
+[[ -s $settled ]] || { echo "the fill wrote no settled_state.csv" >&2; exit 1; }
+sets=(--set "flume.settled_state=$settled" --set "flume.flow_duration=$flow")
+
+declare -A rate wall
+run() {  # name rep command...
+  local name=$1 rep=$2 out=$work/$1_$2
+  shift 2
+  "$@" -q run "$here/flume.toml" "${sets[@]}" --out "$out" >/dev/null
+  rate[$name]+="$(rate_of "$out") "
+  wall[$name]+="$(python3 -c "import json;print(round(json.load(open('$out/summary.json'))['wall_time_s'],1))") "
+  cmp -s "$out/timeseries.csv" "$work/thread1_1/timeseries.csv" ||
+    { echo "FAIL: $name (repetition $rep) wrote another timeseries.csv than one thread" >&2; exit 1; }
+}
+for ((r = 1; r <= reps; r++)); do
+  run thread1 $r "$talus" --threads 1
+  run thread2 $r "$talus" --threads 2
+  run mpi2 $r mpirun --oversubscribe --bind-to none -np 2 "$talus" --threads 1
+done
+echo "CPU: $(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc) vCPUs; flow $flow s after the gate, from one settled hopper"
+printf '%-10s %16s %s\n' run "particle-steps/s" "wall s (each repetition)"
+for k in thread1 thread2 mpi2; do printf '%-10s %16.4g %s\n' $k "$(median "${rate[$k]}")" "${wall[$k]}"; done
+python3 -c "import json;s=json.load(open('$work/mpi2_$reps/summary.json'));print('2 ranks: balance', s['mpi_balance'], 'particles', [r['particles'] for r in s['mpi_traffic']], 'slabs', [r['slab_x_m'] for r in s['mpi_traffic']])"
+t1=$(median "${rate[thread1]}") t2=$(median "${rate[thread2]}") m2=$(median "${rate[mpi2]}")
+echo "mpi2_over_1thread=$(python3 -c "print(round($m2/$t1,3))") mpi2_over_2threads=$(python3 -c "print(round($m2/$t2,3))") threads2_over_1=$(python3 -c "print(round($t2/$t1,3))")"
+echo "all runs: the same timeseries.csv"
