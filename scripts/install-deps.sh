@@ -20,6 +20,7 @@ packages=(
   libopenmpi-dev openmpi-bin      # one case over MPI ranks (TALUS_MPI; tests/mpi on loopback)
   clang libclang-rt-dev llvm      # fuzzing (scripts/fuzz.sh): clang, libFuzzer + sanitizer runtimes, llvm-symbolizer
   clang-format clang-tidy         # scripts/check_format.sh (.clang-format); clang-tidy -p BUILD (.clang-tidy)
+  slurm-wlm munge                 # tests/study/test_slurm.sh: a one-node Slurm runs a study as job arrays
 )
 # Optional, for bench/compare.sh (side-by-side with LIGGGHTS); not needed to build or test.
 if [[ "${TALUS_WITH_LIGGGHTS:-0}" == 1 ]]; then packages+=(liggghts); fi

@@ -35,6 +35,17 @@ foreach(script ${TALUS_SCRIPT_TESTS})
   set_tests_properties(script.${name} PROPERTIES TIMEOUT 900)
 endforeach()
 
+# Shell tests beside a layer's unit tests (tests/study/test_slurm.sh: a study on a one-node Slurm).
+file(GLOB TALUS_LAYER_SCRIPT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.sh)
+list(FILTER TALUS_LAYER_SCRIPT_TESTS EXCLUDE REGEX "/(scripts|mpi)/test_[^/]*\\.sh$")
+foreach(script ${TALUS_LAYER_SCRIPT_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  get_filename_component(dir ${script} DIRECTORY)
+  get_filename_component(layer ${dir} NAME)
+  add_test(NAME ${layer}.${name} COMMAND bash ${script} $<TARGET_FILE:talus> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(${layer}.${name} PROPERTIES TIMEOUT 600)
+endforeach()
+
 # The include graph against the layer order (docs/ARCHITECTURE.md, "Layers").
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME layers.IncludeGraph COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/check_layers.py ${CMAKE_SOURCE_DIR})

@@ -24,9 +24,12 @@
 #include "scenario/build.hpp"
 #include "scenario/flume_run.hpp"
 #include "scenario/runner.hpp"
+#include "study/case_run.hpp"
 #include "study/report.hpp"
+#include "study/slurm.hpp"
 #include "study/study.hpp"
 #include "study/sweep.hpp"
+#include "study/sweep_plan.hpp"
 
 namespace {
 
@@ -217,25 +220,81 @@ struct CheckCommand {
   }
 };
 
-/// `talus sweep STUDY`: every case of a study, resumable.
+/// `talus sweep STUDY`: every case of a study, resumable; here, or one case by its index (any
+/// scheduler), or as Slurm job arrays.
 struct SweepCommand {
-  std::string file, out = "study";
-  int jobs = 0;
-  bool retry = false;
+  std::string file, out = "study", scheduler, partition, time;
+  int jobs = 0, threads = 0, cpus_per_case = 1, ranks_per_case = 1, max_running = 0;
+  long long case_index = -1;
+  std::vector<std::string> sbatch_args;
+  bool retry = false, list = false, status = false;
   CLI::App* cmd = nullptr;
 
   void add(CLI::App& app) {
     cmd = app.add_subcommand("sweep", "run (or resume) every case of a study, several at once");
-    cmd->add_option("study", file, "study file (TOML)")->required();
+    cmd->add_option("study", file, "study file (TOML); with --status also the study folder")->required();
     cmd->add_option("--out", out, "study output folder")->capture_default_str();
     cmd->add_option("--jobs", jobs, "cases at once (0: the study's `jobs`); threads per case fill the cores")
         ->check(
             whole_number(kMaxThreads, "--jobs is a count of cases run at once, 0 for the study's `jobs`"));
     cmd->add_flag("--retry-failed", retry, "run cases that failed in an earlier sweep again");
+    cmd->add_option("--case", case_index,
+                    "run case I alone, in this process (under mpirun/srun over its ranks), resuming it "
+                    "from its checkpoint: the building block for any scheduler (docs/cluster.md)");
+    cmd->add_option("--threads", threads, "with --case: OpenMP threads (0: OMP_NUM_THREADS or all cores)")
+        ->check(whole_number(kMaxThreads, "--threads is a count of threads, 0 for the default"));
+    cmd->add_flag("--list", list, "print the cases with their indices and what each waits for, run nothing");
+    cmd->add_flag("--status", status,
+                  "print the state of every case of the study folder (and its Slurm jobs), run nothing");
+    add_slurm_options();
+  }
+
+  void add_slurm_options() {
+    cmd->add_option("--scheduler", scheduler,
+                    "submit the cases to a scheduler instead of running them: slurm");
+    cmd->add_option("--partition", partition, "slurm: the partition (default: the cluster's)");
+    cmd->add_option("--time", time, "slurm: each case's time limit, HH:MM:SS (default: the partition's)");
+    cmd->add_option("--cpus-per-case", cpus_per_case, "slurm: threads of each case (each rank)")
+        ->capture_default_str()
+        ->check(whole_number(kMaxThreads, "--cpus-per-case is a count of cores"));
+    cmd->add_option("--ranks-per-case", ranks_per_case, "slurm: MPI ranks of each case (srun -n R)")
+        ->capture_default_str()
+        ->check(whole_number(kMaxThreads, "--ranks-per-case is a count of MPI ranks"));
+    cmd->add_option("--max-running", max_running, "slurm: cases of one array at once (0: no limit)")
+        ->check(whole_number(1 << 20, "--max-running is a count of array tasks, 0 for no limit"));
+    cmd->add_option("--sbatch-arg", sbatch_args,
+                    "slurm: an option for sbatch as it is (--sbatch-arg=--qos=long)");
+  }
+
+  // Options of one way of running given with another: refused, naming them.
+  void check_combination() const {
+    const int modes = (case_index >= 0) + list + status + !scheduler.empty();
+    if (modes > 1)
+      throw talus::InputError(
+          "--case, --list, --status and --scheduler are different uses of talus sweep: give one");
+    if (!scheduler.empty() && scheduler != "slurm")
+      throw talus::InputError(fmt::format(
+          "--scheduler = '{}' (expected slurm; other schedulers run the cases one by one with --list and "
+          "--case: docs/cluster.md)",
+          scheduler));
+    for (const char* o :
+         {"--partition", "--time", "--cpus-per-case", "--ranks-per-case", "--max-running", "--sbatch-arg"})
+      if (cmd->count(o) && scheduler.empty())
+        throw talus::InputError(fmt::format("{} is an option of --scheduler slurm", o));
+    if (cmd->count("--threads") && case_index < 0)
+      throw talus::InputError("--threads is an option of --case (a sweep shares the cores among its cases)");
   }
 
   int execute(bool quiet) const {
+    check_combination();
+    if (status) return print_status();
     const auto study = talus::study::load_study(file);
+    if (list) {
+      fmt::print("{}", talus::study::list_cases(talus::study::plan_sweep(study, out)));
+      return 0;
+    }
+    if (case_index >= 0) return run_case(study, quiet);
+    if (!scheduler.empty()) return submit(study, quiet);
     talus::study::SweepOptions opt;
     opt.out = out;
     opt.jobs = jobs;
@@ -248,6 +307,49 @@ struct SweepCommand {
                  study.name, r.done, r.skipped, r.failed, r.stopped, out);
     if (r.stopped) return 130;
     return r.failed ? 1 : 0;
+  }
+
+  int run_case(const talus::study::Study& study, bool quiet) const {
+    talus::study::CaseRunOptions opt;
+    opt.out = out;
+    opt.threads = cmd->count("--threads") ? threads_for(threads) : 0;
+    opt.retry_failed = retry;
+    opt.progress = !quiet;
+    const auto state = talus::study::run_study_case(study, case_index, opt);
+    return state == talus::study::CaseState::done ? 0 : 1;
+  }
+
+  int submit(const talus::study::Study& study, bool quiet) const {
+    talus::study::SlurmOptions opt;
+    opt.out = out;
+    opt.talus = std::filesystem::read_symlink("/proc/self/exe");
+    opt.partition = partition;
+    opt.time = time;
+    opt.cpus_per_case = cpus_per_case;
+    opt.ranks_per_case = ranks_per_case;
+    opt.max_running = max_running;
+    opt.sbatch_args = sbatch_args;
+    opt.retry_failed = retry;
+    opt.progress = !quiet;
+    const auto r = talus::study::submit_to_slurm(study, opt);
+    if (!quiet)
+      fmt::print(
+          "study {}: {} cases submitted in {} array(s), {} queued or running already, {} done, {} failed, {} "
+          "held "
+          "back (their hopper's case failed); talus sweep {} --status shows them\n",
+          study.name, r.submitted, r.arrays.size(), r.active, r.done, r.failed, r.held_back, out);
+    return 0;
+  }
+
+  // `talus sweep DIR --status` (the study from DIR/study.json) or `talus sweep STUDY --out DIR --status`.
+  int print_status() const {
+    std::string study_file = file, dir = out;
+    if (std::filesystem::is_directory(file)) {
+      dir = file;
+      study_file = talus::study::planned_study_file(file);
+    }
+    fmt::print("{}", talus::study::study_status(talus::study::load_study(study_file), dir));
+    return 0;
   }
 };
 
@@ -308,13 +410,19 @@ int main(int argc, char** argv) {
     talus::processes::finish();
     return run_command(argc, argv);
   }
-  if (std::find_if(argv + 1, argv + argc, [](const char* a) { return std::string_view(a) == "run"; }) ==
-      argv + argc) {
+  // `talus sweep ... --case I` runs one case of a study over the ranks as `talus run` does.
+  const auto given = [&](std::string_view word) {
+    return std::find_if(argv + 1, argv + argc, [&](const char* a) {
+             const std::string_view arg(a);
+             return arg == word || arg.starts_with(std::string(word) + "=");
+           }) != argv + argc;
+  };
+  if (!given("run") && !(given("sweep") && given("--case"))) {
     if (rank == 0)
       fmt::print(
           stderr,
-          "talus on {} MPI ranks: only `talus run CONFIG` runs over ranks (expected `mpirun -np N talus run "
-          "...`; the other commands run on one process, without mpirun)\n",
+          "talus on {} MPI ranks: only `talus run CONFIG` and `talus sweep STUDY --case I` run over ranks "
+          "(expected `mpirun -np N talus run ...`; the other commands run on one process, without mpirun)\n",
           ranks);
     talus::processes::finish();
     return 2;

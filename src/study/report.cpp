@@ -17,7 +17,9 @@
 #include "io/markup.hpp"
 #include "io/particle_csv.hpp"
 #include "scenario/flume_geometry.hpp"
+#include "study/case_files.hpp"
 #include "study/design_ratios.hpp"
+#include "study/slurm.hpp"
 #include "study/study.hpp"
 
 namespace talus::study {
@@ -348,11 +350,29 @@ CaseData read_case(const fs::path& study_dir, const PlannedCase& c, std::vector<
   return d;
 }
 
+// What a missing case's line adds: why it failed (its failed.json) and, for a case run by a Slurm
+// array task, that task's job and its log.
+std::string missing_details(const fs::path& study_dir, const std::string& name,
+                            const std::map<std::string, std::string>& jobs) {
+  std::string out;
+  const json failed = read_json_or_null(study_dir / "cases" / name / "failed.json");
+  if (failed.is_object() && failed.contains("error") && failed["error"].is_string()) {
+    const std::string why = failed["error"].get<std::string>();
+    out += fmt::format("; failed: {}", why.substr(0, why.find('\n')));
+  }
+  if (const auto it = jobs.find(name); it != jobs.end())
+    out += fmt::format("; Slurm job {}, log slurm/logs/{}.out", it->second, it->second);
+  return out;
+}
+
 Cases read_cases(const fs::path& study_dir, const StudyPlan& plan, std::vector<std::string>& missing) {
   Cases cases;
+  const auto jobs = recorded_jobs(study_dir);
   for (const PlannedCase& c : plan.cases) {
     cases.by_name[c.name] = cases.list.size();
+    const std::size_t before = missing.size();
     cases.list.push_back(read_case(study_dir, c, missing));
+    if (missing.size() > before) missing.back() += missing_details(study_dir, c.name, jobs);
   }
   return cases;
 }

@@ -28,6 +28,7 @@
 #include "scenario/checkpoint.hpp"
 #include "scenario/progress.hpp"
 #include "study/case_files.hpp"
+#include "study/sweep_plan.hpp"
 
 namespace talus::study {
 
@@ -51,33 +52,6 @@ struct Job {
   pid_t pid = -1;
   std::chrono::steady_clock::time_point started;
 };
-
-const char* state_name(CaseState s) {
-  switch (s) {
-    case CaseState::pending:
-      return "pending";
-    case CaseState::running:
-      return "running";
-    case CaseState::done:
-      return "done";
-    case CaseState::failed:
-      return "failed";
-    case CaseState::stopped:
-      return "stopped";
-  }
-  return "?";
-}
-
-// Progress of a running case from the progress.json its runner keeps (simulated time, end, ETA).
-std::string progress_of(const fs::path& dir) {
-  const json p = read_json_or_null(dir / "progress.json");
-  if (!p.is_object() || !p.contains("time_s") || !p.contains("end_time_s")) return "";
-  const double t = p["time_s"].get<double>(), end = p["end_time_s"].get<double>();
-  std::string out = fmt::format("t = {:.3f}/{:.3f} s", t, end);
-  if (p.contains("stage")) out += " " + p["stage"].get<std::string>();  // "[fill]", as the run prints it
-  if (p.contains("eta_s")) out += " ETA " + format_eta(p["eta_s"].get<double>());
-  return out;
-}
 
 // The last non-empty lines of a case's log: the error a failed case reports.
 std::string log_tail(const fs::path& log, std::size_t lines) {
@@ -211,21 +185,17 @@ namespace {
 // first), share_settled_hoppers, prepare_case_folders (under the sweep's lock), run, finish.
 class Sweep {
  public:
-  Sweep(Study study, const SweepOptions& opt)
-      : study_(std::move(study)),
+  Sweep(SweepPlan plan, const SweepOptions& opt)
+      : plan_(std::move(plan)),
+        study_(plan_.study),
         opt_(opt),
-        configs_(resolve_cases(study_)),
-        n_(study_.cases.size()),
+        n_(plan_.size()),
         jobs_(std::max(1, std::min<int>(opt.jobs > 0 ? opt.jobs : study_.jobs, static_cast<int>(n_)))),
         threads_(std::max(1, cores(opt) / jobs_)),  // fill the machine, never oversubscribe it
-        wait_for_(n_),
-        tomls_(n_),
         state_(n_),
         note_(n_) {}
 
-  void share_settled_hoppers();
   void prepare_case_folders();
-  void keep_superseded(std::size_t i);
   void run();
   SweepResult finish();
 
@@ -233,9 +203,8 @@ class Sweep {
   static int cores(const SweepOptions& opt) {
     return opt.cores > 0 ? opt.cores : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   }
-  fs::path case_dir(std::size_t i) const { return opt_.out / "cases" / study_.cases[i].name; }
-  bool settled(std::size_t leader) const { return fs::exists(case_dir(leader) / "settled_state.json"); }
-  json plan_entry(std::size_t i) const;
+  fs::path case_dir(std::size_t i) const { return plan_.case_dir(i); }
+  bool settled(std::size_t leader) const { return plan_.settled(leader); }
   void print_table(bool force);
   void start_ready_cases();
   bool keeps_waiting(std::size_t i);
@@ -243,14 +212,12 @@ class Sweep {
   void reap(pid_t pid, int status);
   void record_end(std::size_t i, int status, double secs);
 
-  Study study_;
+  SweepPlan plan_;
+  const Study& study_;
   const SweepOptions& opt_;
-  std::vector<config::RunConfig> configs_;
   std::size_t n_;
   int jobs_;
   int threads_;
-  std::vector<std::optional<std::size_t>> wait_for_;  // the case whose settled hopper a case reuses
-  std::vector<std::string> tomls_;                    // each case's case.toml
   std::vector<CaseState> state_;
   std::vector<std::string> note_;  // what the table and the messages say of it
   SweepResult result_;
@@ -262,74 +229,14 @@ class Sweep {
       std::chrono::steady_clock::now() - std::chrono::hours(1);
 };
 
-// One settled hopper per fill signature: its first case settles, the rest wait and reuse it.
-void Sweep::share_settled_hoppers() {
-  if (!study_.share_settled_state) return;
-  std::map<std::string, std::size_t> leader;
-  for (std::size_t i = 0; i < n_; ++i) {
-    if (!configs_[i].flume || !configs_[i].flume->settled_state.empty()) continue;
-    const auto [it, first] = leader.emplace(fill_signature(configs_[i]), i);
-    if (first) continue;
-    wait_for_[i] = it->second;
-    configs_[i].flume->settled_state =
-        fs::absolute(case_dir(it->second) / "settled_state.csv").lexically_normal().string();
-  }
-}
-
-// study.json's entry for case i.
-json Sweep::plan_entry(std::size_t i) const {
-  const Case& c = study_.cases[i];
-  return {{"name", c.name},
-          {"role", c.role},
-          {"control_of", c.control_of},
-          {"controls", c.controls},
-          {"overrides", c.derived ? std::vector<std::string>{} : case_overrides(study_, c)},
-          {"settled_state_from", wait_for_[i] ? study_.cases[*wait_for_[i]].name : std::string()},
-          {"replicate_of", c.replicate_of},
-          {"replicate", c.replicate}};
-}
-
-// A case folder holding the completed results of another configuration (the study changed: a
-// value, or which case settles the shared hopper) goes to DIR/superseded/<name>-<n>, the first n
-// free, with a note saying where; the report reads only cases/.
-void Sweep::keep_superseded(std::size_t i) {
-  const fs::path dir = case_dir(i);
-  if (summary_status(dir) != "completed") return;
-  fs::create_directories(opt_.out / "superseded");
-  fs::path to;
-  for (int n = 1;; ++n)
-    if (to = opt_.out / "superseded" / fmt::format("{}-{}", study_.cases[i].name, n); !fs::exists(to)) break;
-  fs::rename(dir, to);
-  log::warn("case {}: its configuration changed; the earlier finished results are kept in {}",
-            study_.cases[i].name, to.string());
-}
-
 // Each case's state from its folder (a pending one starts over in an emptied folder), the queue
 // of cases to run, and study.json.
 void Sweep::prepare_case_folders() {
-  json plan = json::array();
   for (std::size_t i = 0; i < n_; ++i) {
-    tomls_[i] = config::to_toml(configs_[i]);
-    const fs::path dir = case_dir(i);
-    state_[i] = case_state(dir, tomls_[i]);
-    if (state_[i] == CaseState::failed && opt_.retry_failed) state_[i] = CaseState::pending;
-    if (state_[i] == CaseState::pending) {
-      // A fresh start: nothing of an older, unfinished or changed run may be mistaken for this one.
-      // The finished results of a changed case are work: they are moved aside, never deleted.
-      keep_superseded(i);
-      std::error_code ec;
-      fs::remove_all(dir, ec);
-      fs::create_directories(dir);
-      io::write_file_atomic(dir / "case.toml", tomls_[i]);
-    }
+    state_[i] = prepare_case_folder(plan_, i, opt_.retry_failed);
     if (state_[i] == CaseState::done) ++result_.skipped;
-    plan.push_back(plan_entry(i));
   }
-  const json study_json{{"name", study_.name},
-                        {"source", study_.source.string()},
-                        {"base", study_.base.string()},
-                        {"cases", plan}};
-  io::write_file_atomic(opt_.out / "study.json", study_json.dump(2) + "\n");
+  io::write_file_atomic(opt_.out / "study.json", plan_.plan_json());
   for (std::size_t i = 0; i < n_; ++i)
     if (state_[i] == CaseState::pending || state_[i] == CaseState::stopped) queue_.push_back(i);
 }
@@ -342,7 +249,7 @@ void Sweep::print_table(bool force) {
   last_table_ = now;
   fmt::print(stderr, "\n{:<28} {:<8} {}\n", "case", "state", "progress");
   for (std::size_t i = 0; i < n_; ++i) {
-    const std::string extra = state_[i] == CaseState::running ? progress_of(case_dir(i)) : note_[i];
+    const std::string extra = state_[i] == CaseState::running ? case_progress(case_dir(i)) : note_[i];
     fmt::print(stderr, "{:<28} {:<8} {}\n", study_.cases[i].name, state_name(state_[i]), extra);
   }
 }
@@ -376,7 +283,7 @@ void Sweep::start_ready_cases() {
   for (auto q = queue_.begin();
        !StopRequest::requested() && static_cast<int>(running_.size()) < jobs_ && q != queue_.end();) {
     const std::size_t i = *q;
-    if (wait_for_[i] && !settled(*wait_for_[i])) {
+    if (plan_.wait_for[i] && !settled(*plan_.wait_for[i])) {
       if (keeps_waiting(i))
         ++q;
       else
@@ -391,7 +298,7 @@ void Sweep::start_ready_cases() {
 // Whether case i, whose leader has not settled its hopper yet, stays queued for it; if not, the
 // case is noted as stopped (its leader was) or failed (its leader ended without a hopper).
 bool Sweep::keeps_waiting(std::size_t i) {
-  const std::size_t leader = *wait_for_[i];
+  const std::size_t leader = *plan_.wait_for[i];
   const CaseState ls = state_[leader];
   if (ls == CaseState::running || std::find(queue_.begin(), queue_.end(), leader) != queue_.end())
     return true;
@@ -444,7 +351,7 @@ void Sweep::reap(pid_t pid, int status) {
 void Sweep::record_end(std::size_t i, int status, double secs) {
   const fs::path dir = case_dir(i);
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  state_[i] = case_state(dir, tomls_[i]);
+  state_[i] = case_state(dir, plan_.tomls[i]);
   if (state_[i] == CaseState::done) {  // its summary says completed, whatever came after it
     ++result_.done;
     note_[i] = fmt::format("{:.0f} s", secs);
@@ -487,8 +394,9 @@ SweepResult Sweep::finish() {
 }  // namespace
 
 SweepResult run_sweep(Study study, const SweepOptions& opt) {
-  Sweep sweep(std::move(study), opt);  // refuses bad cases first
-  sweep.share_settled_hoppers();
+  SweepPlan plan = plan_sweep(std::move(study), opt.out);  // refuses bad cases first
+  check_study_folder(plan, false);  // another study's folder; a changed version of this one is rerun
+  Sweep sweep(std::move(plan), opt);
   fs::create_directories(opt.out / "cases");
   const SweepLock lock(opt.out, opt.progress);  // before any case folder is read
   sweep.prepare_case_folders();

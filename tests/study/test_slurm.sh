@@ -1,0 +1,240 @@
+#!/usr/bin/env bash
+# A study on a real Slurm: a single-node cluster on this machine (munged, slurmctld and slurmd on
+# localhost, a generated slurm.conf in a temporary folder) runs a small study as job arrays
+# (`talus sweep --scheduler slurm`): three flume cases sharing one settled hopper (the two that
+# reuse it held by Slurm until the first has ended) and two pours. One pour gets USR1 as before its
+# time limit: it checkpoints and requeues itself, and continues. The other is scancelled: it
+# checkpoints and stops, the report names it missing with its job, and the next submission sends
+# it alone and it resumes. Every case's files are then the bytes of the local sweep, and the
+# report's cases.csv is the local one (but for the wall times). Refused: an unknown scheduler,
+# sbatch missing, a submission sbatch rejects (its message shown, nothing recorded or lost).
+# Stops everything it started. Slurm and munge come from scripts/install-deps.sh.
+#
+# Usage (ctest does this): bash test_slurm.sh <talus binary> <source dir>
+set -euo pipefail
+TALUS=${1:?usage: test_slurm.sh <talus binary> <source dir>}
+SRC=${2:?usage: test_slurm.sh <talus binary> <source dir>}
+source "$SRC/tests/scripts/common.sh"
+export OMP_WAIT_POLICY=passive
+for p in munged slurmctld slurmd sbatch squeue scancel scontrol sinfo; do
+  command -v "$p" >/dev/null || fail "$p is not installed: scripts/install-deps.sh installs slurm-wlm and munge"
+done
+# slurmd starts every job as its user, which takes root
+[[ $(id -u) == 0 ]] || fail "slurmd must run as root to start jobs (this test runs as $(id -un))"
+TMP=$(mktemp -d "${TMPDIR:-/tmp}/talus_slurm.XXXXXX")
+chmod 755 "$TMP"
+pids=()
+cleanup() {
+  set +e
+  if [[ -n ${SLURM_CONF:-} ]]; then scancel --user="$(id -un)" --quiet 2>/dev/null; fi
+  for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null; done
+  for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null; done
+  rm -rf "$TMP"
+}
+trap cleanup EXIT
+log() { echo "[$(date +%T)] $*"; }
+
+# ---- a one-node Slurm --------------------------------------------------------------------------
+free_port() { python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
+host=$(hostname -s)
+S=$TMP/slurm
+mkdir -p "$S/state" "$S/spool" "$S/log" "$S/munge"
+chmod 700 "$S/munge"
+dd if=/dev/urandom of="$S/munge/munge.key" bs=1024 count=1 status=none
+chmod 400 "$S/munge/munge.key"
+munged --force --key-file="$S/munge/munge.key" --socket="$S/munge/munge.sock" --pid-file="$S/munge/munged.pid" \
+  --log-file="$S/log/munged.log" --seed-file="$S/munge/munge.seed" || fail "munged does not start: $(cat "$S/log/munged.log" 2>/dev/null)"
+pids+=("$(cat "$S/munge/munged.pid")")
+cat > "$S/slurm.conf" <<CONF
+ClusterName=talustest
+SlurmctldHost=$host
+SlurmUser=$(id -un)
+SlurmdUser=$(id -un)
+SlurmctldPort=$(free_port)
+SlurmdPort=$(free_port)
+AuthType=auth/munge
+CredType=cred/munge
+# cred_expire: a requeued task may start again after it (120 s by default)
+AuthInfo=socket=$S/munge/munge.sock,cred_expire=5
+StateSaveLocation=$S/state
+SlurmdSpoolDir=$S/spool
+SlurmctldPidFile=$S/slurmctld.pid
+SlurmdPidFile=$S/slurmd.pid
+SlurmctldLogFile=$S/log/slurmctld.log
+SlurmdLogFile=$S/log/slurmd.log
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core
+SchedulerType=sched/backfill
+MpiDefault=none
+ReturnToService=2
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+MinJobAge=600
+KillWait=20
+NodeName=$host CPUs=$(nproc) State=UNKNOWN
+PartitionName=test Nodes=$host Default=YES MaxTime=INFINITE State=UP
+CONF
+export SLURM_CONF=$S/slurm.conf
+slurmctld -D > "$S/log/slurmctld.out" 2>&1 &
+pids+=($!)
+slurmd -D > "$S/log/slurmd.out" 2>&1 &
+pids+=($!)
+for _ in $(seq 100); do
+  [[ $(sinfo --noheader --format=%t 2>/dev/null) == idle ]] && break
+  sleep 0.2
+done
+[[ $(sinfo --noheader --format=%t 2>/dev/null) == idle ]] ||
+  fail "slurmd cannot run on this machine (the node is not idle after 20 s):"$'\n'"$(tail -5 "$S/log/slurmctld.out" "$S/log/slurmd.out")"
+ok "a one-node Slurm runs here: $(sinfo --noheader --format='%P %D %c %t')"
+
+# ---- the study: three flume cases sharing a settled hopper, two pours ----------------------------
+cat > "$TMP/study.toml" <<TOML
+[study]
+name = "slurm-test"
+base = "$SRC/examples/quick_look.toml"
+jobs = 2
+[study.set]
+"output.vtk_interval" = 0
+"flume.animation_interval" = 0
+"flume.particles" = 200
+"flume.hopper_length" = 0.12
+"flume.gate_to_barrier" = 0.4
+"flume.channel_after_barrier" = 0.3
+"flume.barrier_height" = 0.04
+"flume.deflector_length" = 0.02
+"flume.tilt_duration" = 0.05
+"flume.tilt_hold" = 0.02
+"flume.run_after_impact" = 0.15
+"flume.max_flow_time" = 1.0
+"flume.settle_max_time" = 0.5
+"flume.deadzone_times" = [0.3]
+"flume.picture_times" = []
+"flume.plots" = false
+"flume.stations" = [0.1, 0.25]
+"output.interval" = 0.01
+[[case]]
+name = "pour-requeued"
+base = "$SRC/tests/data/pour.toml"
+common = false
+set = { "simulation.steps" = 25000, "simulation.seed" = 1 }
+[[case]]
+name = "pour-cancelled"
+base = "$SRC/tests/data/pour.toml"
+common = false
+set = { "simulation.steps" = 25000, "simulation.seed" = 2 }
+[grid]
+"flume.deflector_angle_deg" = [90, 60, 30]
+TOML
+list=$("$TALUS" sweep "$TMP/study.toml" --list)
+index() { awk -F'\t' -v n="$1" '$2 == n {print $1}' <<<"$list"; }
+leader=$(index deflector_angle_deg=90)
+[[ $(awk -F'\t' '!/^#/ && $4 != "-" {print $4}' <<<"$list" | sort -u) == "$leader" ]] ||
+  fail "--list: the two other flume cases should wait for case $leader:"$'\n'"$list"
+ok "--list: 5 cases, two of them after case $leader (its settled hopper)"
+
+start=$(date +%s.%N)
+"$TALUS" -q sweep "$TMP/study.toml" --out "$TMP/local" --jobs 2 || fail "the local sweep failed"
+local_s=$(python3 -c "import time; print(f'{time.time() - $start:.1f}')")
+ok "the local sweep (--jobs 2): $local_s s"
+
+# ---- refusals: nothing recorded, nothing lost ----------------------------------------------------
+D=$TMP/cluster
+rc=0; out=$("$TALUS" sweep "$TMP/study.toml" --out "$D" --scheduler pbs 2>&1) || rc=$?
+[[ $rc == 2 ]] && grep -q "scheduler = 'pbs' (expected slurm" <<<"$out" || fail "unknown scheduler: exit $rc: $out"
+rc=0; out=$(PATH=/nonexistent "$TALUS" sweep "$TMP/study.toml" --out "$D" --scheduler slurm 2>&1) || rc=$?
+[[ $rc == 1 ]] && grep -q "sbatch is not on PATH" <<<"$out" || fail "sbatch missing: exit $rc: $out"
+[[ ! -e $D ]] || fail "a refused submission wrote $D"
+rc=0; out=$("$TALUS" sweep "$TMP/study.toml" --out "$D" --scheduler slurm --partition nosuch 2>&1) || rc=$?
+[[ $rc == 1 ]] && grep -q "sbatch refused the array of cases .*invalid partition" <<<"$out" ||
+  fail "a rejected submission: exit $rc: $out"
+[[ ! -e $D/slurm/jobs.json ]] || fail "a rejected submission was recorded"
+[[ -z $(squeue --noheader) ]] || fail "a rejected submission left jobs: $(squeue)"
+ok "refused: an unknown scheduler, sbatch missing, a submission sbatch rejects ($(grep -o 'invalid partition[^;]*' <<<"$out" | head -1))"
+
+# ---- the arrays ---------------------------------------------------------------------------------
+start=$(date +%s.%N)
+out=$("$TALUS" sweep "$TMP/study.toml" --out "$D" --scheduler slurm --cpus-per-case 1 --max-running 2 --time 00:10:00 2>&1) ||
+  fail "submission failed: $out"
+log "submission:"$'\n'"$out"
+grep -q "5 cases submitted in 2 array(s)" <<<"$out" || fail "expected 5 cases in 2 arrays: $out"
+first=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['submissions'][0]['array'])" "$D/slurm/jobs.json")
+grep -q "held until afterok:${first}_$leader" <<<"$out" || fail "the flume cases are not held for case $leader: $out"
+log "squeue:"$'\n'"$(squeue --array --format='%i %T %r' 2>&1)"
+
+task_of() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['cases'][sys.argv[2]]['job'])" "$D/slurm/jobs.json" "$1"; }
+raw_id() { squeue --noheader --array --states=all --format='%i %A' | awk -v t="$1" '$1 == t {print $2}'; }
+slurm_state() { squeue --noheader --array --states=all --format='%i %T' | awk -v t="$1" '$1 == t {print $2}'; }
+running() {  # case: its task running under Slurm, its run loop started (its time series open)
+  [[ $(slurm_state "$(task_of "$1")") == RUNNING && -e $D/cases/$1/timeseries.csv ]]
+}
+wait_for() {  # seconds what command...
+  local t=$1 what=$2
+  shift 2
+  for _ in $(seq $((t * 5))); do "$@" && return 0; sleep 0.2; done
+  fail "$what: not after $t s; squeue: $(squeue --array --states=all 2>&1); $("$TALUS" sweep "$D" --status 2>&1)"
+}
+both_running() { running pour-requeued && running pour-cancelled; }
+wait_for 60 "both pours running" both_running
+sleep 0.5  # into their 25,000 steps (5 s or more each)
+requeued=$(task_of pour-requeued)
+cancelled=$(task_of pour-cancelled)
+log "status, the pours running:"$'\n'"$("$TALUS" sweep "$D" --status)"
+# As Slurm does before the time limit (--signal=B:USR1@120): USR1 to the batch shell alone (the
+# task's own job id: this Slurm signals every task of the array for "<array>_<index>")
+scancel --signal=USR1 --batch "$(raw_id "$requeued")"
+log "USR1 to $requeued (as before its time limit)"
+scancel "$cancelled"
+log "scancel $cancelled"
+log "status:"$'\n'"$("$TALUS" sweep "$D" --status)"
+no_active_jobs() { ! squeue --noheader --array --format=%T | grep -q .; }
+wait_for 150 "the arrays to end" no_active_jobs
+log "squeue, all ended:"$'\n'"$(squeue --array --states=all --format='%i %T %r')"
+status=$("$TALUS" sweep "$D" --status)
+log "status:"$'\n'"$status"
+expect_line "$status" "pour-cancelled +stopped +job $cancelled CANCELLED" "the cancelled case in --status"
+expect_line "$status" "deflector_angle_deg=60 +done +job [0-9]+_[0-9]+ COMPLETED" "a flume case in --status"
+grep -q "checkpointed before its time limit: requeued" "$D"/slurm/logs/*_"${requeued#*_}".out ||
+  fail "the signalled task did not requeue: $(cat "$D"/slurm/logs/*_"${requeued#*_}".out)"
+grep -q "(restart 1)" "$D"/slurm/logs/*_"${requeued#*_}".out || fail "the requeued task did not run again"
+grep -q '"status": "completed"' "$D/cases/pour-requeued/summary.json" || fail "the requeued case did not finish"
+grep -q '"segments": 2' "$D/cases/pour-requeued/summary.json" || fail "the requeued case did not resume from its checkpoint"
+log "the log of $requeued:"$'\n'"$(grep -E '^talus:|stopped by signal|resum' "$D"/slurm/logs/*_"${requeued#*_}".out)"
+ok "USR1: pour-requeued checkpointed, requeued itself ($requeued, restart 1) and finished from its checkpoint"
+
+report=$("$TALUS" report "$D")
+expect_line "$report" "missing case: pour-cancelled .*Slurm job $cancelled" "the report on the cancelled case"
+ok "the report names the missing case with its job: $(grep pour-cancelled <<<"$report")"
+
+out=$("$TALUS" sweep "$TMP/study.toml" --out "$D" --scheduler slurm --cpus-per-case 1 2>&1) || fail "resubmission failed: $out"
+log "resubmission:"$'\n'"$out"
+grep -q "1 cases submitted in 1 array(s), 0 queued or running already, 4 done" <<<"$out" ||
+  fail "the resubmission should send the cancelled case alone: $out"
+wait_for 60 "the resubmitted case to end" no_active_jobs
+array_s=$(python3 -c "import time; print(f'{time.time() - $start:.1f}')")
+grep -q '"segments": 2' "$D/cases/pour-cancelled/summary.json" || fail "the cancelled case did not resume from its checkpoint"
+ok "resubmitted: the cancelled case alone, resumed from its checkpoint"
+
+# ---- the same bytes as the local sweep -----------------------------------------------------------
+for dir in "$TMP"/local/cases/*/; do
+  c=$(basename "$dir")
+  for f in "$dir"*.csv; do
+    cmp -s "$f" "$D/cases/$c/$(basename "$f")" || fail "$c: $(basename "$f") differs from the local sweep's"
+  done
+done
+"$TALUS" -q report "$TMP/local"
+"$TALUS" -q report "$D"
+drop_times() { python3 -c "
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+keep = [k for k, h in enumerate(rows[0]) if 'wall_time' not in h and 'per_s' not in h]
+for r in rows: print(','.join(r[k] for k in keep))" "$1"; }
+[[ $(drop_times "$D/report/cases.csv") == $(drop_times "$TMP/local/report/cases.csv") ]] ||
+  fail "cases.csv differs from the local sweep's: $(diff <(drop_times "$D/report/cases.csv") <(drop_times "$TMP/local/report/cases.csv"))"
+ok "every case's CSV files are the local sweep's bytes, cases.csv is the local one (wall times aside)"
+
+out=$("$TALUS" sweep "$TMP/study.toml" --out "$D" --scheduler slurm 2>&1) || fail "third submission: $out"
+grep -q "0 cases submitted in 0 array(s), 0 queued or running already, 5 done" <<<"$out" || fail "a done study was submitted again: $out"
+ok "a done study submits nothing"
+ok "times on $(lscpu | sed -n 's/^Model name: *//p' | head -1): the local sweep $local_s s, the arrays $array_s s (with one requeue and one resubmission)"
