@@ -90,7 +90,11 @@ done
 ok "a one-node Slurm runs here: $(sinfo --noheader --format='%P %D %c %t')"
 
 # ---- the study: three flume cases sharing a settled hopper, two pours ----------------------------
-cat > "$TMP/study.toml" <<TOML
+# Folders named so that a shell reading them unquoted would run commands (and % for sbatch's
+# --output patterns): the batch script and the submission must run none of them.
+ST="$TMP/study 'dir' \$(touch PWNED1)/study.toml"
+mkdir -p "$(dirname "$ST")"
+cat > "$ST" <<TOML
 [study]
 name = "slurm-test"
 base = "$SRC/examples/quick_look.toml"
@@ -127,7 +131,7 @@ set = { "simulation.steps" = 25000, "simulation.seed" = 2 }
 [grid]
 "flume.deflector_angle_deg" = [90, 60, 30]
 TOML
-list=$("$TALUS" sweep "$TMP/study.toml" --list)
+list=$("$TALUS" sweep "$ST" --list)
 index() { awk -F'\t' -v n="$1" '$2 == n {print $1}' <<<"$list"; }
 leader=$(index deflector_angle_deg=90)
 [[ $(awk -F'\t' '!/^#/ && $4 != "-" {print $4}' <<<"$list" | sort -u) == "$leader" ]] ||
@@ -135,18 +139,18 @@ leader=$(index deflector_angle_deg=90)
 ok "--list: 5 cases, two of them after case $leader (its settled hopper)"
 
 start=$(date +%s.%N)
-"$TALUS" -q sweep "$TMP/study.toml" --out "$TMP/local" --jobs 2 || fail "the local sweep failed"
+"$TALUS" -q sweep "$ST" --out "$TMP/local" --jobs 2 || fail "the local sweep failed"
 local_s=$(python3 -c "import time; print(f'{time.time() - $start:.1f}')")
 ok "the local sweep (--jobs 2): $local_s s"
 
 # ---- refusals: nothing recorded, nothing lost ----------------------------------------------------
-D=$TMP/cluster
-rc=0; out=$("$TALUS" sweep "$TMP/study.toml" --out "$D" --scheduler pbs 2>&1) || rc=$?
+D="$TMP/it's \$(touch PWNED2) %A \`touch PWNED3\`"
+rc=0; out=$("$TALUS" sweep "$ST" --out "$D" --scheduler pbs 2>&1) || rc=$?
 [[ $rc == 2 ]] && grep -q "scheduler = 'pbs' (expected slurm" <<<"$out" || fail "unknown scheduler: exit $rc: $out"
-rc=0; out=$(PATH=/nonexistent "$TALUS" sweep "$TMP/study.toml" --out "$D" --scheduler slurm 2>&1) || rc=$?
+rc=0; out=$(PATH=/nonexistent "$TALUS" sweep "$ST" --out "$D" --scheduler slurm 2>&1) || rc=$?
 [[ $rc == 1 ]] && grep -q "sbatch is not on PATH" <<<"$out" || fail "sbatch missing: exit $rc: $out"
 [[ ! -e $D ]] || fail "a refused submission wrote $D"
-rc=0; out=$("$TALUS" sweep "$TMP/study.toml" --out "$D" --scheduler slurm --partition nosuch 2>&1) || rc=$?
+rc=0; out=$("$TALUS" sweep "$ST" --out "$D" --scheduler slurm --partition nosuch 2>&1) || rc=$?
 [[ $rc == 1 ]] && grep -q "sbatch refused the array of cases .*invalid partition" <<<"$out" ||
   fail "a rejected submission: exit $rc: $out"
 [[ ! -e $D/slurm/jobs.json ]] || fail "a rejected submission was recorded"
@@ -155,7 +159,7 @@ ok "refused: an unknown scheduler, sbatch missing, a submission sbatch rejects (
 
 # ---- the arrays ---------------------------------------------------------------------------------
 start=$(date +%s.%N)
-out=$("$TALUS" sweep "$TMP/study.toml" --out "$D" --scheduler slurm --cpus-per-case 1 --max-running 2 --time 00:10:00 2>&1) ||
+out=$("$TALUS" sweep "$ST" --out "$D" --scheduler slurm --cpus-per-case 1 --max-running 2 --time 00:10:00 2>&1) ||
   fail "submission failed: $out"
 log "submission:"$'\n'"$out"
 grep -q "5 cases submitted in 2 array(s)" <<<"$out" || fail "expected 5 cases in 2 arrays: $out"
@@ -195,6 +199,14 @@ status=$("$TALUS" sweep "$D" --status)
 log "status:"$'\n'"$status"
 expect_line "$status" "pour-cancelled +stopped +job $cancelled CANCELLED" "the cancelled case in --status"
 expect_line "$status" "deflector_angle_deg=60 +done +job [0-9]+_[0-9]+ COMPLETED" "a flume case in --status"
+# the flume cases held by Slurm started only once their hopper's case had ended
+ended=$(sed -n "s/^talus: case $leader ended with exit 0 at //p" "$D"/slurm/logs/*_"$leader".out)
+for c in deflector_angle_deg=60 deflector_angle_deg=30; do
+  i=$(index $c)
+  began=$(sed -n "s/^talus: case $i, job .* at //p" "$D"/slurm/logs/*_"$i".out | head -1)
+  [[ -n $ended && -n $began && ! $began < $ended ]] || fail "case $i began at '$began', before case $leader ended at '$ended'"
+done
+ok "the cases reusing the settled hopper began after case $leader had ended ($ended)"
 grep -q "checkpointed before its time limit: requeued" "$D"/slurm/logs/*_"${requeued#*_}".out ||
   fail "the signalled task did not requeue: $(cat "$D"/slurm/logs/*_"${requeued#*_}".out)"
 grep -q "(restart 1)" "$D"/slurm/logs/*_"${requeued#*_}".out || fail "the requeued task did not run again"
@@ -207,7 +219,7 @@ report=$("$TALUS" report "$D")
 expect_line "$report" "missing case: pour-cancelled .*Slurm job $cancelled" "the report on the cancelled case"
 ok "the report names the missing case with its job: $(grep pour-cancelled <<<"$report")"
 
-out=$("$TALUS" sweep "$TMP/study.toml" --out "$D" --scheduler slurm --cpus-per-case 1 2>&1) || fail "resubmission failed: $out"
+out=$("$TALUS" sweep "$ST" --out "$D" --scheduler slurm --cpus-per-case 1 2>&1) || fail "resubmission failed: $out"
 log "resubmission:"$'\n'"$out"
 grep -q "1 cases submitted in 1 array(s), 0 queued or running already, 4 done" <<<"$out" ||
   fail "the resubmission should send the cancelled case alone: $out"
@@ -234,7 +246,10 @@ for r in rows: print(','.join(r[k] for k in keep))" "$1"; }
   fail "cases.csv differs from the local sweep's: $(diff <(drop_times "$D/report/cases.csv") <(drop_times "$TMP/local/report/cases.csv"))"
 ok "every case's CSV files are the local sweep's bytes, cases.csv is the local one (wall times aside)"
 
-out=$("$TALUS" sweep "$TMP/study.toml" --out "$D" --scheduler slurm 2>&1) || fail "third submission: $out"
+out=$("$TALUS" sweep "$ST" --out "$D" --scheduler slurm 2>&1) || fail "third submission: $out"
 grep -q "0 cases submitted in 0 array(s), 0 queued or running already, 5 done" <<<"$out" || fail "a done study was submitted again: $out"
 ok "a done study submits nothing"
+found=$(find "$TMP" "$PWD" -maxdepth 3 -name 'PWNED*' 2>/dev/null)
+[[ -z $found ]] || fail "a folder name ran a command: $found"
+ok "folder names with quotes, \$(...), backquotes and % ran nothing"
 ok "times on $(lscpu | sed -n 's/^Model name: *//p' | head -1): the local sweep $local_s s, the arrays $array_s s (with one requeue and one resubmission)"
