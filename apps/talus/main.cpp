@@ -225,7 +225,7 @@ struct CheckCommand {
 struct SweepCommand {
   std::string file, out = "study", scheduler, partition, time;
   int jobs = 0, threads = 0, cpus_per_case = 1, ranks_per_case = 1, max_running = 0;
-  long long case_index = -1;
+  long long case_index = 0;
   std::vector<std::string> sbatch_args;
   bool retry = false, list = false, status = false;
   CLI::App* cmd = nullptr;
@@ -268,7 +268,8 @@ struct SweepCommand {
 
   // Options of one way of running given with another: refused, naming them.
   void check_combination() const {
-    const int modes = (case_index >= 0) + list + status + !scheduler.empty();
+    const bool one_case = cmd->count("--case") > 0;
+    const int modes = one_case + list + status + !scheduler.empty();
     if (modes > 1)
       throw talus::InputError(
           "--case, --list, --status and --scheduler are different uses of talus sweep: give one");
@@ -281,7 +282,7 @@ struct SweepCommand {
          {"--partition", "--time", "--cpus-per-case", "--ranks-per-case", "--max-running", "--sbatch-arg"})
       if (cmd->count(o) && scheduler.empty())
         throw talus::InputError(fmt::format("{} is an option of --scheduler slurm", o));
-    if (cmd->count("--threads") && case_index < 0)
+    if (cmd->count("--threads") && !one_case)
       throw talus::InputError("--threads is an option of --case (a sweep shares the cores among its cases)");
   }
 
@@ -293,7 +294,7 @@ struct SweepCommand {
       fmt::print("{}", talus::study::list_cases(talus::study::plan_sweep(study, out)));
       return 0;
     }
-    if (case_index >= 0) return run_case(study, quiet);
+    if (cmd->count("--case")) return run_case(study, quiet);
     if (!scheduler.empty()) return submit(study, quiet);
     talus::study::SweepOptions opt;
     opt.out = out;

@@ -315,7 +315,10 @@ std::string Submitter::task_of(std::size_t i) const {
 // held until the case that settles its hopper has ended well).
 void Submitter::classify() {
   record_ = read_json_or_null(dir_ / "jobs.json");
-  if (!record_.is_object()) record_ = json{{"cases", json::object()}, {"submissions", json::array()}};
+  if (!record_.is_object()) record_ = json::object();  // none yet (or unreadable: started afresh)
+  if (!record_.contains("cases") || !record_["cases"].is_object()) record_["cases"] = json::object();
+  if (!record_.contains("submissions") || !record_["submissions"].is_array())
+    record_["submissions"] = json::array();
   std::set<std::string> tasks;
   for (std::size_t i = 0; i < plan_.size(); ++i)
     if (const auto t = task_of(i); !t.empty()) tasks.insert(t);

@@ -138,10 +138,11 @@ void check_study_folder(const SweepPlan& plan, bool same_version) {
   if (same_version && print != plan.fingerprint)
     throw InputError(fmt::format(
         "{}: fingerprint = \"{}\", but {} gives \"{}\": the study file changed since the folder was planned, "
-        "so a case index may now name another case; plan it again (talus sweep {} --out {} --list, or "
-        "--scheduler slurm, which resubmits what is not done)",
+        "so a case index may now name another case; plan it again: talus sweep {} --out {} (the local sweep) "
+        "or with --scheduler slurm (which resubmits what is not done), or remove {} and list the cases "
+        "again (--list)",
         file.string(), print, plan.study.source.string(), plan.fingerprint, plan.study.source.string(),
-        plan.out.string()));
+        plan.out.string(), file.string()));
 }
 
 CaseState prepare_case_folder(const SweepPlan& plan, std::size_t i, bool retry_failed) {

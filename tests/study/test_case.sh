@@ -49,7 +49,7 @@ set = { "simulation.steps" = $2 }
 "flume.deflector_angle_deg" = [90, 60]
 TOML
 }
-study cases 8000 > "$TMP/study.toml"
+study cases 6000 > "$TMP/study.toml"
 S=$TMP/study.toml
 D=$TMP/d
 
@@ -70,6 +70,13 @@ refused() {  # what expected-text command...
 }
 refused "a case before its settled hopper" "which is not settled yet .*run case 1 first" "$TALUS" sweep "$S" --out "$D" --case 2
 refused "an index out of range" "\-\-case = 3: study 'cases' has 3 cases (expected 0 to 2" "$TALUS" sweep "$S" --out "$D" --case 3
+refused "a negative index" "\-\-case = -1: study 'cases' has 3 cases (expected 0 to 2" "$TALUS" sweep "$S" --out "$D" --case -1
+refused "two uses at once" "give one" "$TALUS" sweep "$S" --out "$D" --case 0 --list
+refused "a Slurm option without the scheduler" "\-\-partition is an option of --scheduler slurm" \
+  "$TALUS" sweep "$S" --out "$D" --partition p
+refused "a bad time limit" "\-\-time = '2 hours' is not a Slurm time limit" \
+  "$TALUS" sweep "$S" --out "$D" --scheduler slurm --time "2 hours"
+[[ -z $(ls -A "$D/cases") ]] || fail "a refusal made a case folder: $(ls "$D/cases")"
 
 "$TALUS" -q sweep "$S" --out "$D" --case 1 || fail "case 1 failed"
 "$TALUS" -q sweep "$S" --out "$D" --case 2 || fail "case 2 failed after case 1"
@@ -82,7 +89,7 @@ ok "the settling case, then the one that reuses its hopper; a done case is left 
 # SIGTERM mid-run (as a scheduler stops a task): a checkpoint, exit 130; the same command resumes
 "$TALUS" sweep "$S" --out "$D" --case 0 > "$TMP/stop.log" 2>&1 &
 pid=$!
-while [[ ! -s $D/cases/pour/timeseries.csv ]] || (($(wc -l < "$D/cases/pour/timeseries.csv") < 60)); do sleep 0.05; done
+while [[ ! -s $D/cases/pour/timeseries.csv ]] || (($(wc -l < "$D/cases/pour/timeseries.csv") < 40)); do sleep 0.05; done
 refused "the same case twice at once" "another process runs case 0" "$TALUS" sweep "$S" --out "$D" --case 0
 kill -TERM $pid
 rc=0; wait $pid || rc=$?
@@ -102,10 +109,10 @@ same_as_local() {  # folder what
 same_as_local "$D" "run by --case"
 ok "stopped by SIGTERM (exit 130, a checkpoint), the same --case command resumed it; every case the bytes of the local sweep"
 
-study other 8000 > "$TMP/other.toml"
+study other 6000 > "$TMP/other.toml"
 refused "another study's folder (--case)" "holds the study 'cases'" "$TALUS" sweep "$TMP/other.toml" --out "$D" --case 0
 refused "another study's folder (sweep)" "holds the study 'cases'" "$TALUS" sweep "$TMP/other.toml" --out "$D"
-study cases 7000 > "$TMP/changed.toml"
+study cases 5000 > "$TMP/changed.toml"
 refused "a folder planned from another version of the study" "the study file changed since the folder was planned" \
   "$TALUS" sweep "$TMP/changed.toml" --out "$D" --case 0
 grep -q '"status": "completed"' "$D/cases/pour/summary.json" || fail "a refusal touched a finished case"
