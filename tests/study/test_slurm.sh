@@ -7,7 +7,8 @@
 # checkpoints and stops, the report names it missing with its job, and the next submission sends
 # it alone and it resumes. Every case's files are then the bytes of the local sweep, and the
 # report's cases.csv is the local one (but for the wall times). Refused: an unknown scheduler,
-# sbatch missing, a submission sbatch rejects (its message shown, nothing recorded or lost).
+# sbatch missing, a submission sbatch rejects (its message shown, nothing recorded or lost). A case
+# over two MPI ranks (--ranks-per-case 2, srun with PMIx) gives the bytes of one process.
 # Stops everything it started. Slurm and munge come from scripts/install-deps.sh.
 #
 # Usage (ctest does this): bash test_slurm.sh <talus binary> <source dir>
@@ -67,7 +68,7 @@ TaskPlugin=task/none
 SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
 SchedulerType=sched/backfill
-MpiDefault=none
+MpiDefault=pmix
 ReturnToService=2
 JobAcctGatherType=jobacct_gather/none
 AccountingStorageType=accounting_storage/none
@@ -245,6 +246,26 @@ for r in rows: print(','.join(r[k] for k in keep))" "$1"; }
 [[ $(drop_times "$D/report/cases.csv") == $(drop_times "$TMP/local/report/cases.csv") ]] ||
   fail "cases.csv differs from the local sweep's: $(diff <(drop_times "$D/report/cases.csv") <(drop_times "$TMP/local/report/cases.csv"))"
 ok "every case's CSV files are the local sweep's bytes, cases.csv is the local one (wall times aside)"
+
+# A case over two MPI ranks (srun inside the task): the bytes of one process
+if ldd "$TALUS" | grep -q libmpi; then
+  sed -n '/^\[grid\]/q;p' "$ST" > "$TMP/one.toml"  # the flume case alone, without the pours
+  sed -i '/^\[\[case\]\]/,$d' "$TMP/one.toml"
+  printf '[[case]]\nname = "deflector_angle_deg=90"\nset = { "flume.deflector_angle_deg" = 90 }\n' >> "$TMP/one.toml"
+  export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_mpi_yield_when_idle=1
+  out=$("$TALUS" sweep "$TMP/one.toml" --out "$TMP/ranks" --scheduler slurm --ranks-per-case 2 2>&1) ||
+    fail "the submission over 2 ranks: $out"
+  wait_for 120 "the case over 2 ranks to end" no_active_jobs
+  c=deflector_angle_deg=90
+  grep -q '"mpi_ranks": 2' "$TMP/ranks/cases/$c/summary.json" ||
+    fail "the case did not run over 2 ranks: $(cat "$TMP"/ranks/slurm/logs/*)"
+  for f in "$TMP/local/cases/$c/"*.csv; do
+    cmp -s "$f" "$TMP/ranks/cases/$c/$(basename "$f")" || fail "over 2 ranks: $(basename "$f") differs from one process"
+  done
+  ok "--ranks-per-case 2: the task ran the case under srun over 2 ranks, the bytes of one process"
+else
+  echo "skipped: --ranks-per-case 2 (this talus is built without MPI)"
+fi
 
 out=$("$TALUS" sweep "$ST" --out "$D" --scheduler slurm 2>&1) || fail "third submission: $out"
 grep -q "0 cases submitted in 0 array(s), 0 queued or running already, 5 done" <<<"$out" || fail "a done study was submitted again: $out"
