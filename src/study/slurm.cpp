@@ -448,12 +448,13 @@ SlurmSubmission submit_to_slurm(Study study, const SlurmOptions& opt) {
 
 namespace {
 
-// Whether some process runs the case now: it holds DIR/locks/<name>.lock (study/case_run.cpp).
-bool case_lock_held(const fs::path& out, const std::string& name) {
-  const fs::path file = out / "locks" / (name + ".lock");
+// Whether another process holds `file` locked against `mode` (LOCK_EX: any lock on it; LOCK_SH: an
+// exclusive one). A case run by --case holds DIR/locks/<name>.lock exclusively and DIR/sweep.lock
+// shared; a local `talus sweep` holds DIR/sweep.lock exclusively (study/case_run.cpp, sweep.cpp).
+bool lock_held(const fs::path& file, int mode) {
   const int fd = open(file.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return false;
-  const bool held = flock(fd, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  const bool held = flock(fd, mode | LOCK_NB) != 0 && errno == EWOULDBLOCK;
   close(fd);
   return held;
 }
@@ -478,7 +479,7 @@ std::pair<std::string, std::string> status_row(const SweepPlan& plan, std::size_
   if (s != CaseState::done && st != slurm.end() && st->second.state == "RUNNING")
     return {"running", with_progress()};
   if (s != CaseState::done && st != slurm.end() && active(st->second.state)) return {"queued", job};
-  if (s != CaseState::done && case_lock_held(plan.out, plan.study.cases[i].name))
+  if (s != CaseState::done && lock_held(plan.out / "locks" / (plan.study.cases[i].name + ".lock"), LOCK_EX))
     return {"running", with_progress()};
   std::string note = job;
   if (s == CaseState::failed) {
@@ -509,8 +510,10 @@ std::string study_status(Study study, const fs::path& out) {
   }
   std::string tally;
   for (const auto& [state, n] : counts) tally += fmt::format("{}{} {}", tally.empty() ? "" : ", ", n, state);
+  const std::string local =
+      lock_held(out / "sweep.lock", LOCK_SH) ? "a local talus sweep runs in this folder now\n" : "";
   return fmt::format("study {}: {} cases ({}) in {}\n", plan.study.name, plan.size(), tally, out.string()) +
-         table;
+         local + table;
 }
 
 }  // namespace talus::study
