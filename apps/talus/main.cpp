@@ -263,7 +263,10 @@ struct SweepCommand {
     cmd->add_option("--max-running", max_running, "slurm: cases of one array at once (0: no limit)")
         ->check(whole_number(1 << 20, "--max-running is a count of array tasks, 0 for no limit"));
     cmd->add_option("--sbatch-arg", sbatch_args,
-                    "slurm: an option for sbatch as it is (--sbatch-arg=--qos=long)");
+                    "slurm: an option for sbatch as it is (--sbatch-arg=--qos=long)")
+        ->expected(1)  // one value each time: a study file after it stays the study file
+        ->allow_extra_args(false)
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   }
 
   // Options of one way of running given with another: refused, naming them.

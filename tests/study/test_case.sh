@@ -76,6 +76,8 @@ refused "a Slurm option without the scheduler" "\-\-partition is an option of --
   "$TALUS" sweep "$S" --out "$D" --partition p
 refused "a bad time limit" "\-\-time = '2 hours' is not a Slurm time limit" \
   "$TALUS" sweep "$S" --out "$D" --scheduler slurm --time "2 hours"
+refused "--sbatch-arg that is no option (and the study file after it stays the study file)" \
+  "\-\-sbatch-arg = 'x' (expected one sbatch option" "$TALUS" sweep --scheduler slurm --sbatch-arg=x "$S" --out "$D"
 [[ -z $(ls -A "$D/cases") ]] || fail "a refusal made a case folder: $(ls "$D/cases")"
 
 "$TALUS" -q sweep "$S" --out "$D" --case 1 || fail "case 1 failed"
