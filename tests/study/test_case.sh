@@ -128,3 +128,26 @@ same_as_local "$TMP/p" "driven by xargs"
 status=$("$TALUS" sweep "$TMP/p" --status)
 expect_line "$status" "3 cases \(3 done\)" "--status of the folder"
 ok "driven by xargs -P 2 from --list: every case the bytes of the local sweep; --status: $(head -1 <<<"$status")"
+
+# A case that fails: failed.json with the error and the run's exit code; the same command leaves it
+# failed (exit 1) and --retry-failed runs it again; the report names it with its error
+cat > "$TMP/failing.toml" <<TOML
+[study]
+name = "failing"
+base = "$SRC/tests/data/pour.toml"
+[[case]]
+name = "runaway"
+set = { "simulation.steps" = 2500, "simulation.max_velocity" = 0.5 }
+TOML
+F=$TMP/f
+rc=0; "$TALUS" -q sweep "$TMP/failing.toml" --out "$F" --case 0 2>/dev/null || rc=$?
+[[ $rc == 3 ]] || fail "an unstable case: exit $rc (expected 3)"
+grep -q '"exit_code": 3' "$F/cases/runaway/failed.json" && grep -q "runaway velocity" "$F/cases/runaway/failed.json" ||
+  fail "failed.json: $(cat "$F/cases/runaway/failed.json")"
+rc=0; out=$("$TALUS" sweep "$TMP/failing.toml" --out "$F" --case 0 2>&1) || rc=$?
+[[ $rc == 1 ]] && grep -q "failed in an earlier run" <<<"$out" || fail "a failed case again: exit $rc: $out"
+rc=0; "$TALUS" -q sweep "$TMP/failing.toml" --out "$F" --case 0 --retry-failed 2>/dev/null || rc=$?
+[[ $rc == 3 ]] || fail "--retry-failed: exit $rc (expected 3: it ran again)"
+report=$("$TALUS" report "$F")
+expect_line "$report" "missing case: runaway .*failed: .*runaway velocity" "the report on a failed case"
+ok "a failing case: failed.json (exit 3), kept failed, run again with --retry-failed, named by the report with its error"
