@@ -149,11 +149,16 @@ std::string user_name() {
 // The state of every task of this user's jobs that squeue still knows ("<array>_<index>" -> state),
 // and, for the recorded ones it has forgotten, sacct's (where accounting is kept). Empty where
 // neither program is on PATH or neither answers.
-std::map<std::string, TaskState> slurm_states(const std::set<std::string>& wanted) {
+// `squeue_error` says why squeue gave nothing (not on PATH, or its own message), empty when it
+// answered.
+std::map<std::string, TaskState> slurm_states(const std::set<std::string>& wanted,
+                                              std::string& squeue_error) {
   std::map<std::string, TaskState> out;
+  squeue_error = "squeue is not on PATH";
   if (const auto squeue = find_on_path("squeue")) {
     const auto r = run_program(
         *squeue, {"--noheader", "--array", "--states=all", "--user=" + user_name(), "--format=%i|%T|%r"});
+    squeue_error = r.status == 0 ? "" : fmt::format("squeue failed (exit {}): {}", r.status, trimmed(r.err));
     for (const auto& line : r.status == 0 ? lines_of(r.out) : std::vector<std::string>{}) {
       const auto a = line.find('|'), b = line.find('|', a + 1);
       if (a != std::string::npos && b != std::string::npos)
@@ -322,7 +327,13 @@ void Submitter::classify() {
   std::set<std::string> tasks;
   for (std::size_t i = 0; i < plan_.size(); ++i)
     if (const auto t = task_of(i); !t.empty()) tasks.insert(t);
-  slurm_ = slurm_states(tasks);
+  std::string squeue_error;
+  slurm_ = slurm_states(tasks, squeue_error);
+  if (!tasks.empty() && !squeue_error.empty())  // a recorded job may still run: never submit it twice
+    throw Error(
+        fmt::format("{}: cannot tell which of the jobs recorded in {} are still queued or running; "
+                    "nothing submitted",
+                    squeue_error, (dir_ / "jobs.json").string()));
   const std::size_t n = plan_.size();
   state_.resize(n);
   active_.assign(n, false);
@@ -498,7 +509,8 @@ std::string study_status(Study study, const fs::path& out) {
   const auto jobs = recorded_jobs(out);
   std::set<std::string> tasks;
   for (const auto& [name, task] : jobs) tasks.insert(task);
-  const auto slurm = slurm_states(tasks);
+  std::string squeue_error;
+  const auto slurm = slurm_states(tasks, squeue_error);
   std::map<std::string, int> counts;
   std::string table = fmt::format("{:<5} {:<28} {:<8} {}\n", "index", "case", "state", "progress");
   for (std::size_t i = 0; i < plan.size(); ++i) {
@@ -510,8 +522,9 @@ std::string study_status(Study study, const fs::path& out) {
   }
   std::string tally;
   for (const auto& [state, n] : counts) tally += fmt::format("{}{} {}", tally.empty() ? "" : ", ", n, state);
-  const std::string local =
+  std::string local =
       lock_held(out / "sweep.lock", LOCK_SH) ? "a local talus sweep runs in this folder now\n" : "";
+  if (!tasks.empty() && !squeue_error.empty()) local += squeue_error + ": the jobs' states are not shown\n";
   return fmt::format("study {}: {} cases ({}) in {}\n", plan.study.name, plan.size(), tally, out.string()) +
          local + table;
 }

@@ -193,7 +193,7 @@ log "USR1 to $requeued (as before its time limit)"
 scancel "$cancelled"
 log "scancel $cancelled"
 log "status:"$'\n'"$("$TALUS" sweep "$D" --status)"
-no_active_jobs() { ! squeue --noheader --array --format=%T | grep -q .; }
+no_active_jobs() { [[ -z $(squeue --noheader --array --format=%T) ]]; }
 wait_for 150 "the arrays to end" no_active_jobs
 log "squeue, all ended:"$'\n'"$(squeue --array --states=all --format='%i %T %r')"
 status=$("$TALUS" sweep "$D" --status)
@@ -248,7 +248,7 @@ for r in rows: print(','.join(r[k] for k in keep))" "$1"; }
 ok "every case's CSV files are the local sweep's bytes, cases.csv is the local one (wall times aside)"
 
 # A case over two MPI ranks (srun inside the task): the bytes of one process
-if ldd "$TALUS" | grep -q libmpi; then
+if [[ $(ldd "$TALUS") == *libmpi* ]]; then
   sed -n '/^\[grid\]/q;p' "$ST" > "$TMP/one.toml"  # the flume case alone, without the pours
   sed -i '/^\[\[case\]\]/,$d' "$TMP/one.toml"
   printf '[[case]]\nname = "deflector_angle_deg=90"\nset = { "flume.deflector_angle_deg" = 90 }\n' >> "$TMP/one.toml"
@@ -270,6 +270,16 @@ fi
 out=$("$TALUS" sweep "$ST" --out "$D" --scheduler slurm 2>&1) || fail "third submission: $out"
 grep -q "0 cases submitted in 0 array(s), 0 queued or running already, 5 done" <<<"$out" || fail "a done study was submitted again: $out"
 ok "a done study submits nothing"
+# squeue cannot answer (here: a configuration naming a controller that does not listen): a
+# recorded job may still run, so nothing is submitted, and --status says the jobs' states are unknown
+sed "s/^SlurmctldPort=.*/SlurmctldPort=$(free_port)/; \$a MessageTimeout=1" "$S/slurm.conf" > "$S/dead.conf"
+rc=0; out=$(SLURM_CONF=$S/dead.conf "$TALUS" sweep "$ST" --out "$D" --scheduler slurm 2>&1) || rc=$?
+[[ $rc == 1 ]] && grep -q "cannot tell which of the jobs recorded in .* nothing submitted" <<<"$out" &&
+  grep -q "squeue failed (exit 1)" <<<"$out" || fail "squeue failing: exit $rc: $out"
+status=$(SLURM_CONF=$S/dead.conf "$TALUS" sweep "$D" --status)
+expect_line "$status" "squeue failed .*the jobs' states are not shown" "--status without squeue"
+ok "squeue failing: nothing submitted, --status says so ($(head -1 <<<"$out" | cut -c1-120))"
+
 found=$(find "$TMP" "$PWD" -maxdepth 3 -name 'PWNED*' 2>/dev/null)
 [[ -z $found ]] || fail "a folder name ran a command: $found"
 ok "folder names with quotes, \$(...), backquotes and % ran nothing"
