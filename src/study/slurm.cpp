@@ -328,7 +328,7 @@ void Submitter::classify() {
   for (std::size_t i = 0; i < plan_.size(); ++i)
     if (const auto t = task_of(i); !t.empty()) tasks.insert(t);
   std::string squeue_error;
-  slurm_ = slurm_states(tasks, squeue_error);
+  if (!tasks.empty()) slurm_ = slurm_states(tasks, squeue_error);
   if (!tasks.empty() && !squeue_error.empty())  // a recorded job may still run: never submit it twice
     throw Error(
         fmt::format("{}: cannot tell which of the jobs recorded in {} are still queued or running; "
@@ -509,8 +509,8 @@ std::string study_status(Study study, const fs::path& out) {
   const auto jobs = recorded_jobs(out);
   std::set<std::string> tasks;
   for (const auto& [name, task] : jobs) tasks.insert(task);
-  std::string squeue_error;
-  const auto slurm = slurm_states(tasks, squeue_error);
+  std::string squeue_error;  // Slurm is asked only about a folder submitted to it
+  const auto slurm = tasks.empty() ? std::map<std::string, TaskState>{} : slurm_states(tasks, squeue_error);
   std::map<std::string, int> counts;
   std::string table = fmt::format("{:<5} {:<28} {:<8} {}\n", "index", "case", "state", "progress");
   for (std::size_t i = 0; i < plan.size(); ++i) {
