@@ -15,26 +15,28 @@ python3 -c "import sys; sys.exit(not (0 < float(sys.argv[1]) <= 2))" "$flow" 2>/
   { echo "FLOW_SECONDS = '$flow' (expected a number in (0, 2])" >&2; exit 2; }
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
-# The settled hopper, once (2 threads): the fill stops where the flow would begin.
-"$talus" -q run "$here/flume.toml" --threads 2 --out "$work/fill" --set flume.flow_duration=0.001 >/dev/null
-settled=$work/fill/settled_state.csv
+# The settled hopper, once (2 threads; or SETTLED=<a settled_state.csv of bench/flume.toml>): the
+# fill stops where the flow would begin.
+settled=${SETTLED:-$work/fill/settled_state.csv}
+[[ -n ${SETTLED:-} ]] ||
+  "$talus" -q run "$here/flume.toml" --threads 2 --out "$work/fill" --set flume.flow_duration=0.001 >/dev/null 2>&1
 [[ -s $settled ]] || { echo "the fill wrote no settled_state.csv" >&2; exit 1; }
 sets=(--set "flume.settled_state=$settled" --set "flume.flow_duration=$flow")
 
 declare -A rate wall
-run() {  # name rep command...
-  local name=$1 rep=$2 out=$work/$1_$2
-  shift 2
-  "$@" -q run "$here/flume.toml" "${sets[@]}" --out "$out" >/dev/null
+run() {  # name rep threads [launcher...]
+  local name=$1 rep=$2 threads=$3 out=$work/$1_$2
+  shift 3
+  "$@" "$talus" -q run "$here/flume.toml" "${sets[@]}" --threads "$threads" --out "$out" >/dev/null
   rate[$name]+="$(rate_of "$out") "
   wall[$name]+="$(python3 -c "import json;print(round(json.load(open('$out/summary.json'))['wall_time_s'],1))") "
   cmp -s "$out/timeseries.csv" "$work/thread1_1/timeseries.csv" ||
     { echo "FAIL: $name (repetition $rep) wrote another timeseries.csv than one thread" >&2; exit 1; }
 }
 for ((r = 1; r <= reps; r++)); do
-  run thread1 $r "$talus" --threads 1
-  run thread2 $r "$talus" --threads 2
-  run mpi2 $r mpirun --oversubscribe --bind-to none -np 2 "$talus" --threads 1
+  run thread1 $r 1
+  run thread2 $r 2
+  run mpi2 $r 1 mpirun --oversubscribe --bind-to none -np 2
 done
 echo "CPU: $(lscpu | sed -n 's/^Model name: *//p' | head -1), $(nproc) vCPUs; flow $flow s after the gate, from one settled hopper"
 printf '%-10s %16s %s\n' run "particle-steps/s" "wall s (each repetition)"
