@@ -5,13 +5,13 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 # The readers and what they need, as a library of their own: talus_lib's sources without those
-# no reader calls (the runners, the sweep, outputs, measurements), which take most of the time
+# no reader calls (the runners, outputs, measurements), which take most of the time
 # of a sanitized build. Its flags are talus_lib's, plus coverage for libFuzzer
 # (-fsanitize=fuzzer-no-link). Link errors after a change mean a reader now needs a file this
 # list leaves out: take it off the list.
 set(TALUS_FUZZ_SOURCES ${TALUS_SOURCES})
 list(FILTER TALUS_FUZZ_SOURCES EXCLUDE REGEX
-     "/src/(scenario/(runner|flume_run|progress)|study/sweep|io/(vtk|csv_writer)|analysis/[a-z_]+)\\.cpp$")
+     "/src/(scenario/(runner|flume_run)|io/(vtk|csv_writer)|analysis/[a-z_]+)\\.cpp$")
 add_library(talus_fuzz_lib STATIC ${TALUS_FUZZ_SOURCES})
 foreach(prop COMPILE_DEFINITIONS COMPILE_OPTIONS INCLUDE_DIRECTORIES LINK_OPTIONS LINK_LIBRARIES)
   foreach(p ${prop} INTERFACE_${prop})
