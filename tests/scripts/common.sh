@@ -20,3 +20,8 @@ FLUME_REDUCED=(--set flume.particles=200 --set flume.hopper_length=0.12 --set fl
   --set flume.tilt_duration=0.05 --set flume.tilt_hold=0.02 --set flume.run_after_impact=0.15
   --set flume.max_flow_time=1.0 --set flume.settle_max_time=0.5 --set flume.deadzone_times=[0.3]
   --set flume.stations=[0.1,0.25] --set output.interval=0.01)  # VTK: the flume default, every 0.02 s
+# The same as the lines of a study's [study.set] table ("key" = value).
+flume_reduced_study_set() {
+  local a
+  for a in "${FLUME_REDUCED[@]}"; do [[ $a == --set ]] || echo "\"${a%%=*}\" = ${a#*=}"; done
+}

@@ -24,22 +24,9 @@ base = "$SRC/examples/quick_look.toml"
 [study.set]
 "output.vtk_interval" = 0
 "flume.animation_interval" = 0
-"flume.particles" = 200
-"flume.hopper_length" = 0.12
-"flume.gate_to_barrier" = 0.4
-"flume.channel_after_barrier" = 0.3
-"flume.barrier_height" = 0.04
-"flume.deflector_length" = 0.02
-"flume.tilt_duration" = 0.05
-"flume.tilt_hold" = 0.02
-"flume.run_after_impact" = 0.15
-"flume.max_flow_time" = 1.0
-"flume.settle_max_time" = 0.5
-"flume.deadzone_times" = [0.3]
+$(flume_reduced_study_set)
 "flume.picture_times" = []
 "flume.plots" = false
-"flume.stations" = [0.1, 0.25]
-"output.interval" = 0.01
 [[case]]
 name = "pour"
 base = "$SRC/tests/data/pour.toml"
