@@ -199,15 +199,19 @@ void System::build_lists(SavedHistories& saved_pairs, std::vector<SavedWallConta
   pairs_.restore_history(ps_, saved_pairs);
   wall_list_.build(ps_, walls_, time, settings_.skin);
   wall_list_.restore_history(ps_, saved_walls);
+  keep_build_positions();
+  set_travel_margins(
+      travel_margins(comm_->max_all(position_extent(std::span<const Vec3>(ps_.x.data(), ps_.x.size()))),
+                     settings_.skin, cutoff_));
+  update_split();
+}
+
+void System::keep_build_positions() {
   x_built_.assign(ps_.x.begin(), ps_.x.begin() + static_cast<std::ptrdiff_t>(ps_.n_owned()));
   x_at_build_.resize(ps_.n_owned());
   for (std::size_t i = 0; i < ps_.n_owned(); ++i)
     x_at_build_[i] = {static_cast<float>(ps_.x[i].x), static_cast<float>(ps_.x[i].y),
                       static_cast<float>(ps_.x[i].z)};
-  set_travel_margins(
-      travel_margins(comm_->max_all(position_extent(std::span<const Vec3>(ps_.x.data(), ps_.x.size()))),
-                     settings_.skin, cutoff_));
-  update_split();
 }
 
 void System::set_travel_margins(const TravelMargins& m) {

@@ -210,6 +210,9 @@ class System {
   /// The rounding margins of the travel bound, from the extent of the particles at a build (or
   /// as a checkpoint saved them), and the travel restarted.
   void set_travel_margins(const TravelMargins& m);
+  /// The owned particles' positions now as the last build's (x_built_, and x_at_build_ for the
+  /// skin test).
+  void keep_build_positions();
 
   /// After an exchange that moved particles between processes: the contact histories of those
   /// that left go with them, and those of the ones that came are added to `pairs` and `walls`.
@@ -247,8 +250,9 @@ class System {
     std::vector<SavedWallContact> walls;
   };
   std::optional<Histories> resumed_histories_;
-  // The rounding margins of the last build (from its positions' extent): checkpointed with the
-  // build's positions, since the ones of a resumed run's positions could move a rebuild by a step.
+  // The rounding margins of the last build (from its positions' extent): a resume makes them
+  // again from the build's positions, since the ones of a resumed run's positions could move a
+  // rebuild by a step.
   TravelMargins margins_;
   // Bound on the distance any particle has moved since the last build relative to the centre of
   // each step's velocity box, m: the sum over steps of the box's half-diagonal times dt, each term

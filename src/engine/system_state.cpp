@@ -312,11 +312,7 @@ void System::resume(BinaryReader& r) {
 
   if (rebuild_requested) {
     // The next step builds anew from the positions it has then, and puts these histories back.
-    x_built_ = std::vector<Vec3>(ps_.x.begin(), ps_.x.end());
-    x_at_build_.resize(n);
-    for (std::size_t i = 0; i < n; ++i)
-      x_at_build_[i] = {static_cast<float>(ps_.x[i].x), static_cast<float>(ps_.x[i].y),
-                        static_cast<float>(ps_.x[i].z)};
+    keep_build_positions();
     resumed_histories_ = std::move(saved);
     build_sorted_ = sorted;
     set_travel_margins(travel_margins(comm_->max_all(position_extent(std::span<const Vec3>(ps_.x.data(), n))),
