@@ -22,6 +22,7 @@
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "study/case_files.hpp"
+#include "study/program_args.hpp"
 #include "study/sweep_plan.hpp"
 
 namespace talus::study {
@@ -84,11 +85,7 @@ void drain(int out_fd, int err_fd, ProgramOutput& r) {
 // Runs `program` with `args` as its argument vector (fork and exec: no shell reads them) and
 // returns its exit status, stdout and stderr.
 ProgramOutput run_program(const fs::path& program, const std::vector<std::string>& args) {
-  std::vector<std::string> storage{program.string()};
-  storage.insert(storage.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : storage) argv.push_back(a.data());
-  argv.push_back(nullptr);
+  ProgramArgs argv(program, args);
   int out_pipe[2], err_pipe[2];
   if (pipe2(out_pipe, O_CLOEXEC) != 0) throw Error(fmt::format("pipe: {}", std::strerror(errno)));
   if (pipe2(err_pipe, O_CLOEXEC) != 0) throw Error(fmt::format("pipe: {}", std::strerror(errno)));
@@ -99,7 +96,7 @@ ProgramOutput run_program(const fs::path& program, const std::vector<std::string
     if (null_fd >= 0) dup2(null_fd, STDIN_FILENO);
     dup2(out_pipe[1], STDOUT_FILENO);
     dup2(err_pipe[1], STDERR_FILENO);
-    execv(argv[0], argv.data());
+    execv(argv.argv()[0], argv.argv());
     _exit(127);
   }
   close(out_pipe[1]);

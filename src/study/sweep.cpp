@@ -28,6 +28,7 @@
 #include "scenario/checkpoint.hpp"
 #include "scenario/progress.hpp"
 #include "study/case_files.hpp"
+#include "study/program_args.hpp"
 #include "study/sweep_plan.hpp"
 
 namespace talus::study {
@@ -75,11 +76,7 @@ std::string log_tail(const fs::path& log, std::size_t lines) {
 // kill -9 of the sweep must not leave orphans writing into case folders that the next sweep
 // reuses); on SIGTERM a case checkpoints and stops, and the next sweep resumes it.
 pid_t spawn_case(const fs::path& talus, const std::vector<std::string>& args, const fs::path& log) {
-  std::vector<std::string> storage{talus.string()};
-  storage.insert(storage.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : storage) argv.push_back(a.data());
-  argv.push_back(nullptr);
+  ProgramArgs argv(talus, args);
   const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid < 0) throw Error(fmt::format("cannot start '{}': {}", talus.string(), std::strerror(errno)));
@@ -92,7 +89,7 @@ pid_t spawn_case(const fs::path& talus, const std::vector<std::string>& args, co
       dup2(fd, STDERR_FILENO);
       close(fd);
     }
-    execv(argv[0], argv.data());
+    execv(argv.argv()[0], argv.argv());
     _exit(127);
   }
   return pid;
