@@ -5,6 +5,7 @@
 /// owned particles first and ghosts after them in ParticleStore.
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 #include <initializer_list>
 #include <limits>
@@ -133,14 +134,21 @@ class Comm {
   }
   /// Moves the cuts between the processes' subdomains so that each holds an equal share of the
   /// measured work, when the busiest holds more than `threshold` times the mean: `work_s` is
-  /// this process's compute time since the last call, spread evenly over its particles at
-  /// `owned` (weighted by time, as LAMMPS' `balance ... weight time` does). The particles move at
+  /// this process's compute time since the last call, shared among its particles at `owned` in
+  /// proportion to `weight` (their estimated cost; equal shares when empty) -- the time measured,
+  /// as LAMMPS' `balance ... weight time`, placed where the contacts are. The particles move at
   /// the next exchange. Returns the imbalance found (the busiest's work over the mean; 1 on one
   /// process). Collective; every process gets the same cuts.
-  virtual Real balance(std::span<const Vec3> /*owned*/, double /*work_s*/, Real /*min_width*/,
-                       Real /*threshold*/) {
+  virtual Real balance(std::span<const Vec3> /*owned*/, std::span<const std::uint32_t> /*weight*/,
+                       double /*work_s*/, Real /*min_width*/, Real /*threshold*/) {
     return 1;
   }
+  /// Before the first exchange, while every process holds the same particles (at `x`): the
+  /// cuts at equal shares of them, each subdomain at least `min_width` wide, so that a case that
+  /// starts in one corner of its box (a flume's hopper) starts balanced. Every process computes
+  /// the same cuts from the same particles; later calls, and a box without particles, change
+  /// nothing.
+  virtual void start_cuts(std::span<const Vec3> /*x*/, Real /*min_width*/) {}
   /// Where this process's subdomain starts and ends along the split axis (the box on one).
   virtual std::array<Real, 2> subdomain() const {
     return {-std::numeric_limits<Real>::infinity(), std::numeric_limits<Real>::infinity()};

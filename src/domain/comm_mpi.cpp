@@ -11,14 +11,15 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "domain/cuts.hpp"
 
 namespace talus {
 
 namespace {
 
-// Messages of one exchange go one way at a time (below, then above): MPI_Sendrecv of the size,
-// then of the bytes. With two ranks on a periodic axis both neighbours are the same rank, and
-// with one its own: the tags tell the two directions apart.
+// A message to the neighbour above is tagged up, to the one below down: with two ranks on a
+// periodic axis both neighbours are the same rank, and with one its own, and the tags tell the
+// two directions apart (MpiComm::swap).
 constexpr int kTagUp = 1, kTagDown = 0;
 
 void check_count(std::size_t bytes) {
@@ -143,54 +144,41 @@ std::vector<std::vector<std::byte>> MpiComm::route(const std::vector<std::vector
   return in;
 }
 
-Real MpiComm::balance(std::span<const Vec3> owned, double work_s, Real min_width, Real threshold) {
-  // The work along x: this rank's time, an equal share on each of its particles, in bins a
-  // fraction of the narrowest slab wide; summed on rank 0, which alone places the cuts (a sum
-  // reduced to every rank may differ in its last bit between ranks, and the cuts must not).
+Real MpiComm::balance(std::span<const Vec3> owned, std::span<const std::uint32_t> weight, double work_s,
+                      Real min_width, Real threshold) {
+  // The work along x: this rank's time, shared among its particles by their weights, binned;
+  // summed on rank 0, which alone places the cuts (a sum reduced to every rank may differ in its
+  // last bit between ranks, and the cuts must not).
   const MpiClock clock{traffic_.mpi_s};
   ++traffic_.collectives;
-  const Real lo = box_.lo.x, len = box_.length(0);
-  const std::size_t bins = std::clamp<std::size_t>(static_cast<std::size_t>(len / (min_width / 8)),
-                                                   16 * static_cast<std::size_t>(size_), 1 << 16);
-  std::vector<double> hist(bins + 1, 0.0);  // the last entry: this rank's work
-  const double each = owned.empty() ? 0.0 : work_s / static_cast<double>(owned.size());
-  for (const Vec3& x : owned) {
-    const auto b = static_cast<std::size_t>(
-        std::clamp((x.x - lo) / len * static_cast<Real>(bins), Real{0}, static_cast<Real>(bins - 1)));
-    hist[b] += each;
-  }
+  const WorkBins bins = WorkBins::over(box_.lo.x, box_.length(0), min_width, size_);
+  std::vector<double> hist(bins.count, 0.0);
+  add_work(hist, bins, owned, weight, work_s);
   std::vector<double> works(static_cast<std::size_t>(size_));
   MPI_Gather(&work_s, 1, MPI_DOUBLE, works.data(), 1, MPI_DOUBLE, 0, comm_);
-  std::vector<double> sum(bins + 1, 0.0);
-  MPI_Reduce(hist.data(), sum.data(), static_cast<int>(bins), MPI_DOUBLE, MPI_SUM, 0, comm_);
+  std::vector<double> sum(bins.count, 0.0);
+  MPI_Reduce(hist.data(), sum.data(), static_cast<int>(bins.count), MPI_DOUBLE, MPI_SUM, 0, comm_);
   // [imbalance, cuts...]
   std::vector<double> decision(static_cast<std::size_t>(size_), 0.0);
   if (rank_ == 0) {
     const double total = std::accumulate(works.begin(), works.end(), 0.0);
     const double busiest = *std::max_element(works.begin(), works.end());
     decision[0] = total > 0 ? busiest * size_ / total : 1.0;
-    std::copy(cuts_.begin(), cuts_.end(), decision.begin() + 1);
-    if (decision[0] > threshold) {
-      // cut r where the running sum reaches r / size of the total (within its bin, linearly)
-      const Real width = len / static_cast<Real>(bins);
-      double run = 0;
-      std::size_t b = 0;
-      for (int r = 1; r < size_; ++r) {
-        const double target = total * r / size_;
-        while (b < bins && run + sum[b] < target) run += sum[b++];
-        const double in_bin = b < bins && sum[b] > 0 ? (target - run) / sum[b] : 0.0;
-        decision[static_cast<std::size_t>(r)] = lo + (static_cast<Real>(b) + in_bin) * width;
-      }
-      // each slab at least min_width wide (the box is, for all of them: MpiComm::build_ghosts)
-      const auto c = [&](int r) -> double& { return decision[static_cast<std::size_t>(r)]; };
-      for (int r = 1; r < size_; ++r) c(r) = std::max(c(r), (r == 1 ? lo : c(r - 1)) + min_width);
-      for (int r = size_ - 1; r >= 1; --r)
-        c(r) = std::min(c(r), (r == size_ - 1 ? lo + len : c(r + 1)) - min_width);
-    }
+    const std::vector<Real> cuts =
+        decision[0] > threshold ? equal_work_cuts(sum, bins, size_, min_width) : cuts_;
+    std::copy(cuts.begin(), cuts.end(), decision.begin() + 1);
   }
   MPI_Bcast(decision.data(), size_, MPI_DOUBLE, 0, comm_);
   set_cuts(std::vector<Real>(decision.begin() + 1, decision.end()));
   return decision[0];
+}
+
+void MpiComm::start_cuts(std::span<const Vec3> x, Real min_width) {
+  if (scattered_ || x.empty()) return;
+  const WorkBins bins = WorkBins::over(box_.lo.x, box_.length(0), min_width, size_);
+  std::vector<double> hist(bins.count, 0.0);
+  add_work(hist, bins, x, {}, static_cast<double>(x.size()));  // a unit of work a particle
+  set_cuts(equal_work_cuts(hist, bins, size_, min_width));
 }
 
 void MpiComm::build_ghosts(ParticleStore& ps, const Box& box, Real cutoff) {
@@ -424,37 +412,56 @@ NeighbourBytes MpiComm::swap(const NeighbourBytes& to) { return swap(to, std::nu
 
 NeighbourBytes MpiComm::swap(const NeighbourBytes& to, std::optional<std::array<std::size_t, 2>> expect) {
   const MpiClock clock{traffic_.mpi_s};
+  // Both ways at once, one message each: in[s] is what neighbour s sent this way (from below,
+  // what it sent up). A receiver that knows the size posts its receive first; one that does not
+  // takes the size from the message itself (MPI_Mprobe), so no message of sizes goes before.
   NeighbourBytes in;
-  // Up (to the neighbour above, from the one below), then down.
-  for (const int s : {1, 0}) {
-    const int dest = nbr_[static_cast<std::size_t>(s)], src = nbr_[static_cast<std::size_t>(1 - s)];
-    const int tag = s == 1 ? kTagUp : kTagDown;
+  std::array<MPI_Request, 4> req{MPI_REQUEST_NULL, MPI_REQUEST_NULL, MPI_REQUEST_NULL, MPI_REQUEST_NULL};
+  const auto tag_from = [](int s) { return s == 0 ? kTagUp : kTagDown; };  // neighbour s sends this way
+  if (expect)
+    for (const int s : {0, 1}) {
+      if (nbr_[static_cast<std::size_t>(s)] == MPI_PROC_NULL) continue;
+      auto& recv = in[static_cast<std::size_t>(s)];
+      recv.resize((*expect)[static_cast<std::size_t>(s)]);
+      check_count(recv.size());
+      MPI_Irecv(recv.data(), static_cast<int>(recv.size()), MPI_BYTE, nbr_[static_cast<std::size_t>(s)],
+                tag_from(s), comm_, &req[static_cast<std::size_t>(2 + s)]);
+    }
+  for (const int s : {0, 1}) {
+    const int dest = nbr_[static_cast<std::size_t>(s)];
+    if (dest == MPI_PROC_NULL) continue;
     const auto& send = to[static_cast<std::size_t>(s)];
-    auto& recv = in[static_cast<std::size_t>(1 - s)];
     check_count(send.size());
-    std::uint64_t n_send = send.size(), n_recv = 0;
-    if (expect) {
-      n_recv = src == MPI_PROC_NULL ? 0 : (*expect)[static_cast<std::size_t>(1 - s)];
-    } else {
-      MPI_Sendrecv(&n_send, 1, MPI_UINT64_T, dest, tag, &n_recv, 1, MPI_UINT64_T, src, tag, comm_,
-                   MPI_STATUS_IGNORE);
-    }
-    recv.resize(n_recv);
-    MPI_Status status;
-    MPI_Sendrecv(send.data(), static_cast<int>(n_send), MPI_BYTE, dest, tag, recv.data(),
-                 static_cast<int>(n_recv), MPI_BYTE, src, tag, comm_, &status);
-    if (expect && src != MPI_PROC_NULL) {
-      int got = 0;
-      MPI_Get_count(&status, MPI_BYTE, &got);
-      if (static_cast<std::uint64_t>(got) != n_recv)
-        throw Error(
-            fmt::format("rank {}: {} bytes from rank {} where {} were expected", rank_, got, src, n_recv));
-    }
-    if (dest != MPI_PROC_NULL) {
-      traffic_.messages += expect ? 1 : 2;  // (the size, then the bytes)
-      traffic_.bytes += (expect ? 0 : sizeof(n_send)) + n_send;
-    }
+    MPI_Isend(send.data(), static_cast<int>(send.size()), MPI_BYTE, dest, s == 1 ? kTagUp : kTagDown, comm_,
+              &req[static_cast<std::size_t>(s)]);
+    ++traffic_.messages;
+    traffic_.bytes += send.size();
   }
+  std::array<MPI_Status, 4> status;
+  if (expect) {
+    MPI_Waitall(4, req.data(), status.data());
+    for (const int s : {0, 1}) {
+      if (nbr_[static_cast<std::size_t>(s)] == MPI_PROC_NULL) continue;
+      int got = 0;
+      MPI_Get_count(&status[static_cast<std::size_t>(2 + s)], MPI_BYTE, &got);
+      if (static_cast<std::size_t>(got) != in[static_cast<std::size_t>(s)].size())
+        throw Error(fmt::format("rank {}: {} bytes from rank {} where {} were expected", rank_, got,
+                                nbr_[static_cast<std::size_t>(s)], in[static_cast<std::size_t>(s)].size()));
+    }
+    return in;
+  }
+  for (const int s : {0, 1}) {
+    const int src = nbr_[static_cast<std::size_t>(s)];
+    if (src == MPI_PROC_NULL) continue;
+    MPI_Message message;
+    MPI_Mprobe(src, tag_from(s), comm_, &message, &status[0]);
+    int count = 0;
+    MPI_Get_count(&status[0], MPI_BYTE, &count);
+    auto& recv = in[static_cast<std::size_t>(s)];
+    recv.resize(static_cast<std::size_t>(count));
+    MPI_Mrecv(recv.data(), count, MPI_BYTE, &message, MPI_STATUS_IGNORE);
+  }
+  MPI_Waitall(2, req.data(), MPI_STATUSES_IGNORE);
   return in;
 }
 

@@ -52,9 +52,11 @@ class MpiComm final : public Comm {
   NeighbourBytes swap(const NeighbourBytes& to) override;
   std::vector<std::vector<std::byte>> route(const std::vector<std::vector<std::byte>>& to) override;
   /// From the measured work of every rank, binned along x (a histogram reduced to rank 0), rank
-  /// 0 places the cuts at equal shares of the total, each slab at least `min_width` wide, and
-  /// sends them to all.
-  Real balance(std::span<const Vec3> owned, double work_s, Real min_width, Real threshold) override;
+  /// 0 places the cuts at equal shares of the total, each slab at least `min_width` wide
+  /// (domain/cuts.hpp), and sends them to all.
+  Real balance(std::span<const Vec3> owned, std::span<const std::uint32_t> weight, double work_s,
+               Real min_width, Real threshold) override;
+  void start_cuts(std::span<const Vec3> x, Real min_width) override;
   std::array<Real, 2> subdomain() const override {
     return {rank_ == 0 ? box_.lo.x : cut(rank_), rank_ == size_ - 1 ? box_.hi.x : cut(rank_ + 1)};
   }
@@ -72,8 +74,8 @@ class MpiComm final : public Comm {
 
  private:
   int slab_of(Real x) const;
-  /// swap with the sizes to receive known to both sides (`expect`: from each neighbour): one
-  /// message each way, no size first (a message of another size is an error).
+  /// swap with the sizes to receive known to both sides (`expect`: from each neighbour): the
+  /// receives are posted before the sends (a message of another size is an error).
   NeighbourBytes swap(const NeighbourBytes& to, std::optional<std::array<std::size_t, 2>> expect);
   /// Every rank's count of `mine` (Allgather), their offsets one after the other, and the total.
   std::size_t gather_counts(int mine, std::vector<int>& counts, std::vector<int>& displs);

@@ -22,6 +22,19 @@ namespace talus {
 
 namespace {
 
+// Adds the time spent inside MPI while it lives to `into` (System::MpiWaits).
+struct MpiSpan {
+  MpiSpan(const Comm& comm, double& into) : comm_(comm), into_(into), start_(comm.traffic().mpi_s) {}
+  ~MpiSpan() { into_ += comm_.traffic().mpi_s - start_; }
+  MpiSpan(const MpiSpan&) = delete;
+  MpiSpan& operator=(const MpiSpan&) = delete;
+
+ private:
+  const Comm& comm_;
+  double& into_;
+  double start_;
+};
+
 // The force loops are compiled once per (normal, rolling) choice, so every particle material
 // pair must share one choice, and every particle-wall pair another.
 struct ModelChoice {
@@ -133,32 +146,44 @@ void System::rebuild() {
   }
   const bool sort =
       settings_.sort_every > 0 && n_builds_ % static_cast<std::size_t>(settings_.sort_every) == 0;
-  if (comm_->distributed() && settings_.balance_every > 0 && step_ - balance_step_ >= settings_.balance_every)
-    balance();
+  if (balance_due()) balance();
   build_lists(saved.pairs, saved.walls, sort, time_);
   build_step_ = step_;
   ++n_builds_;
   rebuild_requested_ = false;
 }
 
-void System::balance() {
+bool System::balance_due() const {
+  return comm_->distributed() && settings_.balance_every > 0 &&
+         step_ - balance_step_ >= settings_.balance_every;
+}
+
+bool System::balance() {
   // This rank's compute time since the last check: the time in advance() less the time inside
   // MPI there (transfers and waiting for the others, which is no work of this rank's; the
   // outputs' gathers, where the ranks wait for rank 0's writing, are outside).
   const double compute = advance_s_, mpi = advance_mpi_s_;
   const double work = std::max(0.0, (compute - balance_compute_s_) - (mpi - balance_mpi_s_));
-  // (slabs stay two cutoffs wide, with a margin for the rounding of the cuts)
-  imbalance_ = comm_->balance(std::span<const Vec3>(ps_.x.data(), ps_.n_owned()), work,
-                              2 * cutoff_ * (1 + 1e-9), settings_.balance_threshold);
-  if (imbalance_ > settings_.balance_threshold) ++rebalances_;
+  // The time is shared among the particles by their contacts (engine/load_balance.hpp): where
+  // the lists still are those of the particles held now.
+  const std::size_t n = ps_.n_owned();
+  const bool lists = pairs_.n_rows() == n && wall_list_.offset.size() == n + 1;
+  const std::vector<std::uint32_t> weight =
+      lists ? particle_work(pairs_, wall_list_, n) : std::vector<std::uint32_t>{};
+  imbalance_ = comm_->balance(std::span<const Vec3>(ps_.x.data(), n), weight, work, min_slab_width(),
+                              settings_.balance_threshold);
+  const bool moved = imbalance_ > settings_.balance_threshold;
+  if (moved) ++rebalances_;
   balance_step_ = step_;
   balance_compute_s_ = compute;
   balance_mpi_s_ = mpi;
+  return moved;
 }
 
 void System::build_lists(SavedHistories& saved_pairs, std::vector<SavedWallContact>& saved_walls, bool sort,
                          Real time) {
   ps_.clear_ghosts();
+  comm_->start_cuts(std::span<const Vec3>(ps_.x.data(), ps_.n_owned()), min_slab_width());
   const ExchangeResult ex = comm_->exchange(ps_, box_);
   removed_count_ += ex.removed;
   removed_mass_ += ex.removed_mass;
@@ -285,9 +310,10 @@ void System::compute_forces() {
 #pragma omp barrier
     pair_j_sides(ps_, pairs_, t, nt, deferred);
   });
-  if (comm_->distributed())
+  if (comm_->distributed()) {
+    const MpiSpan span(*comm_, waits_.records_s);
     settle_records();
-  else if (!comm_->local_images())
+  } else if (!comm_->local_images())
     comm_->reverse_forces(ps_);
   pair_contacts_ = pair_count;
   wall_contacts_count_ = wall_count;
@@ -315,6 +341,13 @@ void System::step() { advance(1); }
 void System::advance(std::int64_t steps) {
   const auto start = std::chrono::steady_clock::now();
   const double mpi0 = comm_->traffic().mpi_s;
+  // A balance check between builds (they are far apart in a bed at rest); at a build, rebuild()
+  // checks (and a pending one comes at the next step).
+  if (steps > 0 && !rebuild_requested_ && balance_due() && balance()) {
+    ScopedTimer timer(timers_, Phase::neighbor);
+    move_cuts_now();
+    ++moves_between_builds_;
+  }
   advance_steps(steps);
   advance_s_ += seconds_since(start);
   advance_mpi_s_ += comm_->traffic().mpi_s - mpi0;
@@ -349,6 +382,7 @@ void System::advance_steps(std::int64_t steps) {
       rebuild();
     } else if (!comm_->local_images()) {  // local images were refreshed with their owners
       ScopedTimer timer(timers_, Phase::neighbor);
+      const MpiSpan span(*comm_, waits_.ghosts_s);
       comm_->update_ghosts(ps_);
     }
     compute_forces();
@@ -486,7 +520,10 @@ bool System::first_half(bool finish_previous) {
 #pragma omp critical(talus_kick_flags)
     all.widen(r);
   });
-  comm_->combine(all);
+  {
+    const MpiSpan span(*comm_, waits_.flags_s);
+    comm_->combine(all);
+  }
   if (all.bad) report_instability();
   travel_ = advance_travel(travel_, all, 0, ps_.n_owned());
   return all.moved != 0;
@@ -609,7 +646,7 @@ const ParticleStore& System::all_particles() const {
 }
 
 std::vector<System::RankTraffic> System::traffic_by_rank() const {
-  const RankTraffic mine{ps_.n_owned(), comm_->traffic(), comm_->subdomain()};
+  const RankTraffic mine{ps_.n_owned(), comm_->traffic(), comm_->subdomain(), waits_};
   std::vector<std::byte> bytes(sizeof(RankTraffic));
   std::memcpy(bytes.data(), &mine, sizeof(RankTraffic));
   const std::vector<std::byte> all = comm_->gather_bytes(bytes);
@@ -720,11 +757,27 @@ void System::settle_records() {
       here.push_back(t);
     }
   }
-  std::sort(here.begin(), here.end(),
-            [](const Term& a, const Term& b) { return std::tie(a.k, a.key) < std::tie(b.k, b.key); });
-  for (const Term& t : here) {
-    ps_.f[t.k] += t.force;
-    ps_.torque[t.k] += t.torque;
+  // Each particle's terms in key order: grouped by particle (a counting sort, which keeps their
+  // order), then each group by key. A group is a few sorted runs (this rank's rows, then each
+  // neighbour's, every one in increasing key), so an insertion sort is all it needs.
+  std::vector<std::uint32_t>& start = record_start_;
+  start.assign(n + 1, 0);
+  for (const Term& t : here) ++start[t.k + 1];
+  for (std::size_t k = 0; k < n; ++k) start[k + 1] += start[k];
+  std::vector<Term> grouped(here.size());
+  {
+    std::vector<std::uint32_t> next(start.begin(), start.end() - 1);
+    for (const Term& t : here) grouped[next[t.k]++] = t;
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    Term* const first = grouped.data() + start[k];
+    Term* const last = grouped.data() + start[k + 1];
+    for (Term* a = first + 1; a < last; ++a)
+      for (Term* b = a; b > first && b->key < (b - 1)->key; --b) std::swap(*b, *(b - 1));
+    for (const Term* t = first; t < last; ++t) {
+      ps_.f[k] += t->force;
+      ps_.torque[k] += t->torque;
+    }
   }
 }
 

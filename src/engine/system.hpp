@@ -40,7 +40,7 @@ struct SystemSettings {
   // many steps after the last check (0: never), when the busiest rank has more than
   // balance_threshold times the mean work (Comm::balance).
   std::int64_t balance_every = 1000;
-  Real balance_threshold = 1.1;
+  Real balance_threshold = 1.05;
   Real max_velocity = 100;  // m/s
 };
 
@@ -90,10 +90,18 @@ class System {
   std::size_t n_particles() const;
   /// Each rank's owned particles and traffic so far, in rank order (collective; one entry on one
   /// process).
+  /// Where a rank's time inside MPI went, s: the step's collective decision (the kick's flags,
+  /// Comm::combine), the ghost update, the force records (settle_records); the rest of
+  /// CommTraffic::mpi_s is builds, balance checks and the outputs' gathers. Each is mostly
+  /// waiting for the slowest rank to reach that point of the step.
+  struct MpiWaits {
+    double flags_s = 0, ghosts_s = 0, records_s = 0;
+  };
   struct RankTraffic {
     std::uint64_t owned = 0;
     CommTraffic traffic;
     std::array<Real, 2> slab{};  // its subdomain along x now, m (Comm::subdomain)
+    MpiWaits waits;
   };
   std::vector<RankTraffic> traffic_by_rank() const;
   Comm& comm() { return *comm_; }
@@ -103,6 +111,8 @@ class System {
   /// the first and on one process), how often the cuts moved, and this rank's slab along x.
   Real load_imbalance() const { return imbalance_; }
   std::size_t rebalances() const { return rebalances_; }
+  /// How many of those moved the particles between two builds (System::move_cuts_now).
+  std::size_t rebalances_between_builds() const { return moves_between_builds_; }
   /// The bound on how far any particle has moved since the last build that the pair loop's skip
   /// of open pairs uses (PairList::recheck), m.
   Real pair_travel() const { return travel_; }
@@ -158,12 +168,32 @@ class System {
   /// advance() itself (which times it, for the load balance).
   void advance_steps(std::int64_t steps);
   /// Moves the cuts between the ranks' slabs by the work each measured since the last check
-  /// (Comm::balance); the particles move at the exchange that follows.
-  void balance();
+  /// (Comm::balance); the particles move at the exchange that follows. Returns whether the cuts
+  /// moved.
+  bool balance();
+  /// The narrowest a rank's slab may be: two cutoffs (MpiComm::build_ghosts), with a margin for
+  /// the rounding of the cuts.
+  Real min_slab_width() const { return 2 * cutoff_ * (1 + 1e-9); }
   /// neighbor.sort_every must be 1 on more than one rank (ConfigError otherwise).
   void check_sort_every() const;
   /// Saves the histories (or takes those a resumed state left, resumed_histories_) and builds.
   void rebuild();
+  /// Whether a balance check over ranks is due (neighbor.balance_every steps since the last).
+  bool balance_due() const;
+  /// Each particle's position, by id (increasing).
+  struct PositionsById {
+    std::vector<ParticleId> id;
+    std::vector<Vec3> x;
+  };
+  struct Histories;
+  /// The last build again with the cuts as they are now: ps_.x holds the build's positions (in
+  /// the build's memory order where it did not sort); the histories `saved` go back by id, then
+  /// every particle to its position in `now`, which holds each one this rank then owns.
+  void repeat_last_build(Histories& saved, const PositionsById& now);
+  /// After balance moved the cuts between two builds: the particles go to their new ranks now,
+  /// by the last build repeated (repeat_last_build), not at the next build, which in a bed at
+  /// rest may be many thousand steps away.
+  void move_cuts_now();
   /// The build itself: exchange, cell sort (when `sort`), ghosts, pair and wall lists (the walls
   /// active at `time`) with `pairs` and `walls` put back, the travel margins.
   void build_lists(SavedHistories& pairs, std::vector<SavedWallContact>& walls, bool sort, Real time);
@@ -272,13 +302,15 @@ class System {
   double balance_compute_s_ = 0, balance_mpi_s_ = 0;
   double advance_s_ = 0, advance_mpi_s_ = 0;  // in advance() so far, and inside MPI there
   Real imbalance_ = 1;
-  std::size_t rebalances_ = 0;
+  std::size_t rebalances_ = 0, moves_between_builds_ = 0;
+  MpiWaits waits_;
   // Distributed only: each owned particle's place in the order of all (cell of the last sort,
   // then id), and which particles' j-side terms are deferred to settle_records (ghosts, and the
   // owned particles that have ghosts).
   std::vector<std::uint64_t> order_key_;
   std::vector<std::uint8_t> deferred_;
-  mutable ParticleStore gathered_;  // all_particles over ranks
+  std::vector<std::uint32_t> record_start_;  // settle_records' groups (kept: no allocation a step)
+  mutable ParticleStore gathered_;           // all_particles over ranks
   Split split_;
   ThreadBalance balance_;
   Timers timers_;

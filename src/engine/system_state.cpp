@@ -323,19 +323,65 @@ void System::resume(BinaryReader& r) {
   }
   // The last build again, from its positions (every rank keeping its own, as at setup), then the
   // state of now put back by id.
-  const std::vector<Vec3> now(ps_.x.begin(), ps_.x.end());  // in increasing id
+  PositionsById now{ids_in_order, std::vector<Vec3>(ps_.x.begin(), ps_.x.end())};
   std::copy(xb.begin(), xb.end(), ps_.x.begin());
   if (!sorted) {
     std::vector<std::uint32_t> perm(n);
     for (std::size_t k = 0; k < n; ++k) perm[k] = static_cast<std::uint32_t>(index_of(memory_order[k]));
     ps_.permute_owned(perm);
   }
-  build_lists(saved.pairs, saved.walls, sorted, static_cast<Real>(build_step_) * settings_.dt);
+  build_sorted_ = sorted;
+  repeat_last_build(saved, now);
+}
+
+void System::repeat_last_build(Histories& saved, const PositionsById& now) {
+  build_lists(saved.pairs, saved.walls, build_sorted_, static_cast<Real>(build_step_) * settings_.dt);
   for (std::size_t i = 0; i < ps_.n_owned(); ++i) {
-    ps_.x[i] = now[index_of(ps_.id[i])];
+    const std::size_t k = index_in(now.id, ps_.id[i]);
+    if (k == now.id.size())
+      throw Error(fmt::format("rank {}: no position now for particle id {} after the build was repeated",
+                              comm_->rank(), ps_.id[i].value));
+    ps_.x[i] = now.x[k];
   }
   comm_->update_ghosts(ps_);
   rebuild_requested_ = false;
+}
+
+void System::move_cuts_now() {
+  // The build repeated under the new cuts, from the build's positions: the same lists, order
+  // and margins as that build had, so no bit of what follows changes (the argument of resume,
+  // which does the same onto another number of ranks). Each particle's position now goes with
+  // it: the ones that change rank are gathered to all (a few layers at the old cuts).
+  Histories saved{pairs_.save_history(ps_), wall_list_.save_history(ps_)};
+  const std::size_t n = ps_.n_owned();
+  const auto [lo, hi] = comm_->subdomain();  // under the new cuts
+  IdRows leaving;
+  leaving.width = 3;
+  PositionsById now;
+  {
+    std::vector<std::pair<ParticleId, Vec3>> kept;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3& x = ps_.x[i];
+      if (x_built_[i].x >= lo && x_built_[i].x < hi)
+        kept.emplace_back(ps_.id[i], x);
+      else
+        leaving.add(ps_.id[i], {x.x, x.y, x.z});
+    }
+    comm_->gather_by_id(leaving);
+    for (std::size_t k = 0; k < leaving.size(); ++k) {
+      const Real* r = leaving.row(k);
+      kept.emplace_back(leaving.id[k], Vec3{r[0], r[1], r[2]});
+    }
+    std::sort(kept.begin(), kept.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& [id, x] : kept) {
+      now.id.push_back(id);
+      now.x.push_back(x);
+    }
+  }
+  std::copy(x_built_.begin(), x_built_.end(), ps_.x.begin());
+  const std::size_t builds = n_builds_;
+  repeat_last_build(saved, now);
+  n_builds_ = builds;  // (not a build of the run's: one process has none here)
 }
 
 }  // namespace talus

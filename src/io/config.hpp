@@ -158,7 +158,7 @@ struct Neighbor {
   // balance_every steps after the last check (0: never), when the busiest rank has more than
   // balance_threshold times the mean work.
   std::int64_t balance_every = 1000;
-  Real balance_threshold = 1.1;
+  Real balance_threshold = 1.05;
 
   bool operator==(const Neighbor&) const = default;
 };

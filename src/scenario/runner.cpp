@@ -151,7 +151,10 @@ json rank_traffic(const System& sys) {
                    {"bytes_per_step", static_cast<double>(t.bytes) / steps},
                    {"collectives_per_step", static_cast<double>(t.collectives) / steps},
                    {"slab_x_m", {ranks[r].slab[0], ranks[r].slab[1]}},
-                   {"mpi_s", t.mpi_s}});
+                   {"mpi_s", t.mpi_s},
+                   {"mpi_s_step_flags", ranks[r].waits.flags_s},
+                   {"mpi_s_ghost_update", ranks[r].waits.ghosts_s},
+                   {"mpi_s_force_records", ranks[r].waits.records_s}});
   }
   return out;
 }
@@ -172,37 +175,39 @@ json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& 
   json timers = json::object();
   for (int p = 0; p < static_cast<int>(Phase::count); ++p)
     timers[std::string(kPhaseNames[p])] = all.timers_s[p];
-  return {{"status", f.status},
-          {"talus_version", TALUS_VERSION},
-          {"simd_target", simd::active()},
-          {"particles", ps.n_owned()},
-          {"steps", sys.step_count()},
-          {"timed_steps", all.timed_steps},
-          {"simulated_time_s", sys.time()},
-          {"wall_time_s", all.wall_s},
-          {"timed_phase_s", all.timed_s},
-          {"particle_steps_per_s", per_s(all.timed_steps, all.timed_s)},
-          {"threads", f.threads},
-          {"neighbor_builds", sys.n_builds()},
-          {"ke_translational_J", e.translational},
-          {"ke_rotational_J", e.rotational},
-          {"mean_vx_m_s", ps.n_owned() ? vx / static_cast<Real>(ps.n_owned()) : 0.0},
-          {"mass_in_kg", f.mass_in},
-          {"mass_present_kg", ps.owned_mass()},
-          {"removed", sys.removed_count()},
-          {"removed_mass_kg", sys.removed_mass()},
-          {"timers_s", std::move(timers)},
-          {"derived", derived_json(d)},
-          {"segments", all.segments},
-          {"segment_wall_time_s", f.wall_s},
-          {"segment_timed_phase_s", f.timed_s},
-          {"segment_timed_steps", f.timed_steps},
-          {"segment_particle_steps_per_s", per_s(f.timed_steps, f.timed_s)},
-          {"mpi_ranks", sys.comm().size()},
-          {"mpi_traffic", ranks},
-          {"mpi_balance", sys.comm().size() > 1
-                              ? json{{"imbalance", sys.load_imbalance()}, {"cut_moves", sys.rebalances()}}
-                              : json()}};
+  return {
+      {"status", f.status},
+      {"talus_version", TALUS_VERSION},
+      {"simd_target", simd::active()},
+      {"particles", ps.n_owned()},
+      {"steps", sys.step_count()},
+      {"timed_steps", all.timed_steps},
+      {"simulated_time_s", sys.time()},
+      {"wall_time_s", all.wall_s},
+      {"timed_phase_s", all.timed_s},
+      {"particle_steps_per_s", per_s(all.timed_steps, all.timed_s)},
+      {"threads", f.threads},
+      {"neighbor_builds", sys.n_builds()},
+      {"ke_translational_J", e.translational},
+      {"ke_rotational_J", e.rotational},
+      {"mean_vx_m_s", ps.n_owned() ? vx / static_cast<Real>(ps.n_owned()) : 0.0},
+      {"mass_in_kg", f.mass_in},
+      {"mass_present_kg", ps.owned_mass()},
+      {"removed", sys.removed_count()},
+      {"removed_mass_kg", sys.removed_mass()},
+      {"timers_s", std::move(timers)},
+      {"derived", derived_json(d)},
+      {"segments", all.segments},
+      {"segment_wall_time_s", f.wall_s},
+      {"segment_timed_phase_s", f.timed_s},
+      {"segment_timed_steps", f.timed_steps},
+      {"segment_particle_steps_per_s", per_s(f.timed_steps, f.timed_s)},
+      {"mpi_ranks", sys.comm().size()},
+      {"mpi_traffic", ranks},
+      {"mpi_balance", sys.comm().size() > 1 ? json{{"imbalance", sys.load_imbalance()},
+                                                   {"cut_moves", sys.rebalances()},
+                                                   {"moves_between_builds", sys.rebalances_between_builds()}}
+                                            : json()}};
 }
 
 namespace {

@@ -92,6 +92,14 @@ flume=(--set flume.particles=300 --set flume.radius=0.004 --set flume.width=0.03
   --set "flume.deadzone_times=[0.4]" --set "flume.picture_times=[0.4]")
 run_case run_flume 2 1 "${flume[@]}"
 run_case run_flume 3 1 "${flume[@]}"
+# The same with the cuts moved at every check, every 200 steps: the settled and tilting hopper
+# builds seldom, so most moves come between builds (System::move_cuts_now: the last build repeated
+# under the new cuts), and the bytes stay one process's.
+run_case run_flume_balanced 2 1 "${flume[@]}" --set neighbor.balance_every=200 --set neighbor.balance_threshold=1
+between=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["mpi_balance"]["moves_between_builds"])' \
+  "$work/run_flume_balanced.2.1/summary.json")
+((between > 0)) || { echo "FAIL: the balanced flume never moved its cuts between builds" >&2; exit 1; }
+echo "the balanced flume moved its cuts $between times between builds"
 
 # Checkpoint and resume onto another rank count, to the bytes of the uninterrupted run: a run on
 # 3 ranks stopped by SIGTERM (sent to its ranks) and resumed on 2 ranks of 2 threads, and a run
