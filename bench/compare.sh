@@ -55,7 +55,7 @@ run_talus_mpi() {  # target rep: 2 ranks of 1 thread
 }
 run_liggghts() {  # ranks rep
   local out="$work/lig_$1_$2"
-  mkdir -p "$out" && cp "$here/liggghts/"* "$out/"
+  mkdir -p "$out" && cp "$here/liggghts/bench_chute.in" "$here/liggghts/start.data" "$out/"
   # shellcheck disable=SC2046
   (cd "$out" && /usr/bin/time -f "%M" -o mem $(pin "$1") mpirun --allow-run-as-root --oversubscribe --bind-to none -np "$1" liggghts -in bench_chute.in -var nrun $timed_steps > log 2>&1)
   local loop
