@@ -23,3 +23,10 @@ chute_variant() {
   grep -q "^hi = \[$hi_x," "$out" && grep -qF "path = \"$csv\"" "$out" ||
     { echo "bench/chute.toml no longer has the lines this script edits (domain hi, insert path)" >&2; exit 2; }
 }
+# Stops with a message unless $1 (REPS) is a whole number >= 1 and $2 (FLOW_SECONDS) lies in
+# (0, 2] (the flume workload's flow after the gate: bench/flume.toml runs 2 s).
+check_flume_args() {
+  [[ $1 =~ ^[1-9][0-9]*$ ]] || { echo "REPS = '$1' (expected a whole number >= 1)" >&2; exit 2; }
+  python3 -c "import sys; sys.exit(not (0 < float(sys.argv[1]) <= 2))" "$2" 2>/dev/null ||
+    { echo "FLOW_SECONDS = '$2' (expected a number in (0, 2])" >&2; exit 2; }
+}

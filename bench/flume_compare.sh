@@ -28,9 +28,7 @@ source "$(dirname "$0")/common.sh"
 reps=${1:-1} flow=${2:-0.3}
 talus=${3:-$root/build/release/talus}
 require_talus "$talus"
-[[ $reps =~ ^[1-9][0-9]*$ ]] || { echo "REPS = '$reps' (expected a whole number >= 1)" >&2; exit 2; }
-python3 -c "import sys; sys.exit(not (0 < float(sys.argv[1]) <= 2))" "$flow" 2>/dev/null ||
-  { echo "FLOW_SECONDS = '$flow' (expected a number in (0, 2])" >&2; exit 2; }
+check_flume_args "$reps" "$flow"
 if ! command -v liggghts >/dev/null || ! command -v mpirun >/dev/null; then
   echo "needs liggghts and mpirun (TALUS_WITH_LIGGGHTS=1 scripts/install-deps.sh)" >&2; exit 2
 fi

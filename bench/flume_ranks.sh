@@ -10,9 +10,7 @@ source "$(dirname "$0")/common.sh"
 reps=${1:-1} flow=${2:-0.3}
 talus=${3:-$root/build/release/talus}
 require_talus "$talus"
-[[ $reps =~ ^[1-9][0-9]*$ ]] || { echo "REPS = '$reps' (expected a whole number >= 1)" >&2; exit 2; }
-python3 -c "import sys; sys.exit(not (0 < float(sys.argv[1]) <= 2))" "$flow" 2>/dev/null ||
-  { echo "FLOW_SECONDS = '$flow' (expected a number in (0, 2])" >&2; exit 2; }
+check_flume_args "$reps" "$flow"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
 # The settled hopper, once (2 threads; or SETTLED=<a settled_state.csv of bench/flume.toml>): the

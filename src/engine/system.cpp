@@ -760,8 +760,7 @@ void System::settle_records() {
   // Each particle's terms in key order: grouped by particle (a counting sort, which keeps their
   // order), then each group by key. A group is a few sorted runs (this rank's rows, then each
   // neighbour's, every one in increasing key), so an insertion sort is all it needs.
-  std::vector<std::uint32_t>& start = record_start_;
-  start.assign(n + 1, 0);
+  std::vector<std::uint32_t> start(n + 1, 0);
   for (const Term& t : here) ++start[t.k + 1];
   for (std::size_t k = 0; k < n; ++k) start[k + 1] += start[k];
   std::vector<Term> grouped(here.size());

@@ -88,8 +88,6 @@ class System {
   std::size_t wall_contacts() const;
   /// Owned particles over every process.
   std::size_t n_particles() const;
-  /// Each rank's owned particles and traffic so far, in rank order (collective; one entry on one
-  /// process).
   /// Where a rank's time inside MPI went, s: the step's collective decision (the kick's flags,
   /// Comm::combine), the ghost update, the force records (settle_records); the rest of
   /// CommTraffic::mpi_s is builds, balance checks and the outputs' gathers. Each is mostly
@@ -97,6 +95,8 @@ class System {
   struct MpiWaits {
     double flags_s = 0, ghosts_s = 0, records_s = 0;
   };
+  /// Each rank's owned particles and traffic so far, in rank order (collective; one entry on one
+  /// process).
   struct RankTraffic {
     std::uint64_t owned = 0;
     CommTraffic traffic;
@@ -309,8 +309,7 @@ class System {
   // owned particles that have ghosts).
   std::vector<std::uint64_t> order_key_;
   std::vector<std::uint8_t> deferred_;
-  std::vector<std::uint32_t> record_start_;  // settle_records' groups (kept: no allocation a step)
-  mutable ParticleStore gathered_;           // all_particles over ranks
+  mutable ParticleStore gathered_;  // all_particles over ranks
   Split split_;
   ThreadBalance balance_;
   Timers timers_;

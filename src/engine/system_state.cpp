@@ -379,9 +379,7 @@ void System::move_cuts_now() {
     }
   }
   std::copy(x_built_.begin(), x_built_.end(), ps_.x.begin());
-  const std::size_t builds = n_builds_;
-  repeat_last_build(saved, now);
-  n_builds_ = builds;  // (not a build of the run's: one process has none here)
+  repeat_last_build(saved, now);  // (not a build of the run's: n_builds_ counts rebuild()'s)
 }
 
 }  // namespace talus
