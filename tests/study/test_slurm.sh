@@ -110,12 +110,12 @@ $(flume_reduced_study_set)
 name = "pour-requeued"
 base = "$SRC/tests/data/pour.toml"
 common = false
-set = { "simulation.steps" = 25000, "simulation.seed" = 1 }
+set = { "simulation.steps" = 60000, "simulation.seed" = 1 }
 [[case]]
 name = "pour-cancelled"
 base = "$SRC/tests/data/pour.toml"
 common = false
-set = { "simulation.steps" = 25000, "simulation.seed" = 2 }
+set = { "simulation.steps" = 60000, "simulation.seed" = 2 }
 [grid]
 "flume.deflector_angle_deg" = [90, 60, 30]
 TOML
@@ -169,7 +169,7 @@ wait_for() {  # seconds what command...
 }
 both_running() { running pour-requeued && running pour-cancelled; }
 wait_for 60 "both pours running" both_running
-sleep 0.5  # into their 25,000 steps (5 s or more each)
+sleep 0.5  # into their 60,000 steps (12 s or more each: wide enough for a slow poll of squeue on a loaded machine)
 requeued=$(task_of pour-requeued)
 cancelled=$(task_of pour-cancelled)
 log "status, the pours running:"$'\n'"$("$TALUS" sweep "$D" --status)"
