@@ -106,6 +106,12 @@ class Comm {
   /// MPI ranks, of ghosts from a neighbour, whose owner entry names that ghost, and the
   /// neighbours' ghosts themselves, whose entry names themselves).
   virtual bool fold_images() const { return local_images(); }
+  /// Moves the images held here of owned particles [begin, end) with them: positions only (the
+  /// pair loop reads an image's velocity and spin at its source, fold_images). System's kick calls
+  /// it for its share of the owners, the thread that has just moved them, so the images cost no
+  /// pass of their own (update_ghosts refreshes the rest). SerialComm: call
+  /// ParticleStore::ensure_indexed() first, outside the threads.
+  virtual void move_images(ParticleStore& /*ps*/, std::size_t /*begin*/, std::size_t /*end*/) {}
 
   // Collectives: every process calls them at the same point with its own part; on one process
   // they return their argument.
@@ -181,6 +187,9 @@ class SerialComm final : public Comm {
   /// Nothing to add: the images hold no force (their terms went to their owners, local_images).
   void reverse_forces(ParticleStore&) override {}
   bool local_images() const override { return true; }
+  void move_images(ParticleStore& ps, std::size_t begin, std::size_t end) override {
+    ps.update_image_positions(begin, end);
+  }
 };
 
 /// The Comm of this process: MpiComm over MPI_COMM_WORLD once processes::start has initialised

@@ -275,18 +275,48 @@ void MpiComm::add_images(ParticleStore& ps, const Box& box, Real cutoff) {
       }
     }
   }
+  // The index by source (a counting sort of the owned particles' images, in the order made).
+  const std::size_t first_image = ps.n_ghost() - image_source_.size();
+  own_image_offset_.assign(n + 1, 0);
+  ghost_images_.clear();
+  for (std::size_t k = 0; k < image_source_.size(); ++k) {
+    if (image_source_[k] < n)
+      ++own_image_offset_[image_source_[k] + 1];
+    else
+      ghost_images_.push_back(static_cast<std::uint32_t>(first_image + k));
+  }
+  for (std::size_t i = 0; i < n; ++i) own_image_offset_[i + 1] += own_image_offset_[i];
+  own_images_.resize(own_image_offset_[n]);
+  std::vector<std::uint32_t> next(own_image_offset_.begin(), own_image_offset_.end() - 1);
+  for (std::size_t k = 0; k < image_source_.size(); ++k)
+    if (image_source_[k] < n)
+      own_images_[next[image_source_[k]]++] = static_cast<std::uint32_t>(first_image + k);
+}
+
+void MpiComm::move_images(ParticleStore& ps, std::size_t begin, std::size_t end) {
+  const std::size_t n = ps.n_owned();
+  Vec3* __restrict const x = ps.x.data();
+  const std::uint32_t* __restrict const images = own_images_.data();
+  const Vec3* __restrict const shift = shift_.data();
+  for (std::size_t i = begin; i < end; ++i)
+    for (std::uint32_t e = own_image_offset_[i]; e < own_image_offset_[i + 1]; ++e)
+      x[n + images[e]] = x[i] + shift[images[e]];
 }
 
 void MpiComm::update_ghosts(ParticleStore& ps) {
-  NeighbourBytes out;
-  for (int s = 0; s < 2; ++s)
-    for (const std::uint32_t i : sent_[s]) {
-      put_bytes(out[s], ps.x[i]);
-      put_bytes(out[s], ps.v[i]);
-      put_bytes(out[s], ps.omega[i]);
-    }
   // (each side knows what the other sends: one message a neighbour, without its size)
   const std::size_t each = 3 * sizeof(Vec3);
+  NeighbourBytes out;
+  for (int s = 0; s < 2; ++s) {
+    out[s].resize(sent_[s].size() * each);  // sized once, then filled: no append's checks
+    std::byte* p = out[s].data();
+    for (const std::uint32_t i : sent_[s]) {
+      std::memcpy(p, &ps.x[i], sizeof(Vec3));
+      std::memcpy(p + sizeof(Vec3), &ps.v[i], sizeof(Vec3));
+      std::memcpy(p + 2 * sizeof(Vec3), &ps.omega[i], sizeof(Vec3));
+      p += each;
+    }
+  }
   const NeighbourBytes in =
       swap(out, std::array<std::size_t, 2>{received_count_[0] * each, received_count_[1] * each});
   const std::size_t n = ps.n_owned();
@@ -299,13 +329,10 @@ void MpiComm::update_ghosts(ParticleStore& ps) {
       ps.omega[n + g] = take_bytes<Vec3>(p);
     }
   }
+  // The images of ghosts, after their sources (those of owned particles moved with them in the
+  // kick, move_images): positions only, as there.
   const std::size_t first_image = received_count_[0] + received_count_[1];
-  for (std::size_t k = 0; k < image_source_.size(); ++k) {
-    const std::size_t g = first_image + k, src = image_source_[k];
-    ps.x[n + g] = ps.x[src] + shift_[g];
-    ps.v[n + g] = ps.v[src];
-    ps.omega[n + g] = ps.omega[src];
-  }
+  for (const std::uint32_t g : ghost_images_) ps.x[n + g] = ps.x[image_source_[g - first_image]] + shift_[g];
 }
 
 void MpiComm::combine(KickFlags& k) {

@@ -38,6 +38,8 @@ class MpiComm final : public Comm {
   /// The images along y and z take their source's terms in the pair loop, as one process's do:
   /// only the neighbours' ghosts, and the particles they copy, settle their terms as records.
   bool fold_images() const override { return true; }
+  /// The images of owned particles (update_ghosts moves those of the neighbours' ghosts).
+  void move_images(ParticleStore& ps, std::size_t begin, std::size_t end) override;
 
   int rank() const override { return rank_; }
   int size() const override { return size_; }
@@ -98,6 +100,10 @@ class MpiComm final : public Comm {
   std::array<std::size_t, 2> received_begin_{0, 0}, received_count_{0, 0};
   std::vector<Vec3> shift_;
   std::vector<std::uint32_t> image_source_;  // ghost numbers from received_count_ on
+  // The images by source: owned i's are ghost numbers own_images_[own_image_offset_[i] ..
+  // own_image_offset_[i + 1]) (move_images); those of ghosts, in the order they were made
+  // (update_ghosts, after their sources).
+  std::vector<std::uint32_t> own_image_offset_, own_images_, ghost_images_;
   std::vector<GhostOrigin> origins_;
   std::vector<std::uint8_t> exported_;
   CommTraffic traffic_;

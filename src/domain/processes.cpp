@@ -32,6 +32,13 @@ bool start(int& argc, char**& argv) {
   const bool launched = std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") ||
                         std::getenv("PMIX_RANK") || std::getenv("SLURM_STEP_NUM_TASKS");
   if (!launched) return false;
+  // Open MPI's shared-memory transport sends a message of up to 4 KiB at once (eager) by default,
+  // and a larger one by a handshake and a copy across processes (rendezvous). A step's ghost
+  // update and force records are each tens of KiB between ranks on one node (a few hundred
+  // boundary particles), so each would wait for the handshake: at 32 KiB the flume's 2 ranks
+  // spent 0.37 s waiting at the ghost update of 70,000 steps, against 0.92 s (docs/performance.md).
+  // A value the user set (mpirun --mca, or the environment) stands.
+  setenv("OMPI_MCA_btl_vader_eager_limit", "32768", /*overwrite=*/0);
   int provided = 0;
   // Only the master thread calls MPI (between the parallel regions of a step).
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);

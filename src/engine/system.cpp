@@ -218,6 +218,13 @@ void System::build_lists(SavedHistories& saved_pairs, std::vector<SavedWallConta
     deferred_.assign(ps_.size(), 1);
     const auto& exported = comm_->exported();
     std::copy(exported.begin(), exported.end(), deferred_.begin());
+    record_slot_.assign(ps_.n_owned(), kNoSlot);
+    record_owner_.clear();
+    for (std::size_t i = 0; i < ps_.n_owned(); ++i)
+      if (exported[i]) {
+        record_slot_[i] = static_cast<std::uint32_t>(record_owner_.size());
+        record_owner_.push_back(static_cast<std::uint32_t>(i));
+      }
   }
   grid_.build(ps_.x, cutoff_);
   pairs_.build(ps_, grid_, settings_.skin);
@@ -504,10 +511,10 @@ KickFlags System::kick_share(bool finish_previous, std::int64_t next_step, std::
                      ps_.f.data(),           ps_.torque.data(), ps_.inv_mass.data(),
                      ps_.inv_inertia.data(), ps_.mass.data(),   x_at_build_.data()};
   const KickFlags r = kick_drift(finish_previous, begin, end, a, p);
-  // Images held locally are moved here, by the thread that has just moved their owners (wasted
-  // on a step that rebuilds, which makes new ones: one step in hundreds); the pair loop reads
-  // their velocities and spins from the owners.
-  if (comm_->local_images()) ps_.update_image_positions(begin, end);
+  // Images held here of these owners are moved here, by the thread that has just moved the owners
+  // (wasted on a step that rebuilds, which makes new ones: one step in hundreds); the pair loop
+  // reads their velocities and spins from the owners.
+  comm_->move_images(ps_, begin, end);
   return r;
 }
 
@@ -720,62 +727,66 @@ void System::settle_records() {
   // neighbour that sent it, or to the owned particle it images here), and each owned particle
   // that receives any adds all of its terms in the order of the rows they came from (their
   // particles' keys, order_key_): the order one process adds them in, whatever rank held each
-  // row.
-  struct Term {
-    std::uint32_t k;
-    std::uint64_t key;
-    Vec3 force, torque;
-  };
-  std::vector<Term> here;
+  // row. Only the particles that have a ghost on a neighbour (record_owner_) receive any: the
+  // terms are grouped by their slots among those.
+  std::vector<RecordTerm>& here = records_;
+  here.clear();
   NeighbourBytes out;
   const std::size_t n = ps_.n_owned();
   const auto& origins = comm_->ghost_origins();
+  auto slot_of = [&](std::uint32_t i) {
+    const std::uint32_t slot = record_slot_[i];
+    if (slot == kNoSlot) throw Error(fmt::format("a force record names particle {}, which has no ghost", i));
+    return slot;
+  };
   for (const PairList::Deferred& d : pairs_.deferred) {
     for (std::size_t e = 0; e < d.k.size(); ++e) {
       const std::uint32_t k = d.k[e];
-      const Term t{k, order_key_[d.row[e]], d.force[e], d.torque[e]};
+      const std::uint64_t key = order_key_[d.row[e]];
       if (k < n) {
-        here.push_back(t);
+        here.push_back({slot_of(k), key, d.force[e], d.torque[e]});
         continue;
       }
       const GhostOrigin& o = origins[k - n];
-      if (o.slot < 0) {
-        here.push_back({o.index, t.key, t.force, t.torque});
-      } else {
-        put_bytes(out[static_cast<std::size_t>(o.slot)], Term{o.index, t.key, t.force, t.torque});
-      }
+      if (o.slot < 0)
+        here.push_back({slot_of(o.index), key, d.force[e], d.torque[e]});
+      else
+        put_bytes(out[static_cast<std::size_t>(o.slot)], RecordTerm{o.index, key, d.force[e], d.torque[e]});
     }
   }
   const NeighbourBytes in = comm_->swap(out);
   for (std::size_t s = 0; s < 2; ++s) {
     const auto& sent = comm_->sent_to(static_cast<int>(s));
-    for (const std::byte* p = in[s].data(); p + sizeof(Term) <= in[s].data() + in[s].size();) {
-      Term t = take_bytes<Term>(p);
+    for (const std::byte* p = in[s].data(); p + sizeof(RecordTerm) <= in[s].data() + in[s].size();) {
+      RecordTerm t = take_bytes<RecordTerm>(p);
       if (t.k >= sent.size())
         throw Error(fmt::format("a force record names ghost entry {} of {} sent", t.k, sent.size()));
-      t.k = sent[t.k];
+      t.k = slot_of(sent[t.k]);
       here.push_back(t);
     }
   }
-  // Each particle's terms in key order: grouped by particle (a counting sort, which keeps their
+  // Each particle's terms in key order: grouped by slot (a counting sort, which keeps their
   // order), then each group by key. A group is a few sorted runs (this rank's rows, then each
   // neighbour's, every one in increasing key), so an insertion sort is all it needs.
-  std::vector<std::uint32_t> start(n + 1, 0);
-  for (const Term& t : here) ++start[t.k + 1];
-  for (std::size_t k = 0; k < n; ++k) start[k + 1] += start[k];
-  std::vector<Term> grouped(here.size());
-  {
-    std::vector<std::uint32_t> next(start.begin(), start.end() - 1);
-    for (const Term& t : here) grouped[next[t.k]++] = t;
-  }
-  for (std::size_t k = 0; k < n; ++k) {
-    Term* const first = grouped.data() + start[k];
-    Term* const last = grouped.data() + start[k + 1];
-    for (Term* a = first + 1; a < last; ++a)
-      for (Term* b = a; b > first && b->key < (b - 1)->key; --b) std::swap(*b, *(b - 1));
-    for (const Term* t = first; t < last; ++t) {
-      ps_.f[k] += t->force;
-      ps_.torque[k] += t->torque;
+  const std::size_t m = record_owner_.size();
+  std::vector<std::uint32_t>& start = record_start_;
+  start.assign(m + 1, 0);
+  for (const RecordTerm& t : here) ++start[t.k + 1];
+  for (std::size_t k = 0; k < m; ++k) start[k + 1] += start[k];
+  std::vector<RecordTerm>& grouped = grouped_records_;
+  grouped.resize(here.size());
+  for (const RecordTerm& t : here) grouped[start[t.k]++] = t;  // start[k] ends as group k's end
+  std::uint32_t first_of_group = 0;
+  for (std::size_t k = 0; k < m; ++k) {
+    RecordTerm* const first = grouped.data() + first_of_group;
+    RecordTerm* const last = grouped.data() + start[k];
+    first_of_group = start[k];
+    for (RecordTerm* a = first + 1; a < last; ++a)
+      for (RecordTerm* b = a; b > first && b->key < (b - 1)->key; --b) std::swap(*b, *(b - 1));
+    const std::uint32_t i = record_owner_[k];
+    for (const RecordTerm* t = first; t < last; ++t) {
+      ps_.f[i] += t->force;
+      ps_.torque[i] += t->torque;
     }
   }
 }

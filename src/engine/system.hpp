@@ -309,6 +309,18 @@ class System {
   // owned particles that have ghosts).
   std::vector<std::uint64_t> order_key_;
   std::vector<std::uint8_t> deferred_;
+  // A deferred j-side term of an owned particle, by its slot among those that receive any
+  // (record_slot_, made at each build; kNoSlot for the others), and settle_records' buffers,
+  // kept so that a step allocates nothing.
+  struct RecordTerm {
+    std::uint32_t k;    // the particle's slot here; on the way, its entry in the receiver's sent_to
+    std::uint64_t key;  // its row's place in the order of all (order_key_)
+    Vec3 force, torque;
+  };
+  static constexpr std::uint32_t kNoSlot = 0xffffffffu;
+  std::vector<std::uint32_t> record_slot_, record_owner_;
+  std::vector<RecordTerm> records_, grouped_records_;
+  std::vector<std::uint32_t> record_start_;
   mutable ParticleStore gathered_;  // all_particles over ranks
   Split split_;
   ThreadBalance balance_;
