@@ -295,6 +295,9 @@ void MpiComm::add_images(ParticleStore& ps, const Box& box, Real cutoff) {
 
 void MpiComm::move_images(ParticleStore& ps, std::size_t begin, std::size_t end) {
   const std::size_t n = ps.n_owned();
+  // No ghosts of this Comm's last build_ghosts (a state loaded since, whose next step builds
+  // anew): nothing to move.
+  if (ps.n_ghost() != shift_.size() || own_image_offset_.size() != n + 1) return;
   Vec3* __restrict const x = ps.x.data();
   const std::uint32_t* __restrict const images = own_images_.data();
   const Vec3* __restrict const shift = shift_.data();
