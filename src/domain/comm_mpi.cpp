@@ -307,19 +307,17 @@ void MpiComm::move_images(ParticleStore& ps, std::size_t begin, std::size_t end)
 }
 
 void MpiComm::update_ghosts(ParticleStore& ps) {
-  // (each side knows what the other sends: one message a neighbour, without its size)
   const std::size_t each = 3 * sizeof(Vec3);
   NeighbourBytes out;
   for (int s = 0; s < 2; ++s) {
-    out[s].resize(sent_[s].size() * each);  // sized once, then filled: no append's checks
-    std::byte* p = out[s].data();
+    out[s].reserve(sent_[s].size() * each);
     for (const std::uint32_t i : sent_[s]) {
-      std::memcpy(p, &ps.x[i], sizeof(Vec3));
-      std::memcpy(p + sizeof(Vec3), &ps.v[i], sizeof(Vec3));
-      std::memcpy(p + 2 * sizeof(Vec3), &ps.omega[i], sizeof(Vec3));
-      p += each;
+      put_bytes(out[s], ps.x[i]);
+      put_bytes(out[s], ps.v[i]);
+      put_bytes(out[s], ps.omega[i]);
     }
   }
+  // (each side knows what the other sends: one message a neighbour, without its size)
   const NeighbourBytes in =
       swap(out, std::array<std::size_t, 2>{received_count_[0] * each, received_count_[1] * each});
   const std::size_t n = ps.n_owned();
