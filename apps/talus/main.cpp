@@ -164,7 +164,7 @@ struct RunCommand {
     opt.threads = cmd->count("--threads") ? threads_for(threads) : 0;
     opt.progress = !quiet && talus::processes::rank() == 0;  // one progress line, not one a rank
     const auto summary = talus::run_simulation(cfg, opt);
-    if (!quiet) print_results(cfg, summary);
+    if (!quiet && talus::processes::rank() == 0) print_results(cfg, summary);  // (one report, not one a rank)
     return 0;
   }
 

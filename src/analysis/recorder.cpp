@@ -118,6 +118,22 @@ struct LoadMember {
 
 }  // namespace
 
+std::string sample_bytes(const FlumeSample& s) {
+  BinaryWriter w;
+  w.section("sample");
+  SaveMember{w}(s);
+  return w.finish();
+}
+
+FlumeSample sample_from_bytes(std::string bytes) {
+  BinaryReader r(std::move(bytes), "the sample of rank 0");
+  r.section("sample");
+  FlumeSample s;
+  LoadMember{r}(s);
+  r.finish();
+  return s;
+}
+
 FlumeRecorder::FlumeRecorder(const std::filesystem::path& out_dir, const RecorderSetup& setup)
     : setup_(setup),
       timeseries_(out_dir / "timeseries.csv", timeseries_columns()),

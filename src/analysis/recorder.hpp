@@ -44,6 +44,11 @@ struct FlumeSample {
   }
 };
 
+/// A sample as bytes and back, bit for bit (what rank 0, which measures, sends the other ranks);
+/// sample_from_bytes refuses bytes that are not a whole sample.
+std::string sample_bytes(const FlumeSample& s);
+FlumeSample sample_from_bytes(std::string bytes);
+
 /// Fixed by the geometry: how forces are split and where the flow meets the structure.
 ///
 /// "Just before impact" is when the front reaches plane U (the upstream face of region U, on the

@@ -129,8 +129,17 @@ class Comm {
   virtual void bounds(Vec3& /*lo*/, Vec3& /*hi*/) {}
   /// Every process's rows, on every process, in increasing id (sort_by_id).
   virtual void gather_by_id(IdRows& rows) { sort_by_id(rows); }
+  /// Every process's rows on rank 0 alone, in increasing id; the others' become empty. With
+  /// share_first, a sum in id order that rank 0 adds up and sends, where gather_by_id would put
+  /// every row on every rank.
+  virtual void collect_by_id(IdRows& rows) { sort_by_id(rows); }
+  /// Rank 0's `values` on every process (each passes as many).
+  virtual void share_first(std::span<Real> /*values*/) {}
   /// Every process's bytes, on every process, one after the other in rank order.
   virtual std::vector<std::byte> gather_bytes(const std::vector<std::byte>& mine) { return mine; }
+  /// Every process's bytes one after the other in rank order, on rank 0 alone (the others get
+  /// none): what the files need, without a copy of it on every rank.
+  virtual std::vector<std::byte> collect_bytes(const std::vector<std::byte>& mine) { return mine; }
   /// Sends to[s] to neighbour s and returns what each neighbour sent this one (distributed only).
   virtual NeighbourBytes swap(const NeighbourBytes& /*to*/) { return {}; }
   /// Sends to[s] by route s of the last exchange (ExchangeResult::departed) and returns what came

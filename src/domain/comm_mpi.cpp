@@ -398,32 +398,56 @@ std::size_t MpiComm::gather_counts(int mine, std::vector<int>& counts, std::vect
   return total;
 }
 
-void MpiComm::gather_by_id(IdRows& rows) {
+void MpiComm::gather_by_id(IdRows& rows) { gather_rows(rows, true); }
+void MpiComm::collect_by_id(IdRows& rows) { gather_rows(rows, false); }
+
+void MpiComm::gather_rows(IdRows& rows, bool everyone) {
   const MpiClock clock{traffic_.mpi_s};
   ++traffic_.collectives;
   const int mine = static_cast<int>(rows.size());
   std::vector<int> counts, displs;
+  const bool here = everyone || rank_ == 0;  // (the counts are on every rank: one Allgather)
   const std::size_t total = gather_counts(mine, counts, displs);
   check_count(total * rows.width * sizeof(Real));
   IdRows all;
   all.width = rows.width;
-  all.id.resize(total);
-  all.values.resize(total * rows.width);
+  if (here) {
+    all.id.resize(total);
+    all.values.resize(total * rows.width);
+  }
   static_assert(sizeof(ParticleId) == sizeof(std::uint32_t));
-  MPI_Allgatherv(rows.id.data(), mine, MPI_UINT32_T, all.id.data(), counts.data(), displs.data(),
-                 MPI_UINT32_T, comm_);
+  const auto gather = [&](const void* send, int n, MPI_Datatype type, void* recv) {
+    if (everyone)
+      MPI_Allgatherv(send, n, type, recv, counts.data(), displs.data(), type, comm_);
+    else
+      MPI_Gatherv(send, n, type, recv, counts.data(), displs.data(), type, 0, comm_);
+  };
+  gather(rows.id.data(), mine, MPI_UINT32_T, all.id.data());
   const int w = static_cast<int>(rows.width);
   for (int r = 0; r < size_; ++r) {
     counts[static_cast<std::size_t>(r)] *= w;
     displs[static_cast<std::size_t>(r)] *= w;
   }
-  MPI_Allgatherv(rows.values.data(), mine * w, MPI_DOUBLE, all.values.data(), counts.data(), displs.data(),
-                 MPI_DOUBLE, comm_);
+  gather(rows.values.data(), mine * w, MPI_DOUBLE, all.values.data());
   sort_by_id(all);
   rows = std::move(all);
 }
 
+void MpiComm::share_first(std::span<Real> values) {
+  const MpiClock clock{traffic_.mpi_s};
+  ++traffic_.collectives;
+  check_count(values.size() * sizeof(Real));
+  MPI_Bcast(values.data(), static_cast<int>(values.size()), MPI_DOUBLE, 0, comm_);
+}
+
 std::vector<std::byte> MpiComm::gather_bytes(const std::vector<std::byte>& mine) {
+  return bytes_to(mine, true);
+}
+std::vector<std::byte> MpiComm::collect_bytes(const std::vector<std::byte>& mine) {
+  return bytes_to(mine, false);
+}
+
+std::vector<std::byte> MpiComm::bytes_to(const std::vector<std::byte>& mine, bool everyone) {
   const MpiClock clock{traffic_.mpi_s};
   ++traffic_.collectives;
   check_count(mine.size());
@@ -431,8 +455,11 @@ std::vector<std::byte> MpiComm::gather_bytes(const std::vector<std::byte>& mine)
   std::vector<int> counts, displs;
   const std::size_t total = gather_counts(n, counts, displs);
   check_count(total);
-  std::vector<std::byte> all(total);
-  MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, comm_);
+  std::vector<std::byte> all(everyone || rank_ == 0 ? total : 0);
+  if (everyone)
+    MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, comm_);
+  else
+    MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, 0, comm_);
   return all;
 }
 

@@ -50,7 +50,10 @@ class MpiComm final : public Comm {
   std::uint64_t sum_all(std::uint64_t v) override;
   void bounds(Vec3& lo, Vec3& hi) override;
   void gather_by_id(IdRows& rows) override;
+  void collect_by_id(IdRows& rows) override;
+  void share_first(std::span<Real> values) override;
   std::vector<std::byte> gather_bytes(const std::vector<std::byte>& mine) override;
+  std::vector<std::byte> collect_bytes(const std::vector<std::byte>& mine) override;
   NeighbourBytes swap(const NeighbourBytes& to) override;
   std::vector<std::vector<std::byte>> route(const std::vector<std::vector<std::byte>>& to) override;
   /// From the measured work of every rank, binned along x (a histogram reduced to rank 0), rank
@@ -81,6 +84,9 @@ class MpiComm final : public Comm {
   NeighbourBytes swap(const NeighbourBytes& to, std::optional<std::array<std::size_t, 2>> expect);
   /// Every rank's count of `mine` (Allgather), their offsets one after the other, and the total.
   std::size_t gather_counts(int mine, std::vector<int>& counts, std::vector<int>& displs);
+  /// gather_by_id (`everyone`) or collect_by_id; gather_bytes or collect_bytes.
+  void gather_rows(IdRows& rows, bool everyone);
+  std::vector<std::byte> bytes_to(const std::vector<std::byte>& mine, bool everyone);
   /// The periodic images along y and z that build_ghosts makes here.
   void add_images(ParticleStore& ps, const Box& box, Real cutoff);
   MPI_Comm comm_;

@@ -604,11 +604,15 @@ std::vector<Vec3> System::wall_force() const {
       const Vec3& f = wall_list_.force[e];
       rows.add(ps_.id[i], {static_cast<Real>(wall_list_.wall[e]), f.x, f.y, f.z});
     }
-  comm_->gather_by_id(rows);
+  comm_->collect_by_id(rows);  // rank 0 adds them up, and sends the totals
   for (std::size_t k = 0; k < rows.size(); ++k) {
     const Real* r = rows.row(k);
     total[static_cast<std::size_t>(r[0])] -= Vec3{r[1], r[2], r[3]};
   }
+  std::vector<Real> flat;
+  for (const Vec3& f : total) flat.insert(flat.end(), {f.x, f.y, f.z});
+  comm_->share_first(flat);
+  for (std::size_t w = 0; w < total.size(); ++w) total[w] = {flat[3 * w], flat[3 * w + 1], flat[3 * w + 2]};
   return total;
 }
 
@@ -631,24 +635,36 @@ Energy System::kinetic_energy() const {
   rows.width = 2;
   for (std::size_t i = 0; i < ps_.n_owned(); ++i)
     if (!ps_.fixed[i]) rows.add(ps_.id[i], {translational(i), rotational(i)});
-  comm_->gather_by_id(rows);
+  comm_->collect_by_id(rows);  // rank 0 adds them up, and sends the sums
   for (std::size_t k = 0; k < rows.size(); ++k) {
     e.translational += rows.row(k)[0];
     e.rotational += rows.row(k)[1];
   }
-  return e;
+  Real sums[2] = {e.translational, e.rotational};
+  comm_->share_first(sums);
+  return {sums[0], sums[1]};
 }
 
-const ParticleStore& System::all_particles() const {
-  if (!comm_->distributed()) return ps_;
+std::vector<std::byte> System::pack_owned() const {
   std::vector<std::byte> mine;
   mine.reserve(ps_.n_owned() * ParticleStore::packed_size());
   for (std::size_t i = 0; i < ps_.n_owned(); ++i) ps_.pack(i, mine);
-  const std::vector<std::byte> all = comm_->gather_bytes(mine);
-  gathered_ = ParticleStore{};
+  return mine;
+}
+
+ParticleStore System::writer_particles(const std::vector<std::byte>& mine) const {
+  const std::vector<std::byte> all = comm_->collect_bytes(mine);
+  ParticleStore out;
   const std::size_t size = ParticleStore::packed_size();
-  for (std::size_t b = 0; b + size <= all.size(); b += size) gathered_.unpack(all.data() + b, false);
-  gathered_.permute_owned(gathered_.by_id());
+  for (std::size_t b = 0; b + size <= all.size(); b += size) out.unpack(all.data() + b, false);
+  out.permute_owned(out.by_id());
+  return out;
+}
+
+const ParticleStore& System::writer_particles() const {
+  if (!comm_->distributed()) return ps_;
+  gathered_ = ParticleStore{};  // (the last one's memory goes before the new one is made)
+  gathered_ = writer_particles(pack_owned());
   return gathered_;
 }
 

@@ -59,9 +59,10 @@ class System {
   /// Writes the whole dynamic state, the same on any number of processes: every owned particle
   /// in increasing id (with the forces of the last evaluation), its position at the last build,
   /// every contact history by particle ids, the clock, counters, gravity and wall lifetimes
-  /// (collective over ranks; system_state.cpp). A System built from the same configuration that
-  /// reads it with resume() instead of setup(), on any number of processes, continues bit for
-  /// bit as this one would.
+  /// (collective over ranks, and written whole on rank 0 alone, which writes the file: the other
+  /// ranks' writers get the particles and histories of none; system_state.cpp). A System built from the same
+  /// configuration that reads it with resume() instead of setup(), on any number of processes, continues bit
+  /// for bit as this one would.
   void save_state(BinaryWriter& w) const;
   /// Instead of setup(): restores a state written by save_state(), and builds the lists of the
   /// last build again from its positions (the same lists, order and ghosts on any number of
@@ -126,10 +127,19 @@ class System {
   /// This process's particles (owned, then ghosts).
   ParticleStore& particles() { return ps_; }
   const ParticleStore& particles() const { return ps_; }
-  /// Every process's owned particles: this process's own on one process; over MPI ranks, all of
-  /// them gathered to every rank in increasing id, valid until the next call (collective; for the
-  /// outputs and measurements, which then see what one process would).
-  const ParticleStore& all_particles() const;
+  /// Every process's owned particles, for the files and the measurements: on one process its
+  /// store itself; over MPI ranks, gathered to rank 0 in increasing id, valid until the next call,
+  /// and empty on the other ranks, which write nothing (io::writes_files). Rank 0 measures and
+  /// sends the others what they decide by (FlumeRun::sample), so that no rank holds a copy of
+  /// every particle. Collective.
+  const ParticleStore& writer_particles() const;
+  /// This process's owned particles, packed (ParticleStore::pack): a share of a state to keep on
+  /// each rank (RunLoop's last good one), for writer_particles(packed) to gather when it is
+  /// written.
+  std::vector<std::byte> pack_owned() const;
+  /// The particles that every process packed (pack_owned; `mine` this one's), on rank 0 in
+  /// increasing id; empty on the other ranks. Collective.
+  ParticleStore writer_particles(const std::vector<std::byte>& mine) const;
   const Box& box() const { return box_; }
   const std::vector<Wall>& walls() const { return walls_; }
   const ContactTable& contacts() const { return table_; }
@@ -321,7 +331,7 @@ class System {
   std::vector<std::uint32_t> record_slot_, record_owner_;
   std::vector<RecordTerm> records_, grouped_records_;
   std::vector<std::uint32_t> record_start_;
-  mutable ParticleStore gathered_;  // all_particles over ranks
+  mutable ParticleStore gathered_;  // writer_particles over ranks (rank 0's)
   Split split_;
   ThreadBalance balance_;
   Timers timers_;

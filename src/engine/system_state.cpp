@@ -33,7 +33,7 @@ bool wall_key_less(const SavedWallContact& x, const SavedWallContact& y) {
 bool finite(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 // Every process's pairs with a history (as PairList::save_history keeps them: the touching pairs
-// whose slot holds anything), by ids, in increasing (a, b).
+// whose slot holds anything), by ids, in increasing (a, b), on rank 0 (which writes the file).
 void write_pair_histories(BinaryWriter& w, const PairList& pairs, const ParticleStore& ps, Comm& comm) {
   const std::size_t hs = pairs.history_size();
   std::vector<std::byte> mine;
@@ -43,7 +43,7 @@ void write_pair_histories(BinaryWriter& w, const PairList& pairs, const Particle
       put_bytes(mine, PairRecord{ps.id[i], ps.id[pairs.j[p]]});
       for (std::size_t h = 0; h < hs; ++h) put_bytes(mine, pairs.slot(p)[h]);
     }
-  const std::vector<std::byte> all_pairs = comm.gather_bytes(mine);
+  const std::vector<std::byte> all_pairs = comm.collect_bytes(mine);
   const std::size_t record = sizeof(PairRecord) + hs * sizeof(Real);
   std::vector<std::size_t> at(all_pairs.size() / record);
   for (std::size_t k = 0; k < at.size(); ++k) at[k] = k * record;
@@ -65,7 +65,7 @@ void write_pair_histories(BinaryWriter& w, const PairList& pairs, const Particle
   w.vector(history);
 }
 
-// Every process's wall contacts with a history, in increasing (id, wall, primitive).
+// Every process's wall contacts with a history, in increasing (id, wall, primitive), on rank 0.
 void write_wall_histories(BinaryWriter& w, const WallContactList& walls_list, const ParticleStore& ps,
                           Comm& comm) {
   std::vector<std::byte> mine_walls;
@@ -75,7 +75,7 @@ void write_wall_histories(BinaryWriter& w, const WallContactList& walls_list, co
     put_bytes(mine_walls, c.prim);
     put_bytes(mine_walls, c.state);
   }
-  const std::vector<std::byte> all_walls = comm.gather_bytes(mine_walls);
+  const std::vector<std::byte> all_walls = comm.collect_bytes(mine_walls);
   std::vector<SavedWallContact> walls;
   for (const std::byte* p = all_walls.data(); p < all_walls.data() + all_walls.size();) {
     SavedWallContact c{};
@@ -205,10 +205,10 @@ void System::save_state(BinaryWriter& w) const {
   built.width = 3;
   for (std::size_t i = 0; i < x_built_.size() && i < ps_.n_owned(); ++i)
     built.add(ps_.id[i], {x_built_[i].x, x_built_[i].y, x_built_[i].z});
-  comm_->gather_by_id(built);
+  comm_->collect_by_id(built);
   ParticleStore owned;
   if (comm_->distributed()) {
-    owned = all_particles();
+    owned = writer_particles(pack_owned());  // (rank 0 writes the file; the others hold none)
   } else {
     owned = ps_;
     owned.clear_ghosts();

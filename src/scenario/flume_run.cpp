@@ -17,6 +17,7 @@
 #include "analysis/recorder.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
+#include "domain/comm.hpp"
 #include "io/atomic_file.hpp"
 #include "io/particle_csv.hpp"
 #include "io/vtk.hpp"
@@ -101,7 +102,7 @@ class FlumeRun final : public StageHooks {
   }
   void write_deadzone(const System& sys, Real after) const;
   void picture(const System& sys, const std::string& stem, const std::string& title);
-  void animation_frame(const System& sys, Real after);
+  void animation_frame(const ParticleStore& ps, Real after);
   void animation();
   /// A flume writes VTK snapshots unless told otherwise (`output.vtk_interval = 0`): what a user
   /// opens in ParaView after the built-in quick look.
@@ -163,7 +164,7 @@ void FlumeRun::checkpoint(const System& sys) {
 /// and the ledger from there.
 void FlumeRun::start(System& sys, bool resume) {
   const auto ledger = [&] {
-    return analysis::MassLedger(sys.all_particles(), plan_.geometry.foot.x, plan_.geometry.tip.x,
+    return analysis::MassLedger(sys.writer_particles(), plan_.geometry.foot.x, plan_.geometry.tip.x,
                                 plan_.geometry.tip.z);
   };
   if (!resume) {
@@ -212,7 +213,6 @@ analysis::RecorderSetup FlumeRun::recorder_setup() const {
 }
 
 void FlumeRun::sample(System& sys) {
-  const ParticleStore& ps = sys.all_particles();
   analysis::FlumeSample s;
   s.stage = st_.stage;
   s.time = run_time(sys);
@@ -221,38 +221,50 @@ void FlumeRun::sample(System& sys) {
   const Energy e = sys.kinetic_energy();
   s.ke_translational = e.translational;
   s.ke_rotational = e.rotational;
-  s.u = analysis::region_stats(ps, plan_.region_u);
-  s.d = analysis::region_stats(ps, plan_.region_d);
-  s.front = analysis::flow_front(ps, plan_.geometry.foot.x, f_.front_fraction);
-  s.depth_u = analysis::flow_depth(ps, plan_.region_u, f_.width, plan_.delta, f_.depth_solid_fraction);
-  for (const auto& slab : plan_.stations)
-    s.stations.push_back(analysis::flow_station(ps, slab, f_.width, plan_.delta, f_.depth_solid_fraction));
-  s.mass = ledger_->update(ps);
   const std::vector<Vec3> forces = sys.wall_force();
   const std::size_t b = wall_index(sys, "barrier"), d = wall_index(sys, "deflector");
   if (b < forces.size()) s.barrier_force = forces[b];
   if (d < forces.size()) s.deflector_force = forces[d];
+  // The measurements of the particles are rank 0's, which alone holds them all over MPI ranks
+  // (System::writer_particles); it sends the others its sample, so that every rank's recorder
+  // sees the same one and takes the same decisions (impact ends the flow stage).
+  const ParticleStore& ps = sys.writer_particles();
+  const bool measures = sys.comm().rank() == 0;
+  if (measures) {
+    s.u = analysis::region_stats(ps, plan_.region_u);
+    s.d = analysis::region_stats(ps, plan_.region_d);
+    s.front = analysis::flow_front(ps, plan_.geometry.foot.x, f_.front_fraction);
+    s.depth_u = analysis::flow_depth(ps, plan_.region_u, f_.width, plan_.delta, f_.depth_solid_fraction);
+    for (const auto& slab : plan_.stations)
+      s.stations.push_back(analysis::flow_station(ps, slab, f_.width, plan_.delta, f_.depth_solid_fraction));
+    s.mass = ledger_->update(ps);
+  }
+  if (sys.comm().size() > 1) {
+    const std::string sent = sys.comm().first_message(measures ? analysis::sample_bytes(s) : std::string());
+    if (!measures) s = analysis::sample_from_bytes(sent);
+  }
   const Real dt_sample = s.time - st_.last_sample_time_s;
   s.discharge = dt_sample > 0 ? s.mass.crossed / dt_sample : 0.0;
   st_.last_sample_time_s = s.time;
   recorder_->record(s);
-  if (s.after_release >= 0) animation_frame(sys, s.after_release);
+  if (s.after_release >= 0) animation_frame(ps, s.after_release);
 }
 
 // The frames of pictures/flow.gif: the frame of every multiple k of animation_interval that a
 // sample has passed, named by k, so that a resumed run writes on where the stopped one was.
-void FlumeRun::animation_frame(const System& sys, Real after) {
-  if (!(f_.animation_interval > 0)) return;
+void FlumeRun::animation_frame(const ParticleStore& ps, Real after) {
+  if (!(f_.animation_interval > 0) || !io::writes_files()) return;
   const auto k = static_cast<std::int64_t>(std::floor(after / f_.animation_interval + 1e-9));
   const fs::path file = opt_.out_dir / "pictures" / "frames" / fmt::format("frame_{:05d}.bin", k);
   if (fs::exists(file)) return;
-  if (io::writes_files()) fs::create_directories(file.parent_path());
-  analysis::write_side_frame(file, sys.all_particles());
+  fs::create_directories(file.parent_path());
+  analysis::write_side_frame(file, ps);
 }
 
 // pictures/flow.gif from the frames written: at half speed, coloured by speed up to about the
 // speed of a frictionless slide from the back of the hopper to the barrier, sqrt(2 g L sin theta).
 void FlumeRun::animation() {
+  if (!io::writes_files()) return;  // (the frames are rank 0's)
   const fs::path dir = opt_.out_dir / "pictures";
   std::error_code ec;
   std::vector<std::string> files;
@@ -279,8 +291,8 @@ void FlumeRun::animation() {
 
 void FlumeRun::write_deadzone(const System& sys, Real after) const {
   const std::string t = fmt::format("{:.3f}", after);
-  const auto line = analysis::deadzone_surface(sys.all_particles(), 0.0, plan_.geometry.foot.x, plan_.delta,
-                                               f_.deadzone_speed);
+  const auto line = analysis::deadzone_surface(sys.writer_particles(), 0.0, plan_.geometry.foot.x,
+                                               plan_.delta, f_.deadzone_speed);
   const Real D = f_.gate_to_barrier;
   std::string csv = "x_m,z_m,x_from_gate_over_gate_to_barrier,z_over_gate_to_barrier,static_particles\n";
   for (const auto& p : line)
@@ -299,11 +311,11 @@ void FlumeRun::picture(const System& sys, const std::string& stem, const std::st
   const bool gate = sys.walls()[wall_index(sys, "gate")].active_at(sys.time());
   // Up to the highest grain (not the tall hopper walls of the fill column), the structure always in.
   Real z_hi = plan_.geometry.highest + 2 * plan_.delta;
-  const ParticleStore& ps = sys.all_particles();
+  const ParticleStore& ps = sys.writer_particles();
   for (std::size_t i = 0; i < ps.n_owned(); ++i)
     z_hi = std::max(z_hi, ps.x[i].z + ps.radius[i] + plan_.delta);
-  if (analysis::side_view(dir, stem, sys.all_particles(), side_segments(plan_, gate), title,
-                          -f_.hopper_length - plan_.delta, plan_.channel_end, z_hi))
+  if (analysis::side_view(dir, stem, ps, side_segments(plan_, gate), title, -f_.hopper_length - plan_.delta,
+                          plan_.channel_end, z_hi))
     st_.pictures.push_back((dir / (stem + ".png")).string());
 }
 
@@ -388,17 +400,17 @@ Real FlumeRun::settle(RunLoop& loop, System& sys) {
 /// settled_state.csv and .json, the stage ends, the clock offsets of the flow system.
 void FlumeRun::write_settled(const System& sys, Real ke_per) {
   const bool settled = ke_per < f_.settle_ke_per_particle;
-  st_.bulk_density_kg_m3 = bulk_density(sys.all_particles());
+  ParticleStore settled_ps = sys.writer_particles();  // (rank 0's: it writes the files)
+  st_.bulk_density_kg_m3 = bulk_density(settled_ps);
   st_.settled_state = (opt_.out_dir / "settled_state.csv").string();
   // Positions are wrapped into the periodic width only at neighbour rebuilds; the file must hold
   // them inside [0, width) to be read back as an insert.
-  ParticleStore settled_ps = sys.all_particles();
   settled_ps.clear_ghosts();
   for (std::size_t i = 0; i < settled_ps.n_owned(); ++i)
     settled_ps.x[i].y -= f_.width * std::floor(settled_ps.x[i].y / f_.width);
   io::write_particles_csv(st_.settled_state, settled_ps);
   const auto optional = [](const std::optional<Real>& v) { return v ? json(*v) : json(nullptr); };
-  const json meta = {{"particles", sys.all_particles().n_owned()},
+  const json meta = {{"particles", sys.n_particles()},
                      {"radius_m", f_.radius},
                      {"width_m", f_.width},
                      {"hopper_length_m", f_.hopper_length},
@@ -419,6 +431,7 @@ void FlumeRun::write_settled(const System& sys, Real ke_per) {
   st_.step_offset = sys.step_count();
   st_.stages["fill_settle_steps"] = sys.step_count();
   picture(sys, "settled", "settled hopper");
+  processes::barrier();  // the other ranks read settled_state.csv next (run_flow)
 }
 
 /// The flow's pictures and dead-zone profiles at their times after release; resuming, those the
@@ -484,8 +497,9 @@ json FlumeRun::run_flow(const RunFacts& base_facts) {
   start(sys, resume);
   first_timed_step_ = sys.step_count();  // steps before it were timed by the stopped run
   if (!resume) {
-    if (!f_.settled_state.empty()) st_.bulk_density_kg_m3 = bulk_density(sys.all_particles());
-    st_.mass_in_kg = sys.all_particles().owned_mass();
+    const ParticleStore& ps = sys.writer_particles();  // (rank 0's: it writes the summary)
+    if (!f_.settled_state.empty()) st_.bulk_density_kg_m3 = bulk_density(ps);
+    st_.mass_in_kg = ps.owned_mass();
   }
   st_.in_flow = true;
   RunLoop loop(sys, *this, clocks_, cfg_.output.interval, vtk_interval(), *snapshots_);
@@ -531,7 +545,7 @@ json FlumeRun::run_flow(const RunFacts& base_facts) {
 /// the time-series plot of any (the measurements so far are on disk whatever happens here).
 void FlumeRun::write_end_outputs(const System& sys, bool completed) {
   if (cfg_.output.write_final_state && completed)
-    io::write_particles_csv(opt_.out_dir / "final_state.csv", sys.all_particles());
+    io::write_particles_csv(opt_.out_dir / "final_state.csv", sys.writer_particles());
   if (completed) picture(sys, "side_final", "end of the run");
   animation();
   if (!f_.plots) return;

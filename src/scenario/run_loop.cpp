@@ -24,13 +24,13 @@ RunLoop::RunLoop(System& sys, StageHooks& hooks, RunClocks& clocks, double sampl
       sample_every_(steps_for(sample_interval, sys.dt())),
       vtk_every_(vtk_interval > 0 ? steps_for(vtk_interval, sys.dt()) : 0),
       snapshots_(snapshots),
-      last_good_(sys.all_particles()),
+      last_good_(sys.pack_owned()),
       last_good_time_(hooks.run_time(sys)) {}
 
 void RunLoop::sample() {
   ScopedTimer timer(sys_.timers(), Phase::output);
   hooks_.sample(sys_);
-  last_good_ = sys_.all_particles();
+  last_good_ = sys_.pack_owned();
   last_good_time_ = hooks_.run_time(sys_);
 }
 
@@ -103,7 +103,8 @@ std::int64_t RunLoop::run(const Stage& stage) {
 }
 
 void RunLoop::write_failure(const std::string& error) const {
-  io::write_particles_csv(clocks_.out_dir / "last_good_state.csv", last_good_);
+  // (every rank is here: all find an instability at once, System::report_instability)
+  io::write_particles_csv(clocks_.out_dir / "last_good_state.csv", sys_.writer_particles(last_good_));
   const nlohmann::json failure{{"error", error},
                                {"stage", stage_},
                                {"step", hooks_.run_step(sys_)},

@@ -9,6 +9,7 @@
 /// On an instability the loop writes last_good_state.csv (the particles at the last sample) and
 /// failure.json (the error, the stage, the step and time, the time of the last good state), then
 /// rethrows. On SIGINT/SIGTERM it writes a checkpoint and throws StoppedError saying how to go on.
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -94,7 +95,7 @@ class RunLoop {
   SnapshotSeries& snapshots_;
   std::vector<StepEvent> events_;
   std::string stage_;
-  ParticleStore last_good_;
+  std::vector<std::byte> last_good_;  // this rank's owned particles at the last sample, packed
   double last_good_time_;
 };
 

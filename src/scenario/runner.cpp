@@ -164,7 +164,7 @@ json rank_traffic(const System& sys) {
 json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& f) {
   const json ranks = sys.comm().size() > 1 ? rank_traffic(sys) : json();
   const Energy e = sys.kinetic_energy();
-  const ParticleStore& ps = sys.all_particles();
+  const ParticleStore& ps = sys.writer_particles();  // (the sums are rank 0's, which writes them)
   Real vx = 0;
   for (const std::uint32_t i : ps.by_id()) vx += ps.v[i].x;
   // Every segment's timing but this one's comes from the checkpoint (facts.earlier).
@@ -179,7 +179,7 @@ json run_summary(const System& sys, const DerivedQuantities& d, const RunFacts& 
       {"status", f.status},
       {"talus_version", TALUS_VERSION},
       {"simd_target", simd::active()},
-      {"particles", ps.n_owned()},
+      {"particles", sys.n_particles()},
       {"steps", sys.step_count()},
       {"timed_steps", all.timed_steps},
       {"simulated_time_s", sys.time()},
@@ -273,7 +273,7 @@ void PlainRun::start() {
     }
     sys_.comm().any(false);  // the other ranks wait for the claim (an error there ends them all)
     io::write_file_atomic(opt_.out_dir / "config.resolved.toml", config::to_toml(cfg_));
-    state_.mass_in_kg = sys_.all_particles().owned_mass();
+    state_.mass_in_kg = sys_.writer_particles().owned_mass();
     timeseries_.emplace(ts, columns());
   }
   snapshots_.emplace(opt_.out_dir, state_.snapshots);
@@ -284,7 +284,7 @@ void PlainRun::sample(System& sys) {
   const Energy e = sys.kinetic_energy();
   const double contacts = static_cast<double>(sys.pair_contacts());
   const double wall_contacts = static_cast<double>(sys.wall_contacts());
-  const ParticleStore& ps = sys.all_particles();
+  const ParticleStore& ps = sys.writer_particles();  // (rank 0 writes the row)
   const double row[] = {sys.time(),
                         static_cast<double>(sys.step_count()),
                         e.translational,
@@ -348,7 +348,7 @@ json PlainRun::finish(const std::string& status, const std::string& error) {
   clocks_.progress.finish();
   const double loop_s = seconds_since(loop_start_), wall_s = seconds_since(wall_start_);
   if (cfg_.output.write_final_state && status == "completed")
-    io::write_particles_csv(opt_.out_dir / "final_state.csv", sys_.all_particles());
+    io::write_particles_csv(opt_.out_dir / "final_state.csv", sys_.writer_particles());
   json summary = run_summary(
       sys_, built_.derived,
       {status, wall_s, loop_s, threads_, segment_timed_steps(), state_.mass_in_kg, state_.earlier_segments});

@@ -44,7 +44,7 @@ void SnapshotSeries::write(const System& sys, double time) {
   }
   const std::string pname = fmt::format("vtk/particles_{:06d}.vtp", count_);
   const std::string wname = fmt::format("vtk/walls_{:06d}.vtp", count_);
-  io::write_particles_vtp(out_dir_ / pname, sys.all_particles());
+  io::write_particles_vtp(out_dir_ / pname, sys.writer_particles());
   io::write_walls_vtp(out_dir_ / wname, wall_polygons(sys));
   particles_->add(time, pname);
   walls_->add(time, wname);

@@ -44,7 +44,7 @@ int dump(int argc, char** argv) {
     const auto &x = ps.x[i], &v = ps.v[i], &w = ps.omega[i], &f = ps.f[i], &t = ps.torque[i];
     rows.add(ps.id[i], {x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z, f.x, f.y, f.z, t.x, t.y, t.z});
   }
-  sys.comm().gather_by_id(rows);
+  sys.comm().collect_by_id(rows);
   if (sys.comm().rank() != 0) return 0;
   std::FILE* out = std::fopen(argv[3], "w");
   if (!out) throw std::runtime_error(fmt::format("cannot write {}", argv[3]));

@@ -148,3 +148,18 @@ expected=$(grep -o 'particle id [0-9]*' "$work/bad.serial" | head -1)
 reports=$(grep -c "$expected " <<<"$msg" || true)
 [[ $reports == 3 ]] || { echo "FAIL: expected 3 ranks to report '$expected', got $reports:" >&2; echo "$msg" >&2; exit 1; }
 echo "unstable run: all 3 ranks stopped with '$expected' (rc $rc)"
+
+# The same unstable case through `talus run`: the failure files are one process's, byte for byte
+# (last_good_state.csv, kept as a share on each rank and gathered to rank 0 when it is written,
+# failure.json, the time series so far, the summary).
+bad=("$src/tests/data/pour.toml" --set simulation.steps=2000 --set simulation.max_velocity=0.55)
+set +e
+"$talus" -q run "${bad[@]}" --out "$work/bad_run.serial" --threads 1 2>/dev/null
+rc1=$?
+mpi 3 "$talus" -q run "${bad[@]}" --out "$work/bad_run.3" --threads 1 2>/dev/null
+rc3=$?
+set -e
+[[ $rc1 == 3 && $rc3 != 0 && -s $work/bad_run.serial/last_good_state.csv ]] ||
+  { echo "FAIL: the unstable talus run: rc $rc1 on one process, $rc3 on 3 ranks (expected 3 and an error)" >&2; exit 1; }
+same_files "$work/bad_run.serial" "$work/bad_run.3" "the unstable talus run on 3 ranks"
+echo "unstable talus run on 3 ranks: the same $(wc -l <"$work/files") files as one process, last_good_state.csv among them"

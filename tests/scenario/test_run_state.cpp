@@ -2,6 +2,7 @@
 // a member added to a state and not to its list must fail here, not vanish on --resume.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 
 #include "analysis/recorder.hpp"
@@ -38,6 +39,34 @@ TEST(RunState, EveryMemberOfTheRecorderStateIsSaved) {
   n = 0;
   analysis::RecorderState::members(state, CountMembers{n});
   EXPECT_EQ(n, aggregate_member_count<analysis::RecorderState>());
+}
+
+// Over MPI ranks rank 0 measures and sends each sample to the others (FlumeRun::sample): every
+// member arrives with its bits, and a cut message is refused.
+TEST(RunState, FlumeSampleRoundTripsThroughBytes) {
+  analysis::FlumeSample s;
+  s.stage = "after_impact";
+  s.time = 1.25;
+  s.after_release = -0.1;
+  s.step = 250001;
+  s.ke_translational = 0.1 + 0.2;  // not a short decimal: the bits must travel, not a rounding
+  s.u.count = 7;
+  s.u.max_speed = 2.5;
+  s.front = {0.75, std::nextafter(1.5, 2.0), 12};
+  s.mass.crossed = -1e-300;
+  s.barrier_force = {1, -2, 3};
+  s.stations = {{3, 0.02, 1.1}, {0, 0, 0}};
+  const std::string bytes = analysis::sample_bytes(s);
+  const analysis::FlumeSample back = analysis::sample_from_bytes(bytes);
+  EXPECT_EQ(analysis::sample_bytes(back), bytes);
+  EXPECT_EQ(back.stage, s.stage);
+  EXPECT_EQ(back.step, s.step);
+  EXPECT_EQ(back.ke_translational, s.ke_translational);
+  EXPECT_EQ(back.front.velocity, s.front.velocity);
+  EXPECT_EQ(back.mass.crossed, s.mass.crossed);
+  ASSERT_EQ(back.stations.size(), 2u);
+  EXPECT_EQ(back.stations[0].depth, 0.02);
+  EXPECT_THROW(analysis::sample_from_bytes(bytes.substr(0, bytes.size() - 9)), InputError);
 }
 
 TEST(RunState, MemberCountSeesAnAddedMember) {
