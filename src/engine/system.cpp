@@ -645,10 +645,15 @@ Energy System::kinetic_energy() const {
   return {sums[0], sums[1]};
 }
 
+void System::pack_owned(std::vector<std::byte>& out) const {
+  out.clear();
+  out.reserve(ps_.n_owned() * ParticleStore::packed_size());
+  for (std::size_t i = 0; i < ps_.n_owned(); ++i) ps_.pack(i, out);
+}
+
 std::vector<std::byte> System::pack_owned() const {
   std::vector<std::byte> mine;
-  mine.reserve(ps_.n_owned() * ParticleStore::packed_size());
-  for (std::size_t i = 0; i < ps_.n_owned(); ++i) ps_.pack(i, mine);
+  pack_owned(mine);
   return mine;
 }
 

@@ -137,6 +137,8 @@ class System {
   /// each rank (RunLoop's last good one), for writer_particles(packed) to gather when it is
   /// written.
   std::vector<std::byte> pack_owned() const;
+  /// The same into `out` (its bytes replaced; its memory reused, so no second copy is made).
+  void pack_owned(std::vector<std::byte>& out) const;
   /// The particles that every process packed (pack_owned; `mine` this one's), on rank 0 in
   /// increasing id; empty on the other ranks. Collective.
   ParticleStore writer_particles(const std::vector<std::byte>& mine) const;

@@ -30,7 +30,7 @@ RunLoop::RunLoop(System& sys, StageHooks& hooks, RunClocks& clocks, double sampl
 void RunLoop::sample() {
   ScopedTimer timer(sys_.timers(), Phase::output);
   hooks_.sample(sys_);
-  last_good_ = sys_.pack_owned();
+  sys_.pack_owned(last_good_);
   last_good_time_ = hooks_.run_time(sys_);
 }
 
