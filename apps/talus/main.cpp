@@ -487,7 +487,8 @@ int run_command(int argc, char** argv) {
     app.exit(e);
     return 2;
   }
-  if (quiet) talus::log::set_level(talus::log::Level::warn);
+  // (-q lowers the level to warnings, never raises it: ranks other than 0 stay quiet)
+  if (quiet && talus::log::level() > talus::log::Level::warn) talus::log::set_level(talus::log::Level::warn);
   return with_exit_codes([&] {
     talus::simd::use(simd_target);
     ::setenv("TALUS_SIMD", simd_target.c_str(), 1);

@@ -92,6 +92,11 @@ flume=(--set flume.particles=300 --set flume.radius=0.004 --set flume.width=0.03
   --set "flume.deadzone_times=[0.4]" --set "flume.picture_times=[0.4]")
 run_case run_flume 2 1 "${flume[@]}"
 run_case run_flume 3 1 "${flume[@]}"
+# A warning is printed once, by rank 0, with -q as without (a flow stopped before the impact).
+mpi 2 "$talus" -q run "${flume[@]}" --set flume.flow_duration=0.05 --out "$work/warned" 2>"$work/warned.err" >/dev/null
+warned=$(grep -c "^warning: flow: flow_duration" "$work/warned.err" || true)
+[[ $warned == 1 ]] || { echo "FAIL: 2 ranks printed the warning $warned times (expected once):" >&2; cat "$work/warned.err" >&2; exit 1; }
+echo "talus -q run on 2 ranks: its warning printed once"
 # The same with the cuts moved at every check, every 200 steps: the settled and tilting hopper
 # builds seldom, so most moves come between builds (System::move_cuts_now: the last build repeated
 # under the new cuts), and the bytes stay one process's.
