@@ -416,19 +416,13 @@ void MpiComm::gather_rows(IdRows& rows, bool everyone) {
     all.values.resize(total * rows.width);
   }
   static_assert(sizeof(ParticleId) == sizeof(std::uint32_t));
-  const auto gather = [&](const void* send, int n, MPI_Datatype type, void* recv) {
-    if (everyone)
-      MPI_Allgatherv(send, n, type, recv, counts.data(), displs.data(), type, comm_);
-    else
-      MPI_Gatherv(send, n, type, recv, counts.data(), displs.data(), type, 0, comm_);
-  };
-  gather(rows.id.data(), mine, MPI_UINT32_T, all.id.data());
+  gatherv(rows.id.data(), mine, MPI_UINT32_T, all.id.data(), counts, displs, everyone);
   const int w = static_cast<int>(rows.width);
   for (int r = 0; r < size_; ++r) {
     counts[static_cast<std::size_t>(r)] *= w;
     displs[static_cast<std::size_t>(r)] *= w;
   }
-  gather(rows.values.data(), mine * w, MPI_DOUBLE, all.values.data());
+  gatherv(rows.values.data(), mine * w, MPI_DOUBLE, all.values.data(), counts, displs, everyone);
   sort_by_id(all);
   rows = std::move(all);
 }
@@ -456,11 +450,16 @@ std::vector<std::byte> MpiComm::bytes_to(const std::vector<std::byte>& mine, boo
   const std::size_t total = gather_counts(n, counts, displs);
   check_count(total);
   std::vector<std::byte> all(everyone || rank_ == 0 ? total : 0);
-  if (everyone)
-    MPI_Allgatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, comm_);
-  else
-    MPI_Gatherv(mine.data(), n, MPI_BYTE, all.data(), counts.data(), displs.data(), MPI_BYTE, 0, comm_);
+  gatherv(mine.data(), n, MPI_BYTE, all.data(), counts, displs, everyone);
   return all;
+}
+
+void MpiComm::gatherv(const void* send, int n, MPI_Datatype type, void* recv, const std::vector<int>& counts,
+                      const std::vector<int>& displs, bool everyone) {
+  if (everyone)
+    MPI_Allgatherv(send, n, type, recv, counts.data(), displs.data(), type, comm_);
+  else
+    MPI_Gatherv(send, n, type, recv, counts.data(), displs.data(), type, 0, comm_);
 }
 
 NeighbourBytes MpiComm::swap(const NeighbourBytes& to) { return swap(to, std::nullopt); }

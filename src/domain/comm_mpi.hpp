@@ -87,6 +87,9 @@ class MpiComm final : public Comm {
   /// gather_by_id (`everyone`) or collect_by_id; gather_bytes or collect_bytes.
   void gather_rows(IdRows& rows, bool everyone);
   std::vector<std::byte> bytes_to(const std::vector<std::byte>& mine, bool everyone);
+  /// MPI_Allgatherv (`everyone`) or MPI_Gatherv to rank 0 of `n` elements of `type` a rank.
+  void gatherv(const void* send, int n, MPI_Datatype type, void* recv, const std::vector<int>& counts,
+               const std::vector<int>& displs, bool everyone);
   /// The periodic images along y and z that build_ghosts makes here.
   void add_images(ParticleStore& ps, const Box& box, Real cutoff);
   MPI_Comm comm_;

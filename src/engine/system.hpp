@@ -60,9 +60,9 @@ class System {
   /// in increasing id (with the forces of the last evaluation), its position at the last build,
   /// every contact history by particle ids, the clock, counters, gravity and wall lifetimes
   /// (collective over ranks, and written whole on rank 0 alone, which writes the file: the other
-  /// ranks' writers get the particles and histories of none; system_state.cpp). A System built from the same
-  /// configuration that reads it with resume() instead of setup(), on any number of processes, continues bit
-  /// for bit as this one would.
+  /// ranks' writers get the particles and histories of none; system_state.cpp). A System built
+  /// from the same configuration that reads it with resume() instead of setup(), on any number
+  /// of processes, continues bit for bit as this one would.
   void save_state(BinaryWriter& w) const;
   /// Instead of setup(): restores a state written by save_state(), and builds the lists of the
   /// last build again from its positions (the same lists, order and ghosts on any number of
