@@ -5,6 +5,7 @@
 
 #include <omp.h>
 
+#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <type_traits>
@@ -210,40 +211,112 @@ struct OnePair {
 
 /// A vector of closed pairs, one a lane, for VecLanes: the numbers are filled one lane at a time
 /// by the caller and every array is gathered from them. Lanes past the last pair repeat it, so
-/// that every gather reads a real pair and the scatters write its history twice, alike.
+/// that every load reads a real pair and the stores write its history twice, alike.
 struct LaneBatch {
   using L = VecLanes<DReal>;
   using T = L::T;
   using V3 = L::V3;
   static constexpr std::size_t kRow = sizeof(ContactParams) / sizeof(Real);
   static_assert(sizeof(ContactParams) % sizeof(Real) == 0, "ContactParams rows are read by Real");
-  HWY_ALIGN std::int64_t at[kSides][kMaxRealLanes];  // particle and pair numbers
-  // 3 times those: a Vec3's first Real; for kPair the first Real of the pair's history slot
+  HWY_ALIGN std::int64_t at[2][kMaxRealLanes];  // i's and k's numbers (kI, kK)
+  // 3 times each side's number: a Vec3's first Real; for kPair the first Real of the pair's
+  // history slot (read one lane at a time)
   HWY_ALIGN std::int64_t at3[kSides][kMaxRealLanes];
   HWY_ALIGN std::int64_t row[kMaxRealLanes];  // the pair's ContactParams, in Reals
-  // the pair's flags as lanes of all ones or zero (a load is a mask: no bits to expand)
-  HWY_ALIGN std::int64_t tensile[kMaxRealLanes], rotate[kMaxRealLanes];
-  HWY_ALIGN std::int64_t only_i_fixed[kMaxRealLanes], only_k_fixed[kMaxRealLanes];
+  // the pairs' flags, a bit a lane in the first byte (the bytes LoadMaskBits may read)
+  std::uint8_t tensile[8], rotate[8], only_i_fixed[8], only_k_fixed[8];
 
+#if HWY_MAX_BYTES >= 32 && !HWY_HAVE_SCALABLE
+  using V3x4 = HWY_NAMESPACE::V3<hn::Vec<hn::CappedTag<Real, 4>>>;
+#endif
   static hn::Vec<hn::RebindToSigned<DReal>> index(const std::int64_t* a) {
     return hn::Load(hn::RebindToSigned<DReal>(), a);
   }
-  T real(const Real* base, Side s) const { return hn::GatherIndex(DReal(), base, index(at[s])); }
+  TALUS_INLINE T real(const Real* base, Side s) const {
+    if (one_sphere) return hn::Set(DReal(), base[0]);
+    return hn::GatherIndex(DReal(), base, index(at[s]));  // (the law reads i's and k's)
+  }
+  /// Whether every particle has particle 0's radius and mass (the two arrays real() reads): then
+  /// they are read there, and what the law computes from them alone is the same for every pair.
+  bool one_sphere = false;
   /// Three Reals from b at each lane's at3[s].
-  V3 reals3(const Real* b, Side s) const {
+  TALUS_INLINE V3 reals3(const Real* b, Side s) const {
+#if HWY_MAX_BYTES >= 32 && !HWY_HAVE_SCALABLE
+    // Where a vector holds 4 or 8 Reals: each lane's three as one row of four (the fourth masked
+    // off, so nothing past the array is read), four rows transposed at a time: the same Reals as
+    // three gathers, for less (with put_history's stores, 10 % of BM_PairForces on an AMD EPYC).
+    const hn::CappedTag<Real, 4> d4;
+    const auto three = hn::FirstN(d4, 3);
+    auto quad = [&](std::size_t l) {  // lanes l .. l + 3
+      const auto r0 = hn::MaskedLoad(three, d4, b + at3[s][l]),
+                 r1 = hn::MaskedLoad(three, d4, b + at3[s][l + 1]);
+      const auto r2 = hn::MaskedLoad(three, d4, b + at3[s][l + 2]),
+                 r3 = hn::MaskedLoad(three, d4, b + at3[s][l + 3]);
+      // [x0 x1 z0 z1], [y0 y1 - -], [x2 x3 z2 z3], [y2 y3 - -]
+      const auto t0 = hn::InterleaveLower(d4, r0, r1), t1 = hn::InterleaveUpper(d4, r0, r1);
+      const auto t2 = hn::InterleaveLower(d4, r2, r3), t3 = hn::InterleaveUpper(d4, r2, r3);
+      return V3x4{hn::ConcatLowerLower(d4, t2, t0), hn::ConcatLowerLower(d4, t3, t1),
+                  hn::ConcatUpperUpper(d4, t2, t0)};
+    };
+#if HWY_MAX_BYTES == 32
+    return quad(0);
+#else
+    static_assert(hn::MaxLanes(DReal()) == 8, "rows of four fill 4 or 8 lanes");
+    const V3x4 lo = quad(0), hi = quad(4);
+    return {hn::Combine(DReal(), hi.x, lo.x), hn::Combine(DReal(), hi.y, lo.y),
+            hn::Combine(DReal(), hi.z, lo.z)};
+#endif
+#else
     const auto i3 = index(at3[s]);
     return {hn::GatherIndex(DReal(), b, i3), hn::GatherIndex(DReal(), b + 1, i3),
             hn::GatherIndex(DReal(), b + 2, i3)};
+#endif
   }
-  V3 vec3(const Vec3* base, Side s) const { return reals3(&base->x, s); }
-  V3 history(const Real* base, std::size_t offset) const { return reals3(base + offset, kPair); }
-  void put_history(Real* base, std::size_t offset, const V3& a) const {
-    const auto i3 = index(at3[kPair]);
+  TALUS_INLINE V3 vec3(const Vec3* base, Side s) const { return reals3(&base->x, s); }
+  TALUS_INLINE V3 history(const Real* base, std::size_t offset) const { return reals3(base + offset, kPair); }
+  TALUS_INLINE void put_history(Real* base, std::size_t offset, const V3& a) const {
     Real* b = base + offset;
+#if HWY_MAX_BYTES >= 32 && !HWY_HAVE_SCALABLE
+    // The inverse of reals3's transpose: four lanes' three Reals as rows, each stored alone
+    // (scatters are slower still than gathers).
+    const hn::CappedTag<Real, 4> d4;
+    auto quad = [&](std::size_t l, hn::Vec<decltype(d4)> x, hn::Vec<decltype(d4)> y,
+                    hn::Vec<decltype(d4)> z) {
+      // [x0 y0 x2 y2], [x1 y1 x3 y3], [z0 z0 z2 z2], [z1 z1 z3 z3]
+      const auto t0 = hn::InterleaveLower(d4, x, y), t1 = hn::InterleaveUpper(d4, x, y);
+      const auto t2 = hn::InterleaveLower(d4, z, z), t3 = hn::InterleaveUpper(d4, z, z);
+      store3(hn::ConcatLowerLower(d4, t2, t0), b + at3[kPair][l]);
+      store3(hn::ConcatLowerLower(d4, t3, t1), b + at3[kPair][l + 1]);
+      store3(hn::ConcatUpperUpper(d4, t2, t0), b + at3[kPair][l + 2]);
+      store3(hn::ConcatUpperUpper(d4, t3, t1), b + at3[kPair][l + 3]);
+    };
+#if HWY_MAX_BYTES == 32
+    quad(0, a.x, a.y, a.z);
+#else
+    const hn::Half<DReal> dh;
+    quad(0, hn::LowerHalf(dh, a.x), hn::LowerHalf(dh, a.y), hn::LowerHalf(dh, a.z));
+    quad(4, hn::UpperHalf(dh, a.x), hn::UpperHalf(dh, a.y), hn::UpperHalf(dh, a.z));
+#endif
+#else
+    const auto i3 = index(at3[kPair]);
     hn::ScatterIndex(a.x, DReal(), b, i3);
     hn::ScatterIndex(a.y, DReal(), b + 1, i3);
     hn::ScatterIndex(a.z, DReal(), b + 2, i3);
+#endif
   }
+#if HWY_MAX_BYTES >= 32 && !HWY_HAVE_SCALABLE
+  /// The first three Reals of a row of four, at p (and nothing past them).
+  TALUS_INLINE static void store3(hn::Vec<hn::CappedTag<Real, 4>> row, Real* p) {
+    const hn::CappedTag<Real, 4> d4;
+#if HWY_MAX_BYTES == 64
+    hn::BlendedStore(row, hn::FirstN(d4, 3), d4, p);  // a masked store: as fast as a plain one
+#else
+    const hn::Half<decltype(d4)> d2;  // (AVX2's masked store is no plain store: two plain ones)
+    hn::StoreU(hn::LowerHalf(d2, row), d2, p);
+    p[2] = hn::GetLane(hn::UpperHalf(d2, row));
+#endif
+  }
+#endif
   /// Whether every lane's pair has the same ContactParams (one material pair: most beds).
   bool one_row = false;
   /// The field at `offset` of each lane's ContactParams: one value for all where the rows agree.
@@ -252,7 +325,7 @@ struct LaneBatch {
     if (one_row) return hn::Set(DReal(), base[row[0]]);
     return hn::GatherIndex(DReal(), base, index(row));
   }
-  static L::M mask(const std::int64_t* flags) { return hn::MaskFromVec(hn::BitCast(DReal(), index(flags))); }
+  static L::M mask(const std::uint8_t* bits) { return hn::LoadMaskBits(DReal(), bits); }
 
   /// Only the fields that the chosen sub-models read are gathered: gathers are slow. The flags
   /// come as masks, filled with the numbers.
@@ -348,25 +421,20 @@ TALUS_INLINE BasicContactOutput<L> closed_pair(const G& g, const PairArrays& a, 
 struct ClosedArrays {
   const PairArrays& arrays;
   const std::uint8_t* __restrict fixed;
+  // every particle (ghosts too) of one material, radius and mass, and none fixed: every pair has
+  // one ContactParams row (uniform_row, that material's with itself) and no fixed side
+  bool uniform;
+  std::uint32_t uniform_row;
   const std::uint32_t* __restrict partner;
   const std::uint32_t* __restrict rows;
   const std::uint32_t* __restrict pairs;
   std::size_t m;
 };
 
-/// The per-pair steps that both loops of stage 1b share (lambdas of i_sides, inlined).
-template <class Moving, class Fetch, class Take, class Row>
-struct PairOps {
-  Moving& moving;      // moving(k): the particle whose velocity and spin are k's
-  Fetch& fetch_ahead;  // fetch_ahead(pair): prefetch a closed pair ahead
-  Take& take;          // take(c, f_i, t_i, t_j): the result of closed pair c, in pair order
-  Row& param_row;      // param_row(i, k): the pair's row of the ContactTable
-};
-
 // Stage 1b in lanes: a vector of closed pairs at a time; `take` then takes them one by one in
-// pair order.
-template <class Normal, class Rolling, class Ops>
-HWY_INLINE void lane_pairs(const ClosedArrays& c, Real dt, Ops& ops) {
+// pair order. kUniform: c.uniform, so that the lanes skip the materials and the fixed flags.
+template <class Normal, class Rolling, bool kUniform, class Ops>
+HWY_INLINE void lane_pairs_of(const ClosedArrays& c, Real dt, Ops& ops) {
   constexpr std::size_t kSlot = HistoryLayout<Normal, Rolling>::kSize;
   using L = LaneBatch::L;
   const std::size_t width = hn::Lanes(DReal()), m = c.m;
@@ -377,36 +445,53 @@ HWY_INLINE void lane_pairs(const ClosedArrays& c, Real dt, Ops& ops) {
   const std::uint32_t* __restrict const partner = c.partner;
   LaneBatch b;
   b.table = params;
-  HWY_ALIGN Real out[9][kMaxRealLanes];
+  // kUniform: one row for every lane, its flags in every lane, no fixed side
+  const ContactParams& row = params[c.uniform_row];
+  b.one_row = b.one_sphere = kUniform;
+  b.row[0] = static_cast<std::int64_t>(c.uniform_row * LaneBatch::kRow);
+  const std::uint32_t all = (1u << width) - 1;
   for (std::size_t c0 = 0; c0 < m; c0 += width) {
     const std::size_t used = std::min(width, m - c0);
+    std::uint32_t tensile = Normal::of(row).tensile ? all : 0,
+                  rotate = row.tangential.rotate_history ? all : 0;
+    std::uint32_t only_i_fixed = 0, only_k_fixed = 0;
+    if constexpr (!kUniform) tensile = rotate = 0;
     for (std::size_t l = 0; l < width; ++l) {
       const std::size_t e = c0 + std::min(l, used - 1);  // past the end: the last pair again
       const std::uint32_t i = rows[e], p = pairs[e], k = partner[p];
-      const std::uint32_t q = ops.param_row(i, k);
       const std::uint32_t at[kSides] = {i, k, ops.moving(k), p};
-      for (int s = 0; s < kSides; ++s) {
-        b.at[s][l] = at[s];
-        b.at3[s][l] = 3 * static_cast<std::int64_t>(at[s]);
-      }
+      for (int s = 0; s < kSides; ++s) b.at3[s][l] = 3 * static_cast<std::int64_t>(at[s]);
       b.at3[kPair][l] = static_cast<std::int64_t>(kSlot) * p;
-      b.row[l] = static_cast<std::int64_t>(q * LaneBatch::kRow);
-      b.one_row = l == 0 || (b.one_row && b.row[l] == b.row[0]);
-      b.tensile[l] = -std::int64_t{Normal::of(params[q]).tensile};
-      b.rotate[l] = -std::int64_t{params[q].tangential.rotate_history};
-      b.only_i_fixed[l] = -std::int64_t{fixed[i] && !fixed[k]};
-      b.only_k_fixed[l] = -std::int64_t{fixed[k] && !fixed[i]};
+      if constexpr (!kUniform) {
+        b.at[kI][l] = i;
+        b.at[kK][l] = k;
+        const std::uint32_t q = ops.param_row(i, k);
+        b.row[l] = static_cast<std::int64_t>(q * LaneBatch::kRow);
+        b.one_row = l == 0 || (b.one_row && b.row[l] == b.row[0]);
+        tensile |= std::uint32_t{Normal::of(params[q]).tensile} << l;
+        rotate |= std::uint32_t{params[q].tangential.rotate_history} << l;
+        only_i_fixed |= std::uint32_t{fixed[i] && !fixed[k]} << l;
+        only_k_fixed |= std::uint32_t{fixed[k] && !fixed[i]} << l;
+      }
       if (c0 + width + l < m) ops.fetch_ahead(pairs[c0 + width + l]);  // the next batch's
     }
+    b.tensile[0] = static_cast<std::uint8_t>(tensile);
+    b.rotate[0] = static_cast<std::uint8_t>(rotate);
+    b.only_i_fixed[0] = static_cast<std::uint8_t>(only_i_fixed);
+    b.only_k_fixed[0] = static_cast<std::uint8_t>(only_k_fixed);
+
     const BasicContactOutput<L> r = closed_pair<Normal, Rolling, L>(
         b, c.arrays, dt, LaneBatch::mask(b.only_i_fixed), LaneBatch::mask(b.only_k_fixed));
-    const L::T parts[9] = {r.force_i.x,  r.force_i.y,  r.force_i.z,  r.torque_i.x, r.torque_i.y,
-                           r.torque_i.z, r.torque_j.x, r.torque_j.y, r.torque_j.z};
-    for (int e = 0; e < 9; ++e) hn::Store(parts[e], DReal(), out[e]);
-    for (std::size_t l = 0; l < used; ++l)
-      ops.take(c0 + l, {out[0][l], out[1][l], out[2][l]}, {out[3][l], out[4][l], out[5][l]},
-               {out[6][l], out[7][l], out[8][l]});
+    ops.take_lanes(c0, used, r);
   }
+}
+
+template <class Normal, class Rolling, class Ops>
+HWY_INLINE void lane_pairs(const ClosedArrays& c, Real dt, Ops& ops) {
+  if (c.uniform)
+    lane_pairs_of<Normal, Rolling, true>(c, dt, ops);
+  else
+    lane_pairs_of<Normal, Rolling, false>(c, dt, ops);
 }
 
 // Stage 1b one closed pair at a time (ops as lane_pairs').
@@ -434,47 +519,49 @@ HWY_INLINE void one_pairs(const ClosedArrays& c, Real dt, Ops& ops) {
   }
 }
 
-// Stage 1b: the contact law on the closed pairs of stage 1a. i's side is summed over its row's
-// closed pairs in pair order, then added to f[i]; j's side is queued for the share that owns k.
-template <class Normal, class Rolling>
-std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, Real dt, Real travel,
-                    bool fold_images, bool lanes, std::size_t begin, std::size_t end,
-                    std::vector<PairList::JSide>& queues, PairList::ClosedPairs& closed, const Split& split) {
-  constexpr std::size_t kSlot = HistoryLayout<Normal, Rolling>::kSize;  // == pl.history_size()
-  scan_rows(ps, pl, travel, kSlot, begin, end, closed);
-  const std::size_t nmat = table.n_materials();
-  const std::size_t n = ps.n_owned();
-  const std::uint32_t* __restrict const ghost_owner = ps.ghost_owner.data();
-  // Raw restrict pointers, copied into the loop's own locals: through vectors or lambda captures
-  // the compiler must reload every data pointer after each store that may alias them.
-  const PairArrays arrays{ps.x.data(),    ps.v.data(),  ps.omega.data(),  ps.radius.data(),
-                          ps.mass.data(), table.data(), pl.history.data()};
-  const MaterialIndex* __restrict const material = ps.material.data();
-  Vec3* __restrict const f = ps.f.data();
-  Vec3* __restrict const torque = ps.torque.data();
-  const std::uint32_t* __restrict const partner = pl.j.data();
-  const std::uint32_t* __restrict const rows = closed.row.data();
-  const std::uint32_t* __restrict const pairs = closed.pair.data();
-  const std::size_t m = closed.count;
+/// Where the results of stage 1b go, and what both of its loops look up on the way (`ops` of
+/// lane_pairs and one_pairs). A closed pair's result is taken in pair order: i's side summed over
+/// its row, then added to f[i]; j's side queued for the share that owns k (or owns the particle
+/// k images), and with fold_images for that particle itself: an image's force and torque are its
+/// owner's (a shifted copy).
+struct PairResults {
+  Vec3* __restrict f;
+  Vec3* __restrict torque;
+  const std::uint32_t* __restrict rows;  // the closed pairs, (rows[c], pairs[c]) for c < m
+  const std::uint32_t* __restrict pairs;
+  std::size_t m;
+  const std::uint32_t* __restrict partner;
+  const std::uint32_t* __restrict ghost_owner;
+  const MaterialIndex* __restrict material;
+  const PairArrays& arrays;
+  std::size_t n, n_materials, slot;  // owned particles, the table's materials, Reals a history
+  bool fold_images, keep_rows;
+  std::vector<PairList::JSide>& queues;
+  const Split& split;
+  Vec3 fi{}, ti{};  // the row in hand's i side so far
 
-  // A closed pair's result, in pair order: i's side summed over its row, j's side queued for
-  // the share that owns k (or owns the particle k images), and with fold_images for that
-  // particle itself: an image's force and torque are its owner's (a shifted copy).
-  Vec3 fi{}, ti{};
-  // A local image is its owner, shifted: its velocity and spin are read there (the kick refreshes
-  // only the images' positions, ParticleStore::update_image_positions), and its j side is
-  // queued for it.
-  auto moving = [&](std::uint32_t k) { return fold_images && k >= n ? ghost_owner[k - n] : k; };
-  const bool keep_rows = pl.keep_rows;
-  // The partner's velocity, spin and mass and the pair's history of a closed pair ahead (pair pn).
-  auto fetch_ahead = [&](std::uint32_t pn) {
+  /// The particle whose velocity and spin are k's: a local image is its owner, shifted (the kick
+  /// refreshes only the images' positions, ParticleStore::update_image_positions), and its j side
+  /// is queued for it.
+  TALUS_INLINE std::uint32_t moving(std::uint32_t k) const {
+    return fold_images && k >= n ? ghost_owner[k - n] : k;
+  }
+  TALUS_INLINE std::uint32_t param_row(std::uint32_t i, std::uint32_t k) const {
+    return material[i] * static_cast<std::uint32_t>(n_materials) + material[k];
+  }
+  /// The partner's velocity, spin and mass and the pair's history of a closed pair ahead (pair pn).
+  TALUS_INLINE void fetch_ahead(std::uint32_t pn) const {
     const std::uint32_t kn = partner[pn], kvn = moving(kn);
     __builtin_prefetch(&arrays.v[kvn]);
     __builtin_prefetch(&arrays.omega[kvn]);
-    __builtin_prefetch(&arrays.history[pn * kSlot]);
+    __builtin_prefetch(&arrays.history[pn * slot]);
     __builtin_prefetch(&arrays.mass[kn]);
-  };
-  auto take = [&](std::size_t c, const Vec3& force_i, const Vec3& torque_i, const Vec3& torque_j) {
+  }
+  TALUS_INLINE PairList::JSide& queue_of(std::uint32_t k) {
+    return queues[static_cast<std::size_t>(split.share_of(k < n ? k : ghost_owner[k - n]))];
+  }
+  /// Closed pair c's result.
+  TALUS_INLINE void take(std::size_t c, const Vec3& force_i, const Vec3& torque_i, const Vec3& torque_j) {
     const std::uint32_t i = rows[c], k = partner[pairs[c]];
     fi += force_i;
     ti += torque_i;
@@ -483,27 +570,131 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
       torque[i] += ti;
       fi = ti = Vec3{};
     }
-    const std::uint32_t home = k < n ? k : ghost_owner[k - n];
-    PairList::JSide& to = queues[static_cast<std::size_t>(split.share_of(home))];
-    to.k.push_back(moving(k));
-    to.force.push_back(-force_i);
-    to.torque.push_back(torque_j);
-    if (keep_rows) to.row.push_back(i);
-  };
-  auto param_row = [&](std::uint32_t i, std::uint32_t k) {
-    return material[i] * static_cast<std::uint32_t>(nmat) + material[k];
-  };
-  PairOps<decltype(moving), decltype(fetch_ahead), decltype(take), decltype(param_row)> ops{
-      moving, fetch_ahead, take, param_row};
-  const ClosedArrays c{arrays, ps.fixed.data(), partner, rows, pairs, m};
+    queue_of(k).push(moving(k), -force_i, torque_j, i, keep_rows);
+  }
+  /// The results of closed pairs c0 .. c0 + used - 1, a lane each: i's sides as take's, one by
+  /// one; the j sides appended to their queue as whole vectors where every lane's goes to one
+  /// queue (with one thread, always).
+  TALUS_INLINE void take_lanes(std::size_t c0, std::size_t used, const BasicContactOutput<LaneBatch::L>& r);
+};
+
+TALUS_INLINE void PairResults::take_lanes(std::size_t c0, std::size_t used,
+                                          const BasicContactOutput<LaneBatch::L>& r) {
+  const DReal dr;
+  HWY_ALIGN Real out[6][kMaxRealLanes];
+  hn::Store(r.force_i.x, dr, out[0]);
+  hn::Store(r.force_i.y, dr, out[1]);
+  hn::Store(r.force_i.z, dr, out[2]);
+  hn::Store(r.torque_i.x, dr, out[3]);
+  hn::Store(r.torque_i.y, dr, out[4]);
+  hn::Store(r.torque_i.z, dr, out[5]);
+  const bool one_share = split.shares() == 1;
+  int share = 0;
+  bool together = true;
+  Vec3 sum_f = fi, sum_t = ti;  // (locals, kept in registers across the lanes)
+  for (std::size_t l = 0; l < used; ++l) {
+    const std::size_t c = c0 + l;
+    const std::uint32_t i = rows[c];
+    sum_f += Vec3{out[0][l], out[1][l], out[2][l]};
+    sum_t += Vec3{out[3][l], out[4][l], out[5][l]};
+    if (c + 1 == m || rows[c + 1] != i) {
+      f[i] += sum_f;
+      torque[i] += sum_t;
+      sum_f = sum_t = Vec3{};
+    }
+    if (!one_share) {
+      const std::uint32_t k = partner[pairs[c]];
+      const int d = split.share_of(k < n ? k : ghost_owner[k - n]);
+      together = together && (l == 0 || d == share);
+      share = d;
+    }
+  }
+  fi = sum_f;
+  ti = sum_t;
+  if (!together) {
+    HWY_ALIGN Real tj[3][kMaxRealLanes];
+    hn::Store(r.torque_j.x, dr, tj[0]);
+    hn::Store(r.torque_j.y, dr, tj[1]);
+    hn::Store(r.torque_j.z, dr, tj[2]);
+    for (std::size_t l = 0; l < used; ++l) {
+      const std::uint32_t i = rows[c0 + l], k = partner[pairs[c0 + l]];
+      queue_of(k).push(moving(k), -Vec3{out[0][l], out[1][l], out[2][l]}, {tj[0][l], tj[1][l], tj[2][l]}, i,
+                       keep_rows);
+    }
+    return;
+  }
+  PairList::JSide& to = queues[static_cast<std::size_t>(share)];
+  to.make_room(hn::Lanes(dr), keep_rows);  // whole vectors stored; `used` of them kept
+  const std::size_t at = to.count;
+  hn::StoreInterleaved3(hn::Neg(r.force_i.x), hn::Neg(r.force_i.y), hn::Neg(r.force_i.z), dr,
+                        &to.force[at].x);
+  hn::StoreInterleaved3(r.torque_j.x, r.torque_j.y, r.torque_j.z, dr, &to.torque[at].x);
+  for (std::size_t l = 0; l < used; ++l) to.k[at + l] = moving(partner[pairs[c0 + l]]);
+  if (keep_rows)
+    for (std::size_t l = 0; l < used; ++l) to.row[at + l] = rows[c0 + l];
+  to.count += used;
+}
+
+/// Whether every particle (ghosts too) has particle 0's material, radius and mass, and none is
+/// fixed (ClosedArrays::uniform). A pass over those arrays: a few us a step at 1e6 particles, where
+/// the pairs take tens of ms. Bits are compared (integer ors, which the compiler vectorises; -0
+/// against 0 only takes the general path).
+bool uniform_particles(const ParticleStore& ps) {
+  const std::size_t all = ps.size();
+  if (all == 0) return false;
+  const MaterialIndex* __restrict const material = ps.material.data();
+  const Real* __restrict const radius = ps.radius.data();
+  const Real* __restrict const mass = ps.mass.data();
+  const std::uint8_t* __restrict const fixed = ps.fixed.data();
+  MaterialIndex differ = 0;
+  for (std::size_t q = 0; q < all; ++q) differ |= static_cast<MaterialIndex>(material[q] ^ material[0]);
+  std::uint8_t any_fixed = 0;
+  for (std::size_t q = 0; q < all; ++q) any_fixed |= fixed[q];
+  std::uint64_t other = 0;
+  const auto r0 = std::bit_cast<std::uint64_t>(radius[0]), m0 = std::bit_cast<std::uint64_t>(mass[0]);
+  for (std::size_t q = 0; q < all; ++q)
+    other |= (std::bit_cast<std::uint64_t>(radius[q]) ^ r0) | (std::bit_cast<std::uint64_t>(mass[q]) ^ m0);
+  return differ == 0 && any_fixed == 0 && other == 0;
+}
+
+// Stage 1b: the contact law on the closed pairs of stage 1a, their results taken by PairResults.
+template <class Normal, class Rolling>
+std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, Real dt, Real travel,
+                    bool fold_images, bool lanes, std::size_t begin, std::size_t end,
+                    std::vector<PairList::JSide>& queues, PairList::ClosedPairs& closed, const Split& split) {
+  constexpr std::size_t kSlot = HistoryLayout<Normal, Rolling>::kSize;  // == pl.history_size()
+  scan_rows(ps, pl, travel, kSlot, begin, end, closed);
+  // Raw restrict pointers, copied into the loop's own locals: through vectors the compiler must
+  // reload every data pointer after each store that may alias them.
+  const PairArrays arrays{ps.x.data(),    ps.v.data(),  ps.omega.data(),  ps.radius.data(),
+                          ps.mass.data(), table.data(), pl.history.data()};
+  PairResults ops{ps.f.data(),
+                  ps.torque.data(),
+                  closed.row.data(),
+                  closed.pair.data(),
+                  closed.count,
+                  pl.j.data(),
+                  ps.ghost_owner.data(),
+                  ps.material.data(),
+                  arrays,
+                  ps.n_owned(),
+                  table.n_materials(),
+                  kSlot,
+                  fold_images,
+                  pl.keep_rows,
+                  queues,
+                  split};
+  const bool uniform = uniform_particles(ps);
+  const ClosedArrays c{arrays,      ps.fixed.data(), uniform,   uniform ? ops.param_row(0, 0) : 0,
+                       ops.partner, ops.rows,        ops.pairs, ops.m};
   if constexpr (Normal::kLanes) {
     if (lanes && hn::Lanes(DReal()) > 1) {
       lane_pairs<Normal, Rolling>(c, dt, ops);
-      return m;
+      return c.m;
     }
   }
   one_pairs<Normal, Rolling>(c, dt, ops);
-  return m;
+  return c.m;
 }
 
 }  // namespace
@@ -556,14 +747,11 @@ void pair_j_sides(ParticleStore& ps, PairList& pairs, int d, int nt, const std::
     const std::uint32_t* __restrict const ks = q.k.data();
     const Vec3* __restrict const fs = q.force.data();
     const Vec3* __restrict const ts = q.torque.data();
-    const std::size_t m = q.k.size();
+    const std::size_t m = q.count;
     if (later) {
       for (std::size_t e = 0; e < m; ++e) {
         if (deferred[ks[e]]) {
-          later->k.push_back(ks[e]);
-          later->force.push_back(fs[e]);
-          later->torque.push_back(ts[e]);
-          later->row.push_back(q.row[e]);
+          later->push(ks[e], fs[e], ts[e], q.row[e], true);
         } else {
           f[ks[e]] += fs[e];
           torque[ks[e]] += ts[e];

@@ -761,7 +761,7 @@ void System::settle_records() {
     return slot;
   };
   for (const PairList::Deferred& d : pairs_.deferred) {
-    for (std::size_t e = 0; e < d.k.size(); ++e) {
+    for (std::size_t e = 0; e < d.count; ++e) {
       const std::uint32_t k = d.k[e];
       const std::uint64_t key = order_key_[d.row[e]];
       if (k < n) {

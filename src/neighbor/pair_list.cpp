@@ -138,6 +138,14 @@ namespace talus {
 
 HWY_EXPORT(ListRows);
 
+void PairList::JSide::grow(std::size_t need, bool rows) {
+  const std::size_t size = std::max(need, 2 * k.size());  // doubling: appends stay amortised O(1)
+  k.resize(size);
+  force.resize(size);
+  torque.resize(size);
+  if (rows) row.resize(std::max(size, row.size()));
+}
+
 void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
   const std::size_t n = ps.n_owned();
   const Vec3* __restrict const x = ps.x.data();

@@ -89,15 +89,27 @@ class PairList {
   /// each thread appends only to its own, and neighbouring vector headers written by two cores
   /// would pass a line back and forth on every append.
   struct alignas(64) JSide {
+    // the first `count` entries (the arrays only grow, so that a pass does not clear what it then
+    // overwrites, and whole vectors of terms are stored at once)
     std::vector<std::uint32_t> k;    // the partner index
     std::vector<Vec3> force;         // on k, N
     std::vector<Vec3> torque;        // on k, N m
     std::vector<std::uint32_t> row;  // the row's particle (kept only with keep_rows)
-    void clear() {
-      k.clear();
-      force.clear();
-      torque.clear();
-      row.clear();
+    std::size_t count = 0;
+    void clear() { count = 0; }
+    /// Room for `more` entries past count (their rows too, with `rows`).
+    void make_room(std::size_t more, bool rows) {
+      const std::size_t need = count + more;
+      if (k.size() < need || (rows && row.size() < need)) grow(need, rows);
+    }
+    void grow(std::size_t need, bool rows);  // (out of line: make_room's rare branch)
+    void push(std::uint32_t to, const Vec3& f, const Vec3& t, std::uint32_t from, bool rows) {
+      make_room(1, rows);
+      k[count] = to;
+      force[count] = f;
+      torque[count] = t;
+      if (rows) row[count] = from;
+      ++count;
     }
   };
   /// jside[t][d]: from the rows of thread t's share to the particles of share d.
