@@ -5,7 +5,6 @@
 
 #include <omp.h>
 
-#include <bit>
 #include <cmath>
 #include <cstddef>
 #include <type_traits>
@@ -210,7 +209,7 @@ struct OnePair {
 };
 
 /// A vector of closed pairs, one a lane, for VecLanes: the numbers are filled one lane at a time
-/// by the caller and every array is gathered from them. Lanes past the last pair repeat it, so
+/// by the caller and every array is read at them. Lanes past the last pair repeat it, so
 /// that every load reads a real pair and the stores write its history twice, alike.
 struct LaneBatch {
   using L = VecLanes<DReal>;
@@ -546,6 +545,7 @@ struct PairResults {
   TALUS_INLINE std::uint32_t moving(std::uint32_t k) const {
     return fold_images && k >= n ? ghost_owner[k - n] : k;
   }
+
   TALUS_INLINE std::uint32_t param_row(std::uint32_t i, std::uint32_t k) const {
     return material[i] * static_cast<std::uint32_t>(n_materials) + material[k];
   }
@@ -635,28 +635,6 @@ TALUS_INLINE void PairResults::take_lanes(std::size_t c0, std::size_t used,
   to.count += used;
 }
 
-/// Whether every particle (ghosts too) has particle 0's material, radius and mass, and none is
-/// fixed (ClosedArrays::uniform). A pass over those arrays: a few us a step at 1e6 particles, where
-/// the pairs take tens of ms. Bits are compared (integer ors, which the compiler vectorises; -0
-/// against 0 only takes the general path).
-bool uniform_particles(const ParticleStore& ps) {
-  const std::size_t all = ps.size();
-  if (all == 0) return false;
-  const MaterialIndex* __restrict const material = ps.material.data();
-  const Real* __restrict const radius = ps.radius.data();
-  const Real* __restrict const mass = ps.mass.data();
-  const std::uint8_t* __restrict const fixed = ps.fixed.data();
-  MaterialIndex differ = 0;
-  for (std::size_t q = 0; q < all; ++q) differ |= static_cast<MaterialIndex>(material[q] ^ material[0]);
-  std::uint8_t any_fixed = 0;
-  for (std::size_t q = 0; q < all; ++q) any_fixed |= fixed[q];
-  std::uint64_t other = 0;
-  const auto r0 = std::bit_cast<std::uint64_t>(radius[0]), m0 = std::bit_cast<std::uint64_t>(mass[0]);
-  for (std::size_t q = 0; q < all; ++q)
-    other |= (std::bit_cast<std::uint64_t>(radius[q]) ^ r0) | (std::bit_cast<std::uint64_t>(mass[q]) ^ m0);
-  return differ == 0 && any_fixed == 0 && other == 0;
-}
-
 // Stage 1b: the contact law on the closed pairs of stage 1a, their results taken by PairResults.
 template <class Normal, class Rolling>
 std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, Real dt, Real travel,
@@ -684,7 +662,7 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
                   pl.keep_rows,
                   queues,
                   split};
-  const bool uniform = uniform_particles(ps);
+  const bool uniform = pl.particles_alike;
   const ClosedArrays c{arrays,      ps.fixed.data(), uniform,   uniform ? ops.param_row(0, 0) : 0,
                        ops.partner, ops.rows,        ops.pairs, ops.m};
   if constexpr (Normal::kLanes) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <numeric>
@@ -91,6 +92,21 @@ void ParticleStore::add(const ParticleInit& p) {
   material.push_back(p.material);
   fixed.push_back(p.fixed ? 1 : 0);
   ++n_owned_;
+}
+
+bool ParticleStore::alike() const {
+  const std::size_t all = size();
+  if (all == 0) return false;
+  // (loops of integer ors, each of which the compiler vectorises)
+  MaterialIndex differ = 0;
+  for (std::size_t q = 0; q < all; ++q) differ |= static_cast<MaterialIndex>(material[q] ^ material[0]);
+  std::uint8_t any_fixed = 0;
+  for (std::size_t q = 0; q < all; ++q) any_fixed |= fixed[q];
+  std::uint64_t other = 0;
+  const auto r0 = std::bit_cast<std::uint64_t>(radius[0]), m0 = std::bit_cast<std::uint64_t>(mass[0]);
+  for (std::size_t q = 0; q < all; ++q)
+    other |= (std::bit_cast<std::uint64_t>(radius[q]) ^ r0) | (std::bit_cast<std::uint64_t>(mass[q]) ^ m0);
+  return differ == 0 && any_fixed == 0 && other == 0;
 }
 
 void ParticleStore::clear_ghosts() {

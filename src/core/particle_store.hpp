@@ -88,6 +88,10 @@ class ParticleStore {
   std::size_t n_owned() const { return n_owned_; }
   std::size_t n_ghost() const { return id.size() - n_owned_; }
   std::size_t size() const { return id.size(); }
+  /// Whether every particle (ghosts too) has particle 0's material, radius and mass, and none is
+  /// fixed: one sphere of one material, which the pair loop's lanes then read once
+  /// (PairList::particles_alike). Bits are compared: -0 against 0 counts as different.
+  bool alike() const;
 
   /// Appends an owned particle. Ghosts must have been cleared first.
   void add(const ParticleInit& p);

@@ -147,6 +147,7 @@ void PairList::JSide::grow(std::size_t need, bool rows) {
 }
 
 void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
+  particles_alike = ps.alike();
   const std::size_t n = ps.n_owned();
   const Vec3* __restrict const x = ps.x.data();
   const Real* __restrict const radius = ps.radius.data();

@@ -120,6 +120,9 @@ class PairList {
   std::vector<Deferred> deferred;
   /// Whether the j-side queues keep each term's row (for deferred terms: a distributed Comm).
   bool keep_rows = false;
+  /// ParticleStore::alike() of the particles the list was built over (a particle's material,
+  /// radius, mass and fixed flag never change in place: only a rebuild changes the particles).
+  bool particles_alike = false;
   /// The closed pairs of thread t's rows, found by the scan of the force loop, as (row, pair) in
   /// pair order (scratch, kept to reuse its memory; a cache line or more each, as JSide).
   struct alignas(64) ClosedPairs {

@@ -2,6 +2,7 @@
 // that add_ghost one by one and index_ghosts make, array for array, in any thread count.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -51,6 +52,40 @@ TEST(ParticleStore, EveryArrayStartsOnACacheLine) {
       for (const auto& [name, data] : arrays) EXPECT_TRUE(on_line(data)) << name << ", " << n << " particles";
     }
   }
+}
+
+// alike(): one sphere of one material, none fixed, ghosts included; any one particle that differs
+// in material, radius, density (its mass) or fixed flag, owned or ghost, makes the store unlike.
+TEST(ParticleStore, AlikeOnlyWhenEveryParticleIsTheSameFreeSphere) {
+  auto store = [](std::size_t odd, int what) {
+    ParticleStore s;
+    for (std::size_t i = 0; i < 40; ++i) {
+      ParticleInit p;
+      p.id = ParticleId{static_cast<std::uint32_t>(i)};
+      p.position = {0.01 * static_cast<double>(i), 0, 0};
+      p.radius = 0.004;
+      p.density = 2650;
+      if (i == odd) {
+        if (what == 0) p.material = 1;
+        if (what == 1) p.radius = std::nextafter(0.004, 1.0);
+        if (what == 2) p.density = 2650.5;
+        if (what == 3) p.fixed = true;
+      }
+      s.add(p);
+    }
+    return s;
+  };
+  EXPECT_FALSE(ParticleStore{}.alike());
+  ParticleStore same = store(40, 0);
+  EXPECT_TRUE(same.alike());
+  same.add_ghost(5, {0.1, 0, 0});
+  EXPECT_TRUE(same.alike());
+  for (int what = 0; what < 4; ++what)
+    for (const std::size_t odd : {0u, 17u, 39u})
+      EXPECT_FALSE(store(odd, what).alike()) << what << ", " << odd;
+  // the ghosts count too: one that differs (set here by hand) makes the whole unlike
+  same.radius.back() = 0.005;
+  EXPECT_FALSE(same.alike());
 }
 
 TEST(ParticleStore, GhostsMadeAtOnceEqualThoseMadeOneByOne) {
