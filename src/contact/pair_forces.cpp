@@ -451,10 +451,9 @@ HWY_INLINE void lane_pairs_of(const ClosedArrays& c, Real dt, Ops& ops) {
   const std::uint32_t all = (1u << width) - 1;
   for (std::size_t c0 = 0; c0 < m; c0 += width) {
     const std::size_t used = std::min(width, m - c0);
-    std::uint32_t tensile = Normal::of(row).tensile ? all : 0,
-                  rotate = row.tangential.rotate_history ? all : 0;
+    std::uint32_t tensile = kUniform && Normal::of(row).tensile ? all : 0;
+    std::uint32_t rotate = kUniform && row.tangential.rotate_history ? all : 0;
     std::uint32_t only_i_fixed = 0, only_k_fixed = 0;
-    if constexpr (!kUniform) tensile = rotate = 0;
     for (std::size_t l = 0; l < width; ++l) {
       const std::size_t e = c0 + std::min(l, used - 1);  // past the end: the last pair again
       const std::uint32_t i = rows[e], p = pairs[e], k = partner[p];
@@ -557,20 +556,30 @@ struct PairResults {
     __builtin_prefetch(&arrays.history[pn * slot]);
     __builtin_prefetch(&arrays.mass[kn]);
   }
+  /// The share whose queue takes partner k's j side: the share that owns k, or the particle k
+  /// images.
+  TALUS_INLINE int share_of(std::uint32_t k) const { return split.share_of(k < n ? k : ghost_owner[k - n]); }
   TALUS_INLINE PairList::JSide& queue_of(std::uint32_t k) {
-    return queues[static_cast<std::size_t>(split.share_of(k < n ? k : ghost_owner[k - n]))];
+    return queues[static_cast<std::size_t>(share_of(k))];
+  }
+  /// Closed pair c's i side added to its row's sums (sum_f, sum_t), which go to f[i] and
+  /// torque[i] at the row's last closed pair.
+  TALUS_INLINE void add_i_side(std::size_t c, const Vec3& force_i, const Vec3& torque_i, Vec3& sum_f,
+                               Vec3& sum_t) const {
+    const std::uint32_t i = rows[c];
+    sum_f += force_i;
+    sum_t += torque_i;
+    if (c + 1 == m || rows[c + 1] != i) {
+      f[i] += sum_f;
+      torque[i] += sum_t;
+      sum_f = sum_t = Vec3{};
+    }
   }
   /// Closed pair c's result.
   TALUS_INLINE void take(std::size_t c, const Vec3& force_i, const Vec3& torque_i, const Vec3& torque_j) {
-    const std::uint32_t i = rows[c], k = partner[pairs[c]];
-    fi += force_i;
-    ti += torque_i;
-    if (c + 1 == m || rows[c + 1] != i) {  // the row's last closed pair
-      f[i] += fi;
-      torque[i] += ti;
-      fi = ti = Vec3{};
-    }
-    queue_of(k).push(moving(k), -force_i, torque_j, i, keep_rows);
+    add_i_side(c, force_i, torque_i, fi, ti);
+    const std::uint32_t k = partner[pairs[c]];
+    queue_of(k).push(moving(k), -force_i, torque_j, rows[c], keep_rows);
   }
   /// The results of closed pairs c0 .. c0 + used - 1, a lane each: i's sides as take's, one by
   /// one; the j sides appended to their queue as whole vectors where every lane's goes to one
@@ -594,17 +603,9 @@ TALUS_INLINE void PairResults::take_lanes(std::size_t c0, std::size_t used,
   Vec3 sum_f = fi, sum_t = ti;  // (locals, kept in registers across the lanes)
   for (std::size_t l = 0; l < used; ++l) {
     const std::size_t c = c0 + l;
-    const std::uint32_t i = rows[c];
-    sum_f += Vec3{out[0][l], out[1][l], out[2][l]};
-    sum_t += Vec3{out[3][l], out[4][l], out[5][l]};
-    if (c + 1 == m || rows[c + 1] != i) {
-      f[i] += sum_f;
-      torque[i] += sum_t;
-      sum_f = sum_t = Vec3{};
-    }
+    add_i_side(c, {out[0][l], out[1][l], out[2][l]}, {out[3][l], out[4][l], out[5][l]}, sum_f, sum_t);
     if (!one_share) {
-      const std::uint32_t k = partner[pairs[c]];
-      const int d = split.share_of(k < n ? k : ghost_owner[k - n]);
+      const int d = share_of(partner[pairs[c]]);
       together = together && (l == 0 || d == share);
       share = d;
     }
