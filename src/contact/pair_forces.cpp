@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstddef>
 #include <type_traits>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -430,8 +431,32 @@ struct ClosedArrays {
   std::size_t m;
 };
 
+/// v times the constant K, by shifts and adds (not every target multiplies 64-bit lanes).
+template <std::size_t K, class V>
+TALUS_INLINE V times(V v) {
+  static_assert(K < 256, "a history slot of fewer than 256 Reals");
+  V sum = hn::Zero(hn::DFromV<V>());
+  auto bit = [&]<std::size_t b>() {
+    if constexpr (((K >> b) & 1) != 0) sum = hn::Add(sum, hn::ShiftLeft<b>(v));
+  };
+  [&]<std::size_t... b>(std::index_sequence<b...>) { (bit.template operator()<b>(), ...); }
+  (std::make_index_sequence<8>());
+  return sum;
+}
+
+/// A vector of closed pairs' numbers, one pair a lane (32-bit lanes, as many as DReal's).
+using DIndex = hn::Rebind<std::uint32_t, DReal>;
+using VIndex = hn::Vec<DIndex>;
+struct LaneNumbers {
+  VIndex i, p, k, moving;  // the row's particle, the pair, its partner, the partner's mover
+};
+
 // Stage 1b in lanes: a vector of closed pairs at a time; `take` then takes them one by one in
-// pair order. kUniform: c.uniform, so that the lanes skip the materials and the fixed flags.
+// pair order. kUniform: c.uniform, so that the lanes skip the materials and the fixed flags (one
+// row for every lane, its flags in every lane, no fixed side). Each batch's numbers come as
+// vectors (`numbers`: no lane by lane work, and no branch on whether a partner is an image, which
+// changes from pair to pair; past the end, the last pair again), one batch ahead, so that its
+// partners' data are fetched early.
 template <class Normal, class Rolling, bool kUniform, class Ops>
 HWY_INLINE void lane_pairs_of(const ClosedArrays& c, Real dt, Ops& ops) {
   constexpr std::size_t kSlot = HistoryLayout<Normal, Rolling>::kSize;
@@ -442,27 +467,58 @@ HWY_INLINE void lane_pairs_of(const ClosedArrays& c, Real dt, Ops& ops) {
   const std::uint32_t* __restrict const rows = c.rows;
   const std::uint32_t* __restrict const pairs = c.pairs;
   const std::uint32_t* __restrict const partner = c.partner;
+  const DIndex du;
+  const hn::RebindToSigned<DIndex> di;
+  const hn::Rebind<std::uint64_t, DReal> d64;
+  const hn::RebindToSigned<decltype(d64)> ds64;
+  auto numbers = [&](std::size_t c0) {
+    LaneNumbers e;
+    if (c0 + width <= m) {
+      e.i = hn::LoadU(du, rows + c0);
+      e.p = hn::LoadU(du, pairs + c0);
+    } else {
+      const auto at = hn::BitCast(di, hn::Min(hn::Iota(du, static_cast<std::uint32_t>(c0)),
+                                              hn::Set(du, static_cast<std::uint32_t>(m - 1))));
+      e.i = hn::GatherIndex(du, rows, at);
+      e.p = hn::GatherIndex(du, pairs, at);
+    }
+    e.k = hn::GatherIndex(du, partner, hn::BitCast(di, e.p));
+    e.moving = ops.moving(e.k);
+    return e;
+  };
+  auto put = [&](VIndex v, auto times_k, std::int64_t* to) {
+    hn::Store(hn::BitCast(ds64, times_k(hn::PromoteTo(d64, v))), ds64, to);
+  };
+  auto by3 = [](auto v) { return times<3>(v); };
   LaneBatch b;
   b.table = params;
-  // kUniform: one row for every lane, its flags in every lane, no fixed side
   const ContactParams& row = params[c.uniform_row];
   b.one_row = b.one_sphere = kUniform;
   b.row[0] = static_cast<std::int64_t>(c.uniform_row * LaneBatch::kRow);
   const std::uint32_t all = (1u << width) - 1;
+  LaneNumbers next = m > 0 ? numbers(0) : LaneNumbers{};
   for (std::size_t c0 = 0; c0 < m; c0 += width) {
     const std::size_t used = std::min(width, m - c0);
+    const LaneNumbers now = next;
+    if (c0 + width < m) {
+      next = numbers(c0 + width);
+      ops.fetch_ahead(next, std::min(width, m - c0 - width), !kUniform);
+    }
+    put(now.i, by3, b.at3[kI]);
+    put(now.k, by3, b.at3[kK]);
+    put(now.moving, by3, b.at3[kMoving]);
+    put(
+        now.p, [](auto v) { return times<kSlot>(v); }, b.at3[kPair]);
     std::uint32_t tensile = kUniform && Normal::of(row).tensile ? all : 0;
     std::uint32_t rotate = kUniform && row.tangential.rotate_history ? all : 0;
     std::uint32_t only_i_fixed = 0, only_k_fixed = 0;
-    for (std::size_t l = 0; l < width; ++l) {
-      const std::size_t e = c0 + std::min(l, used - 1);  // past the end: the last pair again
-      const std::uint32_t i = rows[e], p = pairs[e], k = partner[p];
-      const std::uint32_t at[kSides] = {i, k, ops.moving(k), p};
-      for (int s = 0; s < kSides; ++s) b.at3[s][l] = 3 * static_cast<std::int64_t>(at[s]);
-      b.at3[kPair][l] = static_cast<std::int64_t>(kSlot) * p;
-      if constexpr (!kUniform) {
-        b.at[kI][l] = i;
-        b.at[kK][l] = k;
+    if constexpr (!kUniform) {
+      put(
+          now.i, [](auto v) { return v; }, b.at[kI]);
+      put(
+          now.k, [](auto v) { return v; }, b.at[kK]);
+      for (std::size_t l = 0; l < width; ++l) {
+        const auto i = static_cast<std::uint32_t>(b.at[kI][l]), k = static_cast<std::uint32_t>(b.at[kK][l]);
         const std::uint32_t q = ops.param_row(i, k);
         b.row[l] = static_cast<std::int64_t>(q * LaneBatch::kRow);
         b.one_row = l == 0 || (b.one_row && b.row[l] == b.row[0]);
@@ -471,16 +527,14 @@ HWY_INLINE void lane_pairs_of(const ClosedArrays& c, Real dt, Ops& ops) {
         only_i_fixed |= std::uint32_t{fixed[i] && !fixed[k]} << l;
         only_k_fixed |= std::uint32_t{fixed[k] && !fixed[i]} << l;
       }
-      if (c0 + width + l < m) ops.fetch_ahead(pairs[c0 + width + l]);  // the next batch's
     }
     b.tensile[0] = static_cast<std::uint8_t>(tensile);
     b.rotate[0] = static_cast<std::uint8_t>(rotate);
     b.only_i_fixed[0] = static_cast<std::uint8_t>(only_i_fixed);
     b.only_k_fixed[0] = static_cast<std::uint8_t>(only_k_fixed);
-
     const BasicContactOutput<L> r = closed_pair<Normal, Rolling, L>(
         b, c.arrays, dt, LaneBatch::mask(b.only_i_fixed), LaneBatch::mask(b.only_k_fixed));
-    ops.take_lanes(c0, used, r);
+    ops.take_lanes(c0, used, r, now.moving);
   }
 }
 
@@ -530,6 +584,7 @@ struct PairResults {
   std::size_t m;
   const std::uint32_t* __restrict partner;
   const std::uint32_t* __restrict ghost_owner;
+  std::size_t n_ghosts;
   const MaterialIndex* __restrict material;
   const PairArrays& arrays;
   std::size_t n, n_materials, slot;  // owned particles, the table's materials, Reals a history
@@ -544,6 +599,16 @@ struct PairResults {
   TALUS_INLINE std::uint32_t moving(std::uint32_t k) const {
     return fold_images && k >= n ? ghost_owner[k - n] : k;
   }
+  /// The same for a vector of partners: the images' owners gathered (all lanes', clamped, so
+  /// that no branch waits on which lanes are images).
+  TALUS_INLINE VIndex moving(VIndex k) const {
+    if (!fold_images || n_ghosts == 0) return k;
+    const DIndex du;
+    const auto nv = hn::Set(du, static_cast<std::uint32_t>(n));
+    const auto image = hn::Not(hn::Lt(k, nv));
+    const auto at = hn::BitCast(hn::RebindToSigned<DIndex>(), hn::IfThenElseZero(image, hn::Sub(k, nv)));
+    return hn::IfThenElse(image, hn::GatherIndex(du, ghost_owner, at), k);
+  }
 
   TALUS_INLINE std::uint32_t param_row(std::uint32_t i, std::uint32_t k) const {
     return material[i] * static_cast<std::uint32_t>(n_materials) + material[k];
@@ -555,6 +620,20 @@ struct PairResults {
     __builtin_prefetch(&arrays.omega[kvn]);
     __builtin_prefetch(&arrays.history[pn * slot]);
     __builtin_prefetch(&arrays.mass[kn]);
+  }
+  /// The same for the first `used` lanes of a batch ahead (the masses only with `masses`).
+  TALUS_INLINE void fetch_ahead(const LaneNumbers& e, std::size_t used, bool masses) const {
+    const DIndex du;
+    HWY_ALIGN std::uint32_t pn[kMaxRealLanes], kn[kMaxRealLanes], kvn[kMaxRealLanes];
+    hn::Store(e.p, du, pn);
+    hn::Store(e.k, du, kn);
+    hn::Store(e.moving, du, kvn);
+    for (std::size_t l = 0; l < used; ++l) {
+      __builtin_prefetch(&arrays.v[kvn[l]]);
+      __builtin_prefetch(&arrays.omega[kvn[l]]);
+      __builtin_prefetch(&arrays.history[pn[l] * slot]);
+      if (masses) __builtin_prefetch(&arrays.mass[kn[l]]);
+    }
   }
   /// The share whose queue takes partner k's j side: the share that owns k, or the particle k
   /// images.
@@ -581,14 +660,15 @@ struct PairResults {
     const std::uint32_t k = partner[pairs[c]];
     queue_of(k).push(moving(k), -force_i, torque_j, rows[c], keep_rows);
   }
-  /// The results of closed pairs c0 .. c0 + used - 1, a lane each: i's sides as take's, one by
-  /// one; the j sides appended to their queue as whole vectors where every lane's goes to one
-  /// queue (with one thread, always).
-  TALUS_INLINE void take_lanes(std::size_t c0, std::size_t used, const BasicContactOutput<LaneBatch::L>& r);
+  /// The results of closed pairs c0 .. c0 + used - 1, a lane each, whose partners' movers are
+  /// `movers`: i's sides as take's, one by one; the j sides appended to their queue as whole
+  /// vectors where every lane's goes to one queue (with one thread, always).
+  TALUS_INLINE void take_lanes(std::size_t c0, std::size_t used, const BasicContactOutput<LaneBatch::L>& r,
+                               VIndex movers);
 };
 
 TALUS_INLINE void PairResults::take_lanes(std::size_t c0, std::size_t used,
-                                          const BasicContactOutput<LaneBatch::L>& r) {
+                                          const BasicContactOutput<LaneBatch::L>& r, VIndex movers) {
   const DReal dr;
   HWY_ALIGN Real out[6][kMaxRealLanes];
   hn::Store(r.force_i.x, dr, out[0]);
@@ -630,7 +710,7 @@ TALUS_INLINE void PairResults::take_lanes(std::size_t c0, std::size_t used,
   hn::StoreInterleaved3(hn::Neg(r.force_i.x), hn::Neg(r.force_i.y), hn::Neg(r.force_i.z), dr,
                         &to.force[at].x);
   hn::StoreInterleaved3(r.torque_j.x, r.torque_j.y, r.torque_j.z, dr, &to.torque[at].x);
-  for (std::size_t l = 0; l < used; ++l) to.k[at + l] = moving(partner[pairs[c0 + l]]);
+  hn::StoreU(movers, DIndex(), &to.k[at]);
   if (keep_rows)
     for (std::size_t l = 0; l < used; ++l) to.row[at + l] = rows[c0 + l];
   to.count += used;
@@ -654,6 +734,7 @@ std::size_t i_sides(ParticleStore& ps, PairList& pl, const ContactTable& table, 
                   closed.count,
                   pl.j.data(),
                   ps.ghost_owner.data(),
+                  ps.ghost_owner.size(),
                   ps.material.data(),
                   arrays,
                   ps.n_owned(),

@@ -3,13 +3,27 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include <hwy/highway.h>
-#include <hwy/targets.h>
-
 #include <cstdint>
 
 #include "core/error.hpp"
 
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "core/simd.cpp"
+#include <hwy/foreach_target.h>  // IWYU pragma: keep
+
+#include <hwy/highway.h>
+#include <hwy/targets.h>
+
+HWY_BEFORE_NAMESPACE();
+namespace talus::simd {
+namespace HWY_NAMESPACE {
+// The target this copy is compiled for: what a dispatch to it runs on.
+std::int64_t DispatchedTarget() { return HWY_TARGET; }
+}  // namespace HWY_NAMESPACE
+}  // namespace talus::simd
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
 namespace talus::simd {
 
 namespace {
@@ -36,6 +50,23 @@ std::string name_of(std::int64_t target) {
   }
 }
 
+/// hwy::SupportedTargets(): the targets this CPU runs, less those use() disabled. Highway 1.0's
+/// SupportedTargets also sets the dispatch back to every target the CPU has (it re-detects them
+/// and updates the chosen target before it applies the disabled ones), which would undo use()
+/// at the next call of active() or available(); the choice is put back at once.
+std::int64_t supported() {
+  const std::int64_t targets = hwy::SupportedTargets();
+  hwy::GetChosenTarget().Update(targets);
+  return targets;
+}
+
+/// Every target this CPU runs, whatever use() chose: found at the first call, which is before
+/// use() disables any (use() makes it).
+std::int64_t cpu_targets() {
+  static const std::int64_t all = supported();
+  return all;
+}
+
 /// Each target of `targets`, best (lowest bit) first.
 std::vector<std::int64_t> each(std::int64_t targets) {
   std::vector<std::int64_t> out;
@@ -51,28 +82,26 @@ std::vector<std::string> names(std::int64_t targets) {
 
 }  // namespace
 
-std::string active() {
-  const std::int64_t usable = hwy::SupportedTargets() & HWY_TARGETS;
-  return name_of(usable & -usable);
-}
+HWY_EXPORT(DispatchedTarget);
 
-std::vector<std::string> available() { return names(hwy::SupportedTargets() & HWY_TARGETS); }
+std::string active() { return name_of(HWY_DYNAMIC_DISPATCH(DispatchedTarget)()); }
+
+std::vector<std::string> available() { return names(cpu_targets() & HWY_TARGETS); }
 std::vector<std::string> compiled() { return names(HWY_TARGETS); }
 
 void use(const std::string& name) {
-  if (name == "best") {
-    hwy::DisableTargets(0);
-  } else {
-    hwy::DisableTargets(0);
+  hwy::DisableTargets(0);
+  if (name != "best") {
     std::int64_t chosen = 0;
-    for (std::int64_t t : each(hwy::SupportedTargets() & HWY_TARGETS))
+    for (std::int64_t t : each(cpu_targets() & HWY_TARGETS))
       if (name_of(t) == name) chosen = t;
     if (chosen == 0)
       throw ConfigError(fmt::format("--simd = '{}' (expected best or a target this CPU runs: {})", name,
                                     fmt::join(available(), ", ")));
     hwy::DisableTargets(chosen - 1);  // every better target: the dispatch takes the best left
   }
-  hwy::GetChosenTarget().Update(hwy::SupportedTargets());
+  supported();
 }
 
 }  // namespace talus::simd
+#endif

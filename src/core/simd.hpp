@@ -15,7 +15,7 @@
 
 namespace talus::simd {
 
-/// The target the vector loops run on now.
+/// The target the vector loops run on now (the one a dispatch picks).
 std::string active();
 /// The targets compiled into this binary that this CPU runs, best first ("scalar" last).
 std::vector<std::string> available();
