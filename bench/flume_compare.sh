@@ -6,6 +6,8 @@
 #   SETTLED=<settled_state.csv of bench/flume.toml>: start from it (default: talus's fill makes
 #     one first, several minutes)
 #   LIG_YSLABS=0: leave out LIGGGHTS on 2 ranks in slabs across the width (processors 1 2 1)
+#   LIG_XSLABS=0: leave out LIGGGHTS on 2 ranks in slabs along x (processors * 1 1, its longest
+#     run: ratio_2rank is then not printed)
 #   LIG1=1: LIGGGHTS on 1 rank too (about as long as its 2 ranks in slabs along x)
 #
 # The span timed, the same in both codes: the whole flow system from the settled hopper, i.e. the
@@ -35,7 +37,11 @@ fi
 "$talus" --version | grep -q "mpi: yes" || { echo "$talus is built without MPI" >&2; exit 2; }
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 lig=$here/liggghts/flume
-yslabs=${LIG_YSLABS:-1} lig1=${LIG1:-0}
+yslabs=${LIG_YSLABS:-1} xslabs=${LIG_XSLABS:-1} lig1=${LIG1:-0}
+for v in LIG_YSLABS=$yslabs LIG_XSLABS=$xslabs LIG1=$lig1; do
+  [[ ${v#*=} =~ ^[01]$ ]] || { echo "${v%%=*} = '${v#*=}' (expected 0 or 1)" >&2; exit 2; }
+done
+((xslabs || yslabs)) || { echo "LIG_XSLABS=0 and LIG_YSLABS=0 leave no LIGGGHTS run on 2 ranks" >&2; exit 2; }
 start_s=$(date +%s)
 skin=$("$talus" check "$here/flume.toml" | sed -n 's/^skin: \([0-9.e+-]*\) m$/\1/p')
 [[ -n $skin ]] || { echo "talus check printed no skin" >&2; exit 1; }
@@ -94,7 +100,7 @@ print(sum(int(n) * int(a) for _, n, a in runs) / s, round(s, 1))" "$out/log")
 for ((r = 1; r <= reps; r++)); do
   run_talus talus_mpi2 $r 1 mpirun --oversubscribe --bind-to none -np 2
   ((r > 1)) || prepare_liggghts "$work/talus_mpi2_1"
-  run_liggghts lig_2 $r 2 '*' 1
+  if ((xslabs)); then run_liggghts lig_2 $r 2 '*' 1; fi
   run_talus talus_thr2 $r 2
   if ((yslabs)); then run_liggghts lig_2y $r 2 1 2; fi
   if ((lig1)); then run_liggghts lig_1 $r 1 1 1; fi
@@ -114,12 +120,16 @@ for k in lig_2 lig_2y; do
   [[ -f $work/${k}_$reps/log ]] || continue
   echo "LIGGGHTS ${what[$k]#LIGGGHTS, }: atoms per rank at the end (ave max min): $(grep -a '^Nlocal:' "$work/${k}_$reps/log" | tail -1 | awk '{print $2, $4, $6}')"
 done
-m2=$(median "${rate[talus_mpi2]}") l2=$(median "${rate[lig_2]}")
-line="ratio_2rank=$(python3 -c "print(round($m2/$l2,3))")"
-((yslabs)) && line+=" ratio_2rank_yslabs=$(python3 -c "print(round($m2/$(median "${rate[lig_2y]}"),3))")"
-line+=" talus_2threads_over_lig_2rank=$(python3 -c "print(round($(median "${rate[talus_thr2]}")/$l2,3))")"
+m2=$(median "${rate[talus_mpi2]}") line=""
+if ((xslabs)); then
+  l2=$(median "${rate[lig_2]}")
+  line+="ratio_2rank=$(python3 -c "print(round($m2/$l2,3))") "
+  line+="talus_2threads_over_lig_2rank=$(python3 -c "print(round($(median "${rate[talus_thr2]}")/$l2,3))") "
+fi
+((yslabs)) && line+="ratio_2rank_yslabs=$(python3 -c "print(round($m2/$(median "${rate[lig_2y]}"),3))")"
 echo "$line"
-ligs=("lig_2=$work/lig_2_$reps")
+ligs=()
+((xslabs)) && ligs+=("lig_2=$work/lig_2_$reps")
 ((yslabs)) && ligs+=("lig_2y=$work/lig_2y_$reps")
 ((lig1)) && ligs+=("lig_1=$work/lig_1_$reps")
 python3 "$lig/physics.py" "$work/talus_mpi2_$reps" "${ligs[@]}"
