@@ -146,6 +146,14 @@ void PairList::JSide::grow(std::size_t need, bool rows) {
   if (rows) row.resize(std::max(size, row.size()));
 }
 
+void PairList::check_size(std::size_t pairs) {
+  if (pairs > kMaxPairs)
+    throw Error(
+        fmt::format("neighbour list: {} pairs in one process (at most {}: pair numbers are 32-bit); "
+                    "run the case over more MPI ranks",
+                    pairs, kMaxPairs));
+}
+
 void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
   particles_alike = ps.alike();
   const std::size_t n = ps.n_owned();
@@ -192,6 +200,7 @@ void PairList::build(const ParticleStore& ps, const CellGrid& grid, Real skin) {
     start[t] = base;
     base += used[static_cast<std::size_t>(t)];
   }
+  check_size(base);
   // Sized first (a list of the same length or shorter than the last one is not touched), then
   // each thread copies its rows' partners and clears their entries.
   j.resize(base);

@@ -42,7 +42,13 @@ class PairList {
   std::size_t history_size() const { return history_size_; }
 
   /// Rebuilds from a grid over all particles (owned and ghosts) with cell edge >= 2 r_max + skin.
+  /// Throws Error where the list would hold more than kMaxPairs (check_size).
   void build(const ParticleStore& ps, const CellGrid& grid, Real skin);
+  /// The most pairs one list holds: pair numbers are 32-bit, and the contact law's lanes gather
+  /// with signed 32-bit indices.
+  static constexpr std::size_t kMaxPairs = 0x7fffffff;
+  /// Throws Error naming the count and the limit where `pairs` > kMaxPairs.
+  static void check_size(std::size_t pairs);
   /// The active histories, keyed by particle ids (before particles move between indices).
   SavedHistories save_history(const ParticleStore& ps) const;
   /// Puts saved histories back onto the matching pairs of the new list.

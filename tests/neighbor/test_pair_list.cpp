@@ -8,6 +8,7 @@
 #include <string>
 
 #include "contact/pair_forces.hpp"
+#include "core/error.hpp"
 #include "core/simd.hpp"
 #include "domain/comm.hpp"
 #include "support/dem.hpp"
@@ -48,6 +49,21 @@ struct Pair {
     return ps.f[1];  // id 3 is stored second
   }
 };
+
+TEST(PairList, RefusesMorePairsThanThirtyTwoBitNumbersHold) {
+  EXPECT_NO_THROW(PairList::check_size(0));
+  EXPECT_NO_THROW(PairList::check_size(PairList::kMaxPairs));
+  EXPECT_EQ(PairList::kMaxPairs, (std::size_t{1} << 31) - 1);  // a signed 32-bit index
+  try {
+    PairList::check_size(std::size_t{1} << 31);
+    FAIL() << "2^31 pairs were accepted";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("2147483648 pairs"), std::string::npos) << what;
+    EXPECT_NE(what.find("at most 2147483647"), std::string::npos) << what;
+    EXPECT_NE(what.find("MPI ranks"), std::string::npos) << what;
+  }
+}
 
 TEST(PairList, OneEntryPerPairInIdOrder) {
   Pair p(-1e-5, {});
