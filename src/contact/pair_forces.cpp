@@ -613,13 +613,18 @@ struct PairResults {
   TALUS_INLINE std::uint32_t param_row(std::uint32_t i, std::uint32_t k) const {
     return material[i] * static_cast<std::uint32_t>(n_materials) + material[k];
   }
-  /// The partner's velocity, spin and mass and the pair's history of a closed pair ahead (pair pn).
-  TALUS_INLINE void fetch_ahead(std::uint32_t pn) const {
-    const std::uint32_t kn = partner[pn], kvn = moving(kn);
+  /// The data a closed pair ahead reads where they may be far: pair pn's history, its partner
+  /// kn's mass (with `masses`), and the velocity and spin of kn's mover kvn.
+  TALUS_INLINE void prefetch(std::uint32_t pn, std::uint32_t kn, std::uint32_t kvn, bool masses) const {
     __builtin_prefetch(&arrays.v[kvn]);
     __builtin_prefetch(&arrays.omega[kvn]);
     __builtin_prefetch(&arrays.history[pn * slot]);
-    __builtin_prefetch(&arrays.mass[kn]);
+    if (masses) __builtin_prefetch(&arrays.mass[kn]);
+  }
+  /// The same for closed pair pn ahead.
+  TALUS_INLINE void fetch_ahead(std::uint32_t pn) const {
+    const std::uint32_t kn = partner[pn];
+    prefetch(pn, kn, moving(kn), true);
   }
   /// The same for the first `used` lanes of a batch ahead (the masses only with `masses`).
   TALUS_INLINE void fetch_ahead(const LaneNumbers& e, std::size_t used, bool masses) const {
@@ -628,12 +633,7 @@ struct PairResults {
     hn::Store(e.p, du, pn);
     hn::Store(e.k, du, kn);
     hn::Store(e.moving, du, kvn);
-    for (std::size_t l = 0; l < used; ++l) {
-      __builtin_prefetch(&arrays.v[kvn[l]]);
-      __builtin_prefetch(&arrays.omega[kvn[l]]);
-      __builtin_prefetch(&arrays.history[pn[l] * slot]);
-      if (masses) __builtin_prefetch(&arrays.mass[kn[l]]);
-    }
+    for (std::size_t l = 0; l < used; ++l) prefetch(pn[l], kn[l], kvn[l], masses);
   }
   /// The share whose queue takes partner k's j side: the share that owns k, or the particle k
   /// images.

@@ -100,7 +100,7 @@ void use(const std::string& name) {
                                     fmt::join(available(), ", ")));
     hwy::DisableTargets(chosen - 1);  // every better target: the dispatch takes the best left
   }
-  supported();
+  supported();  // (which updates the dispatch to the targets left)
 }
 
 }  // namespace talus::simd
