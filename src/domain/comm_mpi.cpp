@@ -287,10 +287,14 @@ void MpiComm::add_images(ParticleStore& ps, const Box& box, Real cutoff) {
   }
   for (std::size_t i = 0; i < n; ++i) own_image_offset_[i + 1] += own_image_offset_[i];
   own_images_.resize(own_image_offset_[n]);
+  own_image_source_.resize(own_image_offset_[n]);
   std::vector<std::uint32_t> next(own_image_offset_.begin(), own_image_offset_.end() - 1);
   for (std::size_t k = 0; k < image_source_.size(); ++k)
-    if (image_source_[k] < n)
-      own_images_[next[image_source_[k]]++] = static_cast<std::uint32_t>(first_image + k);
+    if (image_source_[k] < n) {
+      const std::uint32_t e = next[image_source_[k]]++;
+      own_images_[e] = static_cast<std::uint32_t>(first_image + k);
+      own_image_source_[e] = image_source_[k];
+    }
 }
 
 void MpiComm::move_images(ParticleStore& ps, std::size_t begin, std::size_t end) {
@@ -301,9 +305,9 @@ void MpiComm::move_images(ParticleStore& ps, std::size_t begin, std::size_t end)
   Vec3* __restrict const x = ps.x.data();
   const std::uint32_t* __restrict const images = own_images_.data();
   const Vec3* __restrict const shift = shift_.data();
-  for (std::size_t i = begin; i < end; ++i)
-    for (std::uint32_t e = own_image_offset_[i]; e < own_image_offset_[i + 1]; ++e)
-      x[n + images[e]] = x[i] + shift[images[e]];
+  const std::uint32_t* __restrict const source = own_image_source_.data();
+  for (std::size_t e = own_image_offset_[begin], last = own_image_offset_[end]; e < last; ++e)
+    x[n + images[e]] = x[source[e]] + shift[images[e]];
 }
 
 void MpiComm::update_ghosts(ParticleStore& ps) {

@@ -110,9 +110,10 @@ class MpiComm final : public Comm {
   std::vector<Vec3> shift_;
   std::vector<std::uint32_t> image_source_;  // ghost numbers from received_count_ on
   // The images by source: owned i's are ghost numbers own_images_[own_image_offset_[i] ..
-  // own_image_offset_[i + 1]) (move_images); those of ghosts, in the order they were made
+  // own_image_offset_[i + 1]) (move_images; own_image_source_ holds i beside each, so that the
+  // images of a range of owners are one loop); those of ghosts, in the order they were made
   // (update_ghosts, after their sources).
-  std::vector<std::uint32_t> own_image_offset_, own_images_, ghost_images_;
+  std::vector<std::uint32_t> own_image_offset_, own_images_, own_image_source_, ghost_images_;
   std::vector<GhostOrigin> origins_;
   std::vector<std::uint8_t> exported_;
   CommTraffic traffic_;
