@@ -7,6 +7,7 @@
 
 #include "core/error.hpp"
 #include "core/simd.hpp"
+#include "support/refusal.hpp"
 
 namespace {
 
@@ -36,14 +37,8 @@ TEST(Simd, EachTargetChosenIsTheOneDispatchedAndStaysChosen) {
 
 TEST(Simd, UnknownTargetIsRefusedNamingTheAllowedOnes) {
   TargetGuard guard;
-  try {
-    simd::use("avx1024");
-    FAIL() << "an unknown target was accepted";
-  } catch (const ConfigError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("'avx1024'"), std::string::npos) << what;
-    EXPECT_NE(what.find("scalar"), std::string::npos) << what;
-  }
+  talus::test_support::expect_refused<ConfigError>([] { simd::use("avx1024"); }, {"'avx1024'", "scalar"},
+                                                   "an unknown target was accepted");
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include "engine/system.hpp"
 #include "io/config.hpp"
 #include "scenario/build.hpp"
+#include "support/refusal.hpp"
 
 namespace talus {
 namespace {
@@ -88,13 +89,8 @@ TEST(SystemState, RefusesAnotherTimeStep) {
   const std::string saved = w.finish();
   auto b = built_pour({"simulation.time_step=2e-6"});
   BinaryReader r(saved, "ck.bin");
-  try {
-    b->resume(r);
-    FAIL() << "a checkpoint with another time step was accepted";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("time step"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("ck.bin"), std::string::npos) << e.what();
-  }
+  talus::test_support::expect_refused<Error>([&] { b->resume(r); }, {"time step", "ck.bin"},
+                                             "a checkpoint with another time step was accepted");
 }
 
 TEST(SystemState, RefusesTruncatedAndForeignFiles) {
@@ -106,12 +102,9 @@ TEST(SystemState, RefusesTruncatedAndForeignFiles) {
   const std::string& bytes = saved;
   BinaryReader r1(bytes.substr(0, bytes.size() / 2), "cut.bin");
   EXPECT_THROW(built_pour()->resume(r1), InputError);
-  try {
-    BinaryReader r2("time_s,step\n0,0\n", "foreign.bin");
-    FAIL() << "a CSV file was accepted as a checkpoint";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("not a talus checkpoint"), std::string::npos) << e.what();
-  }
+  talus::test_support::expect_refused<InputError>(
+      [] { BinaryReader r2("time_s,step\n0,0\n", "foreign.bin"); }, {"not a talus checkpoint"},
+      "a CSV file was accepted as a checkpoint");
 }
 
 // Found by fuzz_checkpoint: a checkpoint whose particle id had one bit flipped (to 2^31) was

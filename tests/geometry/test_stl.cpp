@@ -14,6 +14,7 @@
 
 #include "core/error.hpp"
 #include "geometry/stl.hpp"
+#include "support/refusal.hpp"
 
 namespace talus::geometry {
 namespace {
@@ -70,16 +71,8 @@ std::string ascii_facet(const std::string& v0, const std::string& v1, const std:
 }
 
 // Expects read_stl(path) to throw talus::Error whose message contains every one of `parts`.
-void expect_error(const std::string& path, const std::vector<std::string>& parts) {
-  try {
-    read_stl(path);
-    ADD_FAILURE() << "no error for " << path;
-  } catch (const Error& e) {
-    const std::string msg = e.what();
-    for (const std::string& part : parts) {
-      EXPECT_NE(msg.find(part), std::string::npos) << "'" << part << "' not in: " << msg;
-    }
-  }
+void expect_error(const std::string& path, std::initializer_list<std::string_view> parts) {
+  talus::test_support::expect_refused<Error>([&] { read_stl(path); }, parts, "no error for " + path);
 }
 
 bool same(const Triangle& s, const Triangle& t) { return s.a == t.a && s.b == t.b && s.c == t.c; }
@@ -266,16 +259,11 @@ TEST_F(StlFiles, EveryRefusalIsInputErrorSayingWhatWasExpected) {
 TEST(Stl, AMessageShowsAtMostAShortPrintableToken) {
   const std::string junk =
       "solid s\nfacet normal 0 0 1\n outer loop\n vertex 0 0 \x1b[31m" + std::string(5000, 'x');
-  try {
-    parse_stl(junk, "junk.stl");
-    FAIL() << "accepted";
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find("junk.stl', line 4: expected a number, found '\\x1B[31mxxx"), std::string::npos)
-        << msg;
-    EXPECT_NE(msg.find("... (5005 bytes)"), std::string::npos) << msg;
-    EXPECT_LT(msg.size(), 200u) << msg;
-  }
+  const std::string msg =
+      talus::test_support::refusal_of<InputError>([&] { parse_stl(junk, "junk.stl"); }, "accepted");
+  talus::test_support::expect_names(
+      msg, {"junk.stl', line 4: expected a number, found '\\x1B[31mxxx", "... (5005 bytes)"});
+  EXPECT_LT(msg.size(), 200u) << msg;
 }
 
 // parse_stl reads bytes as read_stl reads a file (what the fuzz target calls).

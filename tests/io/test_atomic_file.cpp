@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "support/refusal.hpp"
 
 namespace fs = std::filesystem;
 using talus::io::atomic_temp_path;
@@ -102,27 +103,17 @@ TEST_F(AtomicFile, ConcurrentReaderSeesOnlyOldOrNewWhole) {
 
 TEST_F(AtomicFile, ReadErrorNamesPathAndErrno) {
   const fs::path p = dir_ / "missing.txt";
-  try {
-    read_file(p);
-    FAIL() << "read_file of a missing file did not throw";
-  } catch (const talus::Error& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find(p.string()), std::string::npos) << msg;
-    EXPECT_NE(msg.find("No such file or directory"), std::string::npos) << msg;
-  }
+  talus::test_support::expect_refused<talus::Error>([&] { read_file(p); },
+                                                    {p.string(), "No such file or directory"},
+                                                    "read_file of a missing file did not throw");
   EXPECT_THROW(read_file(dir_), talus::Error);  // a directory is not a file
 }
 
 TEST_F(AtomicFile, WriteErrorNamesPathAndLeavesNothing) {
   const fs::path p = dir_ / "no_such_dir" / "f.txt";
-  try {
-    write_file_atomic(p, "x");
-    FAIL() << "write into a missing directory did not throw";
-  } catch (const talus::Error& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find(p.string()), std::string::npos) << msg;
-    EXPECT_NE(msg.find("No such file or directory"), std::string::npos) << msg;
-  }
+  talus::test_support::expect_refused<talus::Error>([&] { write_file_atomic(p, "x"); },
+                                                    {p.string(), "No such file or directory"},
+                                                    "write into a missing directory did not throw");
   EXPECT_EQ(count_entries(dir_), 0u);
 }
 

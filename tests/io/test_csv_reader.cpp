@@ -11,6 +11,7 @@
 
 #include "core/error.hpp"
 #include "io/csv_reader.hpp"
+#include "support/refusal.hpp"
 
 namespace talus::io {
 namespace {
@@ -100,12 +101,9 @@ TEST(CsvReader, RefusesAMalformedFileNamingFileLineAndWhatWasExpected) {
 
   CsvReader in("h\nrow\n", "mine.csv");
   ASSERT_TRUE(in.next_line());
-  try {
-    in.refuse("something odd", "something else");
-    FAIL() << "refuse returned";
-  } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "mine.csv: line 2: something odd (expected something else)");
-  }
+  EXPECT_EQ(talus::test_support::refusal_of<InputError>([&] { in.refuse("something odd", "something else"); },
+                                                        "refuse returned"),
+            "mine.csv: line 2: something odd (expected something else)");
 }
 
 }  // namespace

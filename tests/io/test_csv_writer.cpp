@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_writer.hpp"
+#include "support/refusal.hpp"
 
 namespace fs = std::filesystem;
 using talus::io::CsvWriter;
@@ -99,15 +100,9 @@ TEST_F(CsvWriterTest, RowSizeMismatchThrowsAndWritesNothing) {
   CsvWriter w(p, {"a", "b", "c"});
   const std::vector<double> two = {1, 2};
   const std::vector<double> four = {1, 2, 3, 4};
-  try {
-    w.row(two);
-    FAIL() << "row with 2 values for 3 columns did not throw";
-  } catch (const talus::Error& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find("2 values"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("expected 3"), std::string::npos) << msg;
-    EXPECT_NE(msg.find(p.string()), std::string::npos) << msg;
-  }
+  talus::test_support::expect_refused<talus::Error>([&] { w.row(two); },
+                                                    {"2 values", "expected 3", p.string()},
+                                                    "row with 2 values for 3 columns did not throw");
   EXPECT_THROW(w.row(four), talus::Error);
   const std::vector<std::string> cells = {"x"};
   EXPECT_THROW(w.row_mixed(cells), talus::Error);
@@ -146,12 +141,7 @@ TEST_F(CsvWriterTest, TruncatesExistingFile) {
 
 TEST_F(CsvWriterTest, OpenErrorNamesPath) {
   const fs::path p = dir_ / "missing_dir" / "a.csv";
-  try {
-    CsvWriter w(p, {"a"});
-    FAIL() << "opening in a missing directory did not throw";
-  } catch (const talus::Error& e) {
-    const std::string msg = e.what();
-    EXPECT_NE(msg.find(p.string()), std::string::npos) << msg;
-    EXPECT_NE(msg.find("No such file or directory"), std::string::npos) << msg;
-  }
+  talus::test_support::expect_refused<talus::Error>([&] { CsvWriter w(p, {"a"}); },
+                                                    {p.string(), "No such file or directory"},
+                                                    "opening in a missing directory did not throw");
 }

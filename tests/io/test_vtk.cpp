@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/vtk.hpp"
+#include "support/refusal.hpp"
 
 namespace fs = std::filesystem;
 using talus::ParticleId;
@@ -219,12 +220,9 @@ TEST_F(Vtk, WallsReadBackThroughVtk) {
 
 TEST_F(Vtk, WallPolygonNeedsThreeVertices) {
   const std::vector<WallPolygon> bad = {{"sliver", {{0, 0, 0}, {1, 0, 0}}}};
-  try {
-    talus::io::write_walls_vtp(dir_ / "bad.vtp", bad);
-    FAIL() << "a 2-vertex polygon was accepted";
-  } catch (const talus::Error& e) {
-    EXPECT_NE(std::string(e.what()).find("'sliver' has 2 vertices"), std::string::npos) << e.what();
-  }
+  talus::test_support::expect_refused<talus::Error>(
+      [&] { talus::io::write_walls_vtp(dir_ / "bad.vtp", bad); }, {"'sliver' has 2 vertices"},
+      "a 2-vertex polygon was accepted");
   EXPECT_FALSE(fs::exists(dir_ / "bad.vtp"));
 }
 

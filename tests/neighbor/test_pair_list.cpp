@@ -12,6 +12,7 @@
 #include "core/simd.hpp"
 #include "domain/comm.hpp"
 #include "support/dem.hpp"
+#include "support/refusal.hpp"
 
 namespace talus {
 namespace {
@@ -54,15 +55,9 @@ TEST(PairList, RefusesMorePairsThanThirtyTwoBitNumbersHold) {
   EXPECT_NO_THROW(PairList::check_size(0));
   EXPECT_NO_THROW(PairList::check_size(PairList::kMaxPairs));
   EXPECT_EQ(PairList::kMaxPairs, (std::size_t{1} << 31) - 1);  // a signed 32-bit index
-  try {
-    PairList::check_size(std::size_t{1} << 31);
-    FAIL() << "2^31 pairs were accepted";
-  } catch (const Error& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("2147483648 pairs"), std::string::npos) << what;
-    EXPECT_NE(what.find("at most 2147483647"), std::string::npos) << what;
-    EXPECT_NE(what.find("MPI ranks"), std::string::npos) << what;
-  }
+  talus::test_support::expect_refused<Error>([] { PairList::check_size(std::size_t{1} << 31); },
+                                             {"2147483648 pairs", "at most 2147483647", "MPI ranks"},
+                                             "2^31 pairs were accepted");
 }
 
 TEST(PairList, OneEntryPerPairInIdOrder) {

@@ -16,6 +16,7 @@
 #include "scenario/build.hpp"
 #include "support/configs.hpp"
 #include "support/dem.hpp"
+#include "support/refusal.hpp"
 
 namespace {
 
@@ -48,15 +49,10 @@ std::vector<ParticleInit> inserted(const std::string& text, const std::string& b
 }
 
 /// Expects building `text` to fail with a ConfigError whose message holds each of `parts`.
-void expect_refused(const std::string& text, const std::vector<std::string>& parts,
+void expect_refused(const std::string& text, std::initializer_list<std::string_view> parts,
                     const std::string& base_dir = ".") {
-  try {
-    inserted(text, base_dir);
-    ADD_FAILURE() << "expected ConfigError";
-  } catch (const ConfigError& e) {
-    const std::string m = e.what();
-    for (const auto& part : parts) EXPECT_NE(m.find(part), std::string::npos) << m;
-  }
+  talus::test_support::expect_refused<ConfigError>([&] { inserted(text, base_dir); }, parts,
+                                                   "expected ConfigError");
 }
 
 /// Smallest gap |x_i - x_j| - r_i - r_j over all pairs (negative: an overlap), m.

@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "core/field_count.hpp"
 #include "scenario/run_state.hpp"
+#include "support/refusal.hpp"
 
 namespace talus {
 namespace {
@@ -107,14 +108,9 @@ TEST(RunState, FlumeStateRoundTripsThroughJson) {
 TEST(RunState, ForeignRunnerStateIsRefusedNamingTheKey) {
   json j = PlainRunState{};
   j.erase("timeseries_bytes");
-  try {
-    runner_state_from<PlainRunState>(j, "out/checkpoint.bin");
-    FAIL() << "a runner state without timeseries_bytes was accepted";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("out/checkpoint.bin"), std::string::npos) << what;
-    EXPECT_NE(what.find("timeseries_bytes"), std::string::npos) << what;
-  }
+  talus::test_support::expect_refused<InputError>(
+      [&] { runner_state_from<PlainRunState>(j, "out/checkpoint.bin"); },
+      {"out/checkpoint.bin", "timeseries_bytes"}, "a runner state without timeseries_bytes was accepted");
 }
 
 }  // namespace

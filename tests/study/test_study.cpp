@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "study/study.hpp"
+#include "support/refusal.hpp"
 
 namespace talus::study {
 namespace {
@@ -47,14 +48,8 @@ TEST(Study, ABadValueNamesTheCase) {
 name = "negative"
 set = { "contact.grain-grain.friction" = -1.0 }
 )"));
-  try {
-    resolve_cases(s);
-    FAIL() << "a negative friction was accepted";
-  } catch (const ConfigError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("case \"negative\""), std::string::npos) << what;
-    EXPECT_NE(what.find("friction"), std::string::npos) << what;
-  }
+  talus::test_support::expect_refused<ConfigError>(
+      [&] { resolve_cases(s); }, {"case \"negative\"", "friction"}, "a negative friction was accepted");
 }
 
 TEST(Study, ReplicatesAreIndependentFillsEachWithItsOwnControls) {
@@ -93,13 +88,8 @@ set = { "flume.deflector_angle_deg" = 90, "flume.deflector_length" = 0.07 }
   std::ofstream(path) << "[study]\nbase = \"" << TALUS_SOURCE_DIR
                       << "/examples/quick_look.toml\"\nreplicates = 0\n"
                       << "[[case]]\nname = \"a\"\n";
-  try {
-    load_study(path.string());
-    FAIL() << "replicates = 0 was accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("replicates"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("from 1 to 1000"), std::string::npos) << e.what();
-  }
+  talus::test_support::expect_refused<ConfigError>(
+      [&] { load_study(path.string()); }, {"replicates", "from 1 to 1000"}, "replicates = 0 was accepted");
   std::filesystem::remove(path);
 }
 
