@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <span>
 #include <tuple>
 
 #include <fmt/format.h>
@@ -749,10 +750,8 @@ void System::settle_records() {
   // that receives any adds all of its terms in the order of the rows they came from (their
   // particles' keys, order_key_): the order one process adds them in, whatever rank held each
   // row. Only the particles that have a ghost on a neighbour (record_owner_) receive any: the
-  // terms are grouped by their slots among those.
-  std::vector<RecordTerm>& here = records_;
-  here.clear();
-  NeighbourBytes out;
+  // terms are grouped by their slots among those. The buffers only grow, and each term is
+  // written in place (a push_back of a term built on the stack cost a third of this pass).
   const std::size_t n = ps_.n_owned();
   const auto& origins = comm_->ghost_origins();
   auto slot_of = [&](std::uint32_t i) {
@@ -760,43 +759,70 @@ void System::settle_records() {
     if (slot == kNoSlot) throw Error(fmt::format("a force record names particle {}, which has no ghost", i));
     return slot;
   };
+  std::size_t deferred = 0;
+  for (const PairList::Deferred& d : pairs_.deferred) deferred += d.count;
+  std::vector<RecordTerm>& here = records_;
+  if (here.size() < deferred) here.resize(deferred);
+  std::array<std::vector<RecordTerm>, 2>& away = records_out_;
+  for (auto& list : away)
+    if (list.size() < deferred) list.resize(deferred);
+  std::size_t m_here = 0;
+  std::array<std::size_t, 2> m_away{0, 0};
   for (const PairList::Deferred& d : pairs_.deferred) {
     for (std::size_t e = 0; e < d.count; ++e) {
       const std::uint32_t k = d.k[e];
-      const std::uint64_t key = order_key_[d.row[e]];
+      RecordTerm* t;
       if (k < n) {
-        here.push_back({slot_of(k), key, d.force[e], d.torque[e]});
-        continue;
+        t = &here[m_here++];
+        t->k = slot_of(k);
+      } else if (const GhostOrigin& o = origins[k - n]; o.slot < 0) {
+        t = &here[m_here++];
+        t->k = slot_of(o.index);
+      } else {
+        const auto s = static_cast<std::size_t>(o.slot);
+        t = &away[s][m_away[s]++];
+        t->k = o.index;
       }
-      const GhostOrigin& o = origins[k - n];
-      if (o.slot < 0)
-        here.push_back({slot_of(o.index), key, d.force[e], d.torque[e]});
-      else
-        put_bytes(out[static_cast<std::size_t>(o.slot)], RecordTerm{o.index, key, d.force[e], d.torque[e]});
+      t->key = order_key_[d.row[e]];
+      t->force = d.force[e];
+      t->torque = d.torque[e];
     }
   }
+  NeighbourBytes out;
+  for (std::size_t s = 0; s < 2; ++s) {
+    out[s].resize(m_away[s] * sizeof(RecordTerm));
+    std::memcpy(out[s].data(), away[s].data(), out[s].size());
+  }
   const NeighbourBytes in = comm_->swap(out);
+  const std::size_t received = (in[0].size() + in[1].size()) / sizeof(RecordTerm);
+  if (here.size() < m_here + received) here.resize(m_here + received);
   for (std::size_t s = 0; s < 2; ++s) {
     const auto& sent = comm_->sent_to(static_cast<int>(s));
     for (const std::byte* p = in[s].data(); p + sizeof(RecordTerm) <= in[s].data() + in[s].size();) {
-      RecordTerm t = take_bytes<RecordTerm>(p);
+      RecordTerm& t = here[m_here++];
+      std::memcpy(&t, p, sizeof(RecordTerm));
+      p += sizeof(RecordTerm);
       if (t.k >= sent.size())
         throw Error(fmt::format("a force record names ghost entry {} of {} sent", t.k, sent.size()));
       t.k = slot_of(sent[t.k]);
-      here.push_back(t);
     }
   }
+  add_records(m_here);
+}
+
+void System::add_records(std::size_t count) {
   // Each particle's terms in key order: grouped by slot (a counting sort, which keeps their
   // order), then each group by key. A group is a few sorted runs (this rank's rows, then each
   // neighbour's, every one in increasing key), so an insertion sort is all it needs.
   const std::size_t m = record_owner_.size();
   std::vector<std::uint32_t>& start = record_start_;
   start.assign(m + 1, 0);
-  for (const RecordTerm& t : here) ++start[t.k + 1];
+  const std::span<const RecordTerm> terms(records_.data(), count);
+  for (const RecordTerm& t : terms) ++start[t.k + 1];
   for (std::size_t k = 0; k < m; ++k) start[k + 1] += start[k];
   std::vector<RecordTerm>& grouped = grouped_records_;
-  grouped.resize(here.size());
-  for (const RecordTerm& t : here) grouped[start[t.k]++] = t;  // start[k] ends as group k's end
+  if (grouped.size() < count) grouped.resize(count);
+  for (const RecordTerm& t : terms) grouped[start[t.k]++] = t;  // start[k] ends as group k's end
   std::uint32_t first_of_group = 0;
   for (std::size_t k = 0; k < m; ++k) {
     RecordTerm* const first = grouped.data() + first_of_group;

@@ -262,6 +262,8 @@ class System {
   /// The j-side terms that the pair loop deferred (distributed Comm): to their owners, added in
   /// the order of the rows they came from.
   void settle_records();
+  /// The first `count` terms of records_ added to their particles, each particle's in key order.
+  void add_records(std::size_t count);
 
   [[noreturn]] void report_instability() const;
   bool walls_changed(Real t_old, Real t_new) const;
@@ -331,7 +333,8 @@ class System {
   };
   static constexpr std::uint32_t kNoSlot = 0xffffffffu;
   std::vector<std::uint32_t> record_slot_, record_owner_;
-  std::vector<RecordTerm> records_, grouped_records_;
+  std::vector<RecordTerm> records_, grouped_records_;   // (only grow: their sizes are no counts)
+  std::array<std::vector<RecordTerm>, 2> records_out_;  // to each neighbour
   std::vector<std::uint32_t> record_start_;
   mutable ParticleStore gathered_;  // writer_particles over ranks (rank 0's)
   Split split_;
