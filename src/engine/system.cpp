@@ -800,8 +800,7 @@ void System::settle_records() {
     const auto& sent = comm_->sent_to(static_cast<int>(s));
     for (const std::byte* p = in[s].data(); p + sizeof(RecordTerm) <= in[s].data() + in[s].size();) {
       RecordTerm& t = here[m_here++];
-      std::memcpy(&t, p, sizeof(RecordTerm));
-      p += sizeof(RecordTerm);
+      t = take_bytes<RecordTerm>(p);
       if (t.k >= sent.size())
         throw Error(fmt::format("a force record names ghost entry {} of {} sent", t.k, sent.size()));
       t.k = slot_of(sent[t.k]);

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <initializer_list>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -16,24 +17,35 @@ inline void expect_names(const std::string& message, std::initializer_list<std::
     EXPECT_NE(message.find(part), std::string::npos) << "'" << part << "' not in: " << message;
 }
 
-/// Runs `call`, which must throw an E (another exception goes on to the test, which then fails),
-/// and returns its message; where it returns, a failure that says `accepted`, and "".
+/// The message of the E that `call` throws, or none where it returns (another exception goes on
+/// to the test, which then fails).
 template <class E, class Call>
-std::string refusal_of(Call&& call, std::string_view accepted) {
+std::optional<std::string> message_thrown(Call&& call) {
   try {
     call();
   } catch (const E& e) {
-    return e.what();
+    return std::string(e.what());
   }
-  ADD_FAILURE() << accepted;
-  return {};
+  return std::nullopt;
 }
 
-/// refusal_of, and its message holds each of `parts`.
+/// Runs `call`, which must throw an E, and returns its message; where it returns, a failure that
+/// says `accepted`, and "".
+template <class E, class Call>
+std::string refusal_of(Call&& call, std::string_view accepted) {
+  const std::optional<std::string> message = message_thrown<E>(call);
+  if (!message) ADD_FAILURE() << accepted;
+  return message.value_or("");
+}
+
+/// refusal_of, and its message holds each of `parts` (an empty one fails them, as any other).
 template <class E, class Call>
 void expect_refused(Call&& call, std::initializer_list<std::string_view> parts, std::string_view accepted) {
-  const std::string message = refusal_of<E>(call, accepted);
-  if (!message.empty()) expect_names(message, parts);
+  const std::optional<std::string> message = message_thrown<E>(call);
+  if (!message)
+    ADD_FAILURE() << accepted;
+  else
+    expect_names(*message, parts);
 }
 
 }  // namespace talus::test_support
